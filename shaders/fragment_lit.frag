@@ -1,0 +1,17 @@
+// Phong shading, the fragment half ("Applying Phong model at each fragment"):
+// the interpolated normal is renormalized, then the whole lighting equation runs per fragment.
+#include "interface.glsl"
+#include "lighting.glsl"
+
+layout(location = 0) in vec3 v_position;
+layout(location = 1) in vec3 v_normal;
+
+layout(location = 0) out vec4 out_color;
+
+void main() {
+    vec3 N = normalize(v_normal); // interpolation shortens normals: renormalize
+    if (object.two_sided != 0 && !gl_FrontFacing) {
+        N = -N; // a back face is lit as seen from its own side
+    }
+    out_color = vec4(phong_illumination(v_position, N), 1.0);
+}

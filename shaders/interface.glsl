@@ -1,0 +1,48 @@
+// vkshade's shader interface: the uniform blocks every pipeline reads.
+// Written down in docs/shader-interface.md and stable: students' shaders build on it.
+// All positions and directions are in VIEW space (camera at the origin, looking down -z).
+
+#define MAX_LIGHTS 16
+
+// Light kinds (Light.kind).
+#define LIGHT_DIRECTIONAL 0
+#define LIGHT_POINT 1
+#define LIGHT_SPOT 2
+
+// Specular models (Material.specular_model).
+#define SPECULAR_PHONG 0
+#define SPECULAR_BLINN 1
+
+struct Light {
+    vec4 position;    // xyz: where a point or spot light is
+    vec4 direction;   // xyz: unit direction the light travels (directional, spot)
+    vec4 intensity;   // rgb: I_l
+    vec4 attenuation; // xyz: c, l, q of f_rad_atten = 1 / (c + l d + q d^2)
+    vec4 spot;        // x: cos(cutoff), y: cos(inner edge), z: spot exponent
+    int kind;         // LIGHT_DIRECTIONAL, LIGHT_POINT or LIGHT_SPOT
+};
+
+// set 0: what the whole frame shares.
+layout(set = 0, binding = 0) uniform Frame {
+    mat4 projection;   // view space -> clip space (reversed-Z)
+    vec4 ambient;      // rgb: I_a
+    int light_count;   // lights[0 .. light_count) are on
+    Light lights[MAX_LIGHTS];
+} frame;
+
+// set 1: one object.
+layout(set = 1, binding = 0) uniform Object {
+    mat4 model_view;       // model space -> view space
+    mat4 normal_matrix;    // inverse transpose of model_view (its upper 3x3 is used)
+    int clamp_vertex_shades; // 1: clamp each vertex shade to [0, 1] (OpenGL fixed function)
+    int two_sided;           // 1: light back faces with the flipped normal
+} object;
+
+layout(set = 1, binding = 1) uniform Material {
+    vec4 ka;         // rgb: ambient reflectance k_a
+    vec4 kd;         // rgb: diffuse reflectance k_d
+    vec4 ks;         // rgb: specular reflectance k_s
+    vec4 emission;   // rgb: I_emit
+    float shininess; // n
+    int specular_model; // SPECULAR_PHONG (R.V) or SPECULAR_BLINN (N.H)
+} material;

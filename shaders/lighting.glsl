@@ -1,0 +1,109 @@
+// The lighting equation of the notes ("Shading in OpenGL", slide "Ambient+Diffuse+Specular
+// Reflections", last form):
+//
+//   I = I_emit + k_a I_a + sum_l f_rad_atten * f_ang_atten * ( k_d I_l (N.L) + k_s I_l (R.V)^n )
+//
+// N: unit surface normal, L: unit vector from the surface to the light, V: unit vector from the
+// surface to the eye, R: L reflected about N. Every vector is in view space. One function per term.
+// The Rust twin of this file, in f64, is src/shading/reference.rs: keep them in step.
+
+// Emission: light the surface gives off itself, added once and not lit ("Emission and attenuation").
+vec3 emission_term() {
+    return material.emission.rgb;
+}
+
+// Ambient: k_a I_a, the same from every direction ("Review: Phong Model").
+vec3 ambient_term() {
+    return material.ka.rgb * frame.ambient.rgb;
+}
+
+// Diffuse: k_d I_l (N.L), clamped at 0 so surfaces facing away get none.
+vec3 diffuse_term(vec3 I_l, float N_dot_L) {
+    return material.kd.rgb * I_l * max(N_dot_L, 0.0);
+}
+
+// (R.V)^n, or (N.H)^n for Blinn's variant. n = 0 gives exactly 1: GLSL leaves pow(0, 0) undefined.
+float specular_power(float cos_angle, float n) {
+    if (n == 0.0) {
+        return 1.0;
+    }
+    return pow(max(cos_angle, 0.0), n);
+}
+
+// Specular: k_s I_l (R.V)^n. Zero where N.L <= 0: a surface lit from behind has no highlight.
+vec3 specular_term(vec3 I_l, vec3 N, vec3 L, vec3 V, float N_dot_L) {
+    if (N_dot_L <= 0.0) {
+        return vec3(0.0);
+    }
+    float cos_angle;
+    if (material.specular_model == SPECULAR_BLINN) {
+        vec3 H = normalize(L + V); // half vector
+        cos_angle = dot(N, H);
+    } else {
+        vec3 R = reflect(-L, N); // R = 2 (N.L) N - L
+        cos_angle = dot(R, V);
+    }
+    return material.ks.rgb * I_l * specular_power(cos_angle, material.shininess);
+}
+
+// Radial (distance) attenuation: f_rad_atten = 1 / (c + l d + q d^2). Directional lights have none.
+float radial_attenuation(Light light, float d) {
+    if (light.kind == LIGHT_DIRECTIONAL) {
+        return 1.0;
+    }
+    vec3 clq = light.attenuation.xyz;
+    return 1.0 / (clq.x + clq.y * d + clq.z * d * d);
+}
+
+// Angular (spot) attenuation: f_ang_atten = max(-L.D, 0)^exponent inside the cone, 0 outside,
+// with a smooth step from the inner edge to the cutoff. 1 for lights that are not spots.
+float angular_attenuation(Light light, vec3 L) {
+    if (light.kind != LIGHT_SPOT) {
+        return 1.0;
+    }
+    float cos_angle = dot(-L, light.direction.xyz);
+    float cos_cutoff = light.spot.x;
+    float cos_inner = light.spot.y;
+    if (cos_angle < cos_cutoff) {
+        return 0.0;
+    }
+    float edge = 1.0;
+    if (cos_inner > cos_cutoff) {
+        edge = clamp((cos_angle - cos_cutoff) / (cos_inner - cos_cutoff), 0.0, 1.0);
+    }
+    return specular_power(cos_angle, light.spot.z) * edge;
+}
+
+// Unit vector from the surface point P to the light, and the distance d to it.
+vec3 light_vector(Light light, vec3 P, out float d) {
+    if (light.kind == LIGHT_DIRECTIONAL) {
+        d = 0.0;
+        return -light.direction.xyz;
+    }
+    vec3 to_light = light.position.xyz - P;
+    d = length(to_light);
+    if (d == 0.0) {
+        return vec3(0.0); // the light sits on the surface: no direction, so N.L = 0
+    }
+    return to_light / d;
+}
+
+// One light's share: f_rad_atten f_ang_atten (k_d I_l (N.L) + k_s I_l (R.V)^n).
+vec3 light_contribution(Light light, vec3 P, vec3 N, vec3 V) {
+    float d;
+    vec3 L = light_vector(light, P, d);
+    vec3 I_l = light.intensity.rgb;
+    float N_dot_L = dot(N, L);
+    vec3 reflected = diffuse_term(I_l, N_dot_L) + specular_term(I_l, N, L, V, N_dot_L);
+    return radial_attenuation(light, d) * angular_attenuation(light, L) * reflected;
+}
+
+// The whole equation at a surface point P (view space) with unit normal N.
+vec3 phong_illumination(vec3 P, vec3 N) {
+    vec3 V = normalize(-P); // the eye is at the view-space origin
+    vec3 I = emission_term() + ambient_term();
+    for (int l = 0; l < frame.light_count; l++) {
+        I += light_contribution(frame.lights[l], P, N, V);
+    }
+    return I;
+}

@@ -1,0 +1,107 @@
+//! Recording and submitting work: one reusable command buffer and a fence.
+
+use std::sync::Arc;
+use std::time::Duration;
+
+use ash::vk;
+
+use super::device::Device;
+use super::error::{GpuError, VkResultExt};
+
+/// How long a submission may take before vkshade gives up on the GPU.
+pub const GPU_TIMEOUT: Duration = Duration::from_secs(120);
+
+/// A command pool with one primary command buffer, reset and reused for every submission.
+pub struct CommandRecorder {
+    pool: vk::CommandPool,
+    pub(crate) buffer: vk::CommandBuffer,
+    fence: vk::Fence,
+    device: Arc<Device>,
+}
+
+impl CommandRecorder {
+    pub fn new(device: &Arc<Device>) -> Result<CommandRecorder, GpuError> {
+        let d = &device.raw;
+        let pool_info = vk::CommandPoolCreateInfo::default()
+            .queue_family_index(device.queue_family)
+            .flags(vk::CommandPoolCreateFlags::RESET_COMMAND_BUFFER);
+        // SAFETY: valid device and create infos; failures destroy what was made.
+        unsafe {
+            let pool = d
+                .create_command_pool(&pool_info, None)
+                .vk("vkCreateCommandPool")?;
+            let alloc = vk::CommandBufferAllocateInfo::default()
+                .command_pool(pool)
+                .level(vk::CommandBufferLevel::PRIMARY)
+                .command_buffer_count(1);
+            let made = d
+                .allocate_command_buffers(&alloc)
+                .vk("vkAllocateCommandBuffers")
+                .and_then(|buffers| {
+                    d.create_fence(&vk::FenceCreateInfo::default(), None)
+                        .vk("vkCreateFence")
+                        .map(|f| (buffers[0], f))
+                });
+            match made {
+                Ok((buffer, fence)) => Ok(CommandRecorder {
+                    pool,
+                    buffer,
+                    fence,
+                    device: device.clone(),
+                }),
+                Err(e) => {
+                    d.destroy_command_pool(pool, None);
+                    Err(e)
+                }
+            }
+        }
+    }
+
+    /// Records with `record`, submits to the graphics queue and waits (with a timeout).
+    pub fn submit_and_wait(
+        &mut self,
+        record: impl FnOnce(&ash::Device, vk::CommandBuffer),
+    ) -> Result<(), GpuError> {
+        let d = &self.device.raw;
+        // SAFETY: the previous submission was waited for, so the buffer is not pending.
+        unsafe {
+            d.reset_command_buffer(self.buffer, vk::CommandBufferResetFlags::empty())
+                .vk("vkResetCommandBuffer")?;
+            let begin = vk::CommandBufferBeginInfo::default()
+                .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
+            d.begin_command_buffer(self.buffer, &begin)
+                .vk("vkBeginCommandBuffer")?;
+            record(d, self.buffer);
+            d.end_command_buffer(self.buffer).vk("vkEndCommandBuffer")?;
+            let buffers = [vk::CommandBufferSubmitInfo::default().command_buffer(self.buffer)];
+            let submit = [vk::SubmitInfo2::default().command_buffer_infos(&buffers)];
+            d.reset_fences(&[self.fence]).vk("vkResetFences")?;
+            d.queue_submit2(self.device.queue, &submit, self.fence)
+                .vk("vkQueueSubmit2")?;
+            match d.wait_for_fences(&[self.fence], true, GPU_TIMEOUT.as_nanos() as u64) {
+                Ok(()) => Ok(()),
+                Err(vk::Result::TIMEOUT) => {
+                    Err(GpuError::Timeout(GPU_TIMEOUT.as_secs(), "vkWaitForFences"))
+                }
+                Err(result) => Err(GpuError::Vk {
+                    call: "vkWaitForFences",
+                    result,
+                }),
+            }
+        }
+    }
+}
+
+impl Drop for CommandRecorder {
+    fn drop(&mut self) {
+        // SAFETY: wait for anything still pending, then the buffer goes with its pool.
+        unsafe {
+            let _ =
+                self.device
+                    .raw
+                    .wait_for_fences(&[self.fence], true, GPU_TIMEOUT.as_nanos() as u64);
+            self.device.raw.destroy_fence(self.fence, None);
+            self.device.raw.destroy_command_pool(self.pool, None);
+        }
+    }
+}

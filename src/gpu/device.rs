@@ -1,0 +1,264 @@
+//! Physical device selection and the logical device with its graphics queue.
+
+use std::sync::Arc;
+
+use ash::vk;
+
+use super::error::{GpuError, VkResultExt};
+use super::instance::{Instance, InstanceOptions};
+
+/// What `vkshade info` shows about one physical device.
+#[derive(Clone, Debug)]
+pub struct DeviceInfo {
+    pub name: String,
+    pub kind: &'static str,
+    pub api_version: String,
+    pub driver: String,
+    /// Why vkshade cannot use it, if it cannot.
+    pub unsuitable: Option<String>,
+    pub limits: vk::PhysicalDeviceLimits,
+    graphics_family: Option<u32>,
+    rank: u32,
+    handle: vk::PhysicalDevice,
+}
+
+fn kind_name(kind: vk::PhysicalDeviceType) -> (&'static str, u32) {
+    match kind {
+        vk::PhysicalDeviceType::DISCRETE_GPU => ("discrete GPU", 0),
+        vk::PhysicalDeviceType::INTEGRATED_GPU => ("integrated GPU", 1),
+        vk::PhysicalDeviceType::VIRTUAL_GPU => ("virtual GPU", 2),
+        vk::PhysicalDeviceType::CPU => ("CPU", 3),
+        _ => ("other", 4),
+    }
+}
+
+fn version(v: u32) -> String {
+    format!(
+        "{}.{}.{}",
+        vk::api_version_major(v),
+        vk::api_version_minor(v),
+        vk::api_version_patch(v)
+    )
+}
+
+fn describe(instance: &Instance, handle: vk::PhysicalDevice) -> DeviceInfo {
+    let raw = &instance.raw;
+    let mut driver = vk::PhysicalDeviceDriverProperties::default();
+    let mut props2 = vk::PhysicalDeviceProperties2::default().push_next(&mut driver);
+    let mut features13 = vk::PhysicalDeviceVulkan13Features::default();
+    let mut features2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut features13);
+    // SAFETY: `handle` came from this instance; the chained structs outlive the calls.
+    let families = unsafe {
+        raw.get_physical_device_properties2(handle, &mut props2);
+        raw.get_physical_device_features2(handle, &mut features2);
+        raw.get_physical_device_queue_family_properties(handle)
+    };
+    let props = props2.properties;
+    let name = props
+        .device_name_as_c_str()
+        .unwrap_or(c"?")
+        .to_string_lossy()
+        .into_owned();
+    let driver_name = driver
+        .driver_name_as_c_str()
+        .unwrap_or(c"")
+        .to_string_lossy();
+    let driver_info = driver
+        .driver_info_as_c_str()
+        .unwrap_or(c"")
+        .to_string_lossy();
+    let (kind, rank) = kind_name(props.device_type);
+    let graphics_family = families
+        .iter()
+        .position(|f| f.queue_flags.contains(vk::QueueFlags::GRAPHICS))
+        .map(|i| i as u32);
+    let unsuitable = if props.api_version < vk::API_VERSION_1_3 {
+        Some(format!(
+            "it offers Vulkan {}, vkshade needs 1.3",
+            version(props.api_version)
+        ))
+    } else if features13.dynamic_rendering == vk::FALSE || features13.synchronization2 == vk::FALSE
+    {
+        Some("it lacks dynamic rendering or synchronization2".to_string())
+    } else if graphics_family.is_none() {
+        Some("it has no graphics queue".to_string())
+    } else {
+        None
+    };
+    DeviceInfo {
+        name,
+        kind,
+        api_version: version(props.api_version),
+        driver: format!("{driver_name} {driver_info}").trim().to_string(),
+        unsuitable,
+        limits: props.limits,
+        graphics_family,
+        rank,
+        handle,
+    }
+}
+
+/// Every physical device, and the index of the one [`Device::open`] would pick.
+pub fn list_devices(
+    instance: &Instance,
+    wanted: Option<&str>,
+) -> Result<(Vec<DeviceInfo>, usize), GpuError> {
+    let devices: Vec<DeviceInfo> = instance
+        .physical_devices()?
+        .into_iter()
+        .map(|h| describe(instance, h))
+        .collect();
+    if devices.is_empty() {
+        return Err(GpuError::NoDevice);
+    }
+    let names = || {
+        devices
+            .iter()
+            .map(|d| d.name.clone())
+            .collect::<Vec<_>>()
+            .join(", ")
+    };
+    let chosen = match wanted {
+        Some(wanted) => {
+            let lower = wanted.to_lowercase();
+            let index = devices
+                .iter()
+                .position(|d| d.name.to_lowercase().contains(&lower))
+                .ok_or_else(|| GpuError::NoMatchingDevice {
+                    wanted: wanted.to_string(),
+                    available: names(),
+                })?;
+            if let Some(why) = &devices[index].unsuitable {
+                return Err(GpuError::Unsuitable(
+                    devices[index].name.clone(),
+                    why.clone(),
+                ));
+            }
+            index
+        }
+        // A discrete GPU first, then integrated, virtual, and the CPU (lavapipe) last.
+        None => devices
+            .iter()
+            .enumerate()
+            .filter(|(_, d)| d.unsuitable.is_none())
+            .min_by_key(|(_, d)| d.rank)
+            .map(|(i, _)| i)
+            .ok_or_else(|| {
+                let d = &devices[0];
+                GpuError::Unsuitable(d.name.clone(), d.unsuitable.clone().unwrap_or_default())
+            })?,
+    };
+    Ok((devices, chosen))
+}
+
+/// The logical device: one graphics queue, Vulkan 1.3 with dynamic rendering and synchronization2.
+///
+/// Every resource holds an `Arc<Device>`, so the device outlives all of them, and the instance
+/// (held here) outlives the device.
+pub struct Device {
+    pub(crate) raw: ash::Device,
+    pub(crate) queue: vk::Queue,
+    pub(crate) queue_family: u32,
+    pub(crate) memory: vk::PhysicalDeviceMemoryProperties,
+    pub info: DeviceInfo,
+    pub instance: Arc<Instance>,
+}
+
+impl Device {
+    /// Opens Vulkan and the device whose name contains `wanted` (or the best one).
+    pub fn open(options: &InstanceOptions, wanted: Option<&str>) -> Result<Arc<Device>, GpuError> {
+        let instance = Arc::new(Instance::new(options)?);
+        Device::new(instance, wanted)
+    }
+
+    pub fn new(instance: Arc<Instance>, wanted: Option<&str>) -> Result<Arc<Device>, GpuError> {
+        let (devices, chosen) = list_devices(&instance, wanted)?;
+        let info = devices[chosen].clone();
+        let queue_family = info.graphics_family.ok_or(GpuError::NoDevice)?;
+        let priorities = [1.0];
+        let queue_info = [vk::DeviceQueueCreateInfo::default()
+            .queue_family_index(queue_family)
+            .queue_priorities(&priorities)];
+        let mut features13 = vk::PhysicalDeviceVulkan13Features::default()
+            .dynamic_rendering(true)
+            .synchronization2(true);
+        let create_info = vk::DeviceCreateInfo::default()
+            .queue_create_infos(&queue_info)
+            .push_next(&mut features13);
+        // SAFETY: the physical device belongs to `instance`; pointers outlive the call.
+        let raw = unsafe { instance.raw.create_device(info.handle, &create_info, None) }
+            .vk("vkCreateDevice")?;
+        // SAFETY: queue 0 of the family was requested above.
+        let queue = unsafe { raw.get_device_queue(queue_family, 0) };
+        let memory = unsafe {
+            instance
+                .raw
+                .get_physical_device_memory_properties(info.handle)
+        };
+        Ok(Arc::new(Device {
+            raw,
+            queue,
+            queue_family,
+            memory,
+            info,
+            instance,
+        }))
+    }
+
+    pub fn limits(&self) -> &vk::PhysicalDeviceLimits {
+        &self.info.limits
+    }
+
+    /// "llvmpipe (LLVM 15.0.6, 256 bits) — Mesa 22.3.6" and the like.
+    pub fn description(&self) -> String {
+        format!(
+            "{} ({}; {})",
+            self.info.name, self.info.kind, self.info.driver
+        )
+    }
+
+    /// A memory type allowed by `type_bits` with all of `required`, preferring one that also has
+    /// `preferred`.
+    pub(crate) fn memory_type(
+        &self,
+        type_bits: u32,
+        required: vk::MemoryPropertyFlags,
+        preferred: vk::MemoryPropertyFlags,
+        what: &'static str,
+    ) -> Result<u32, GpuError> {
+        let types = &self.memory.memory_types[..self.memory.memory_type_count as usize];
+        let fits = |i: usize, flags: vk::MemoryPropertyFlags| {
+            type_bits & (1 << i) != 0 && types[i].property_flags.contains(flags)
+        };
+        (0..types.len())
+            .find(|&i| fits(i, required | preferred))
+            .or_else(|| (0..types.len()).find(|&i| fits(i, required)))
+            .map(|i| i as u32)
+            .ok_or(GpuError::NoMemoryType(what))
+    }
+
+    /// Waits until the device is idle (used before tearing things down).
+    pub fn wait_idle(&self) -> Result<(), GpuError> {
+        // SAFETY: the device is valid.
+        unsafe { self.raw.device_wait_idle() }.vk("vkDeviceWaitIdle")
+    }
+
+    /// The largest heap's size in bytes: an upper bound for what one render can allocate.
+    pub fn largest_heap(&self) -> u64 {
+        self.memory.memory_heaps[..self.memory.memory_heap_count as usize]
+            .iter()
+            .map(|h| h.size)
+            .max()
+            .unwrap_or(0)
+    }
+}
+
+impl Drop for Device {
+    fn drop(&mut self) {
+        // SAFETY: every resource holds an Arc<Device>, so none is left; wait for pending work.
+        unsafe {
+            let _ = self.raw.device_wait_idle();
+            self.raw.destroy_device(None);
+        }
+    }
+}

@@ -1,0 +1,55 @@
+//! Typed errors of the Vulkan backend.
+
+use ash::vk;
+
+/// Something the Vulkan backend could not do.
+#[derive(Debug, thiserror::Error)]
+pub enum GpuError {
+    #[error(
+        "the Vulkan loader could not be loaded ({0}); install it (Debian/Ubuntu: apt-get install libvulkan1 mesa-vulkan-drivers)"
+    )]
+    NoLoader(String),
+    #[error(
+        "no Vulkan device found; for a CPU device install lavapipe (Debian/Ubuntu: apt-get install mesa-vulkan-drivers)"
+    )]
+    NoDevice,
+    #[error("no Vulkan device's name contains \"{wanted}\" (devices: {available})")]
+    NoMatchingDevice { wanted: String, available: String },
+    #[error("device \"{0}\" cannot be used: {1}")]
+    Unsuitable(String, String),
+    #[error("{call} failed: {result}")]
+    Vk {
+        call: &'static str,
+        result: vk::Result,
+    },
+    #[error("no memory type on this device is suitable for {0}")]
+    NoMemoryType(&'static str),
+    #[error("the GPU did not finish within {0} s ({1})")]
+    Timeout(u64, &'static str),
+    #[error("shader module {0}: {1}")]
+    BadSpirv(&'static str, String),
+}
+
+impl GpuError {
+    /// Whether the device is gone for good (the render cannot be retried on it).
+    pub fn is_device_lost(&self) -> bool {
+        matches!(
+            self,
+            GpuError::Vk {
+                result: vk::Result::ERROR_DEVICE_LOST,
+                ..
+            }
+        )
+    }
+}
+
+/// Turns a `VkResult` into a [`GpuError`] that names the call that failed.
+pub(crate) trait VkResultExt<T> {
+    fn vk(self, call: &'static str) -> Result<T, GpuError>;
+}
+
+impl<T> VkResultExt<T> for Result<T, vk::Result> {
+    fn vk(self, call: &'static str) -> Result<T, GpuError> {
+        self.map_err(|result| GpuError::Vk { call, result })
+    }
+}

@@ -1,0 +1,293 @@
+//! Shader modules, descriptor layouts and graphics pipelines (dynamic rendering, no render pass).
+
+use std::io::Cursor;
+use std::sync::Arc;
+
+use ash::vk;
+
+use super::device::Device;
+use super::error::{GpuError, VkResultExt};
+use super::shaders::CompiledShader;
+
+/// A `VkShaderModule`.
+pub struct ShaderModule {
+    pub(crate) raw: vk::ShaderModule,
+    device: Arc<Device>,
+}
+
+impl ShaderModule {
+    pub fn new(device: &Arc<Device>, shader: &CompiledShader) -> Result<ShaderModule, GpuError> {
+        // `include_bytes!` is not 4-byte aligned: read_spv copies into u32 words.
+        let words = ash::util::read_spv(&mut Cursor::new(shader.spirv))
+            .map_err(|e| GpuError::BadSpirv(shader.name, e.to_string()))?;
+        let info = vk::ShaderModuleCreateInfo::default().code(&words);
+        // SAFETY: `words` is SPIR-V validated by naga at build time.
+        let raw =
+            unsafe { device.raw.create_shader_module(&info, None) }.vk("vkCreateShaderModule")?;
+        Ok(ShaderModule {
+            raw,
+            device: device.clone(),
+        })
+    }
+}
+
+impl Drop for ShaderModule {
+    fn drop(&mut self) {
+        // SAFETY: pipelines made from the module do not need it any more.
+        unsafe { self.device.raw.destroy_shader_module(self.raw, None) };
+    }
+}
+
+/// A `VkDescriptorSetLayout` of uniform buffers at bindings 0..n, visible to both stages.
+pub struct DescriptorSetLayout {
+    pub(crate) raw: vk::DescriptorSetLayout,
+    device: Arc<Device>,
+}
+
+impl DescriptorSetLayout {
+    pub fn uniform_buffers(
+        device: &Arc<Device>,
+        count: u32,
+    ) -> Result<DescriptorSetLayout, GpuError> {
+        let bindings: Vec<_> = (0..count)
+            .map(|binding| {
+                vk::DescriptorSetLayoutBinding::default()
+                    .binding(binding)
+                    .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER)
+                    .descriptor_count(1)
+                    .stage_flags(vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT)
+            })
+            .collect();
+        let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
+        // SAFETY: valid device and create info.
+        let raw = unsafe { device.raw.create_descriptor_set_layout(&info, None) }
+            .vk("vkCreateDescriptorSetLayout")?;
+        Ok(DescriptorSetLayout {
+            raw,
+            device: device.clone(),
+        })
+    }
+}
+
+impl Drop for DescriptorSetLayout {
+    fn drop(&mut self) {
+        // SAFETY: pipeline layouts and pools that used it hold no reference to it after creation.
+        unsafe {
+            self.device
+                .raw
+                .destroy_descriptor_set_layout(self.raw, None)
+        };
+    }
+}
+
+/// A `VkPipelineLayout`.
+pub struct PipelineLayout {
+    pub(crate) raw: vk::PipelineLayout,
+    device: Arc<Device>,
+}
+
+impl PipelineLayout {
+    pub fn new(
+        device: &Arc<Device>,
+        sets: &[&DescriptorSetLayout],
+    ) -> Result<PipelineLayout, GpuError> {
+        let raw_sets: Vec<_> = sets.iter().map(|s| s.raw).collect();
+        let info = vk::PipelineLayoutCreateInfo::default().set_layouts(&raw_sets);
+        // SAFETY: valid device and create info.
+        let raw = unsafe { device.raw.create_pipeline_layout(&info, None) }
+            .vk("vkCreatePipelineLayout")?;
+        Ok(PipelineLayout {
+            raw,
+            device: device.clone(),
+        })
+    }
+}
+
+impl Drop for PipelineLayout {
+    fn drop(&mut self) {
+        // SAFETY: no pending command buffer uses it.
+        unsafe { self.device.raw.destroy_pipeline_layout(self.raw, None) };
+    }
+}
+
+/// What a graphics pipeline draws into and how.
+pub struct PipelineDesc<'a> {
+    pub vertex: &'a CompiledShader,
+    pub fragment: &'a CompiledShader,
+    pub layout: &'a PipelineLayout,
+    pub color_format: vk::Format,
+    pub depth_format: vk::Format,
+    /// Bytes per vertex; attributes are consecutive vec3s at locations 0, 1, …
+    pub vertex_stride: u32,
+    pub vertex_attributes: u32,
+}
+
+/// A graphics `VkPipeline` for dynamic rendering: triangle lists, no culling, counter-clockwise
+/// front faces, reversed-Z depth test (GREATER), no blending; viewport and scissor are dynamic.
+pub struct Pipeline {
+    pub(crate) raw: vk::Pipeline,
+    device: Arc<Device>,
+}
+
+impl Pipeline {
+    pub fn new_graphics(device: &Arc<Device>, desc: &PipelineDesc) -> Result<Pipeline, GpuError> {
+        let vertex = ShaderModule::new(device, desc.vertex)?;
+        let fragment = ShaderModule::new(device, desc.fragment)?;
+        let stages = [
+            vk::PipelineShaderStageCreateInfo::default()
+                .stage(vk::ShaderStageFlags::VERTEX)
+                .module(vertex.raw)
+                .name(c"main"),
+            vk::PipelineShaderStageCreateInfo::default()
+                .stage(vk::ShaderStageFlags::FRAGMENT)
+                .module(fragment.raw)
+                .name(c"main"),
+        ];
+        let bindings = [vk::VertexInputBindingDescription::default()
+            .binding(0)
+            .stride(desc.vertex_stride)
+            .input_rate(vk::VertexInputRate::VERTEX)];
+        let attributes: Vec<_> = (0..desc.vertex_attributes)
+            .map(|location| {
+                vk::VertexInputAttributeDescription::default()
+                    .location(location)
+                    .binding(0)
+                    .format(vk::Format::R32G32B32_SFLOAT)
+                    .offset(12 * location)
+            })
+            .collect();
+        let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
+            .vertex_binding_descriptions(&bindings)
+            .vertex_attribute_descriptions(&attributes);
+        let input_assembly = vk::PipelineInputAssemblyStateCreateInfo::default()
+            .topology(vk::PrimitiveTopology::TRIANGLE_LIST);
+        let viewport = vk::PipelineViewportStateCreateInfo::default()
+            .viewport_count(1)
+            .scissor_count(1);
+        let rasterization = vk::PipelineRasterizationStateCreateInfo::default()
+            .polygon_mode(vk::PolygonMode::FILL)
+            .cull_mode(vk::CullModeFlags::NONE)
+            .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
+            .line_width(1.0);
+        let multisample = vk::PipelineMultisampleStateCreateInfo::default()
+            .rasterization_samples(vk::SampleCountFlags::TYPE_1);
+        let depth = vk::PipelineDepthStencilStateCreateInfo::default()
+            .depth_test_enable(true)
+            .depth_write_enable(true)
+            .depth_compare_op(vk::CompareOp::GREATER);
+        let blend_attachments = [vk::PipelineColorBlendAttachmentState::default()
+            .blend_enable(false)
+            .color_write_mask(vk::ColorComponentFlags::RGBA)];
+        let blend =
+            vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
+        let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
+        let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
+        let color_formats = [desc.color_format];
+        let mut rendering = vk::PipelineRenderingCreateInfo::default()
+            .color_attachment_formats(&color_formats)
+            .depth_attachment_format(desc.depth_format);
+        let info = vk::GraphicsPipelineCreateInfo::default()
+            .stages(&stages)
+            .vertex_input_state(&vertex_input)
+            .input_assembly_state(&input_assembly)
+            .viewport_state(&viewport)
+            .rasterization_state(&rasterization)
+            .multisample_state(&multisample)
+            .depth_stencil_state(&depth)
+            .color_blend_state(&blend)
+            .dynamic_state(&dynamic)
+            .layout(desc.layout.raw)
+            .push_next(&mut rendering);
+        // SAFETY: every pointer in `info` outlives the call.
+        let raw = unsafe {
+            device
+                .raw
+                .create_graphics_pipelines(vk::PipelineCache::null(), &[info], None)
+        }
+        .map_err(|(_, result)| GpuError::Vk {
+            call: "vkCreateGraphicsPipelines",
+            result,
+        })?;
+        Ok(Pipeline {
+            raw: raw[0],
+            device: device.clone(),
+        })
+    }
+}
+
+impl Drop for Pipeline {
+    fn drop(&mut self) {
+        // SAFETY: no pending command buffer uses it.
+        unsafe { self.device.raw.destroy_pipeline(self.raw, None) };
+    }
+}
+
+/// A descriptor pool for uniform-buffer sets, and the sets allocated from it.
+pub struct DescriptorPool {
+    raw: vk::DescriptorPool,
+    device: Arc<Device>,
+}
+
+impl DescriptorPool {
+    /// Room for `sets` sets holding `buffers` uniform buffers in all.
+    pub fn new(device: &Arc<Device>, sets: u32, buffers: u32) -> Result<DescriptorPool, GpuError> {
+        let sizes = [vk::DescriptorPoolSize::default()
+            .ty(vk::DescriptorType::UNIFORM_BUFFER)
+            .descriptor_count(buffers.max(1))];
+        let info = vk::DescriptorPoolCreateInfo::default()
+            .max_sets(sets.max(1))
+            .pool_sizes(&sizes);
+        // SAFETY: valid device and create info.
+        let raw = unsafe { device.raw.create_descriptor_pool(&info, None) }
+            .vk("vkCreateDescriptorPool")?;
+        Ok(DescriptorPool {
+            raw,
+            device: device.clone(),
+        })
+    }
+
+    /// A set of `layout` whose binding i is the whole of `buffers[i]`.
+    pub fn allocate(
+        &self,
+        layout: &DescriptorSetLayout,
+        buffers: &[&super::resources::Buffer],
+    ) -> Result<vk::DescriptorSet, GpuError> {
+        let layouts = [layout.raw];
+        let info = vk::DescriptorSetAllocateInfo::default()
+            .descriptor_pool(self.raw)
+            .set_layouts(&layouts);
+        // SAFETY: the pool was sized for the sets allocated from it.
+        let set = unsafe { self.device.raw.allocate_descriptor_sets(&info) }
+            .vk("vkAllocateDescriptorSets")?[0];
+        let infos: Vec<[vk::DescriptorBufferInfo; 1]> = buffers
+            .iter()
+            .map(|b| {
+                [vk::DescriptorBufferInfo::default()
+                    .buffer(b.raw)
+                    .offset(0)
+                    .range(vk::WHOLE_SIZE)]
+            })
+            .collect();
+        let writes: Vec<_> = infos
+            .iter()
+            .enumerate()
+            .map(|(binding, info)| {
+                vk::WriteDescriptorSet::default()
+                    .dst_set(set)
+                    .dst_binding(binding as u32)
+                    .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER)
+                    .buffer_info(info)
+            })
+            .collect();
+        // SAFETY: the set and buffers are valid; the set is not in use yet.
+        unsafe { self.device.raw.update_descriptor_sets(&writes, &[]) };
+        Ok(set)
+    }
+}
+
+impl Drop for DescriptorPool {
+    fn drop(&mut self) {
+        // SAFETY: no pending command buffer uses its sets; destroying the pool frees them.
+        unsafe { self.device.raw.destroy_descriptor_pool(self.raw, None) };
+    }
+}

@@ -1,0 +1,245 @@
+//! Buffers and images, each owning its memory and destroyed in `Drop`.
+
+use std::sync::Arc;
+
+use ash::vk;
+
+use super::device::Device;
+use super::error::{GpuError, VkResultExt};
+
+/// A buffer in host-visible, host-coherent memory, mapped for its whole life.
+///
+/// vkshade's uniforms, meshes and readbacks are small enough that one kind of buffer serves them
+/// all; on lavapipe (and on GPUs with resizable BAR) this memory is also device-local.
+pub struct Buffer {
+    pub(crate) raw: vk::Buffer,
+    memory: vk::DeviceMemory,
+    mapped: *mut u8,
+    size: usize,
+    device: Arc<Device>,
+}
+
+// SAFETY: the mapped pointer is only accessed through &self/&mut self methods.
+unsafe impl Send for Buffer {}
+
+impl Buffer {
+    /// A mapped buffer of `size` bytes (at least 1) for `usage`.
+    pub fn new_mapped(
+        device: &Arc<Device>,
+        size: usize,
+        usage: vk::BufferUsageFlags,
+    ) -> Result<Buffer, GpuError> {
+        let size = size.max(4);
+        let info = vk::BufferCreateInfo::default()
+            .size(size as u64)
+            .usage(usage)
+            .sharing_mode(vk::SharingMode::EXCLUSIVE);
+        let d = &device.raw;
+        // SAFETY: valid device and create info; on each failure what was made so far is destroyed.
+        unsafe {
+            let raw = d.create_buffer(&info, None).vk("vkCreateBuffer")?;
+            let requirements = d.get_buffer_memory_requirements(raw);
+            let memory = device
+                .memory_type(
+                    requirements.memory_type_bits,
+                    vk::MemoryPropertyFlags::HOST_VISIBLE | vk::MemoryPropertyFlags::HOST_COHERENT,
+                    vk::MemoryPropertyFlags::DEVICE_LOCAL,
+                    "a mapped buffer",
+                )
+                .and_then(|type_index| {
+                    let alloc = vk::MemoryAllocateInfo::default()
+                        .allocation_size(requirements.size)
+                        .memory_type_index(type_index);
+                    d.allocate_memory(&alloc, None).vk("vkAllocateMemory")
+                });
+            let memory = match memory {
+                Ok(m) => m,
+                Err(e) => {
+                    d.destroy_buffer(raw, None);
+                    return Err(e);
+                }
+            };
+            let mapped = d
+                .bind_buffer_memory(raw, memory, 0)
+                .vk("vkBindBufferMemory")
+                .and_then(|()| {
+                    d.map_memory(memory, 0, vk::WHOLE_SIZE, vk::MemoryMapFlags::empty())
+                        .vk("vkMapMemory")
+                });
+            match mapped {
+                Ok(mapped) => Ok(Buffer {
+                    raw,
+                    memory,
+                    mapped: mapped as *mut u8,
+                    size,
+                    device: device.clone(),
+                }),
+                Err(e) => {
+                    d.destroy_buffer(raw, None);
+                    d.free_memory(memory, None);
+                    Err(e)
+                }
+            }
+        }
+    }
+
+    /// A mapped buffer holding `data`.
+    pub fn with_data(
+        device: &Arc<Device>,
+        data: &[u8],
+        usage: vk::BufferUsageFlags,
+    ) -> Result<Buffer, GpuError> {
+        let mut buffer = Buffer::new_mapped(device, data.len(), usage)?;
+        buffer.write(0, data);
+        Ok(buffer)
+    }
+
+    /// Copies `data` into the buffer at `offset`. Panics if it does not fit (a programming error).
+    pub fn write(&mut self, offset: usize, data: &[u8]) {
+        assert!(
+            offset + data.len() <= self.size,
+            "buffer write out of bounds"
+        );
+        // SAFETY: the range is inside the mapping, and `&mut self` excludes other access.
+        unsafe {
+            std::ptr::copy_nonoverlapping(data.as_ptr(), self.mapped.add(offset), data.len())
+        };
+    }
+
+    /// The buffer's contents (after the GPU work that wrote them has been waited for).
+    pub fn bytes(&self) -> &[u8] {
+        // SAFETY: the mapping is `size` bytes long and lives as long as `self`.
+        unsafe { std::slice::from_raw_parts(self.mapped, self.size) }
+    }
+
+    pub fn size(&self) -> usize {
+        self.size
+    }
+}
+
+impl Drop for Buffer {
+    fn drop(&mut self) {
+        // SAFETY: no command buffer that uses the buffer is pending (renders wait on their fence).
+        unsafe {
+            self.device.raw.unmap_memory(self.memory);
+            self.device.raw.destroy_buffer(self.raw, None);
+            self.device.raw.free_memory(self.memory, None);
+        }
+    }
+}
+
+/// A 2D image in device memory with one view, used as a render attachment.
+pub struct Image {
+    pub(crate) raw: vk::Image,
+    pub(crate) view: vk::ImageView,
+    memory: vk::DeviceMemory,
+    pub format: vk::Format,
+    pub extent: vk::Extent2D,
+    device: Arc<Device>,
+}
+
+impl Image {
+    /// An attachment image of `format`, `width` × `height`, with `usage` (a depth format gets a
+    /// depth view, anything else a colour view).
+    pub fn new_attachment(
+        device: &Arc<Device>,
+        format: vk::Format,
+        width: u32,
+        height: u32,
+        usage: vk::ImageUsageFlags,
+    ) -> Result<Image, GpuError> {
+        let extent = vk::Extent2D { width, height };
+        let info = vk::ImageCreateInfo::default()
+            .image_type(vk::ImageType::TYPE_2D)
+            .format(format)
+            .extent(vk::Extent3D {
+                width,
+                height,
+                depth: 1,
+            })
+            .mip_levels(1)
+            .array_layers(1)
+            .samples(vk::SampleCountFlags::TYPE_1)
+            .tiling(vk::ImageTiling::OPTIMAL)
+            .usage(usage)
+            .sharing_mode(vk::SharingMode::EXCLUSIVE)
+            .initial_layout(vk::ImageLayout::UNDEFINED);
+        let aspect = if format == vk::Format::D32_SFLOAT {
+            vk::ImageAspectFlags::DEPTH
+        } else {
+            vk::ImageAspectFlags::COLOR
+        };
+        let d = &device.raw;
+        // SAFETY: valid device and create infos; on each failure what was made so far is destroyed.
+        unsafe {
+            let raw = d.create_image(&info, None).vk("vkCreateImage")?;
+            let requirements = d.get_image_memory_requirements(raw);
+            let memory = device
+                .memory_type(
+                    requirements.memory_type_bits,
+                    vk::MemoryPropertyFlags::empty(),
+                    vk::MemoryPropertyFlags::DEVICE_LOCAL,
+                    "an attachment image",
+                )
+                .and_then(|type_index| {
+                    let alloc = vk::MemoryAllocateInfo::default()
+                        .allocation_size(requirements.size)
+                        .memory_type_index(type_index);
+                    d.allocate_memory(&alloc, None).vk("vkAllocateMemory")
+                });
+            let memory = match memory {
+                Ok(m) => m,
+                Err(e) => {
+                    d.destroy_image(raw, None);
+                    return Err(e);
+                }
+            };
+            let view = d
+                .bind_image_memory(raw, memory, 0)
+                .vk("vkBindImageMemory")
+                .and_then(|()| {
+                    let view_info = vk::ImageViewCreateInfo::default()
+                        .image(raw)
+                        .view_type(vk::ImageViewType::TYPE_2D)
+                        .format(format)
+                        .subresource_range(subresource_range(aspect));
+                    d.create_image_view(&view_info, None)
+                        .vk("vkCreateImageView")
+                });
+            match view {
+                Ok(view) => Ok(Image {
+                    raw,
+                    view,
+                    memory,
+                    format,
+                    extent,
+                    device: device.clone(),
+                }),
+                Err(e) => {
+                    d.destroy_image(raw, None);
+                    d.free_memory(memory, None);
+                    Err(e)
+                }
+            }
+        }
+    }
+}
+
+/// The whole of a one-level, one-layer image.
+pub(crate) fn subresource_range(aspect: vk::ImageAspectFlags) -> vk::ImageSubresourceRange {
+    vk::ImageSubresourceRange::default()
+        .aspect_mask(aspect)
+        .level_count(1)
+        .layer_count(1)
+}
+
+impl Drop for Image {
+    fn drop(&mut self) {
+        // SAFETY: no pending command buffer uses the image (renders wait on their fence).
+        unsafe {
+            self.device.raw.destroy_image_view(self.view, None);
+            self.device.raw.destroy_image(self.raw, None);
+            self.device.raw.free_memory(self.memory, None);
+        }
+    }
+}

@@ -1,0 +1,279 @@
+//! The `vkshade` command line. Parsing arguments and printing errors only; the work is in the library.
+
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+use anyhow::{Context as _, bail};
+use clap::{Parser, Subcommand, ValueEnum};
+
+use vkshade::gpu::{Device, Instance, InstanceOptions, list_devices, vk};
+use vkshade::image::{Rendered, write_exr, write_png};
+use vkshade::render::{Renderer, TargetFormat};
+use vkshade::scene::Scene;
+use vkshade::shading::ShadingMethod;
+
+const EXIT_CODES: &str = "\
+Exit codes:
+  0  success
+  1  a render or input error (bad scene, no Vulkan device, GPU failure)
+  2  a usage error (unknown flag, missing argument, bad value)
+
+Environment:
+  VKSHADE_VALIDATION=1     enable VK_LAYER_KHRONOS_validation; any validation error or warning
+                           then fails the command (exit 1)
+  VK_ICD_FILENAMES=FILE    the Vulkan loader's choice of drivers, e.g. lavapipe's
+                           /usr/share/vulkan/icd.d/lvp_icd.x86_64.json
+  VKSHADE_VULKAN_LIBRARY   load this Vulkan loader instead of the system's libvulkan.so.1";
+
+#[derive(Parser)]
+#[command(
+    name = "vkshade",
+    version,
+    about = "Offscreen Vulkan renderer of classic shading (Phong's lighting model, Gouraud and Phong shading)",
+    long_about = "vkshade renders scenes described in TOML files to PNG (8-bit sRGB) or EXR (linear float32), \
+                  implementing the lighting model of the course notes \"Shading in OpenGL\": \
+                  I = k_a I_a + Σ_l k_d I_l (N·L) + k_s I_l (R·V)^n, per vertex (Gouraud) or per fragment (Phong).",
+    after_help = EXIT_CODES
+)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Render a scene file to an image.
+    #[command(after_help = EXIT_CODES)]
+    Render(RenderArgs),
+    /// List the Vulkan devices, which one vkshade uses, and its key limits.
+    #[command(after_help = EXIT_CODES)]
+    Info {
+        /// Pick the device whose name contains this (case-insensitive).
+        #[arg(long, value_name = "NAME")]
+        device: Option<String>,
+    },
+}
+
+#[derive(clap::Args)]
+struct RenderArgs {
+    /// The scene file (TOML). See README.md for the format; scenes/sphere.toml is an example.
+    scene: PathBuf,
+    /// Output image: .png (8-bit sRGB) or .exr (linear float32 RGBA, no tone mapping).
+    #[arg(short, long, value_name = "FILE", value_parser = parse_output)]
+    output: PathBuf,
+    /// Shading method for every object, overriding the scene.
+    #[arg(long, value_enum)]
+    shading: Option<ShadingArg>,
+    /// Image width in pixels, overriding the scene.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    width: Option<u32>,
+    /// Image height in pixels, overriding the scene.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    height: Option<u32>,
+    /// Pick the Vulkan device whose name contains this (case-insensitive); default: a GPU if
+    /// there is one, else the CPU (lavapipe).
+    #[arg(long, value_name = "NAME")]
+    device: Option<String>,
+    /// Print nothing but errors.
+    #[arg(short, long)]
+    quiet: bool,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum ShadingArg {
+    /// Vertex-lit: the lighting equation per vertex, shades interpolated.
+    Gouraud,
+    /// Fragment-lit: normals interpolated, the lighting equation per fragment.
+    Phong,
+}
+
+impl From<ShadingArg> for ShadingMethod {
+    fn from(arg: ShadingArg) -> Self {
+        match arg {
+            ShadingArg::Gouraud => ShadingMethod::Gouraud,
+            ShadingArg::Phong => ShadingMethod::Phong,
+        }
+    }
+}
+
+fn parse_output(value: &str) -> Result<PathBuf, String> {
+    let path = PathBuf::from(value);
+    match output_format(&path) {
+        Some(_) => Ok(path),
+        None => Err("the output must end in .png or .exr".to_string()),
+    }
+}
+
+fn output_format(path: &Path) -> Option<TargetFormat> {
+    let ext = path.extension()?.to_str()?.to_ascii_lowercase();
+    match ext.as_str() {
+        "png" => Some(TargetFormat::Srgb8),
+        "exr" => Some(TargetFormat::Float32),
+        _ => None,
+    }
+}
+
+fn main() -> ExitCode {
+    // clap exits with 2 on usage errors and 0 for --help/--version.
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Render(args) => render(args),
+        Command::Info { device } => info(device.as_deref()),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(error) => {
+            // One line: the context chain, outermost first.
+            let message: Vec<String> = error.chain().map(|e| e.to_string()).collect();
+            eprintln!("vkshade: error: {}", message.join(": "));
+            ExitCode::from(1)
+        }
+    }
+}
+
+fn open_device(wanted: Option<&str>) -> anyhow::Result<std::sync::Arc<Device>> {
+    let instance = Instance::new(&InstanceOptions::from_env())?;
+    if let Some(warning) = &instance.warning {
+        eprintln!("vkshade: warning: {warning}");
+    }
+    Ok(Device::new(std::sync::Arc::new(instance), wanted)?)
+}
+
+/// Fails if the validation layer reported anything.
+fn check_validation(device: &Device) -> anyhow::Result<()> {
+    let log = device.instance.validation_log();
+    if log.problem_count() > 0 {
+        bail!(
+            "the Vulkan validation layer reported {} error(s) and {} warning(s) (see above)",
+            log.error_count(),
+            log.warning_count()
+        );
+    }
+    Ok(())
+}
+
+fn render(args: RenderArgs) -> anyhow::Result<()> {
+    let mut scene = Scene::load(&args.scene)?;
+    scene.override_with(args.shading.map(Into::into), args.width, args.height);
+    let format = output_format(&args.output).context("the output must end in .png or .exr")?;
+    if let Some(dir) = args.output.parent().filter(|d| !d.as_os_str().is_empty())
+        && !dir.is_dir()
+    {
+        bail!(
+            "{}: the output folder {} does not exist",
+            args.output.display(),
+            dir.display()
+        );
+    }
+
+    let device = open_device(args.device.as_deref())?;
+    let mut renderer = Renderer::new(&device)?;
+    let rendered = renderer.render(&scene, format)?;
+    check_validation(&device)?;
+
+    match &rendered {
+        Rendered::Srgb8(image) => {
+            let text = [
+                ("Software", format!("vkshade {}", env!("CARGO_PKG_VERSION"))),
+                ("Device", device.description()),
+                ("Scene", args.scene.display().to_string()),
+            ];
+            write_png(&args.output, image, &text)?;
+        }
+        Rendered::Float(image) => write_exr(&args.output, image)?,
+    }
+    if !args.quiet {
+        eprintln!(
+            "vkshade: wrote {} ({}x{}, {} object(s), {} light(s)) on {}",
+            args.output.display(),
+            scene.image.width,
+            scene.image.height,
+            scene.objects.len(),
+            scene.lights.len(),
+            device.info.name
+        );
+    }
+    Ok(())
+}
+
+fn sample_counts(flags: vk::SampleCountFlags) -> String {
+    (0..7)
+        .map(|bit| 1u32 << bit)
+        .filter(|&n| flags.contains(vk::SampleCountFlags::from_raw(n)))
+        .map(|n| n.to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+fn info(wanted: Option<&str>) -> anyhow::Result<()> {
+    let instance = Instance::new(&InstanceOptions::from_env())?;
+    if let Some(warning) = &instance.warning {
+        eprintln!("vkshade: warning: {warning}");
+    }
+    let (devices, chosen) = list_devices(&instance, wanted)?;
+    println!("Vulkan devices:");
+    for (i, d) in devices.iter().enumerate() {
+        let mark = if i == chosen { "  <- used" } else { "" };
+        println!(
+            "  [{i}] {} ({}, Vulkan {}, driver: {}){mark}",
+            d.name, d.kind, d.api_version, d.driver
+        );
+        if let Some(why) = &d.unsuitable {
+            println!("      not usable: {why}");
+        }
+    }
+    let d = &devices[chosen];
+    let l = &d.limits;
+    println!("Used: {}", d.name);
+    println!("Key limits:");
+    println!(
+        "  maxImageDimension2D           {}",
+        l.max_image_dimension2_d
+    );
+    println!(
+        "  maxPushConstantsSize          {} bytes",
+        l.max_push_constants_size
+    );
+    println!(
+        "  maxUniformBufferRange         {} bytes",
+        l.max_uniform_buffer_range
+    );
+    println!(
+        "  maxBoundDescriptorSets        {}",
+        l.max_bound_descriptor_sets
+    );
+    println!(
+        "  maxVertexInputAttributes      {}",
+        l.max_vertex_input_attributes
+    );
+    println!(
+        "  maxFragmentOutputAttachments  {}",
+        l.max_fragment_output_attachments
+    );
+    println!(
+        "  framebufferColorSampleCounts  {}",
+        sample_counts(l.framebuffer_color_sample_counts)
+    );
+    println!(
+        "  framebufferDepthSampleCounts  {}",
+        sample_counts(l.framebuffer_depth_sample_counts)
+    );
+    println!(
+        "  timestamps                    {} (period {} ns)",
+        if l.timestamp_compute_and_graphics == vk::TRUE {
+            "yes"
+        } else {
+            "no"
+        },
+        l.timestamp_period
+    );
+    println!(
+        "Validation layer: {}",
+        if instance.validating() {
+            "on"
+        } else {
+            "off (set VKSHADE_VALIDATION=1 to enable)"
+        }
+    );
+    Ok(())
+}

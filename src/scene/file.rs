@@ -1,0 +1,551 @@
+//! The TOML scene format: serde types that mirror the file, and their validation into a [`Scene`].
+//!
+//! Values are checked while they are read (finite numbers, ranges), so a bad value's error carries
+//! the line and column of the value itself. Unknown keys are errors.
+
+use std::collections::BTreeMap;
+use std::fmt;
+use std::ops::Range;
+use std::path::Path;
+
+use glam::DVec3;
+use serde::Deserialize;
+use serde::de::{self, Deserializer, Visitor};
+use toml::Spanned;
+
+use super::{Camera, ImageSettings, MeshSource, Object, Scene, SceneError};
+use crate::shading::{Light, LightKind, MAX_LIGHTS, Material, ShadingMethod, SpecularModel};
+
+/// A finite number; TOML integers are accepted where a float is expected.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Num(f64);
+
+impl<'de> Deserialize<'de> for Num {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        struct NumVisitor;
+        impl Visitor<'_> for NumVisitor {
+            type Value = Num;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("a number")
+            }
+            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Num, E> {
+                if v.is_finite() {
+                    Ok(Num(v))
+                } else {
+                    Err(E::custom(format!(
+                        "{v} is not allowed here: numbers must be finite"
+                    )))
+                }
+            }
+            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Num, E> {
+                Ok(Num(v as f64))
+            }
+            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Num, E> {
+                Ok(Num(v as f64))
+            }
+        }
+        deserializer.deserialize_any(NumVisitor)
+    }
+}
+
+/// A number ≥ 0 (colours, coefficients, intensities, shininess).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct NonNeg(f64);
+
+impl<'de> Deserialize<'de> for NonNeg {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let Num(v) = Num::deserialize(deserializer)?;
+        if v < 0.0 {
+            return Err(de::Error::custom(format!("must not be negative (got {v})")));
+        }
+        Ok(NonNeg(v))
+    }
+}
+
+/// A number > 0 (radius, near plane).
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Positive(f64);
+
+impl<'de> Deserialize<'de> for Positive {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let Num(v) = Num::deserialize(deserializer)?;
+        if v <= 0.0 {
+            return Err(de::Error::custom(format!(
+                "must be greater than 0 (got {v})"
+            )));
+        }
+        Ok(Positive(v))
+    }
+}
+
+/// A whole number ≥ MIN that fits in a u32.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Count<const MIN: u32>(u32);
+
+impl<'de, const MIN: u32> Deserialize<'de> for Count<MIN> {
+    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+        let v = i64::deserialize(deserializer)?;
+        if v < i64::from(MIN) {
+            return Err(de::Error::custom(format!(
+                "must be at least {MIN} (got {v})"
+            )));
+        }
+        u32::try_from(v)
+            .map(Count)
+            .map_err(|_| de::Error::custom(format!("{v} is too large")))
+    }
+}
+
+fn vec3(v: [Num; 3]) -> DVec3 {
+    DVec3::new(v[0].0, v[1].0, v[2].0)
+}
+
+fn color(v: [NonNeg; 3]) -> DVec3 {
+    DVec3::new(v[0].0, v[1].0, v[2].0)
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SceneFile {
+    #[serde(default)]
+    image: ImageFile,
+    #[serde(default)]
+    camera: CameraFile,
+    #[serde(default)]
+    ambient: AmbientFile,
+    #[serde(default)]
+    lights: Vec<LightFile>,
+    #[serde(default)]
+    materials: BTreeMap<String, MaterialFile>,
+    #[serde(default)]
+    objects: Vec<ObjectFile>,
+}
+
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct ImageFile {
+    width: Option<Count<1>>,
+    height: Option<Count<1>>,
+    background: Option<[NonNeg; 3]>,
+}
+
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct CameraFile {
+    eye: Option<[Num; 3]>,
+    target: Option<[Num; 3]>,
+    up: Option<[Num; 3]>,
+    fov_y_deg: Option<Spanned<Num>>,
+    near: Option<Positive>,
+    far: Option<Spanned<Positive>>,
+}
+
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct AmbientFile {
+    intensity: Option<[NonNeg; 3]>,
+}
+
+#[derive(Deserialize, Clone, Copy)]
+#[serde(rename_all = "lowercase")]
+enum LightKindFile {
+    Directional,
+    Point,
+    Spot,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct LightFile {
+    kind: Spanned<LightKindFile>,
+    position: Option<Spanned<[Num; 3]>>,
+    direction: Option<Spanned<[Num; 3]>>,
+    intensity: Option<[NonNeg; 3]>,
+    attenuation: Option<Spanned<[NonNeg; 3]>>,
+    cutoff_deg: Option<Spanned<Num>>,
+    inner_deg: Option<Spanned<Num>>,
+    exponent: Option<NonNeg>,
+}
+
+#[derive(Deserialize, Clone, Copy)]
+#[serde(rename_all = "lowercase")]
+enum SpecularFile {
+    Phong,
+    Blinn,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct MaterialFile {
+    ka: Option<[NonNeg; 3]>,
+    kd: Option<[NonNeg; 3]>,
+    ks: Option<[NonNeg; 3]>,
+    emission: Option<[NonNeg; 3]>,
+    shininess: Option<NonNeg>,
+    specular: Option<SpecularFile>,
+}
+
+#[derive(Deserialize, Clone, Copy)]
+#[serde(rename_all = "lowercase")]
+enum ShadingFile {
+    Gouraud,
+    Phong,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ObjectFile {
+    name: Option<String>,
+    mesh: MeshFile,
+    material: Option<Spanned<String>>,
+    shading: Option<ShadingFile>,
+    #[serde(default)]
+    clamp_vertex_shades: bool,
+    #[serde(default)]
+    two_sided: bool,
+}
+
+#[derive(Deserialize)]
+#[serde(rename_all = "lowercase", deny_unknown_fields)]
+enum MeshFile {
+    Sphere(SphereFile),
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct SphereFile {
+    segments: Option<Count<3>>,
+    rings: Option<Count<2>>,
+    radius: Option<Positive>,
+}
+
+/// Converts byte offsets in the text to 1-based (line, column) for error messages.
+struct Locator<'a> {
+    text: &'a str,
+    file: &'a Path,
+}
+
+impl Locator<'_> {
+    fn location(&self, offset: usize) -> (usize, usize) {
+        let prefix = &self.text[..offset.min(self.text.len())];
+        let line = prefix.matches('\n').count() + 1;
+        let line_start = prefix.rfind('\n').map_or(0, |p| p + 1);
+        (line, prefix[line_start..].chars().count() + 1)
+    }
+
+    fn error(&self, span: Option<Range<usize>>, message: impl Into<String>) -> SceneError {
+        SceneError {
+            file: self.file.to_path_buf(),
+            location: span.map(|s| self.location(s.start)),
+            message: message.into(),
+        }
+    }
+}
+
+pub(super) fn parse(text: &str, file: &Path) -> Result<Scene, SceneError> {
+    let at = Locator { text, file };
+    let parsed: SceneFile = toml::from_str(text).map_err(|e| {
+        // toml's own messages end in a newline and sometimes span several lines: keep one.
+        let message = e.message().trim().replace('\n', "; ");
+        at.error(e.span(), message)
+    })?;
+
+    let defaults = ImageSettings::default();
+    let image = ImageSettings {
+        width: parsed.image.width.map_or(defaults.width, |c| c.0),
+        height: parsed.image.height.map_or(defaults.height, |c| c.0),
+        background: parsed.image.background.map_or(defaults.background, color),
+    };
+
+    let camera = parse_camera(&parsed.camera, &at)?;
+    let ambient = parsed.ambient.intensity.map_or(DVec3::splat(0.2), color);
+
+    if parsed.lights.len() > MAX_LIGHTS {
+        let extra = &parsed.lights[MAX_LIGHTS];
+        return Err(at.error(
+            Some(extra.kind.span()),
+            format!(
+                "too many lights: the scene has {}, vkshade supports at most {MAX_LIGHTS}",
+                parsed.lights.len()
+            ),
+        ));
+    }
+    let lights = parsed
+        .lights
+        .iter()
+        .map(|l| parse_light(l, &at))
+        .collect::<Result<Vec<_>, _>>()?;
+
+    let materials: BTreeMap<&str, Material> = parsed
+        .materials
+        .iter()
+        .map(|(name, m)| (name.as_str(), parse_material(m)))
+        .collect();
+
+    let mut objects = Vec::new();
+    for (index, object) in parsed.objects.iter().enumerate() {
+        let material = match &object.material {
+            None => Material::default(),
+            Some(name) => *materials.get(name.get_ref().as_str()).ok_or_else(|| {
+                let known: Vec<&str> = materials.keys().copied().collect();
+                let known = if known.is_empty() {
+                    "the scene defines none".to_string()
+                } else {
+                    format!("defined: {}", known.join(", "))
+                };
+                at.error(
+                    Some(name.span()),
+                    format!("unknown material \"{}\" ({known})", name.get_ref()),
+                )
+            })?,
+        };
+        let MeshFile::Sphere(sphere) = &object.mesh;
+        let segments = sphere.segments.map_or(64, |c| c.0);
+        let mesh = MeshSource::Sphere {
+            segments,
+            rings: sphere.rings.map_or((segments / 2).max(2), |c| c.0),
+            radius: sphere.radius.map_or(1.0, |r| r.0),
+        };
+        objects.push(Object {
+            name: object
+                .name
+                .clone()
+                .unwrap_or_else(|| format!("object {}", index + 1)),
+            mesh,
+            material,
+            shading: match object.shading {
+                Some(ShadingFile::Gouraud) => ShadingMethod::Gouraud,
+                Some(ShadingFile::Phong) | None => ShadingMethod::Phong,
+            },
+            clamp_vertex_shades: object.clamp_vertex_shades,
+            two_sided: object.two_sided,
+        });
+    }
+
+    Ok(Scene {
+        path: None,
+        image,
+        camera,
+        ambient,
+        lights,
+        objects,
+    })
+}
+
+fn parse_camera(file: &CameraFile, at: &Locator) -> Result<Camera, SceneError> {
+    let defaults = Camera::default();
+    let camera = Camera {
+        eye: file.eye.map_or(defaults.eye, vec3),
+        target: file.target.map_or(defaults.target, vec3),
+        up: file.up.map_or(defaults.up, vec3),
+        fov_y_deg: file
+            .fov_y_deg
+            .as_ref()
+            .map_or(defaults.fov_y_deg, |f| f.get_ref().0),
+        near: file.near.map_or(defaults.near, |n| n.0),
+        far: file.far.as_ref().map_or(defaults.far, |f| f.get_ref().0),
+    };
+    if let Some(fov) = &file.fov_y_deg
+        && !(fov.get_ref().0 > 0.0 && fov.get_ref().0 < 180.0)
+    {
+        return Err(at.error(
+            Some(fov.span()),
+            "fov_y_deg must be between 0 and 180 degrees",
+        ));
+    }
+    if camera.far <= camera.near {
+        let span = file.far.as_ref().map(|f| f.span());
+        return Err(at.error(
+            span,
+            format!(
+                "camera: far ({}) must be greater than near ({})",
+                camera.far, camera.near
+            ),
+        ));
+    }
+    let forward = camera.target - camera.eye;
+    if forward.length() == 0.0 {
+        return Err(at.error(
+            None,
+            "camera: eye and target are the same point, so there is no view direction",
+        ));
+    }
+    if forward.normalize().cross(camera.up).length() < 1e-9 {
+        return Err(at.error(
+            None,
+            "camera: up is zero or parallel to the view direction (target − eye)",
+        ));
+    }
+    Ok(camera)
+}
+
+fn parse_light(file: &LightFile, at: &Locator) -> Result<Light, SceneError> {
+    let kind = match file.kind.get_ref() {
+        LightKindFile::Directional => LightKind::Directional,
+        LightKindFile::Point => LightKind::Point,
+        LightKindFile::Spot => LightKind::Spot,
+    };
+    let name = kind.name();
+    let kind_span = Some(file.kind.span());
+    let mut light = Light::new(kind);
+    if let Some(intensity) = file.intensity {
+        light.intensity = color(intensity);
+    }
+    let refuse = |present: bool, span: Option<Range<usize>>, key: &str| -> Result<(), SceneError> {
+        if present {
+            Err(at.error(span, format!("a {name} light has no `{key}`")))
+        } else {
+            Ok(())
+        }
+    };
+
+    let needs_position = kind != LightKind::Directional;
+    let needs_direction = kind != LightKind::Point;
+    match &file.position {
+        Some(p) if needs_position => light.position = vec3(*p.get_ref()),
+        Some(p) => refuse(true, Some(p.span()), "position")?,
+        None if needs_position => {
+            return Err(at.error(kind_span, format!("a {name} light needs a `position`")));
+        }
+        None => {}
+    }
+    match &file.direction {
+        Some(d) if needs_direction => {
+            let v = vec3(*d.get_ref());
+            if v.length() == 0.0 {
+                return Err(at.error(Some(d.span()), "direction must not be the zero vector"));
+            }
+            light.direction = v.normalize();
+        }
+        Some(d) => refuse(true, Some(d.span()), "direction")?,
+        None if needs_direction => {
+            return Err(at.error(kind_span, format!("a {name} light needs a `direction`")));
+        }
+        None => {}
+    }
+    if let Some(a) = &file.attenuation {
+        refuse(
+            kind == LightKind::Directional,
+            Some(a.span()),
+            "attenuation",
+        )?;
+        light.attenuation = color(*a.get_ref());
+        if light.attenuation == DVec3::ZERO {
+            return Err(at.error(Some(a.span()), "attenuation [c, l, q] must not be all zero"));
+        }
+    }
+    let is_spot = kind == LightKind::Spot;
+    if let Some(c) = &file.cutoff_deg {
+        refuse(!is_spot, Some(c.span()), "cutoff_deg")?;
+        if !(0.0..=90.0).contains(&c.get_ref().0) {
+            return Err(at.error(
+                Some(c.span()),
+                "cutoff_deg must be between 0 and 90 degrees",
+            ));
+        }
+        light.cutoff_deg = c.get_ref().0;
+    }
+    light.inner_deg = light.cutoff_deg;
+    if let Some(i) = &file.inner_deg {
+        refuse(!is_spot, Some(i.span()), "inner_deg")?;
+        if !(0.0..=light.cutoff_deg).contains(&i.get_ref().0) {
+            return Err(at.error(Some(i.span()), "inner_deg must be between 0 and cutoff_deg"));
+        }
+        light.inner_deg = i.get_ref().0;
+    }
+    if let Some(e) = file.exponent {
+        refuse(!is_spot, kind_span, "exponent")?;
+        light.exponent = e.0;
+    }
+    Ok(light)
+}
+
+fn parse_material(file: &MaterialFile) -> Material {
+    let defaults = Material::default();
+    Material {
+        ka: file.ka.map_or(defaults.ka, color),
+        kd: file.kd.map_or(defaults.kd, color),
+        ks: file.ks.map_or(defaults.ks, color),
+        emission: file.emission.map_or(defaults.emission, color),
+        shininess: file.shininess.map_or(defaults.shininess, |n| n.0),
+        specular: match file.specular {
+            Some(SpecularFile::Blinn) => SpecularModel::Blinn,
+            Some(SpecularFile::Phong) | None => SpecularModel::Phong,
+        },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn err(text: &str) -> SceneError {
+        parse(text, Path::new("t.toml")).expect_err("should fail")
+    }
+
+    #[test]
+    fn the_example_of_the_issue_parses() {
+        let text =
+            std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/sphere.toml"))
+                .unwrap();
+        let scene = parse(&text, Path::new("sphere.toml")).unwrap();
+        assert_eq!(scene.lights.len(), 2);
+        assert_eq!(
+            scene.objects[0].mesh,
+            MeshSource::Sphere {
+                segments: 64,
+                rings: 32,
+                radius: 1.0
+            }
+        );
+        assert_eq!(scene.objects[0].material.shininess, 32.0);
+    }
+
+    #[test]
+    fn unknown_key_names_line_and_column() {
+        let e = err("[image]\nwidth = 4\nwidht = 5\n");
+        assert_eq!(e.location, Some((3, 1)));
+        assert!(e.message.contains("unknown field `widht`"), "{e}");
+    }
+
+    #[test]
+    fn nan_and_negative_sizes_are_refused_where_they_stand() {
+        let e = err("[camera]\neye = [0, nan, 3]\n");
+        assert_eq!(e.location.map(|l| l.0), Some(2));
+        assert!(e.message.contains("finite"), "{e}");
+        let e = err("[image]\nwidth = 0\n");
+        assert!(e.message.contains("at least 1"), "{e}");
+    }
+
+    #[test]
+    fn unknown_material_lists_the_defined_ones() {
+        let e = err("[materials.red]\n[[objects]]\nmesh = { sphere = {} }\nmaterial = \"blue\"\n");
+        assert_eq!(e.location, Some((4, 12)));
+        assert!(
+            e.message
+                .contains("unknown material \"blue\" (defined: red)"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn too_many_lights_names_the_limit() {
+        let light = "[[lights]]\nkind = \"directional\"\ndirection = [0, 0, -1]\n";
+        let e = err(&light.repeat(MAX_LIGHTS + 1));
+        assert!(e.message.contains("at most 16"), "{e}");
+    }
+
+    #[test]
+    fn degenerate_camera_is_an_error() {
+        assert!(
+            err("[camera]\neye = [0, 0, 0]\ntarget = [0, 0, 0]\n")
+                .message
+                .contains("same point")
+        );
+        assert!(
+            err("[camera]\neye = [0, 2, 0]\nup = [0, 1, 0]\n")
+                .message
+                .contains("parallel")
+        );
+    }
+}

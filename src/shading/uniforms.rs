@@ -1,0 +1,229 @@
+//! `#[repr(C)]` mirrors of the uniform blocks in `shaders/interface.glsl` (std140 layout).
+//!
+//! The offsets are checked twice: at compile time below against the std140 rules written out by
+//! hand, and in `tests/interface.rs` against the layout naga computed from the shaders themselves.
+
+use std::mem::{offset_of, size_of};
+
+use bytemuck::{Pod, Zeroable};
+use glam::{DMat4, DVec3};
+
+use super::{LightKind, MAX_LIGHTS, Material, SpecularModel, ViewLight};
+
+/// `Light` in `interface.glsl`: 96 bytes per array element.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct LightBlock {
+    pub position: [f32; 4],
+    pub direction: [f32; 4],
+    pub intensity: [f32; 4],
+    pub attenuation: [f32; 4],
+    /// cos(cutoff), cos(inner edge), exponent, unused.
+    pub spot: [f32; 4],
+    pub kind: i32,
+    pub _pad: [i32; 3],
+}
+
+/// The `Frame` block (set 0, binding 0).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct FrameBlock {
+    /// Column-major view → clip matrix.
+    pub projection: [f32; 16],
+    pub ambient: [f32; 4],
+    pub light_count: i32,
+    pub _pad: [i32; 3],
+    pub lights: [LightBlock; MAX_LIGHTS],
+}
+
+/// The `Object` block (set 1, binding 0).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct ObjectBlock {
+    pub model_view: [f32; 16],
+    pub normal_matrix: [f32; 16],
+    pub clamp_vertex_shades: i32,
+    pub two_sided: i32,
+    pub _pad: [i32; 2],
+}
+
+/// The `Material` block (set 1, binding 1).
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Pod, Zeroable)]
+pub struct MaterialBlock {
+    pub ka: [f32; 4],
+    pub kd: [f32; 4],
+    pub ks: [f32; 4],
+    pub emission: [f32; 4],
+    pub shininess: f32,
+    pub specular_model: i32,
+    pub _pad: [i32; 2],
+}
+
+// std140 by hand: vec4 and mat4 columns align to 16, an array of structs has a 16-aligned stride,
+// scalars align to 4, and a block's size rounds up to 16.
+const _: () = {
+    assert!(offset_of!(LightBlock, direction) == 16);
+    assert!(offset_of!(LightBlock, spot) == 64);
+    assert!(offset_of!(LightBlock, kind) == 80);
+    assert!(size_of::<LightBlock>() == 96);
+    assert!(offset_of!(FrameBlock, ambient) == 64);
+    assert!(offset_of!(FrameBlock, light_count) == 80);
+    assert!(offset_of!(FrameBlock, lights) == 96);
+    assert!(size_of::<FrameBlock>() == 96 + 96 * MAX_LIGHTS);
+    assert!(offset_of!(ObjectBlock, normal_matrix) == 64);
+    assert!(offset_of!(ObjectBlock, clamp_vertex_shades) == 128);
+    assert!(offset_of!(ObjectBlock, two_sided) == 132);
+    assert!(size_of::<ObjectBlock>() == 144);
+    assert!(offset_of!(MaterialBlock, emission) == 48);
+    assert!(offset_of!(MaterialBlock, shininess) == 64);
+    assert!(offset_of!(MaterialBlock, specular_model) == 68);
+    assert!(size_of::<MaterialBlock>() == 80);
+};
+
+/// (member path, offset, size) of every mirror, written like build.rs's `BLOCK_LAYOUTS`.
+pub fn mirror_layouts() -> Vec<(&'static str, &'static str, u32, u32)> {
+    macro_rules! member {
+        ($block:literal, $ty:ty, $field:ident, $fty:ty) => {
+            (
+                $block,
+                stringify!($field),
+                offset_of!($ty, $field) as u32,
+                size_of::<$fty>() as u32,
+            )
+        };
+    }
+    vec![
+        ("Frame", "", 0, size_of::<FrameBlock>() as u32),
+        member!("Frame", FrameBlock, projection, [f32; 16]),
+        member!("Frame", FrameBlock, ambient, [f32; 4]),
+        member!("Frame", FrameBlock, light_count, i32),
+        member!("Frame", FrameBlock, lights, [LightBlock; MAX_LIGHTS]),
+        (
+            "Frame",
+            "lights[].position",
+            offset_of!(LightBlock, position) as u32,
+            16,
+        ),
+        (
+            "Frame",
+            "lights[].direction",
+            offset_of!(LightBlock, direction) as u32,
+            16,
+        ),
+        (
+            "Frame",
+            "lights[].intensity",
+            offset_of!(LightBlock, intensity) as u32,
+            16,
+        ),
+        (
+            "Frame",
+            "lights[].attenuation",
+            offset_of!(LightBlock, attenuation) as u32,
+            16,
+        ),
+        (
+            "Frame",
+            "lights[].spot",
+            offset_of!(LightBlock, spot) as u32,
+            16,
+        ),
+        (
+            "Frame",
+            "lights[].kind",
+            offset_of!(LightBlock, kind) as u32,
+            4,
+        ),
+        ("Material", "", 0, size_of::<MaterialBlock>() as u32),
+        member!("Material", MaterialBlock, ka, [f32; 4]),
+        member!("Material", MaterialBlock, kd, [f32; 4]),
+        member!("Material", MaterialBlock, ks, [f32; 4]),
+        member!("Material", MaterialBlock, emission, [f32; 4]),
+        member!("Material", MaterialBlock, shininess, f32),
+        member!("Material", MaterialBlock, specular_model, i32),
+        ("Object", "", 0, size_of::<ObjectBlock>() as u32),
+        member!("Object", ObjectBlock, model_view, [f32; 16]),
+        member!("Object", ObjectBlock, normal_matrix, [f32; 16]),
+        member!("Object", ObjectBlock, clamp_vertex_shades, i32),
+        member!("Object", ObjectBlock, two_sided, i32),
+    ]
+}
+
+fn vec4(v: DVec3, w: f32) -> [f32; 4] {
+    [v.x as f32, v.y as f32, v.z as f32, w]
+}
+
+fn mat4(m: &DMat4) -> [f32; 16] {
+    m.as_mat4().to_cols_array()
+}
+
+impl LightBlock {
+    pub fn new(light: &ViewLight) -> Self {
+        LightBlock {
+            position: vec4(light.position, 1.0),
+            direction: vec4(light.direction, 0.0),
+            intensity: vec4(light.intensity, 0.0),
+            attenuation: vec4(light.attenuation, 0.0),
+            spot: [
+                light.cos_cutoff as f32,
+                light.cos_inner as f32,
+                light.exponent as f32,
+                0.0,
+            ],
+            kind: match light.kind {
+                LightKind::Directional => 0,
+                LightKind::Point => 1,
+                LightKind::Spot => 2,
+            },
+            _pad: [0; 3],
+        }
+    }
+}
+
+impl FrameBlock {
+    /// The frame's uniforms; `lights` must hold at most [`MAX_LIGHTS`] (the scene checks it).
+    pub fn new(projection: &DMat4, ambient: DVec3, lights: &[ViewLight]) -> Self {
+        let mut blocks = [LightBlock::default(); MAX_LIGHTS];
+        for (block, light) in blocks.iter_mut().zip(lights) {
+            *block = LightBlock::new(light);
+        }
+        FrameBlock {
+            projection: mat4(projection),
+            ambient: vec4(ambient, 0.0),
+            light_count: lights.len().min(MAX_LIGHTS) as i32,
+            _pad: [0; 3],
+            lights: blocks,
+        }
+    }
+}
+
+impl ObjectBlock {
+    /// `model_view` in f64; the normal matrix is its inverse transpose, also computed in f64.
+    pub fn new(model_view: &DMat4, clamp_vertex_shades: bool, two_sided: bool) -> Self {
+        ObjectBlock {
+            model_view: mat4(model_view),
+            normal_matrix: mat4(&model_view.inverse().transpose()),
+            clamp_vertex_shades: clamp_vertex_shades as i32,
+            two_sided: two_sided as i32,
+            _pad: [0; 2],
+        }
+    }
+}
+
+impl MaterialBlock {
+    pub fn new(material: &Material) -> Self {
+        MaterialBlock {
+            ka: vec4(material.ka, 0.0),
+            kd: vec4(material.kd, 0.0),
+            ks: vec4(material.ks, 0.0),
+            emission: vec4(material.emission, 0.0),
+            shininess: material.shininess as f32,
+            specular_model: match material.specular {
+                SpecularModel::Phong => 0,
+                SpecularModel::Blinn => 1,
+            },
+            _pad: [0; 2],
+        }
+    }
+}
