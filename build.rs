@@ -32,8 +32,11 @@ struct Expanded {
 }
 
 fn main() {
-    let shader_dir = PathBuf::from("shaders");
-    println!("cargo:rerun-if-changed=shaders");
+    // VKSHADE_SHADER_DIR lets a test run this script on a folder of broken shaders.
+    println!("cargo:rerun-if-env-changed=VKSHADE_SHADER_DIR");
+    let shader_dir =
+        PathBuf::from(std::env::var_os("VKSHADE_SHADER_DIR").unwrap_or_else(|| "shaders".into()));
+    println!("cargo:rerun-if-changed={}", shader_dir.display());
     let out_dir = PathBuf::from(std::env::var_os("OUT_DIR").expect("cargo sets OUT_DIR"));
     match build_all(&shader_dir, &out_dir) {
         Ok(()) => {}

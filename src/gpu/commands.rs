@@ -16,6 +16,8 @@ pub struct CommandRecorder {
     pool: vk::CommandPool,
     pub(crate) buffer: vk::CommandBuffer,
     fence: vk::Fence,
+    /// A submission whose fence has not been seen signalled (only after a failed wait).
+    pending: bool,
     device: Arc<Device>,
 }
 
@@ -47,6 +49,7 @@ impl CommandRecorder {
                     pool,
                     buffer,
                     fence,
+                    pending: false,
                     device: device.clone(),
                 }),
                 Err(e) => {
@@ -63,6 +66,13 @@ impl CommandRecorder {
         record: impl FnOnce(&ash::Device, vk::CommandBuffer),
     ) -> Result<(), GpuError> {
         let d = &self.device.raw;
+        if self.pending {
+            // The last submission never finished: the buffer may still be in use.
+            return Err(GpuError::Timeout(
+                GPU_TIMEOUT.as_secs(),
+                "an earlier submission",
+            ));
+        }
         // SAFETY: the previous submission was waited for, so the buffer is not pending.
         unsafe {
             d.reset_command_buffer(self.buffer, vk::CommandBufferResetFlags::empty())
@@ -78,8 +88,12 @@ impl CommandRecorder {
             d.reset_fences(&[self.fence]).vk("vkResetFences")?;
             d.queue_submit2(self.device.queue, &submit, self.fence)
                 .vk("vkQueueSubmit2")?;
+            self.pending = true;
             match d.wait_for_fences(&[self.fence], true, GPU_TIMEOUT.as_nanos() as u64) {
-                Ok(()) => Ok(()),
+                Ok(()) => {
+                    self.pending = false;
+                    Ok(())
+                }
                 Err(vk::Result::TIMEOUT) => {
                     Err(GpuError::Timeout(GPU_TIMEOUT.as_secs(), "vkWaitForFences"))
                 }
@@ -96,10 +110,13 @@ impl Drop for CommandRecorder {
     fn drop(&mut self) {
         // SAFETY: wait for anything still pending, then the buffer goes with its pool.
         unsafe {
-            let _ =
-                self.device
+            if self.pending {
+                let timeout = GPU_TIMEOUT.as_nanos() as u64;
+                let _ = self
+                    .device
                     .raw
-                    .wait_for_fences(&[self.fence], true, GPU_TIMEOUT.as_nanos() as u64);
+                    .wait_for_fences(&[self.fence], true, timeout);
+            }
             self.device.raw.destroy_fence(self.fence, None);
             self.device.raw.destroy_command_pool(self.pool, None);
         }

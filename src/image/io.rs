@@ -43,6 +43,16 @@ fn write_atomically(
     temp.as_file_mut()
         .sync_all()
         .map_err(|e| io_error(path, e))?;
+    // Temporary files are private (0600); an image is an ordinary file, so it keeps the mode of
+    // the file it replaces, or gets 0644.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let mode = std::fs::metadata(path).map_or(0o644, |m| m.permissions().mode());
+        temp.as_file()
+            .set_permissions(std::fs::Permissions::from_mode(mode))
+            .map_err(|e| io_error(path, e))?;
+    }
     temp.persist(path).map_err(|e| io_error(path, e.error))?;
     Ok(())
 }

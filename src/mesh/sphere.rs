@@ -92,9 +92,9 @@ mod tests {
 
     #[test]
     fn vertex_one_is_where_the_formula_puts_it() {
-        // i = 1, j = 1 on S = 4, R = 2: θ = π/2, φ = π/2 → (1, 0, 0).
+        // i = 1, j = 1 on S = 4, R = 2: a = 1·5 + 1 = 6, θ = π/2, φ = π/2 → (1, 0, 0).
         let m = uv_sphere(4, 2, 1.0);
-        let p = m.positions[5];
+        let p = m.positions[6];
         assert!((p[0] - 1.0).abs() < 1e-6 && p[1].abs() < 1e-6 && p[2].abs() < 1e-6);
     }
 }

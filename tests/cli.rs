@@ -1,0 +1,379 @@
+//! The command line as a user meets it: successful renders, `info`, and every kind of bad input
+//! (one line on stderr, the right exit code, no output file created or clobbered).
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use common::{LAVAPIPE_ICD, repo_path};
+
+fn vkshade() -> Command {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_vkshade"));
+    command
+        .env("VK_ICD_FILENAMES", LAVAPIPE_ICD)
+        .env("VKSHADE_VALIDATION", "1");
+    command
+}
+
+fn run(command: &mut Command) -> Output {
+    command.output().expect("run vkshade")
+}
+
+fn stderr(out: &Output) -> String {
+    String::from_utf8_lossy(&out.stderr).into_owned()
+}
+
+fn example() -> PathBuf {
+    repo_path("scenes/sphere.toml")
+}
+
+/// A scene file with `text` in a fresh temporary folder, and a path for the output beside it.
+fn scene_file(text: &str) -> (tempfile::TempDir, PathBuf, PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("bad.toml");
+    std::fs::write(&scene, text).unwrap();
+    let out = dir.path().join("out.png");
+    (dir, scene, out)
+}
+
+/// Asserts exit code 1, exactly one line on stderr containing every one of `expected`, and no
+/// output file.
+fn assert_fails(out: &Output, output_file: &Path, expected: &[&str]) {
+    let err = stderr(out);
+    assert_eq!(out.status.code(), Some(1), "exit code; stderr: {err}");
+    assert_eq!(
+        err.trim_end().lines().count(),
+        1,
+        "one line expected, got:\n{err}"
+    );
+    for e in expected {
+        assert!(err.contains(e), "stderr should contain {e:?}: {err}");
+    }
+    assert!(!err.contains("panicked"), "{err}");
+    assert!(
+        !output_file.exists(),
+        "{} should not exist",
+        output_file.display()
+    );
+}
+
+#[test]
+fn renders_a_png_with_metadata() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sphere.png");
+    let result = run(vkshade()
+        .arg("render")
+        .arg(example())
+        .arg("-o")
+        .arg(&out)
+        .args(["--width", "96", "--height", "64"]));
+    assert!(result.status.success(), "{}", stderr(&result));
+    let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(&out).unwrap()));
+    let reader = decoder.read_info().unwrap();
+    let info = reader.info();
+    assert_eq!((info.width, info.height), (96, 64));
+    let text: Vec<(String, String)> = info
+        .uncompressed_latin1_text
+        .iter()
+        .map(|t| (t.keyword.clone(), t.text.clone()))
+        .collect();
+    let get = |k: &str| {
+        text.iter()
+            .find(|t| t.0 == k)
+            .map(|t| t.1.clone())
+            .unwrap_or_default()
+    };
+    assert_eq!(
+        get("Software"),
+        format!("vkshade {}", env!("CARGO_PKG_VERSION"))
+    );
+    assert!(get("Device").contains("llvmpipe"), "{text:?}");
+    assert!(get("Scene").ends_with("sphere.toml"), "{text:?}");
+    // The centre pixel is the lit sphere, not the black background.
+    let image = vkshade::image::read_png(&out).unwrap();
+    assert!(image.at(48, 32)[0] > 100, "{:?}", image.at(48, 32));
+}
+
+#[test]
+fn renders_a_linear_float_exr_with_gouraud_and_the_size_given() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("sphere.exr");
+    let result = run(vkshade()
+        .arg("render")
+        .arg(example())
+        .arg("-o")
+        .arg(&out)
+        .args([
+            "--shading",
+            "gouraud",
+            "--width",
+            "80",
+            "--height",
+            "60",
+            "--quiet",
+        ]));
+    assert!(result.status.success(), "{}", stderr(&result));
+    assert!(
+        result.stderr.is_empty(),
+        "--quiet prints nothing: {}",
+        stderr(&result)
+    );
+    let image = vkshade::image::read_exr(&out).unwrap();
+    assert_eq!((image.width, image.height), (80, 60));
+    assert!(!image.has_non_finite());
+    let centre = image.at(40, 30);
+    assert!(
+        centre[0] > 0.1 && centre[0] < 2.0 && centre[3] == 1.0,
+        "{centre:?}"
+    );
+}
+
+#[test]
+fn info_lists_lavapipe_and_its_limits() {
+    let out = run(vkshade().arg("info"));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(
+        text.contains("llvmpipe") && text.contains("<- used"),
+        "{text}"
+    );
+    assert!(
+        text.contains("maxImageDimension2D") && text.contains("maxPushConstantsSize"),
+        "{text}"
+    );
+    assert!(text.contains("Validation layer: on"), "{text}");
+}
+
+#[test]
+fn help_explains_the_exit_codes() {
+    let out = run(vkshade().args(["render", "--help"]));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success());
+    assert!(
+        text.contains("Exit codes") && text.contains(".exr") && text.contains("--shading"),
+        "{text}"
+    );
+}
+
+#[test]
+fn missing_and_unreadable_scenes() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out.png");
+    let missing = dir.path().join("nope.toml");
+    let result = run(vkshade().arg("render").arg(&missing).arg("-o").arg(&out));
+    assert_fails(
+        &result,
+        &out,
+        &["nope.toml", "cannot read the scene", "No such file"],
+    );
+    let result = run(vkshade().arg("render").arg(dir.path()).arg("-o").arg(&out));
+    assert_fails(&result, &out, &["cannot read the scene"]);
+    std::fs::write(dir.path().join("binary.toml"), [0xff, 0xfe, 0x00]).unwrap();
+    let result = run(vkshade()
+        .arg("render")
+        .arg(dir.path().join("binary.toml"))
+        .arg("-o")
+        .arg(&out));
+    assert_fails(&result, &out, &["binary.toml", "not UTF-8"]);
+}
+
+/// Each bad scene with the error it must produce (file:line:col and the words of the message).
+#[test]
+fn bad_scenes_name_file_line_and_problem() {
+    let cases: &[(&str, &[&str])] = &[
+        ("[image\nwidth = 4\n", &["bad.toml:1:", "unclosed table"]),
+        (
+            "[image]\nwidth = 64\nwidht = 64\n",
+            &["bad.toml:3:1", "unknown field `widht`"],
+        ),
+        (
+            "[image]\nwidth = \"big\"\n",
+            &["bad.toml:2:9", "invalid type"],
+        ),
+        ("[image]\nwidth = 0\n", &["bad.toml:2:9", "at least 1"]),
+        ("[image]\nheight = -3\n", &["bad.toml:2:10", "at least 1"]),
+        ("[camera]\nfov_y_deg = nan\n", &["bad.toml:2:13", "finite"]),
+        (
+            "[camera]\neye = [0.0, 0.0, inf]\n",
+            &["bad.toml:2:", "finite"],
+        ),
+        (
+            "[camera]\neye = [0.0, 0.0]\n",
+            &["bad.toml:2:", "invalid length 2"],
+        ),
+        (
+            "[[objects]]\nmesh = { sphere = {} }\nmaterial = \"gold\"\n",
+            &["bad.toml:3:12", "unknown material \"gold\""],
+        ),
+        (
+            "[[objects]]\nmesh = { sphere = { segments = 2 } }\n",
+            &["bad.toml:2:", "at least 3"],
+        ),
+        (
+            "[[objects]]\nmesh = { cone = {} }\n",
+            &["bad.toml:2:", "unknown variant `cone`"],
+        ),
+        (
+            "[[objects]]\nmesh = { sphere = {} }\nshading = \"toon\"\n",
+            &["bad.toml:3:", "unknown variant `toon`"],
+        ),
+        (
+            "[[lights]]\nkind = \"point\"\n",
+            &["bad.toml:2:8", "needs a `position`"],
+        ),
+        (
+            "[[lights]]\nkind = \"directional\"\ndirection = [0, 0, 0]\n",
+            &["bad.toml:3:", "zero vector"],
+        ),
+        (
+            "[[lights]]\nkind = \"point\"\nposition = [0, 0, 1]\nintensity = [-1, 0, 0]\n",
+            &["bad.toml:4:", "negative"],
+        ),
+        (
+            "[materials.m]\nshininess = -1\n",
+            &["bad.toml:2:", "negative"],
+        ),
+        (
+            "[camera]\nnear = 2.0\nfar = 1.0\n",
+            &["bad.toml:3:", "far (1) must be greater than near (2)"],
+        ),
+        (
+            "[camera]\neye = [1, 1, 1]\ntarget = [1, 1, 1]\n",
+            &["bad.toml", "same point"],
+        ),
+    ];
+    for (text, expected) in cases {
+        let (_dir, scene, out) = scene_file(text);
+        let result = run(vkshade().arg("render").arg(&scene).arg("-o").arg(&out));
+        assert_fails(&result, &out, expected);
+    }
+}
+
+#[test]
+fn an_image_larger_than_the_device_allows_is_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("huge.png");
+    let result = run(vkshade()
+        .arg("render")
+        .arg(example())
+        .arg("-o")
+        .arg(&out)
+        .args(["--width", "20000"]));
+    assert_fails(
+        &result,
+        &out,
+        &["20000x512", "larger than this device allows", "16384"],
+    );
+}
+
+#[test]
+fn no_loader_and_no_device_say_how_to_install_lavapipe() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out.png");
+    let result = run(vkshade()
+        .env(
+            "VKSHADE_VULKAN_LIBRARY",
+            dir.path().join("libvulkan-missing.so"),
+        )
+        .arg("render")
+        .arg(example())
+        .arg("-o")
+        .arg(&out));
+    assert_fails(
+        &result,
+        &out,
+        &[
+            "Vulkan loader",
+            "apt-get install libvulkan1 mesa-vulkan-drivers",
+        ],
+    );
+    let result = run(vkshade()
+        .env("VK_ICD_FILENAMES", dir.path().join("no-driver.json"))
+        .env_remove("VKSHADE_VALIDATION")
+        .arg("render")
+        .arg(example())
+        .arg("-o")
+        .arg(&out));
+    assert_fails(
+        &result,
+        &out,
+        &["no Vulkan device", "apt-get install mesa-vulkan-drivers"],
+    );
+    let result = run(vkshade()
+        .arg("render")
+        .arg(example())
+        .arg("-o")
+        .arg(&out)
+        .args(["--device", "voodoo"]));
+    assert_fails(&result, &out, &["\"voodoo\"", "llvmpipe"]);
+}
+
+#[test]
+fn a_failed_render_leaves_an_existing_output_untouched() {
+    let (_dir, scene, out) = scene_file("[image]\nwidth = 0\n");
+    std::fs::write(&out, b"precious").unwrap();
+    let result = run(vkshade().arg("render").arg(&scene).arg("-o").arg(&out));
+    assert_eq!(result.status.code(), Some(1));
+    assert_eq!(std::fs::read(&out).unwrap(), b"precious");
+    let leftovers: Vec<_> = std::fs::read_dir(out.parent().unwrap())
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().ends_with(".tmp"))
+        .collect();
+    assert!(
+        leftovers.is_empty(),
+        "temporary files left behind: {leftovers:?}"
+    );
+}
+
+#[test]
+fn a_missing_output_folder_is_an_error_before_rendering() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("no/such/folder/out.png");
+    let result = run(vkshade().arg("render").arg(example()).arg("-o").arg(&out));
+    assert_fails(&result, &out, &["does not exist"]);
+}
+
+#[test]
+fn usage_errors_exit_with_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out.png");
+    let cases: Vec<Vec<String>> = vec![
+        vec!["render".into(), "--frobnicate".into()],
+        vec!["render".into(), example().display().to_string()],
+        vec![
+            "render".into(),
+            example().display().to_string(),
+            "-o".into(),
+            dir.path().join("out.jpg").display().to_string(),
+        ],
+        vec![
+            "render".into(),
+            example().display().to_string(),
+            "-o".into(),
+            out.display().to_string(),
+            "--width".into(),
+            "0".into(),
+        ],
+        vec![
+            "render".into(),
+            example().display().to_string(),
+            "-o".into(),
+            out.display().to_string(),
+            "--shading".into(),
+            "flat".into(),
+        ],
+        vec!["paint".into()],
+    ];
+    for args in cases {
+        let result = run(vkshade().args(&args));
+        assert_eq!(
+            result.status.code(),
+            Some(2),
+            "{args:?}: {}",
+            stderr(&result)
+        );
+        assert!(!out.exists());
+    }
+}

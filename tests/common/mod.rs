@@ -1,0 +1,175 @@
+//! Shared by the integration tests: one renderer on lavapipe with validation on, scene helpers,
+//! and the golden-image harness.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::sync::{Mutex, MutexGuard, OnceLock};
+
+use vkshade::gpu::{Device, InstanceOptions};
+use vkshade::image::compare::{self, Stats, Tolerance};
+use vkshade::image::{FloatImage, Srgb8Image, read_exr, read_png, write_exr, write_png};
+use vkshade::render::Renderer;
+use vkshade::scene::Scene;
+use vkshade::shading::ShadingMethod;
+
+/// lavapipe's ICD manifest on Debian/Ubuntu.
+pub const LAVAPIPE_ICD: &str = "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json";
+
+pub fn repo_path(relative: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(relative)
+}
+
+/// The test binary's renderer: lavapipe, validation on (messages kept, not printed).
+/// Tests share it; lavapipe already spreads one frame over every core.
+pub fn renderer() -> MutexGuard<'static, Renderer> {
+    static RENDERER: OnceLock<Mutex<Renderer>> = OnceLock::new();
+    let renderer = RENDERER.get_or_init(|| {
+        let options = InstanceOptions {
+            validation: true,
+            echo_validation: false,
+        };
+        let device = Device::open(&options, Some("llvmpipe"))
+            .expect("lavapipe (mesa-vulkan-drivers) is needed for the tests");
+        assert!(
+            device.instance.validating(),
+            "the tests need the validation layer (apt-get install vulkan-validationlayers)"
+        );
+        Mutex::new(Renderer::new(&device).expect("renderer"))
+    });
+    // A test that panicked while holding the lock left the renderer intact.
+    renderer.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// Fails the calling test if the validation layer said anything during `work`.
+fn validated<T>(renderer: &mut Renderer, work: impl FnOnce(&mut Renderer) -> T) -> T {
+    let before = renderer.device().instance.validation_log().messages().len();
+    let result = work(renderer);
+    let messages = renderer.device().instance.validation_log().messages();
+    let new: Vec<_> = messages[before..].to_vec();
+    assert!(new.is_empty(), "validation reported:\n{}", new.join("\n"));
+    result
+}
+
+pub fn render_float(scene: &Scene) -> FloatImage {
+    let mut r = renderer();
+    validated(&mut r, |r| r.render_float(scene).expect("render"))
+}
+
+pub fn render_srgb8(scene: &Scene) -> Srgb8Image {
+    let mut r = renderer();
+    validated(&mut r, |r| r.render_srgb8(scene).expect("render"))
+}
+
+/// The example scene (scenes/sphere.toml) with the given tessellation, method and size.
+pub fn example_sphere(segments: u32, method: ShadingMethod, size: u32) -> Scene {
+    let mut scene = Scene::load(repo_path("scenes/sphere.toml")).expect("example scene");
+    scene.override_with(Some(method), Some(size), Some(size));
+    for object in &mut scene.objects {
+        object.mesh = vkshade::scene::MeshSource::Sphere {
+            segments,
+            rings: (segments / 2).max(2),
+            radius: 1.0,
+        };
+    }
+    scene
+}
+
+/// Rec. 709 luminance of a linear pixel.
+pub fn luminance(p: [f32; 4]) -> f64 {
+    0.2126 * f64::from(p[0]) + 0.7152 * f64::from(p[1]) + 0.0722 * f64::from(p[2])
+}
+
+/// Where the harness writes what a failing comparison produced.
+fn failure_dir() -> PathBuf {
+    let dir = repo_path("target/golden-failures");
+    std::fs::create_dir_all(&dir).expect("create target/golden-failures");
+    dir
+}
+
+fn blessing() -> bool {
+    std::env::var("VKSHADE_BLESS").is_ok_and(|v| v == "1")
+}
+
+/// Compares `actual` with `tests/golden/<name>.exr` (a missing golden fails; `VKSHADE_BLESS=1`
+/// writes it). On a mismatch, writes `<name>-actual.exr` and `<name>-difference.png` under
+/// `target/golden-failures/` and fails with the figures.
+pub fn check_golden_float(name: &str, actual: &FloatImage) {
+    let golden = repo_path(&format!("tests/golden/{name}.exr"));
+    if blessing() {
+        write_exr(&golden, actual).expect("bless");
+        return;
+    }
+    assert!(
+        golden.exists(),
+        "missing golden {} (run with VKSHADE_BLESS=1 to create it)",
+        golden.display()
+    );
+    let expected = read_exr(&golden).expect("read golden");
+    judge(name, &expected, actual, Tolerance::FLOAT, 0.1, || {
+        let path = failure_dir().join(format!("{name}-actual.exr"));
+        write_exr(&path, actual).expect("write actual");
+        path
+    });
+}
+
+/// Like [`check_golden_float`] for 8-bit sRGB images and `tests/golden/<name>.png`, compared in
+/// units of the encoded value.
+pub fn check_golden_srgb8(name: &str, actual: &Srgb8Image) {
+    let golden = repo_path(&format!("tests/golden/{name}.png"));
+    if blessing() {
+        write_png(&golden, actual, &[]).expect("bless");
+        return;
+    }
+    assert!(
+        golden.exists(),
+        "missing golden {} (run with VKSHADE_BLESS=1 to create it)",
+        golden.display()
+    );
+    let expected = read_png(&golden).expect("read golden");
+    judge(
+        name,
+        &expected.to_unit_float(),
+        &actual.to_unit_float(),
+        Tolerance::SRGB8,
+        0.1,
+        || {
+            let path = failure_dir().join(format!("{name}-actual.png"));
+            write_png(&path, actual, &[]).expect("write actual");
+            path
+        },
+    );
+}
+
+fn judge(
+    name: &str,
+    expected: &FloatImage,
+    actual: &FloatImage,
+    tolerance: Tolerance,
+    heatmap_scale: f64,
+    write_actual: impl FnOnce() -> PathBuf,
+) {
+    let stats: Result<Stats, _> =
+        compare::compare(expected, actual, tolerance.threshold, |_, _| true);
+    let ok = stats.as_ref().is_ok_and(|s| tolerance.accepts(s));
+    if ok {
+        return;
+    }
+    let actual_path = write_actual();
+    let mut message = format!(
+        "{name}: the image differs from its golden\n  actual: {}",
+        actual_path.display()
+    );
+    match stats {
+        Ok(stats) => {
+            let diff_path = failure_dir().join(format!("{name}-difference.png"));
+            let heatmap = compare::heatmap(expected, actual, heatmap_scale).expect("same size");
+            write_png(&diff_path, &heatmap, &[]).expect("write heatmap");
+            message += &format!(
+                "\n  difference: {}\n  {stats}\n  tolerance: {tolerance:?}",
+                diff_path.display()
+            );
+        }
+        Err(mismatch) => message += &format!("\n  {mismatch}"),
+    }
+    panic!("{message}");
+}

@@ -1,0 +1,53 @@
+//! Golden images of the example sphere: both pipelines, a coarse (S = 12) and a fine (S = 128)
+//! tessellation, each as a float render and as the 8-bit sRGB image a user gets as PNG.
+//! Tolerances: `Tolerance::FLOAT` and `Tolerance::SRGB8` (README, "Golden images").
+
+mod common;
+
+use common::{check_golden_float, check_golden_srgb8, example_sphere, render_float, render_srgb8};
+use vkshade::shading::ShadingMethod;
+
+const SIZE: u32 = 128;
+
+fn golden(method: ShadingMethod, segments: u32) {
+    let scene = example_sphere(segments, method, SIZE);
+    let name = format!("sphere_{}_s{segments}", method.name());
+    check_golden_float(&name, &render_float(&scene));
+    check_golden_srgb8(&name, &render_srgb8(&scene));
+}
+
+#[test]
+fn gouraud_coarse() {
+    golden(ShadingMethod::Gouraud, 12);
+}
+
+#[test]
+fn gouraud_fine() {
+    golden(ShadingMethod::Gouraud, 128);
+}
+
+#[test]
+fn phong_coarse() {
+    golden(ShadingMethod::Phong, 12);
+}
+
+#[test]
+fn phong_fine() {
+    golden(ShadingMethod::Phong, 128);
+}
+
+#[test]
+fn the_srgb_image_is_the_encoded_float_image() {
+    // The 8-bit target's hardware sRGB store must agree with encoding the float render on the CPU.
+    let scene = example_sphere(32, ShadingMethod::Phong, 64);
+    let float = render_float(&scene);
+    let srgb = render_srgb8(&scene);
+    let mut worst: f64 = 0.0;
+    for (f, s) in float.pixels.iter().zip(&srgb.pixels) {
+        for c in 0..3 {
+            let encoded = 255.0 * vkshade::image::srgb_encode(f64::from(f[c]));
+            worst = worst.max((encoded - f64::from(s[c])).abs());
+        }
+    }
+    assert!(worst <= 1.0, "the sRGB store is off by {worst} steps");
+}

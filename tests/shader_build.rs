@@ -1,0 +1,118 @@
+//! build.rs as a shader compiler: run the compiled build script on copies of `shaders/` with
+//! deliberate mistakes and check that it fails like a compiler (exit 1, `file:line:col: error:`
+//! naming the original file, also through an include), not with a panic.
+
+use std::path::{Path, PathBuf};
+use std::process::Output;
+
+/// The newest compiled build script of this package (target/<profile>/build/vkshade-*/).
+fn build_script() -> PathBuf {
+    let exe = std::env::current_exe().unwrap();
+    let profile_dir = exe.parent().and_then(Path::parent).unwrap();
+    std::fs::read_dir(profile_dir.join("build"))
+        .unwrap()
+        .filter_map(|e| e.ok())
+        .filter(|e| e.file_name().to_string_lossy().starts_with("vkshade-"))
+        .map(|e| e.path().join("build-script-build"))
+        .filter(|p| p.exists())
+        .max_by_key(|p| p.metadata().and_then(|m| m.modified()).ok())
+        .expect("the compiled build script")
+}
+
+/// A copy of `shaders/` in a temporary folder, with `edit` applied to file `name`.
+fn broken_copy(name: &str, edit: impl Fn(&str) -> String) -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    let shaders = dir.path().join("shaders");
+    std::fs::create_dir(&shaders).unwrap();
+    let source = Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders");
+    for entry in std::fs::read_dir(source).unwrap() {
+        let path = entry.unwrap().path();
+        let text = std::fs::read_to_string(&path).unwrap();
+        let file = path.file_name().unwrap().to_string_lossy().into_owned();
+        let text = if file == name { edit(&text) } else { text };
+        std::fs::write(shaders.join(file), text).unwrap();
+    }
+    std::fs::create_dir(dir.path().join("out")).unwrap();
+    dir
+}
+
+fn compile(dir: &Path) -> Output {
+    std::process::Command::new(build_script())
+        .current_dir(dir)
+        .env("OUT_DIR", dir.join("out"))
+        .env("VKSHADE_SHADER_DIR", "shaders")
+        .output()
+        .unwrap()
+}
+
+fn line_of(text: &str, needle: &str) -> usize {
+    text.lines()
+        .position(|l| l.contains(needle))
+        .expect("needle")
+        + 1
+}
+
+#[test]
+fn intact_shaders_compile() {
+    let dir = broken_copy("none", str::to_string);
+    let out = compile(dir.path());
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(dir.path().join("out/shaders.rs").exists());
+}
+
+#[test]
+fn an_error_in_an_included_file_names_that_file_and_line() {
+    let needle = "return material.ka.rgb * frame.ambient.rgb;";
+    let original = std::fs::read_to_string(
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders/lighting.glsl"),
+    )
+    .unwrap();
+    let line = line_of(&original, needle);
+    let dir = broken_copy("lighting.glsl", |t| {
+        t.replace(needle, "return material.ka.rgb * frame.ambiant.rgb;")
+    });
+    let out = compile(dir.path());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains(&format!("shaders/lighting.glsl:{line}:")),
+        "{err}"
+    );
+    assert!(err.contains("error: Unknown field: ambiant"), "{err}");
+    assert!(
+        err.contains("frame.ambiant.rgb"),
+        "the source line is quoted: {err}"
+    );
+    assert!(!err.contains("panicked"), "{err}");
+    // Reported once, although two stages include the file.
+    assert_eq!(err.matches("Unknown field: ambiant").count(), 1, "{err}");
+}
+
+#[test]
+fn an_error_in_a_stage_file_names_it() {
+    let dir = broken_copy("vertex_lit.frag", |t| {
+        t.replace("out_color = vec4(v_shade, 1.0);", "out_color = v_shade;")
+    });
+    let out = compile(dir.path());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(err.contains("shaders/vertex_lit.frag:"), "{err}");
+}
+
+#[test]
+fn a_missing_include_names_the_including_line() {
+    let dir = broken_copy("fragment_lit.frag", |t| {
+        t.replace("#include \"lighting.glsl\"", "#include \"lightning.glsl\"")
+    });
+    let out = compile(dir.path());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("shaders/fragment_lit.frag:4:1: error: cannot include"),
+        "{err}"
+    );
+}
