@@ -31,6 +31,29 @@ struct Expanded {
     origins: Vec<Origin>,
 }
 
+/// Preprocessor definitions: (name, value).
+type Defines = &'static [(&'static str, &'static str)];
+
+/// Variants compiled from a stage file with preprocessor defines: (module name, stage file, defines).
+/// naga emits no specialization constants, so a variant is a separate module.
+const VARIANTS: &[(&str, &str, Defines)] = &[
+    (
+        "vertex_lit_aov.vert",
+        "vertex_lit.vert",
+        &[("VKSHADE_AOV", "1")],
+    ),
+    (
+        "vertex_lit_aov.frag",
+        "vertex_lit.frag",
+        &[("VKSHADE_AOV", "1")],
+    ),
+    (
+        "fragment_lit_aov.frag",
+        "fragment_lit.frag",
+        &[("VKSHADE_AOV", "1")],
+    ),
+];
+
 fn main() {
     // VKSHADE_SHADER_DIR lets a test run this script on a folder of broken shaders.
     println!("cargo:rerun-if-env-changed=VKSHADE_SHADER_DIR");
@@ -74,18 +97,28 @@ fn build_all(shader_dir: &Path, out_dir: &Path) -> Result<(), String> {
     )
     .unwrap();
     writeln!(table, "pub const SHADERS: &[CompiledShader] = &[").unwrap();
+    // Every stage file as itself, then the variants built from it with preprocessor defines.
+    let mut jobs: Vec<(String, PathBuf, naga::ShaderStage, Defines)> = Vec::new();
     for path in entries.iter() {
         let stage = match path.extension().and_then(|e| e.to_str()) {
             Some("vert") => naga::ShaderStage::Vertex,
             Some("frag") => naga::ShaderStage::Fragment,
             _ => continue,
         };
-        let name = path
+        let file = path
             .file_name()
             .and_then(|n| n.to_str())
             .unwrap_or_default()
             .to_string();
-        match compile(path, stage) {
+        jobs.push((file.clone(), path.clone(), stage, &[]));
+        for (name, source, defines) in VARIANTS {
+            if *source == file {
+                jobs.push((name.to_string(), path.clone(), stage, defines));
+            }
+        }
+    }
+    for (name, path, stage, defines) in &jobs {
+        match compile(path, *stage, defines) {
             Ok((words, module)) => {
                 let spv_path = spv_dir.join(format!("{name}.spv"));
                 let bytes: Vec<u8> = words.iter().flat_map(|w| w.to_le_bytes()).collect();
@@ -103,7 +136,7 @@ fn build_all(shader_dir: &Path, out_dir: &Path) -> Result<(), String> {
                 .unwrap();
                 collect_block_layouts(&module, &mut layouts);
             }
-            // Both stages of a pipeline include the same files: report each error once.
+            // Stages and variants include the same files: report each error once.
             Err(message) if errors.contains(&message) => {}
             Err(message) => errors.push(message),
         }
@@ -135,7 +168,11 @@ fn build_all(shader_dir: &Path, out_dir: &Path) -> Result<(), String> {
 }
 
 /// Expands includes, parses, validates and writes one stage.
-fn compile(path: &Path, stage: naga::ShaderStage) -> Result<(Vec<u32>, naga::Module), String> {
+fn compile(
+    path: &Path,
+    stage: naga::ShaderStage,
+    defines: &[(&str, &str)],
+) -> Result<(Vec<u32>, naga::Module), String> {
     let mut expanded = Expanded {
         text: String::new(),
         origins: Vec::new(),
@@ -143,10 +180,10 @@ fn compile(path: &Path, stage: naga::ShaderStage) -> Result<(Vec<u32>, naga::Mod
     let mut included = Vec::new();
     expand(path, &mut expanded, &mut included, None)?;
 
-    let options = glsl::Options {
-        stage,
-        defines: Default::default(),
-    };
+    let mut options = glsl::Options::from(stage);
+    for (key, value) in defines {
+        options.defines.insert(key.to_string(), value.to_string());
+    }
     let module = glsl::Frontend::default()
         .parse(&options, &expanded.text)
         .map_err(|errors| {

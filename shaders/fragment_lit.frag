@@ -8,10 +8,17 @@ layout(location = 1) in vec3 v_normal;
 
 layout(location = 0) out vec4 out_color;
 
+#ifdef VKSHADE_AOV
+#include "aov_outputs.glsl"
+#endif
+
 void main() {
     vec3 N = normalize(v_normal); // interpolation shortens normals: renormalize
     if (object.two_sided != 0 && !gl_FrontFacing) {
         N = -N; // a back face is lit as seen from its own side
     }
     out_color = vec4(phong_illumination(v_position, N), 1.0);
+#ifdef VKSHADE_AOV
+    write_aovs(v_position, N, phong_terms(v_position, N), first_light_cosines(v_position, N));
+#endif
 }

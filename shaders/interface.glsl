@@ -36,6 +36,7 @@ layout(set = 1, binding = 0) uniform Object {
     mat4 normal_matrix;    // inverse transpose of model_view (its upper 3x3 is used)
     int clamp_vertex_shades; // 1: clamp each vertex shade to [0, 1] (OpenGL fixed function)
     int two_sided;           // 1: light back faces with the flipped normal
+    int id;                  // the object's index in the scene (for the object-id image)
 } object;
 
 layout(set = 1, binding = 1) uniform Material {

@@ -30,20 +30,27 @@ float specular_power(float cos_angle, float n) {
     return pow(max(cos_angle, 0.0), n);
 }
 
+// The cosine the specular term raises to the power n: R.V (Phong, the notes' form) or N.H
+// (Blinn's variant, with the half vector H between L and V).
+float specular_cosine(vec3 N, vec3 L, vec3 V) {
+    if (material.specular_model == SPECULAR_BLINN) {
+        vec3 H = L + V;
+        float length_H = length(H);
+        if (length_H == 0.0) {
+            return 0.0; // L = -V: no half vector, no highlight
+        }
+        return dot(N, H / length_H);
+    }
+    vec3 R = reflect(-L, N); // R = 2 (N.L) N - L
+    return dot(R, V);
+}
+
 // Specular: k_s I_l (R.V)^n. Zero where N.L <= 0: a surface lit from behind has no highlight.
 vec3 specular_term(vec3 I_l, vec3 N, vec3 L, vec3 V, float N_dot_L) {
     if (N_dot_L <= 0.0) {
         return vec3(0.0);
     }
-    float cos_angle;
-    if (material.specular_model == SPECULAR_BLINN) {
-        vec3 H = normalize(L + V); // half vector
-        cos_angle = dot(N, H);
-    } else {
-        vec3 R = reflect(-L, N); // R = 2 (N.L) N - L
-        cos_angle = dot(R, V);
-    }
-    return material.ks.rgb * I_l * specular_power(cos_angle, material.shininess);
+    return material.ks.rgb * I_l * specular_power(specular_cosine(N, L, V), material.shininess);
 }
 
 // Radial (distance) attenuation: f_rad_atten = 1 / (c + l d + q d^2). Directional lights have none.
@@ -88,22 +95,54 @@ vec3 light_vector(Light light, vec3 P, out float d) {
     return to_light / d;
 }
 
-// One light's share: f_rad_atten f_ang_atten (k_d I_l (N.L) + k_s I_l (R.V)^n).
-vec3 light_contribution(Light light, vec3 P, vec3 N, vec3 V) {
-    float d;
-    vec3 L = light_vector(light, P, d);
-    vec3 I_l = light.intensity.rgb;
-    float N_dot_L = dot(N, L);
-    vec3 reflected = diffuse_term(I_l, N_dot_L) + specular_term(I_l, N, L, V, N_dot_L);
-    return radial_attenuation(light, d) * angular_attenuation(light, L) * reflected;
+// The terms of the equation at one point: emission, ambient, and the attenuated diffuse and
+// specular light summed over all lights. Their sum is I.
+struct PhongTerms {
+    vec3 emission;
+    vec3 ambient;
+    vec3 diffuse;
+    vec3 specular;
+};
+
+// Evaluates every term at the view-space point P with unit normal N.
+PhongTerms phong_terms(vec3 P, vec3 N) {
+    vec3 V = normalize(-P); // the eye is at the view-space origin
+    PhongTerms terms;
+    terms.emission = emission_term();
+    terms.ambient = ambient_term();
+    terms.diffuse = vec3(0.0);
+    terms.specular = vec3(0.0);
+    for (int l = 0; l < frame.light_count; l++) {
+        Light light = frame.lights[l];
+        float d;
+        vec3 L = light_vector(light, P, d);
+        float N_dot_L = dot(N, L);
+        if (N_dot_L <= 0.0) {
+            continue; // facing away (or the light sits on the surface): this light adds nothing
+        }
+        // f_rad_atten f_ang_atten, then k_d I_l (N.L) and k_s I_l (R.V)^n.
+        float attenuation = radial_attenuation(light, d) * angular_attenuation(light, L);
+        vec3 I_l = light.intensity.rgb;
+        terms.diffuse += attenuation * diffuse_term(I_l, N_dot_L);
+        terms.specular += attenuation * specular_term(I_l, N, L, V, N_dot_L);
+    }
+    return terms;
 }
 
-// The whole equation at a surface point P (view space) with unit normal N.
+// The whole equation: I = I_emit + k_a I_a + sum_l f_rad f_ang (k_d I_l (N.L) + k_s I_l (R.V)^n).
 vec3 phong_illumination(vec3 P, vec3 N) {
-    vec3 V = normalize(-P); // the eye is at the view-space origin
-    vec3 I = emission_term() + ambient_term();
-    for (int l = 0; l < frame.light_count; l++) {
-        I += light_contribution(frame.lights[l], P, N, V);
-    }
-    return I;
+    PhongTerms terms = phong_terms(P, N);
+    return terms.emission + terms.ambient + terms.diffuse + terms.specular;
 }
+
+#ifdef VKSHADE_AOV
+// For the per-term images (AOVs): N.L and the specular cosine of the first light, 0 without lights.
+vec2 first_light_cosines(vec3 P, vec3 N) {
+    if (frame.light_count == 0) {
+        return vec2(0.0);
+    }
+    float d;
+    vec3 L = light_vector(frame.lights[0], P, d);
+    return vec2(dot(N, L), specular_cosine(N, L, normalize(-P)));
+}
+#endif

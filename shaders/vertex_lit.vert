@@ -8,15 +8,53 @@
 layout(location = 0) in vec3 in_position; // model space
 layout(location = 1) in vec3 in_normal;   // model space
 
-layout(location = 0) out vec3 v_shade;    // the vertex shade, interpolated ("smooth shading")
+layout(location = 0) out vec3 v_shade;      // the vertex shade, interpolated ("smooth shading")
+layout(location = 1) out vec3 v_back_shade; // two-sided objects: the shade of the back side
+
+#ifdef VKSHADE_AOV
+// The per-term images (AOVs), interpolated like the shade itself.
+layout(location = 2) out vec3 v_position;
+layout(location = 3) out vec3 v_normal;
+layout(location = 4) out vec3 v_emission;
+layout(location = 5) out vec3 v_ambient;
+layout(location = 6) out vec3 v_diffuse;
+layout(location = 7) out vec3 v_specular;
+layout(location = 8) out vec2 v_cosines;
+layout(location = 9) out vec3 v_back_diffuse;
+layout(location = 10) out vec3 v_back_specular;
+layout(location = 11) out vec2 v_back_cosines;
+#endif
+
+// OpenGL's fixed-function pipeline clamped each vertex shade to [0, 1]; vkshade does so on request.
+vec3 vertex_shade(vec3 P, vec3 N) {
+    vec3 shade = phong_illumination(P, N);
+    if (object.clamp_vertex_shades != 0) {
+        shade = clamp(shade, vec3(0.0), vec3(1.0));
+    }
+    return shade;
+}
 
 void main() {
     vec4 P = object.model_view * vec4(in_position, 1.0);
     vec3 N = normalize(mat3(object.normal_matrix) * in_normal);
-    vec3 shade = phong_illumination(P.xyz, N);
-    if (object.clamp_vertex_shades != 0) {
-        shade = clamp(shade, vec3(0.0), vec3(1.0)); // what OpenGL's fixed function does
+    v_shade = vertex_shade(P.xyz, N);
+    v_back_shade = vec3(0.0);
+    if (object.two_sided != 0) {
+        v_back_shade = vertex_shade(P.xyz, -N); // the back side faces the other way
     }
-    v_shade = shade;
+#ifdef VKSHADE_AOV
+    PhongTerms front = phong_terms(P.xyz, N);
+    PhongTerms back = phong_terms(P.xyz, -N);
+    v_position = P.xyz;
+    v_normal = N;
+    v_emission = front.emission;
+    v_ambient = front.ambient;
+    v_diffuse = front.diffuse;
+    v_specular = front.specular;
+    v_cosines = first_light_cosines(P.xyz, N);
+    v_back_diffuse = back.diffuse;
+    v_back_specular = back.specular;
+    v_back_cosines = first_light_cosines(P.xyz, -N);
+#endif
     gl_Position = frame.projection * P;
 }

@@ -8,7 +8,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 
 use vkshade::gpu::{Device, Instance, InstanceOptions, list_devices, vk};
 use vkshade::image::{Rendered, write_exr, write_png};
-use vkshade::render::{Renderer, TargetFormat};
+use vkshade::render::{Aov, RenderOptions, Renderer, TargetFormat};
 use vkshade::scene::Scene;
 use vkshade::shading::ShadingMethod;
 
@@ -74,7 +74,12 @@ struct RenderArgs {
     /// there is one, else the CPU (lavapipe).
     #[arg(long, value_name = "NAME")]
     device: Option<String>,
-    /// Print nothing but errors.
+    /// Also write per-term images beside the output as linear float EXR (OUT.<name>.exr):
+    /// a comma-separated list of position, normal, emission, ambient, diffuse, specular,
+    /// n_dot_l, r_dot_v (N·H for Blinn materials), object_id, or all.
+    #[arg(long, value_name = "LIST", value_parser = parse_aov_list)]
+    aov: Option<AovList>,
+    /// Print nothing but errors (no warnings, no progress).
     #[arg(short, long)]
     quiet: bool,
 }
@@ -85,6 +90,8 @@ enum ShadingArg {
     Gouraud,
     /// Fragment-lit: normals interpolated, the lighting equation per fragment.
     Phong,
+    /// Vertex shades computed on the CPU (f64 reference), sent as a vertex attribute.
+    VertexColors,
 }
 
 impl From<ShadingArg> for ShadingMethod {
@@ -92,6 +99,7 @@ impl From<ShadingArg> for ShadingMethod {
         match arg {
             ShadingArg::Gouraud => ShadingMethod::Gouraud,
             ShadingArg::Phong => ShadingMethod::Phong,
+            ShadingArg::VertexColors => ShadingMethod::VertexColors,
         }
     }
 }
@@ -166,12 +174,33 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
         );
     }
 
+    let aovs: Vec<Aov> = args.aov.map(|list| list.0).unwrap_or_default();
+
     let device = open_device(args.device.as_deref())?;
     let mut renderer = Renderer::new(&device)?;
-    let rendered = renderer.render(&scene, format)?;
+    let options = RenderOptions {
+        format,
+        aovs: !aovs.is_empty(),
+    };
+    let frame = renderer.render_frame(&scene, options)?;
     check_validation(&device)?;
+    // Advice (the notes' parameter tips) once the picture exists; an error stays one line.
+    if !args.quiet {
+        for warning in &scene.warnings {
+            eprintln!("vkshade: warning: {warning}");
+        }
+    }
 
-    match &rendered {
+    if let Some(images) = &frame.aovs {
+        for &aov in &aovs {
+            let path = aov_path(&args.output, aov);
+            write_exr(&path, &images.get(aov))?;
+            if !args.quiet {
+                eprintln!("vkshade: wrote {}", path.display());
+            }
+        }
+    }
+    match &frame.color {
         Rendered::Srgb8(image) => {
             let text = [
                 ("Software", format!("vkshade {}", env!("CARGO_PKG_VERSION"))),
@@ -194,6 +223,43 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
         );
     }
     Ok(())
+}
+
+/// The images `--aov` asks for.
+#[derive(Clone, Debug)]
+struct AovList(Vec<Aov>);
+
+/// `normal,diffuse` → [Normal, Diffuse]; `all` → every AOV.
+fn parse_aov_list(list: &str) -> Result<AovList, String> {
+    if list.trim() == "all" {
+        return Ok(AovList(Aov::ALL.to_vec()));
+    }
+    let mut aovs = Vec::new();
+    for name in list.split(',').map(str::trim).filter(|n| !n.is_empty()) {
+        let aov = Aov::from_name(name).ok_or_else(|| {
+            let names: Vec<&str> = Aov::ALL.iter().map(|a| a.name()).collect();
+            format!(
+                "unknown image \"{name}\" (known: {}, or all)",
+                names.join(", ")
+            )
+        })?;
+        if !aovs.contains(&aov) {
+            aovs.push(aov);
+        }
+    }
+    if aovs.is_empty() {
+        return Err("name at least one image".to_string());
+    }
+    Ok(AovList(aovs))
+}
+
+/// `out.png` + normal → `out.normal.exr`, beside the output.
+fn aov_path(output: &Path, aov: Aov) -> PathBuf {
+    let stem = output
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    output.with_file_name(format!("{stem}.{}.exr", aov.name()))
 }
 
 fn sample_counts(flags: vk::SampleCountFlags) -> String {

@@ -4,15 +4,18 @@ use std::collections::HashMap;
 use std::sync::Arc;
 
 use ash::vk;
+use glam::{DMat4, DVec3};
+use rayon::prelude::*;
 
 use crate::gpu::{
     self, Buffer, CommandRecorder, DescriptorPool, DescriptorSetLayout, Device, GpuError, Image,
     Pipeline, PipelineDesc, PipelineLayout, shaders,
 };
 use crate::image::{FloatImage, Rendered, Srgb8Image};
-use crate::scene::Scene;
+use crate::mesh::Mesh;
+use crate::scene::{Object, Scene};
 use crate::shading::uniforms::{FrameBlock, MaterialBlock, ObjectBlock};
-use crate::shading::{ShadingMethod, ViewLight};
+use crate::shading::{ShadingMethod, ViewLight, reference};
 
 /// The colour attachment a frame is rendered into.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -40,6 +43,121 @@ impl TargetFormat {
 }
 
 const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
+const AOV_FORMAT: vk::Format = vk::Format::R32G32B32A32_SFLOAT;
+/// Float attachments 1..=7 of an AOV frame (`shaders/aov_outputs.glsl`).
+const AOV_ATTACHMENTS: usize = 7;
+
+/// One per-term image ("arbitrary output value") a frame can write besides its colour.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Aov {
+    /// View-space position (xyz).
+    Position,
+    /// View-space unit normal as lit (flipped on the back of two-sided objects).
+    Normal,
+    /// I_emit.
+    Emission,
+    /// k_a I_a.
+    Ambient,
+    /// Σ_l f_rad f_ang k_d I_l (N·L).
+    Diffuse,
+    /// Σ_l f_rad f_ang k_s I_l (R·V)^n.
+    Specular,
+    /// N·L of the first light (grey).
+    NDotL,
+    /// R·V of the first light, N·H for Blinn materials (grey).
+    RDotV,
+    /// The index of the object in the scene (grey; alpha 0 where no object covers the pixel).
+    ObjectId,
+}
+
+impl Aov {
+    pub const ALL: [Aov; 9] = [
+        Aov::Position,
+        Aov::Normal,
+        Aov::Emission,
+        Aov::Ambient,
+        Aov::Diffuse,
+        Aov::Specular,
+        Aov::NDotL,
+        Aov::RDotV,
+        Aov::ObjectId,
+    ];
+
+    /// The name on the command line and in file names (`out.<name>.exr`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Aov::Position => "position",
+            Aov::Normal => "normal",
+            Aov::Emission => "emission",
+            Aov::Ambient => "ambient",
+            Aov::Diffuse => "diffuse",
+            Aov::Specular => "specular",
+            Aov::NDotL => "n_dot_l",
+            Aov::RDotV => "r_dot_v",
+            Aov::ObjectId => "object_id",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Aov> {
+        Aov::ALL.into_iter().find(|a| a.name() == name)
+    }
+}
+
+/// The per-term images of a frame: alpha is 1 where a surface covers the pixel, 0 elsewhere
+/// (where every channel is 0).
+#[derive(Clone, Debug, PartialEq)]
+pub struct AovImages {
+    pub position: FloatImage,
+    pub normal: FloatImage,
+    pub emission: FloatImage,
+    pub ambient: FloatImage,
+    pub diffuse: FloatImage,
+    pub specular: FloatImage,
+    /// x: N·L, y: R·V (or N·H) of the first light, z: the index of the object in the scene.
+    pub cosines: FloatImage,
+}
+
+impl AovImages {
+    /// The image of one AOV (the cosines split into grey images).
+    pub fn get(&self, aov: Aov) -> FloatImage {
+        let grey = |channel: usize| FloatImage {
+            width: self.cosines.width,
+            height: self.cosines.height,
+            pixels: self
+                .cosines
+                .pixels
+                .iter()
+                .map(|p| [p[channel], p[channel], p[channel], p[3]])
+                .collect(),
+        };
+        match aov {
+            Aov::Position => self.position.clone(),
+            Aov::Normal => self.normal.clone(),
+            Aov::Emission => self.emission.clone(),
+            Aov::Ambient => self.ambient.clone(),
+            Aov::Diffuse => self.diffuse.clone(),
+            Aov::Specular => self.specular.clone(),
+            Aov::NDotL => grey(0),
+            Aov::RDotV => grey(1),
+            Aov::ObjectId => grey(2),
+        }
+    }
+}
+
+/// What a frame renders.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RenderOptions {
+    pub format: TargetFormat,
+    /// Also write the per-term images (float attachments 1..=7).
+    pub aovs: bool,
+}
+
+/// A rendered frame: the colour image and, when asked for, the per-term images.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Frame {
+    pub color: Rendered,
+    pub aovs: Option<AovImages>,
+}
 
 /// Why a frame could not be rendered.
 #[derive(Debug, thiserror::Error)]
@@ -57,13 +175,40 @@ pub enum RenderError {
         needed_mib: u64,
         heap_mib: u64,
     },
+    #[error(
+        "{0}: per-term images (--aov) need a lighting pipeline, and vertex-colors shading lights on the CPU"
+    )]
+    AovUnsupported(String),
 }
 
-/// Which shader files make up a shading method's pipeline.
-fn stage_files(method: ShadingMethod) -> (&'static str, &'static str) {
-    match method {
-        ShadingMethod::Gouraud => ("vertex_lit.vert", "vertex_lit.frag"),
-        ShadingMethod::Phong => ("fragment_lit.vert", "fragment_lit.frag"),
+/// A pipeline as the renderer keeps it: which stages, and for which attachments.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+struct PipelineKey {
+    method: ShadingMethod,
+    format: TargetFormat,
+    aovs: bool,
+}
+
+impl PipelineKey {
+    /// The compiled modules (`shaders/`) of the pipeline, or `None` for a combination that has none.
+    fn stage_files(self) -> Option<(&'static str, &'static str)> {
+        Some(match (self.method, self.aovs) {
+            (ShadingMethod::Gouraud, false) => ("vertex_lit.vert", "vertex_lit.frag"),
+            (ShadingMethod::Gouraud, true) => ("vertex_lit_aov.vert", "vertex_lit_aov.frag"),
+            (ShadingMethod::Phong, false) => ("fragment_lit.vert", "fragment_lit.frag"),
+            (ShadingMethod::Phong, true) => ("fragment_lit.vert", "fragment_lit_aov.frag"),
+            (ShadingMethod::VertexColors, false) => ("vertex_colors.vert", "vertex_lit.frag"),
+            (ShadingMethod::VertexColors, true) => return None,
+        })
+    }
+
+    /// The vertex attributes (`docs/shader-interface.md`): position and normal at locations 0 and
+    /// 1; a vertex-colors object has its position and its front and back shades (0, 2, 3) instead.
+    fn vertex_locations(self) -> &'static [u32] {
+        match self.method {
+            ShadingMethod::VertexColors => &[0, 2, 3],
+            _ => &[0, 1],
+        }
     }
 }
 
@@ -72,7 +217,7 @@ fn stage_files(method: ShadingMethod) -> (&'static str, &'static str) {
 /// Fields drop in declaration order, pipelines before their layouts; every object holds the
 /// device, which is destroyed last.
 pub struct Renderer {
-    pipelines: HashMap<(ShadingMethod, TargetFormat), Pipeline>,
+    pipelines: HashMap<PipelineKey, Pipeline>,
     recorder: CommandRecorder,
     pipeline_layout: PipelineLayout,
     frame_layout: DescriptorSetLayout,
@@ -87,7 +232,7 @@ struct ObjectResources {
     index_count: u32,
     _uniforms: [Buffer; 2],
     set: vk::DescriptorSet,
-    method: ShadingMethod,
+    pipeline: vk::Pipeline,
 }
 
 impl Renderer {
@@ -109,29 +254,30 @@ impl Renderer {
         &self.device
     }
 
-    fn pipeline(
-        &mut self,
-        method: ShadingMethod,
-        format: TargetFormat,
-    ) -> Result<vk::Pipeline, GpuError> {
-        if let Some(p) = self.pipelines.get(&(method, format)) {
+    fn pipeline(&mut self, key: PipelineKey, object: &str) -> Result<vk::Pipeline, RenderError> {
+        if let Some(p) = self.pipelines.get(&key) {
             return Ok(p.raw);
         }
-        let (vert, frag) = stage_files(method);
+        let (vert, frag) = key
+            .stage_files()
+            .ok_or_else(|| RenderError::AovUnsupported(object.to_string()))?;
         let missing =
             |name: &'static str| GpuError::BadSpirv(name, "not compiled by build.rs".into());
+        let mut color_formats = vec![key.format.vk_format()];
+        if key.aovs {
+            color_formats.extend([AOV_FORMAT; AOV_ATTACHMENTS]);
+        }
         let desc = PipelineDesc {
             vertex: shaders::find(vert).ok_or_else(|| missing(vert))?,
             fragment: shaders::find(frag).ok_or_else(|| missing(frag))?,
             layout: &self.pipeline_layout,
-            color_format: format.vk_format(),
+            color_formats: &color_formats,
             depth_format: DEPTH_FORMAT,
-            vertex_stride: 24,
-            vertex_attributes: 2,
+            vertex_locations: key.vertex_locations(),
         };
         let pipeline = Pipeline::new_graphics(&self.device, &desc)?;
         let raw = pipeline.raw;
-        self.pipelines.insert((method, format), pipeline);
+        self.pipelines.insert(key, pipeline);
         Ok(raw)
     }
 
@@ -140,15 +286,19 @@ impl Renderer {
         &self,
         width: u32,
         height: u32,
-        format: TargetFormat,
+        options: RenderOptions,
     ) -> Result<(), RenderError> {
         let max = self.device.limits().max_image_dimension2_d;
         if width > max || height > max {
             return Err(RenderError::ImageTooLarge { width, height, max });
         }
-        // Colour + depth + readback.
+        // Colour, depth and their readback.
         let pixels = u64::from(width) * u64::from(height);
-        let needed = pixels * (2 * format.bytes_per_pixel() as u64 + 4);
+        let mut per_pixel = 2 * options.format.bytes_per_pixel() as u64 + 4;
+        if options.aovs {
+            per_pixel += 2 * 16 * AOV_ATTACHMENTS as u64;
+        }
+        let needed = pixels * per_pixel;
         let heap = self.device.largest_heap();
         if needed > heap {
             return Err(RenderError::OutOfMemory {
@@ -161,10 +311,14 @@ impl Renderer {
         Ok(())
     }
 
-    /// Renders `scene` at its image size into `format` and reads the pixels back.
-    pub fn render(&mut self, scene: &Scene, format: TargetFormat) -> Result<Rendered, RenderError> {
+    /// Renders `scene` at its image size and reads the pixels back.
+    pub fn render_frame(
+        &mut self,
+        scene: &Scene,
+        options: RenderOptions,
+    ) -> Result<Frame, RenderError> {
         let (width, height) = (scene.image.width, scene.image.height);
-        self.check_size(width, height, format)?;
+        self.check_size(width, height, options)?;
         let device = self.device.clone();
 
         // Uniforms of the frame: projection, ambient and the lights, in view space.
@@ -185,21 +339,36 @@ impl Renderer {
         let frame_set = pool.allocate(&self.frame_layout, &[&frame_buffer])?;
 
         let mut objects = Vec::with_capacity(scene.objects.len());
-        for object in &scene.objects {
+        for (id, object) in scene.objects.iter().enumerate() {
+            let key = PipelineKey {
+                method: object.shading,
+                format: options.format,
+                aovs: options.aovs,
+            };
+            let pipeline = self.pipeline(key, &object.name)?;
+            // The model-view matrix is composed in f64: camera-relative, so far-away scenes keep
+            // their precision in f32.
+            let model_view = view * object.transform.matrix();
             let mesh = object.mesh.build();
-            let vertices = Buffer::with_data(
-                &device,
-                bytemuck::cast_slice(&mesh.interleaved()),
-                vk::BufferUsageFlags::VERTEX_BUFFER,
-            )?;
+            let vertex_data = match object.shading {
+                ShadingMethod::VertexColors => {
+                    vertex_colors(&mesh, object, &model_view, scene.ambient, &lights)
+                }
+                _ => bytemuck::cast_slice(&mesh.interleaved()).to_vec(),
+            };
+            let vertices =
+                Buffer::with_data(&device, &vertex_data, vk::BufferUsageFlags::VERTEX_BUFFER)?;
             let indices = Buffer::with_data(
                 &device,
                 bytemuck::cast_slice(&mesh.indices),
                 vk::BufferUsageFlags::INDEX_BUFFER,
             )?;
-            // The model matrix is the identity for now, so model-view is the view matrix (f64).
-            let object_block =
-                ObjectBlock::new(&view, object.clamp_vertex_shades, object.two_sided);
+            let object_block = ObjectBlock::new(
+                &model_view,
+                object.clamp_vertex_shades,
+                object.two_sided,
+                id,
+            );
             let material_block = MaterialBlock::new(&object.material);
             let uniforms = [
                 Buffer::with_data(
@@ -220,16 +389,29 @@ impl Renderer {
                 index_count: mesh.indices.len() as u32,
                 _uniforms: uniforms,
                 set,
-                method: object.shading,
+                pipeline,
             });
         }
-        let pipelines = objects
-            .iter()
-            .map(|o| self.pipeline(o.method, format))
-            .collect::<Result<Vec<_>, _>>()?;
 
         let color_usage = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC;
-        let color = Image::new_attachment(&device, format.vk_format(), width, height, color_usage)?;
+        let mut colors = vec![Image::new_attachment(
+            &device,
+            options.format.vk_format(),
+            width,
+            height,
+            color_usage,
+        )?];
+        if options.aovs {
+            for _ in 0..AOV_ATTACHMENTS {
+                colors.push(Image::new_attachment(
+                    &device,
+                    AOV_FORMAT,
+                    width,
+                    height,
+                    color_usage,
+                )?);
+            }
+        }
         let depth = Image::new_attachment(
             &device,
             DEPTH_FORMAT,
@@ -237,68 +419,91 @@ impl Renderer {
             height,
             vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
         )?;
-        let readback_size = width as usize * height as usize * format.bytes_per_pixel();
+        let pixel_count = width as usize * height as usize;
+        let mut offsets = vec![0usize];
+        let mut readback_size = pixel_count * options.format.bytes_per_pixel();
+        for _ in 1..colors.len() {
+            offsets.push(readback_size);
+            readback_size += pixel_count * 16;
+        }
         let readback =
             Buffer::new_mapped(&device, readback_size, vk::BufferUsageFlags::TRANSFER_DST)?;
 
         let background = scene.image.background.as_vec3();
+        let mut clears = vec![[background.x, background.y, background.z, 1.0]];
+        clears.extend([[0.0; 4]; AOV_ATTACHMENTS].iter().take(colors.len() - 1));
         let layout = self.pipeline_layout.raw;
         self.recorder.submit_and_wait(|d, cb| {
+            let targets = FrameTargets {
+                colors: &colors,
+                clears: &clears,
+                depth: &depth,
+                readback: &readback,
+                offsets: &offsets,
+            };
             // SAFETY: every handle used below lives until after the fence wait.
             unsafe {
-                record_frame(
-                    d,
-                    cb,
-                    FrameTargets {
-                        color: &color,
-                        depth: &depth,
-                        readback: &readback,
-                    },
-                    [background.x, background.y, background.z, 1.0],
-                    |d, cb| {
-                        for (object, &pipeline) in objects.iter().zip(&pipelines) {
-                            d.cmd_bind_pipeline(cb, vk::PipelineBindPoint::GRAPHICS, pipeline);
-                            d.cmd_bind_descriptor_sets(
-                                cb,
-                                vk::PipelineBindPoint::GRAPHICS,
-                                layout,
-                                0,
-                                &[frame_set, object.set],
-                                &[],
-                            );
-                            d.cmd_bind_vertex_buffers(cb, 0, &[object.vertices.raw], &[0]);
-                            d.cmd_bind_index_buffer(
-                                cb,
-                                object.indices.raw,
-                                0,
-                                vk::IndexType::UINT32,
-                            );
-                            d.cmd_draw_indexed(cb, object.index_count, 1, 0, 0, 0);
-                        }
-                    },
-                );
+                record_frame(d, cb, targets, |d, cb| {
+                    for object in &objects {
+                        d.cmd_bind_pipeline(cb, vk::PipelineBindPoint::GRAPHICS, object.pipeline);
+                        d.cmd_bind_descriptor_sets(
+                            cb,
+                            vk::PipelineBindPoint::GRAPHICS,
+                            layout,
+                            0,
+                            &[frame_set, object.set],
+                            &[],
+                        );
+                        d.cmd_bind_vertex_buffers(cb, 0, &[object.vertices.raw], &[0]);
+                        d.cmd_bind_index_buffer(cb, object.indices.raw, 0, vk::IndexType::UINT32);
+                        d.cmd_draw_indexed(cb, object.index_count, 1, 0, 0, 0);
+                    }
+                });
             }
         })?;
 
-        let bytes = &readback.bytes()[..readback_size];
-        Ok(match format {
+        let bytes = readback.bytes();
+        let color_bytes = &bytes[..pixel_count * options.format.bytes_per_pixel()];
+        let color = match options.format {
             TargetFormat::Srgb8 => Rendered::Srgb8(Srgb8Image {
                 width,
                 height,
-                pixels: bytemuck::cast_slice::<u8, [u8; 4]>(bytes).to_vec(),
+                pixels: bytemuck::cast_slice::<u8, [u8; 4]>(color_bytes).to_vec(),
             }),
-            TargetFormat::Float32 => Rendered::Float(FloatImage {
-                width,
-                height,
-                pixels: bytes
-                    .chunks_exact(16)
-                    .map(|c| {
-                        let f = |i: usize| f32::from_le_bytes([c[i], c[i + 1], c[i + 2], c[i + 3]]);
-                        [f(0), f(4), f(8), f(12)]
-                    })
-                    .collect(),
-            }),
-        })
+            TargetFormat::Float32 => Rendered::Float(float_image(width, height, color_bytes)),
+        };
+        let aovs = options.aovs.then(|| {
+            let image = |i: usize| {
+                float_image(
+                    width,
+                    height,
+                    &bytes[offsets[i]..offsets[i] + pixel_count * 16],
+                )
+            };
+            AovImages {
+                position: image(1),
+                normal: image(2),
+                emission: image(3),
+                ambient: image(4),
+                diffuse: image(5),
+                specular: image(6),
+                cosines: image(7),
+            }
+        });
+        Ok(Frame { color, aovs })
+    }
+
+    /// Renders `scene` into `format` (no per-term images).
+    pub fn render(&mut self, scene: &Scene, format: TargetFormat) -> Result<Rendered, RenderError> {
+        Ok(self
+            .render_frame(
+                scene,
+                RenderOptions {
+                    format,
+                    aovs: false,
+                },
+            )?
+            .color)
     }
 
     /// Renders to a float target.
@@ -318,15 +523,65 @@ impl Renderer {
     }
 }
 
-struct FrameTargets<'a> {
-    color: &'a Image,
-    depth: &'a Image,
-    readback: &'a Buffer,
+fn float_image(width: u32, height: u32, bytes: &[u8]) -> FloatImage {
+    FloatImage {
+        width,
+        height,
+        pixels: bytemuck::pod_collect_to_vec::<u8, [f32; 4]>(bytes),
+    }
 }
 
-/// Records: attachments into their layouts, one dynamic-rendering pass (cleared to `clear`,
-/// depth cleared to 0 for reversed-Z) in which `draw` records the draws, then the copy of the
-/// colour attachment into the readback buffer, made visible to the host.
+/// The vertex buffer of a vertex-colors object: position and the front and back vertex shades
+/// computed by the f64 reference (`shading::reference`) in view space, interleaved.
+fn vertex_colors(
+    mesh: &Mesh,
+    object: &Object,
+    model_view: &DMat4,
+    ambient: DVec3,
+    lights: &[ViewLight],
+) -> Vec<u8> {
+    let normal_matrix = model_view.inverse().transpose();
+    let shade = |p: DVec3, n: DVec3| {
+        let s = reference::phong_illumination(&object.material, ambient, lights, p, n);
+        let s = if object.clamp_vertex_shades {
+            s.clamp(DVec3::ZERO, DVec3::ONE)
+        } else {
+            s
+        };
+        s.as_vec3().to_array()
+    };
+    let vertices: Vec<[[f32; 3]; 3]> = mesh
+        .positions
+        .par_iter()
+        .zip(&mesh.normals)
+        .map(|(position, normal)| {
+            let p = model_view.transform_point3(DVec3::from_array(position.map(f64::from)));
+            let n = normal_matrix
+                .transform_vector3(DVec3::from_array(normal.map(f64::from)))
+                .normalize();
+            let back = if object.two_sided {
+                shade(p, -n)
+            } else {
+                [0.0; 3]
+            };
+            [*position, shade(p, n), back]
+        })
+        .collect();
+    bytemuck::cast_slice(&vertices).to_vec()
+}
+
+struct FrameTargets<'a> {
+    colors: &'a [Image],
+    clears: &'a [[f32; 4]],
+    depth: &'a Image,
+    readback: &'a Buffer,
+    /// Where each colour attachment's pixels go in `readback`.
+    offsets: &'a [usize],
+}
+
+/// Records: attachments into their layouts, one dynamic-rendering pass (colours cleared to
+/// `clears`, depth cleared to 0 for reversed-Z) in which `draw` records the draws, then the copy
+/// of every colour attachment into the readback buffer, made visible to the host.
 ///
 /// # Safety
 /// `cb` must be recording, and every handle must stay alive until the submission completes.
@@ -334,26 +589,32 @@ unsafe fn record_frame(
     d: &ash::Device,
     cb: vk::CommandBuffer,
     targets: FrameTargets,
-    clear: [f32; 4],
     draw: impl FnOnce(&ash::Device, vk::CommandBuffer),
 ) {
     use vk::{AccessFlags2 as A, ImageLayout as L, PipelineStageFlags2 as S};
     let FrameTargets {
-        color,
+        colors,
+        clears,
         depth,
         readback,
+        offsets,
     } = targets;
     let color_range = gpu::subresource_range(vk::ImageAspectFlags::COLOR);
     let depth_range = gpu::subresource_range(vk::ImageAspectFlags::DEPTH);
-    let to_attachments = [
-        vk::ImageMemoryBarrier2::default()
-            .src_stage_mask(S::NONE)
-            .dst_stage_mask(S::COLOR_ATTACHMENT_OUTPUT)
-            .dst_access_mask(A::COLOR_ATTACHMENT_WRITE)
-            .old_layout(L::UNDEFINED)
-            .new_layout(L::COLOR_ATTACHMENT_OPTIMAL)
-            .image(color.raw)
-            .subresource_range(color_range),
+    let mut to_attachments: Vec<_> = colors
+        .iter()
+        .map(|color| {
+            vk::ImageMemoryBarrier2::default()
+                .src_stage_mask(S::NONE)
+                .dst_stage_mask(S::COLOR_ATTACHMENT_OUTPUT)
+                .dst_access_mask(A::COLOR_ATTACHMENT_WRITE)
+                .old_layout(L::UNDEFINED)
+                .new_layout(L::COLOR_ATTACHMENT_OPTIMAL)
+                .image(color.raw)
+                .subresource_range(color_range)
+        })
+        .collect();
+    to_attachments.push(
         vk::ImageMemoryBarrier2::default()
             .src_stage_mask(S::NONE)
             .dst_stage_mask(S::EARLY_FRAGMENT_TESTS | S::LATE_FRAGMENT_TESTS)
@@ -362,16 +623,22 @@ unsafe fn record_frame(
             .new_layout(L::DEPTH_ATTACHMENT_OPTIMAL)
             .image(depth.raw)
             .subresource_range(depth_range),
-    ];
-    let extent = color.extent;
-    let color_attachments = [vk::RenderingAttachmentInfo::default()
-        .image_view(color.view)
-        .image_layout(L::COLOR_ATTACHMENT_OPTIMAL)
-        .load_op(vk::AttachmentLoadOp::CLEAR)
-        .store_op(vk::AttachmentStoreOp::STORE)
-        .clear_value(vk::ClearValue {
-            color: vk::ClearColorValue { float32: clear },
-        })];
+    );
+    let extent = colors[0].extent;
+    let color_attachments: Vec<_> = colors
+        .iter()
+        .zip(clears)
+        .map(|(color, clear)| {
+            vk::RenderingAttachmentInfo::default()
+                .image_view(color.view)
+                .image_layout(L::COLOR_ATTACHMENT_OPTIMAL)
+                .load_op(vk::AttachmentLoadOp::CLEAR)
+                .store_op(vk::AttachmentStoreOp::STORE)
+                .clear_value(vk::ClearValue {
+                    color: vk::ClearColorValue { float32: *clear },
+                })
+        })
+        .collect();
     let depth_attachment = vk::RenderingAttachmentInfo::default()
         .image_view(depth.view)
         .image_layout(L::DEPTH_ATTACHMENT_OPTIMAL)
@@ -400,26 +667,20 @@ unsafe fn record_frame(
         min_depth: 0.0,
         max_depth: 1.0,
     };
-    let to_transfer = [vk::ImageMemoryBarrier2::default()
-        .src_stage_mask(S::COLOR_ATTACHMENT_OUTPUT)
-        .src_access_mask(A::COLOR_ATTACHMENT_WRITE)
-        .dst_stage_mask(S::COPY)
-        .dst_access_mask(A::TRANSFER_READ)
-        .old_layout(L::COLOR_ATTACHMENT_OPTIMAL)
-        .new_layout(L::TRANSFER_SRC_OPTIMAL)
-        .image(color.raw)
-        .subresource_range(color_range)];
-    let copy = vk::BufferImageCopy::default()
-        .image_subresource(
-            vk::ImageSubresourceLayers::default()
-                .aspect_mask(vk::ImageAspectFlags::COLOR)
-                .layer_count(1),
-        )
-        .image_extent(vk::Extent3D {
-            width: extent.width,
-            height: extent.height,
-            depth: 1,
-        });
+    let to_transfer: Vec<_> = colors
+        .iter()
+        .map(|color| {
+            vk::ImageMemoryBarrier2::default()
+                .src_stage_mask(S::COLOR_ATTACHMENT_OUTPUT)
+                .src_access_mask(A::COLOR_ATTACHMENT_WRITE)
+                .dst_stage_mask(S::COPY)
+                .dst_access_mask(A::TRANSFER_READ)
+                .old_layout(L::COLOR_ATTACHMENT_OPTIMAL)
+                .new_layout(L::TRANSFER_SRC_OPTIMAL)
+                .image(color.raw)
+                .subresource_range(color_range)
+        })
+        .collect();
     let to_host = [vk::BufferMemoryBarrier2::default()
         .src_stage_mask(S::COPY)
         .src_access_mask(A::TRANSFER_WRITE)
@@ -442,13 +703,27 @@ unsafe fn record_frame(
             cb,
             &vk::DependencyInfo::default().image_memory_barriers(&to_transfer),
         );
-        d.cmd_copy_image_to_buffer(
-            cb,
-            color.raw,
-            L::TRANSFER_SRC_OPTIMAL,
-            readback.raw,
-            &[copy],
-        );
+        for (color, &offset) in colors.iter().zip(offsets) {
+            let copy = vk::BufferImageCopy::default()
+                .buffer_offset(offset as u64)
+                .image_subresource(
+                    vk::ImageSubresourceLayers::default()
+                        .aspect_mask(vk::ImageAspectFlags::COLOR)
+                        .layer_count(1),
+                )
+                .image_extent(vk::Extent3D {
+                    width: extent.width,
+                    height: extent.height,
+                    depth: 1,
+                });
+            d.cmd_copy_image_to_buffer(
+                cb,
+                color.raw,
+                L::TRANSFER_SRC_OPTIMAL,
+                readback.raw,
+                &[copy],
+            );
+        }
         d.cmd_pipeline_barrier2(
             cb,
             &vk::DependencyInfo::default().buffer_memory_barriers(&to_host),

@@ -242,6 +242,26 @@ fn bad_scenes_name_file_line_and_problem() {
             "[camera]\neye = [1, 1, 1]\ntarget = [1, 1, 1]\n",
             &["bad.toml", "same point"],
         ),
+        (
+            "[[objects]]\nmesh = { sphere = {} }\ntransform = { scale = [1, 0, 1] }\n",
+            &["bad.toml:3:23", "scale must not be zero"],
+        ),
+        (
+            "[[objects]]\nmesh = { sphere = {} }\ntransform = { shear = 1 }\n",
+            &["bad.toml:3:", "unknown field `shear`"],
+        ),
+        (
+            "[materials.m]\npreset = \"gold\"\n",
+            &["bad.toml:2:10", "unknown variant `gold`"],
+        ),
+        (
+            "[[lights]]\nkind = \"spot\"\nposition = [0, 0, 1]\ndirection = [0, 0, -1]\ncutoff_deg = 95\n",
+            &["bad.toml:5:14", "between 0 and 90"],
+        ),
+        (
+            "[[lights]]\nkind = \"directional\"\ndirection = [0, 0, -1]\nattenuation = [1, 0, 0]\n",
+            &["bad.toml:4:", "directional light has no `attenuation`"],
+        ),
     ];
     for (text, expected) in cases {
         let (_dir, scene, out) = scene_file(text);
@@ -376,4 +396,90 @@ fn usage_errors_exit_with_2() {
         );
         assert!(!out.exists());
     }
+}
+
+#[test]
+fn aov_images_are_written_beside_the_output() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("ball.png");
+    let result = run(vkshade()
+        .arg("render")
+        .arg(repo_path("scenes/spot.toml"))
+        .arg("-o")
+        .arg(&out)
+        .args([
+            "--width",
+            "64",
+            "--height",
+            "64",
+            "--aov",
+            "normal,diffuse,r_dot_v",
+        ]));
+    assert!(result.status.success(), "{}", stderr(&result));
+    for name in ["normal", "diffuse", "r_dot_v"] {
+        let image = vkshade::image::read_exr(&dir.path().join(format!("ball.{name}.exr"))).unwrap();
+        assert_eq!((image.width, image.height), (64, 64));
+        assert!(!image.has_non_finite());
+    }
+    assert!(!dir.path().join("ball.specular.exr").exists());
+    let normal = vkshade::image::read_exr(&dir.path().join("ball.normal.exr")).unwrap();
+    let n = normal.at(32, 32);
+    let length = (n[0] * n[0] + n[1] * n[1] + n[2] * n[2]).sqrt();
+    assert!((length - 1.0).abs() < 1e-5 && n[3] == 1.0, "{n:?}");
+
+    let result = run(vkshade()
+        .arg("render")
+        .arg(example())
+        .arg("-o")
+        .arg(&out)
+        .args(["--aov", "albedo"]));
+    assert_eq!(result.status.code(), Some(2), "{}", stderr(&result));
+    assert!(stderr(&result).contains("unknown image \"albedo\""));
+    let out = dir.path().join("vc.png");
+    let result = run(vkshade()
+        .arg("render")
+        .arg(example())
+        .arg("-o")
+        .arg(&out)
+        .args(["--shading", "vertex-colors", "--aov", "normal"]));
+    assert_fails(&result, &out, &["vertex-colors"]);
+}
+
+#[test]
+fn parameter_tips_are_warnings_once_each_and_quiet_silences_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("m.png");
+    let text = "[materials.hot]\nka = [0.5, 0.5, 0.5]\nkd = [0.6, 0.6, 0.6]\nshininess = 150\n\
+                [[objects]]\nmesh = { sphere = {} }\nmaterial = \"hot\"\n\
+                [[objects]]\nmesh = { sphere = {} }\nmaterial = \"hot\"\n";
+    let (_d, scene, _) = scene_file(text);
+    let result = run(vkshade()
+        .arg("render")
+        .arg(&scene)
+        .arg("-o")
+        .arg(&out)
+        .args(["--width", "32", "--height", "32"]));
+    assert!(result.status.success(), "{}", stderr(&result));
+    let err = stderr(&result);
+    let warnings: Vec<&str> = err.lines().filter(|l| l.contains("warning:")).collect();
+    assert_eq!(warnings.len(), 3, "{err}");
+    assert!(
+        warnings[0].contains("bad.toml:1:1") && warnings[0].contains("exceeds 1"),
+        "{err}"
+    );
+    assert!(
+        warnings[1].contains("outside [0, 100]") && warnings[2].contains("far above 0.1"),
+        "{err}"
+    );
+    let result = run(vkshade()
+        .arg("render")
+        .arg(&scene)
+        .arg("-o")
+        .arg(&out)
+        .args(["--width", "32", "--height", "32", "--quiet"]));
+    assert!(
+        result.status.success() && result.stderr.is_empty(),
+        "{}",
+        stderr(&result)
+    );
 }

@@ -51,3 +51,13 @@ fn the_srgb_image_is_the_encoded_float_image() {
     }
     assert!(worst <= 1.0, "the sRGB store is off by {worst} steps");
 }
+
+#[test]
+fn material_figure() {
+    // The notes' figure (a)–(d): metal preset, then n, ks and kd varied (scenes/materials.toml).
+    let mut scene =
+        vkshade::scene::Scene::load(common::repo_path("scenes/materials.toml")).unwrap();
+    scene.override_with(None, Some(256), Some(64));
+    check_golden_float("materials", &render_float(&scene));
+    check_golden_srgb8("materials", &render_srgb8(&scene));
+}

@@ -20,7 +20,9 @@ fn covered(p: [f32; 4]) -> bool {
 /// The analytic image: per pixel centre, the exact ray–sphere hit, exact normal and the f64
 /// lighting equation; `None` where the ray misses the sphere.
 fn analytic(scene: &Scene) -> Vec<Option<DVec3>> {
-    let MeshSource::Sphere { radius, .. } = scene.objects[0].mesh;
+    let MeshSource::Sphere { radius, .. } = scene.objects[0].mesh else {
+        panic!("the analytic image is for spheres")
+    };
     let view = scene.camera.view();
     let centre = view.transform_point3(DVec3::ZERO);
     let lights: Vec<ViewLight> = scene.lights.iter().map(|l| l.to_view(&view)).collect();

@@ -115,11 +115,12 @@ pub struct PipelineDesc<'a> {
     pub vertex: &'a CompiledShader,
     pub fragment: &'a CompiledShader,
     pub layout: &'a PipelineLayout,
-    pub color_format: vk::Format,
+    /// One format per colour attachment (location 0, 1, …).
+    pub color_formats: &'a [vk::Format],
     pub depth_format: vk::Format,
-    /// Bytes per vertex; attributes are consecutive vec3s at locations 0, 1, …
-    pub vertex_stride: u32,
-    pub vertex_attributes: u32,
+    /// The shader locations of the vertex attributes: consecutive vec3s of one interleaved
+    /// vertex, in this order (the stride is 12 bytes per attribute).
+    pub vertex_locations: &'a [u32],
 }
 
 /// A graphics `VkPipeline` for dynamic rendering: triangle lists, no culling, counter-clockwise
@@ -145,15 +146,16 @@ impl Pipeline {
         ];
         let bindings = [vk::VertexInputBindingDescription::default()
             .binding(0)
-            .stride(desc.vertex_stride)
+            .stride(12 * desc.vertex_locations.len() as u32)
             .input_rate(vk::VertexInputRate::VERTEX)];
-        let attributes: Vec<_> = (0..desc.vertex_attributes)
-            .map(|location| {
+        let attributes: Vec<_> = (0u32..)
+            .zip(desc.vertex_locations)
+            .map(|(index, &location)| {
                 vk::VertexInputAttributeDescription::default()
                     .location(location)
                     .binding(0)
                     .format(vk::Format::R32G32B32_SFLOAT)
-                    .offset(12 * location)
+                    .offset(12 * index)
             })
             .collect();
         let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
@@ -175,16 +177,21 @@ impl Pipeline {
             .depth_test_enable(true)
             .depth_write_enable(true)
             .depth_compare_op(vk::CompareOp::GREATER);
-        let blend_attachments = [vk::PipelineColorBlendAttachmentState::default()
-            .blend_enable(false)
-            .color_write_mask(vk::ColorComponentFlags::RGBA)];
+        let blend_attachments: Vec<_> = desc
+            .color_formats
+            .iter()
+            .map(|_| {
+                vk::PipelineColorBlendAttachmentState::default()
+                    .blend_enable(false)
+                    .color_write_mask(vk::ColorComponentFlags::RGBA)
+            })
+            .collect();
         let blend =
             vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
         let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
         let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
-        let color_formats = [desc.color_format];
         let mut rendering = vk::PipelineRenderingCreateInfo::default()
-            .color_attachment_formats(&color_formats)
+            .color_attachment_formats(desc.color_formats)
             .depth_attachment_format(desc.depth_format);
         let info = vk::GraphicsPipelineCreateInfo::default()
             .stages(&stages)

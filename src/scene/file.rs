@@ -13,8 +13,10 @@ use serde::Deserialize;
 use serde::de::{self, Deserializer, Visitor};
 use toml::Spanned;
 
-use super::{Camera, ImageSettings, MeshSource, Object, Scene, SceneError};
-use crate::shading::{Light, LightKind, MAX_LIGHTS, Material, ShadingMethod, SpecularModel};
+use super::{Camera, ImageSettings, MeshSource, Object, Scene, SceneError, Transform};
+use crate::shading::{
+    Light, LightKind, MAX_LIGHTS, Material, Preset, ShadingMethod, SpecularModel,
+};
 
 /// A finite number; TOML integers are accepted where a float is expected.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -116,7 +118,7 @@ struct SceneFile {
     #[serde(default)]
     lights: Vec<LightFile>,
     #[serde(default)]
-    materials: BTreeMap<String, MaterialFile>,
+    materials: BTreeMap<String, Spanned<MaterialFile>>,
     #[serde(default)]
     objects: Vec<ObjectFile>,
 }
@@ -177,6 +179,8 @@ enum SpecularFile {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct MaterialFile {
+    preset: Option<PresetFile>,
+    color: Option<[NonNeg; 3]>,
     ka: Option<[NonNeg; 3]>,
     kd: Option<[NonNeg; 3]>,
     ks: Option<[NonNeg; 3]>,
@@ -187,9 +191,27 @@ struct MaterialFile {
 
 #[derive(Deserialize, Clone, Copy)]
 #[serde(rename_all = "lowercase")]
+enum PresetFile {
+    Metal,
+    Plastic,
+    Rubber,
+    Chalk,
+}
+
+#[derive(Deserialize, Clone, Copy)]
+#[serde(rename_all = "kebab-case")]
 enum ShadingFile {
     Gouraud,
     Phong,
+    VertexColors,
+}
+
+#[derive(Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+struct TransformFile {
+    translate: Option<[Num; 3]>,
+    rotate_deg: Option<[Num; 3]>,
+    scale: Option<Spanned<[Num; 3]>>,
 }
 
 #[derive(Deserialize)]
@@ -199,6 +221,7 @@ struct ObjectFile {
     mesh: MeshFile,
     material: Option<Spanned<String>>,
     shading: Option<ShadingFile>,
+    transform: Option<TransformFile>,
     #[serde(default)]
     clamp_vertex_shades: bool,
     #[serde(default)]
@@ -279,8 +302,18 @@ pub(super) fn parse(text: &str, file: &Path) -> Result<Scene, SceneError> {
     let materials: BTreeMap<&str, Material> = parsed
         .materials
         .iter()
-        .map(|(name, m)| (name.as_str(), parse_material(m)))
+        .map(|(name, m)| (name.as_str(), parse_material(m.get_ref())))
         .collect();
+    // The notes' parameter tips: advice, not errors.
+    let mut warnings = Vec::new();
+    for (name, file) in &parsed.materials {
+        for tip in materials[name.as_str()].tip_violations() {
+            warnings.push(
+                at.error(Some(file.span()), format!("material \"{name}\": {tip}"))
+                    .to_string(),
+            );
+        }
+    }
 
     let mut objects = Vec::new();
     for (index, object) in parsed.objects.iter().enumerate() {
@@ -316,7 +349,9 @@ pub(super) fn parse(text: &str, file: &Path) -> Result<Scene, SceneError> {
             shading: match object.shading {
                 Some(ShadingFile::Gouraud) => ShadingMethod::Gouraud,
                 Some(ShadingFile::Phong) | None => ShadingMethod::Phong,
+                Some(ShadingFile::VertexColors) => ShadingMethod::VertexColors,
             },
+            transform: parse_transform(object.transform.as_ref(), &at)?,
             clamp_vertex_shades: object.clamp_vertex_shades,
             two_sided: object.two_sided,
         });
@@ -329,6 +364,7 @@ pub(super) fn parse(text: &str, file: &Path) -> Result<Scene, SceneError> {
         ambient,
         lights,
         objects,
+        warnings,
     })
 }
 
@@ -460,8 +496,35 @@ fn parse_light(file: &LightFile, at: &Locator) -> Result<Light, SceneError> {
     Ok(light)
 }
 
+fn parse_transform(file: Option<&TransformFile>, at: &Locator) -> Result<Transform, SceneError> {
+    let mut transform = Transform::default();
+    let Some(file) = file else {
+        return Ok(transform);
+    };
+    transform.translate = file.translate.map_or(transform.translate, vec3);
+    transform.rotate_deg = file.rotate_deg.map_or(transform.rotate_deg, vec3);
+    if let Some(scale) = &file.scale {
+        transform.scale = vec3(*scale.get_ref());
+        if transform.scale.x * transform.scale.y * transform.scale.z == 0.0 {
+            return Err(at.error(
+                Some(scale.span()),
+                "scale must not be zero on any axis (the object would be flat and its normals undefined)",
+            ));
+        }
+    }
+    Ok(transform)
+}
+
+/// A material: its preset (plastic by default) in its colour (white by default), then each field
+/// the file gives overrides the preset's.
 fn parse_material(file: &MaterialFile) -> Material {
-    let defaults = Material::default();
+    let preset = match file.preset {
+        Some(PresetFile::Metal) => Preset::Metal,
+        Some(PresetFile::Plastic) | None => Preset::Plastic,
+        Some(PresetFile::Rubber) => Preset::Rubber,
+        Some(PresetFile::Chalk) => Preset::Chalk,
+    };
+    let defaults = preset.material(file.color.map_or(DVec3::ONE, color));
     Material {
         ka: file.ka.map_or(defaults.ka, color),
         kd: file.kd.map_or(defaults.kd, color),

@@ -7,8 +7,9 @@ mod camera;
 mod file;
 
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
-use glam::DVec3;
+use glam::{DMat4, DQuat, DVec3};
 
 pub use camera::Camera;
 
@@ -45,7 +46,7 @@ impl Default for ImageSettings {
 }
 
 /// Where an object's triangles come from.
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum MeshSource {
     /// The UV sphere of [`mesh::uv_sphere`], centred at the origin.
     Sphere {
@@ -53,17 +54,50 @@ pub enum MeshSource {
         rings: u32,
         radius: f64,
     },
+    /// A mesh built in code (scenes made by programs and tests, not files).
+    Inline(Arc<Mesh>),
 }
 
 impl MeshSource {
     pub fn build(&self) -> Mesh {
-        match *self {
+        match self {
             MeshSource::Sphere {
                 segments,
                 rings,
                 radius,
-            } => mesh::uv_sphere(segments, rings, radius),
+            } => mesh::uv_sphere(*segments, *rings, *radius),
+            MeshSource::Inline(mesh) => Mesh::clone(mesh),
         }
+    }
+}
+
+/// Where an object sits: scaled, then rotated about X, then Y, then Z (world axes, degrees,
+/// right-handed), then translated. Its matrix is `T · Rz · Ry · Rx · S`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Transform {
+    pub translate: DVec3,
+    pub rotate_deg: DVec3,
+    pub scale: DVec3,
+}
+
+impl Default for Transform {
+    fn default() -> Self {
+        Transform {
+            translate: DVec3::ZERO,
+            rotate_deg: DVec3::ZERO,
+            scale: DVec3::ONE,
+        }
+    }
+}
+
+impl Transform {
+    /// The model matrix (model space → world space), in f64.
+    pub fn matrix(&self) -> DMat4 {
+        let r = self.rotate_deg;
+        let rotation = DQuat::from_rotation_z(r.z.to_radians())
+            * DQuat::from_rotation_y(r.y.to_radians())
+            * DQuat::from_rotation_x(r.x.to_radians());
+        DMat4::from_scale_rotation_translation(self.scale, rotation, self.translate)
     }
 }
 
@@ -74,10 +108,11 @@ pub struct Object {
     pub mesh: MeshSource,
     pub material: Material,
     pub shading: ShadingMethod,
+    pub transform: Transform,
     /// Clamp each vertex shade to [0, 1] before interpolation (Gouraud only), as OpenGL's
     /// fixed-function pipeline did.
     pub clamp_vertex_shades: bool,
-    /// Light back faces with the flipped normal (fragment-lit only so far).
+    /// Light back faces with the flipped normal (OpenGL's two-sided lighting).
     pub two_sided: bool,
 }
 
@@ -92,6 +127,8 @@ pub struct Scene {
     pub ambient: DVec3,
     pub lights: Vec<Light>,
     pub objects: Vec<Object>,
+    /// Advice about the scene (the notes' parameter tips it does not follow), one line each.
+    pub warnings: Vec<String>,
 }
 
 impl Scene {

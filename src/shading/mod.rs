@@ -18,16 +18,24 @@ pub enum ShadingMethod {
     Gouraud,
     /// Phong shading: normals interpolated, the equation per fragment (the fragment-lit pipeline).
     Phong,
+    /// "Vertex colors become vertex shades": the equation per vertex on the CPU (the f64
+    /// reference), the shades uploaded as a vertex attribute and interpolated.
+    VertexColors,
 }
 
 impl ShadingMethod {
-    pub const ALL: [ShadingMethod; 2] = [ShadingMethod::Gouraud, ShadingMethod::Phong];
+    pub const ALL: [ShadingMethod; 3] = [
+        ShadingMethod::Gouraud,
+        ShadingMethod::Phong,
+        ShadingMethod::VertexColors,
+    ];
 
     /// The name used in scene files and on the command line.
     pub fn name(self) -> &'static str {
         match self {
             ShadingMethod::Gouraud => "gouraud",
             ShadingMethod::Phong => "phong",
+            ShadingMethod::VertexColors => "vertex-colors",
         }
     }
 
@@ -62,14 +70,92 @@ pub struct Material {
 }
 
 impl Default for Material {
-    /// The material of an object that names none: a neutral grey plastic.
+    /// The material of an object that names none: a neutral grey plastic
+    /// (`Preset::Plastic` with colour 1: k_a 0.1, k_d 0.6, k_s 0.3, n 32).
     fn default() -> Self {
+        Preset::Plastic.material(DVec3::ONE)
+    }
+}
+
+impl Material {
+    /// The notes' parameter tips ("Parameter Choosing Tips") this material does not follow, in words.
+    pub fn tip_violations(&self) -> Vec<String> {
+        let mut tips = Vec::new();
+        let sum = self.ka + self.kd + self.ks;
+        if sum.max_element() > 1.0 {
+            tips.push(format!(
+                "k_a + k_d + k_s = [{:.3}, {:.3}, {:.3}] exceeds 1 (the notes: the sum is usually at most 1)",
+                sum.x, sum.y, sum.z
+            ));
+        }
+        if !(0.0..=100.0).contains(&self.shininess) {
+            tips.push(format!(
+                "shininess n = {} is outside [0, 100] (the notes: try n in [0, 100])",
+                self.shininess
+            ));
+        }
+        if self.ka.max_element() > AMBIENT_TIP_LIMIT {
+            tips.push(format!(
+                "k_a = [{:.3}, {:.3}, {:.3}] is far above 0.1 (the notes: use a small k_a, about 0.1)",
+                self.ka.x, self.ka.y, self.ka.z
+            ));
+        }
+        tips
+    }
+}
+
+/// Above this k_a (in any channel) vkshade warns that k_a is "far above ~0.1".
+pub const AMBIENT_TIP_LIMIT: f64 = 0.3;
+
+/// A named material recipe, scaled by a base colour c (linear RGB, default white).
+///
+/// | preset | k_a | k_d | k_s | n | source of the numbers |
+/// |---|---|---|---|---|---|
+/// | `metal` | 0.1 c | 0.2 c | 0.5 c (tinted) | 90 | the notes' example: "Metal: n = 90, k_a = 0.1, k_d = 0.2, k_s = 0.5" |
+/// | `plastic` | 0.1 c | 0.6 c | 0.3 (white) | 32 | vkshade's default, made to the notes' tips (k_a ≈ 0.1, k_a + k_d + k_s ≤ 1, n in [0, 100]) |
+/// | `rubber` | 0.05 c | 0.5 c | 0.1 (white) | 10 | the rubber rows of the classic OpenGL material table (ambient 0.05, diffuse 0.5, shininess 0.078125 × 128 = 10), with k_s lowered from 0.7 to 0.1 to keep the sum ≤ 1 |
+/// | `chalk` | 0.1 c | 0.9 c | 0 | 1 | a Lambertian (diffuse-only) surface, k_a + k_d = 1 |
+///
+/// A metal's highlight takes the metal's colour; a dielectric's (plastic, rubber) stays white.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Preset {
+    Metal,
+    Plastic,
+    Rubber,
+    Chalk,
+}
+
+impl Preset {
+    pub const ALL: [Preset; 4] = [
+        Preset::Metal,
+        Preset::Plastic,
+        Preset::Rubber,
+        Preset::Chalk,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Preset::Metal => "metal",
+            Preset::Plastic => "plastic",
+            Preset::Rubber => "rubber",
+            Preset::Chalk => "chalk",
+        }
+    }
+
+    /// The preset's material for base colour `color`.
+    pub fn material(self, color: DVec3) -> Material {
+        let (ka, kd, ks, shininess) = match self {
+            Preset::Metal => (0.1 * color, 0.2 * color, 0.5 * color, 90.0),
+            Preset::Plastic => (0.1 * color, 0.6 * color, DVec3::splat(0.3), 32.0),
+            Preset::Rubber => (0.05 * color, 0.5 * color, DVec3::splat(0.1), 10.0),
+            Preset::Chalk => (0.1 * color, 0.9 * color, DVec3::ZERO, 1.0),
+        };
         Material {
-            ka: DVec3::splat(0.1),
-            kd: DVec3::splat(0.6),
-            ks: DVec3::splat(0.3),
+            ka,
+            kd,
+            ks,
             emission: DVec3::ZERO,
-            shininess: 32.0,
+            shininess,
             specular: SpecularModel::Phong,
         }
     }

@@ -34,6 +34,23 @@ pub fn specular_power(cos_angle: f64, n: f64) -> f64 {
     cos_angle.max(0.0).powf(n)
 }
 
+/// The cosine the specular term raises to the power n: R·V (Phong) or N·H (Blinn, H the unit
+/// half vector of L and V; 0 when L = −V and there is none).
+pub fn specular_cosine(material: &Material, n: DVec3, l: DVec3, v: DVec3) -> f64 {
+    match material.specular {
+        SpecularModel::Blinn => {
+            let h = l + v;
+            let length = h.length();
+            if length == 0.0 {
+                0.0
+            } else {
+                n.dot(h / length)
+            }
+        }
+        SpecularModel::Phong => reflect(-l, n).dot(v),
+    }
+}
+
 /// Specular: k_s I_l (R·V)^n (or (N·H)^n for Blinn), zero where N·L ≤ 0.
 pub fn specular_term(
     material: &Material,
@@ -46,11 +63,7 @@ pub fn specular_term(
     if n_dot_l <= 0.0 {
         return DVec3::ZERO;
     }
-    let cos_angle = match material.specular {
-        SpecularModel::Blinn => n.dot((l + v).normalize()),
-        SpecularModel::Phong => reflect(-l, n).dot(v),
-    };
-    material.ks * intensity * specular_power(cos_angle, material.shininess)
+    material.ks * intensity * specular_power(specular_cosine(material, n, l, v), material.shininess)
 }
 
 /// GLSL's `reflect(I, N) = I − 2 (N·I) N`; with I = −L this is R = 2 (N·L) N − L.
@@ -99,17 +112,72 @@ pub fn light_vector(light: &ViewLight, p: DVec3) -> (DVec3, f64) {
     (to_light / d, d)
 }
 
-/// One light's share: f_rad f_ang (k_d I_l (N·L) + k_s I_l (R·V)^n).
-pub fn light_contribution(material: &Material, light: &ViewLight, p: DVec3, n: DVec3) -> DVec3 {
-    let v = (-p).normalize();
-    let (l, d) = light_vector(light, p);
-    let n_dot_l = n.dot(l);
-    let reflected = diffuse_term(material, light.intensity, n_dot_l)
-        + specular_term(material, light.intensity, n, l, v, n_dot_l);
-    radial_attenuation(light, d) * angular_attenuation(light, l) * reflected
+/// The terms of the equation at one point; their sum is I.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PhongTerms {
+    /// I_emit.
+    pub emission: DVec3,
+    /// k_a I_a.
+    pub ambient: DVec3,
+    /// Σ_l f_rad f_ang k_d I_l (N·L).
+    pub diffuse: DVec3,
+    /// Σ_l f_rad f_ang k_s I_l (R·V)^n.
+    pub specular: DVec3,
 }
 
-/// The whole equation at the view-space point `p` with unit normal `n`.
+impl PhongTerms {
+    /// I, the sum of the terms.
+    pub fn total(&self) -> DVec3 {
+        self.emission + self.ambient + self.diffuse + self.specular
+    }
+}
+
+/// Every term at the view-space point `p` with unit normal `n`. A light that the surface faces
+/// away from (N·L ≤ 0, also when the light sits on the surface) adds nothing.
+pub fn phong_terms(
+    material: &Material,
+    ambient: DVec3,
+    lights: &[ViewLight],
+    p: DVec3,
+    n: DVec3,
+) -> PhongTerms {
+    let v = (-p).normalize();
+    let mut terms = PhongTerms {
+        emission: emission_term(material),
+        ambient: ambient_term(material, ambient),
+        ..PhongTerms::default()
+    };
+    for light in lights {
+        let (l, d) = light_vector(light, p);
+        let n_dot_l = n.dot(l);
+        if n_dot_l <= 0.0 {
+            continue;
+        }
+        let attenuation = radial_attenuation(light, d) * angular_attenuation(light, l);
+        terms.diffuse += attenuation * diffuse_term(material, light.intensity, n_dot_l);
+        terms.specular += attenuation * specular_term(material, light.intensity, n, l, v, n_dot_l);
+    }
+    terms
+}
+
+/// One light's share: f_rad f_ang (k_d I_l (N·L) + k_s I_l (R·V)^n).
+pub fn light_contribution(material: &Material, light: &ViewLight, p: DVec3, n: DVec3) -> DVec3 {
+    let terms = phong_terms(
+        &Material {
+            ka: DVec3::ZERO,
+            emission: DVec3::ZERO,
+            ..*material
+        },
+        DVec3::ZERO,
+        &[*light],
+        p,
+        n,
+    );
+    terms.diffuse + terms.specular
+}
+
+/// The whole equation, I = I_emit + k_a I_a + Σ_l f_rad f_ang (k_d I_l (N·L) + k_s I_l (R·V)^n),
+/// at the view-space point `p` with unit normal `n`.
 pub fn phong_illumination(
     material: &Material,
     ambient: DVec3,
@@ -117,11 +185,21 @@ pub fn phong_illumination(
     p: DVec3,
     n: DVec3,
 ) -> DVec3 {
-    let mut i = emission_term(material) + ambient_term(material, ambient);
-    for light in lights {
-        i += light_contribution(material, light, p, n);
-    }
-    i
+    phong_terms(material, ambient, lights, p, n).total()
+}
+
+/// N·L and the specular cosine of the first light, as the cosine AOV holds them (0 without lights).
+pub fn first_light_cosines(
+    material: &Material,
+    lights: &[ViewLight],
+    p: DVec3,
+    n: DVec3,
+) -> (f64, f64) {
+    let Some(light) = lights.first() else {
+        return (0.0, 0.0);
+    };
+    let (l, _) = light_vector(light, p);
+    (n.dot(l), specular_cosine(material, n, l, (-p).normalize()))
 }
 
 #[cfg(test)]

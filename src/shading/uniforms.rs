@@ -44,7 +44,8 @@ pub struct ObjectBlock {
     pub normal_matrix: [f32; 16],
     pub clamp_vertex_shades: i32,
     pub two_sided: i32,
-    pub _pad: [i32; 2],
+    pub id: i32,
+    pub _pad: i32,
 }
 
 /// The `Material` block (set 1, binding 1).
@@ -74,6 +75,7 @@ const _: () = {
     assert!(offset_of!(ObjectBlock, normal_matrix) == 64);
     assert!(offset_of!(ObjectBlock, clamp_vertex_shades) == 128);
     assert!(offset_of!(ObjectBlock, two_sided) == 132);
+    assert!(offset_of!(ObjectBlock, id) == 136);
     assert!(size_of::<ObjectBlock>() == 144);
     assert!(offset_of!(MaterialBlock, emission) == 48);
     assert!(offset_of!(MaterialBlock, shininess) == 64);
@@ -147,6 +149,7 @@ pub fn mirror_layouts() -> Vec<(&'static str, &'static str, u32, u32)> {
         member!("Object", ObjectBlock, normal_matrix, [f32; 16]),
         member!("Object", ObjectBlock, clamp_vertex_shades, i32),
         member!("Object", ObjectBlock, two_sided, i32),
+        member!("Object", ObjectBlock, id, i32),
     ]
 }
 
@@ -200,13 +203,15 @@ impl FrameBlock {
 
 impl ObjectBlock {
     /// `model_view` in f64; the normal matrix is its inverse transpose, also computed in f64.
-    pub fn new(model_view: &DMat4, clamp_vertex_shades: bool, two_sided: bool) -> Self {
+    /// `id` is the object's index in its scene.
+    pub fn new(model_view: &DMat4, clamp_vertex_shades: bool, two_sided: bool, id: usize) -> Self {
         ObjectBlock {
             model_view: mat4(model_view),
             normal_matrix: mat4(&model_view.inverse().transpose()),
             clamp_vertex_shades: clamp_vertex_shades as i32,
             two_sided: two_sided as i32,
-            _pad: [0; 2],
+            id: id as i32,
+            _pad: 0,
         }
     }
 }

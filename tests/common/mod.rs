@@ -173,3 +173,88 @@ fn judge(
     }
     panic!("{message}");
 }
+
+/// Renders `scene` (float colour and per-term images) with validation checked.
+pub fn render_with_aovs(scene: &Scene) -> (FloatImage, vkshade::render::AovImages) {
+    let mut r = renderer();
+    let options = vkshade::render::RenderOptions {
+        format: vkshade::render::TargetFormat::Float32,
+        aovs: true,
+    };
+    let frame = validated(&mut r, |r| r.render_frame(scene, options).expect("render"));
+    match (frame.color, frame.aovs) {
+        (vkshade::image::Rendered::Float(color), Some(aovs)) => (color, aovs),
+        _ => panic!("a float frame with AOVs was asked for"),
+    }
+}
+
+/// How a render compares with the f64 reference, pixel by pixel.
+#[derive(Debug, Default)]
+pub struct ReferenceReport {
+    /// Pixels covered by an object.
+    pub covered: usize,
+    /// Covered pixels within `ε` of a discontinuity of the equation, not compared.
+    pub near_discontinuity: usize,
+    /// Compared pixels whose colour or any term is off by more than the tolerance.
+    pub failures: Vec<String>,
+    /// The largest error relative to max(1, |reference|).
+    pub worst: f64,
+}
+
+/// Within this of N·L = 0 (where the specular term switches on) or of a spot light's cone edge, a
+/// pixel may legitimately differ between f32 and f64: it is counted, not compared.
+pub const DISCONTINUITY_EPSILON: f64 = 1e-5;
+
+/// Evaluates the f64 lighting equation at every covered pixel's own view-space position and
+/// normal (read back from the AOVs) and compares colour and terms with tolerance
+/// `relative` · max(1, |reference|).
+pub fn compare_with_reference(scene: &Scene, relative: f64) -> ReferenceReport {
+    use glam::DVec3;
+    use vkshade::shading::{LightKind, reference};
+    let (color, aovs) = render_with_aovs(scene);
+    let view = scene.camera.view();
+    let lights: Vec<vkshade::shading::ViewLight> =
+        scene.lights.iter().map(|l| l.to_view(&view)).collect();
+    let mut report = ReferenceReport::default();
+    let d3 = |p: [f32; 4]| DVec3::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2]));
+    for (i, position) in aovs.position.pixels.iter().enumerate() {
+        if position[3] == 0.0 {
+            continue;
+        }
+        report.covered += 1;
+        let p = d3(*position);
+        let n = d3(aovs.normal.pixels[i]);
+        let id = aovs.cosines.pixels[i][2] as usize;
+        let material = &scene.objects[id].material;
+        let near_edge = lights.iter().any(|light| {
+            let (l, _) = reference::light_vector(light, p);
+            let terminator = n.dot(l).abs() < DISCONTINUITY_EPSILON;
+            let cone = light.kind == LightKind::Spot
+                && ((-l).dot(light.direction) - light.cos_cutoff).abs() < DISCONTINUITY_EPSILON;
+            terminator || cone
+        });
+        if near_edge {
+            report.near_discontinuity += 1;
+            continue;
+        }
+        let terms = reference::phong_terms(material, scene.ambient, &lights, p, n);
+        let checks = [
+            ("colour", d3(color.pixels[i]), terms.total()),
+            ("emission", d3(aovs.emission.pixels[i]), terms.emission),
+            ("ambient", d3(aovs.ambient.pixels[i]), terms.ambient),
+            ("diffuse", d3(aovs.diffuse.pixels[i]), terms.diffuse),
+            ("specular", d3(aovs.specular.pixels[i]), terms.specular),
+        ];
+        for (what, gpu, cpu) in checks {
+            let error = (gpu - cpu).abs().max_element() / cpu.abs().max_element().max(1.0);
+            report.worst = report.worst.max(error);
+            if error > relative && report.failures.len() < 10 {
+                let (x, y) = (i as u32 % color.width, i as u32 / color.width);
+                report.failures.push(format!(
+                    "pixel ({x}, {y}) {what}: GPU {gpu}, f64 {cpu}, error {error:.2e}"
+                ));
+            }
+        }
+    }
+    report
+}
