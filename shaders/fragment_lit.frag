@@ -14,9 +14,11 @@ layout(location = 0) out vec4 out_color;
 
 void main() {
     vec3 N = normalize(v_normal); // interpolation shortens normals: renormalize
+#if WITH_TWO_SIDED
     if (object.two_sided != 0 && !gl_FrontFacing) {
         N = -N; // a back face is lit as seen from its own side
     }
+#endif
     out_color = vec4(phong_illumination(v_position, N), 1.0);
 #ifdef VKSHADE_AOV
     write_aovs(v_position, N, phong_terms(v_position, N), first_light_cosines(v_position, N));

@@ -6,11 +6,19 @@
 // N: unit surface normal, L: unit vector from the surface to the light, V: unit vector from the
 // surface to the eye, R: L reflected about N. Every vector is in view space. One function per term.
 // The Rust twin of this file, in f64, is src/shading/reference.rs: keep them in step.
+//
+// Each scene pays only for what it uses: build.rs compiles this file once per combination of the
+// WITH_* switches (features.glsl), and vkshade picks the variant that covers an object. With every
+// switch on (the default) this is the whole equation. Read `#if WITH_SPOT` as "only when the scene
+// has spot lights".
+#include "features.glsl"
 
+#if WITH_EMISSION
 // Emission: light the surface gives off itself, added once and not lit ("Emission and attenuation").
 vec3 emission_term() {
     return material.emission.rgb;
 }
+#endif
 
 // Ambient: k_a I_a, the same from every direction ("Review: Phong Model").
 vec3 ambient_term() {
@@ -22,7 +30,7 @@ vec3 diffuse_term(vec3 I_l, float N_dot_L) {
     return material.kd.rgb * I_l * max(N_dot_L, 0.0);
 }
 
-// (R.V)^n, or (N.H)^n for Blinn's variant. n = 0 gives exactly 1: GLSL leaves pow(0, 0) undefined.
+// max(cos, 0)^n, with n = 0 giving exactly 1: GLSL leaves pow(0, 0) undefined.
 float specular_power(float cos_angle, float n) {
     if (n == 0.0) {
         return 1.0;
@@ -30,10 +38,16 @@ float specular_power(float cos_angle, float n) {
     return pow(max(cos_angle, 0.0), n);
 }
 
+#if WITH_PHONG_SPECULAR || WITH_BLINN_SPECULAR
 // The cosine the specular term raises to the power n: R.V (Phong, the notes' form) or N.H
 // (Blinn's variant, with the half vector H between L and V).
 float specular_cosine(vec3 N, vec3 L, vec3 V) {
-    if (material.specular_model == SPECULAR_BLINN) {
+#if WITH_PHONG_SPECULAR && WITH_BLINN_SPECULAR
+    bool blinn = material.specular_model == SPECULAR_BLINN;
+#else
+    bool blinn = WITH_BLINN_SPECULAR != 0;
+#endif
+    if (blinn) {
         vec3 H = L + V;
         float length_H = length(H);
         if (length_H == 0.0) {
@@ -52,7 +66,9 @@ vec3 specular_term(vec3 I_l, vec3 N, vec3 L, vec3 V, float N_dot_L) {
     }
     return material.ks.rgb * I_l * specular_power(specular_cosine(N, L, V), material.shininess);
 }
+#endif
 
+#if WITH_ATTENUATION
 // Radial (distance) attenuation: f_rad_atten = 1 / (c + l d + q d^2). Directional lights have none.
 float radial_attenuation(Light light, float d) {
     if (light.kind == LIGHT_DIRECTIONAL) {
@@ -61,9 +77,11 @@ float radial_attenuation(Light light, float d) {
     vec3 clq = light.attenuation.xyz;
     return 1.0 / (clq.x + clq.y * d + clq.z * d * d);
 }
+#endif
 
+#if WITH_SPOT
 // Angular (spot) attenuation: f_ang_atten = max(-L.D, 0)^exponent inside the cone, 0 outside,
-// with a smooth step from the inner edge to the cutoff. 1 for lights that are not spots.
+// times a smooth step from the cutoff to the inner edge. 1 for lights that are not spots.
 float angular_attenuation(Light light, vec3 L) {
     if (light.kind != LIGHT_SPOT) {
         return 1.0;
@@ -80,19 +98,30 @@ float angular_attenuation(Light light, vec3 L) {
     }
     return specular_power(cos_angle, light.spot.z) * edge;
 }
+#endif
 
 // Unit vector from the surface point P to the light, and the distance d to it.
 vec3 light_vector(Light light, vec3 P, out float d) {
+#if WITH_DIRECTIONAL && WITH_POSITIONAL
     if (light.kind == LIGHT_DIRECTIONAL) {
         d = 0.0;
         return -light.direction.xyz;
     }
+#elif WITH_DIRECTIONAL
+    d = 0.0;
+    return -light.direction.xyz; // every light of this scene is directional
+#endif
+#if WITH_POSITIONAL
     vec3 to_light = light.position.xyz - P;
     d = length(to_light);
     if (d == 0.0) {
         return vec3(0.0); // the light sits on the surface: no direction, so N.L = 0
     }
     return to_light / d;
+#elif !WITH_DIRECTIONAL
+    d = 0.0;
+    return vec3(0.0); // a scene without lights never calls this
+#endif
 }
 
 // The terms of the equation at one point: emission, ambient, and the attenuated diffuse and
@@ -108,7 +137,10 @@ struct PhongTerms {
 PhongTerms phong_terms(vec3 P, vec3 N) {
     vec3 V = normalize(-P); // the eye is at the view-space origin
     PhongTerms terms;
+    terms.emission = vec3(0.0);
+#if WITH_EMISSION
     terms.emission = emission_term();
+#endif
     terms.ambient = ambient_term();
     terms.diffuse = vec3(0.0);
     terms.specular = vec3(0.0);
@@ -121,10 +153,18 @@ PhongTerms phong_terms(vec3 P, vec3 N) {
             continue; // facing away (or the light sits on the surface): this light adds nothing
         }
         // f_rad_atten f_ang_atten, then k_d I_l (N.L) and k_s I_l (R.V)^n.
-        float attenuation = radial_attenuation(light, d) * angular_attenuation(light, L);
+        float attenuation = 1.0;
+#if WITH_ATTENUATION
+        attenuation *= radial_attenuation(light, d);
+#endif
+#if WITH_SPOT
+        attenuation *= angular_attenuation(light, L);
+#endif
         vec3 I_l = light.intensity.rgb;
         terms.diffuse += attenuation * diffuse_term(I_l, N_dot_L);
+#if WITH_PHONG_SPECULAR || WITH_BLINN_SPECULAR
         terms.specular += attenuation * specular_term(I_l, N, L, V, N_dot_L);
+#endif
     }
     return terms;
 }

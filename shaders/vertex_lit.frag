@@ -2,6 +2,7 @@
 // No lighting happens here; that is the whole point (and the whole problem) of Gouraud shading.
 // The vertex-colors pipeline (shades computed on the CPU) ends here too.
 #include "interface.glsl"
+#include "features.glsl"
 
 layout(location = 0) in vec3 v_shade;
 layout(location = 1) in vec3 v_back_shade;
@@ -24,7 +25,10 @@ layout(location = 11) in vec2 v_back_cosines;
 layout(location = 0) out vec4 out_color;
 
 void main() {
-    bool back_side = object.two_sided != 0 && !gl_FrontFacing;
+    bool back_side = false;
+#if WITH_TWO_SIDED
+    back_side = object.two_sided != 0 && !gl_FrontFacing;
+#endif
     if (back_side) {
         out_color = vec4(v_back_shade, 1.0);
     } else {

@@ -39,9 +39,11 @@ void main() {
     vec3 N = normalize(mat3(object.normal_matrix) * in_normal);
     v_shade = vertex_shade(P.xyz, N);
     v_back_shade = vec3(0.0);
+#if WITH_TWO_SIDED
     if (object.two_sided != 0) {
         v_back_shade = vertex_shade(P.xyz, -N); // the back side faces the other way
     }
+#endif
 #ifdef VKSHADE_AOV
     PhongTerms front = phong_terms(P.xyz, N);
     PhongTerms back = phong_terms(P.xyz, -N);

@@ -8,7 +8,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 
 use vkshade::gpu::{Device, Instance, InstanceOptions, list_devices, vk};
 use vkshade::image::{Rendered, write_exr, write_png};
-use vkshade::render::{Aov, RenderOptions, Renderer, TargetFormat};
+use vkshade::render::{Aov, RenderOptions, Renderer, TargetFormat, explain};
 use vkshade::scene::Scene;
 use vkshade::shading::ShadingMethod;
 
@@ -79,6 +79,13 @@ struct RenderArgs {
     /// n_dot_l, r_dot_v (N·H for Blinn materials), object_id, or all.
     #[arg(long, value_name = "LIST", value_parser = parse_aov_list)]
     aov: Option<AovList>,
+    /// Use the shaders with every effect compiled in (the "uber shader") instead of the smallest
+    /// variant that covers each object; the image is the same.
+    #[arg(long)]
+    all_effects: bool,
+    /// Print, per object, what the scene uses and which shader variant it got.
+    #[arg(long)]
+    explain: bool,
     /// Print nothing but errors (no warnings, no progress).
     #[arg(short, long)]
     quiet: bool,
@@ -176,12 +183,19 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
 
     let aovs: Vec<Aov> = args.aov.map(|list| list.0).unwrap_or_default();
 
-    let device = open_device(args.device.as_deref())?;
-    let mut renderer = Renderer::new(&device)?;
     let options = RenderOptions {
         format,
         aovs: !aovs.is_empty(),
+        all_effects: args.all_effects,
     };
+    if args.explain {
+        for line in explain(&scene, options) {
+            println!("{line}");
+        }
+    }
+
+    let device = open_device(args.device.as_deref())?;
+    let mut renderer = Renderer::new(&device)?;
     let frame = renderer.render_frame(&scene, options)?;
     check_validation(&device)?;
     // Advice (the notes' parameter tips) once the picture exists; an error stays one line.

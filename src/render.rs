@@ -7,6 +7,7 @@ use ash::vk;
 use glam::{DMat4, DVec3};
 use rayon::prelude::*;
 
+use crate::gpu::shaders::CompiledShader;
 use crate::gpu::{
     self, Buffer, CommandRecorder, DescriptorPool, DescriptorSetLayout, Device, GpuError, Image,
     Pipeline, PipelineDesc, PipelineLayout, shaders,
@@ -14,6 +15,7 @@ use crate::gpu::{
 use crate::image::{FloatImage, Rendered, Srgb8Image};
 use crate::mesh::Mesh;
 use crate::scene::{Object, Scene};
+use crate::shading::features::Features;
 use crate::shading::uniforms::{FrameBlock, MaterialBlock, ObjectBlock};
 use crate::shading::{ShadingMethod, ViewLight, reference};
 
@@ -150,6 +152,58 @@ pub struct RenderOptions {
     pub format: TargetFormat,
     /// Also write the per-term images (float attachments 1..=7).
     pub aovs: bool,
+    /// Use the shaders with every effect compiled in (the "uber shader") instead of the smallest
+    /// variant that covers each object.
+    pub all_effects: bool,
+}
+
+impl RenderOptions {
+    /// Colour only, into `format`, with the smallest shader variants.
+    pub fn new(format: TargetFormat) -> Self {
+        RenderOptions {
+            format,
+            aovs: false,
+            all_effects: false,
+        }
+    }
+}
+
+/// What the renderer will run for each object of `scene`, in words a student understands:
+/// "ball: fragment-lit (Phong shading), 1 directional light, no attenuation, no spot,
+/// specular: phong, no emission, one-sided; modules fragment_lit.vert + fragment_lit.frag [13]".
+pub fn explain(scene: &Scene, options: RenderOptions) -> Vec<String> {
+    scene
+        .objects
+        .iter()
+        .map(|object| {
+            let key = PipelineKey::new(scene, object, options);
+            let pipeline = match object.shading {
+                ShadingMethod::Phong => "fragment-lit (Phong shading)",
+                ShadingMethod::Gouraud => "vertex-lit (Gouraud shading)",
+                ShadingMethod::VertexColors => "vertex colours lit on the CPU",
+            };
+            let modules = match key.modules(&object.name) {
+                Ok((v, f)) => format!(
+                    "modules {} [{:02x}] + {} [{:02x}]",
+                    v.name, v.features, f.name, f.features
+                ),
+                Err(e) => e.to_string(),
+            };
+            let needed = Features::of(&scene.lights, &object.material, object.two_sided);
+            let why = if options.aovs {
+                " (the uber shaders, for the per-term images)"
+            } else if options.all_effects {
+                " (the uber shaders: --all-effects)"
+            } else {
+                ""
+            };
+            format!(
+                "{}: {pipeline}, {}; {modules}{why}",
+                object.name,
+                needed.describe(&scene.lights)
+            )
+        })
+        .collect()
 }
 
 /// A rendered frame: the colour image and, when asked for, the per-term images.
@@ -187,10 +241,45 @@ struct PipelineKey {
     method: ShadingMethod,
     format: TargetFormat,
     aovs: bool,
+    /// The variant switches the object needs (`shading::feature_bits`).
+    features: u32,
 }
 
 impl PipelineKey {
-    /// The compiled modules (`shaders/`) of the pipeline, or `None` for a combination that has none.
+    fn new(scene: &Scene, object: &Object, options: RenderOptions) -> PipelineKey {
+        let needed = Features::of(&scene.lights, &object.material, object.two_sided);
+        // The per-term images come from the uber shaders only.
+        let features = if options.all_effects || options.aovs {
+            Features::ALL
+        } else {
+            needed
+        };
+        PipelineKey {
+            method: object.shading,
+            format: options.format,
+            aovs: options.aovs,
+            features: features.0,
+        }
+    }
+
+    /// The compiled vertex and fragment modules of the pipeline: the smallest variants that
+    /// cover the object's features.
+    fn modules(
+        self,
+        object: &str,
+    ) -> Result<(&'static CompiledShader, &'static CompiledShader), RenderError> {
+        let (vert, frag) = self
+            .stage_files()
+            .ok_or_else(|| RenderError::AovUnsupported(object.to_string()))?;
+        let pick = |name: &'static str| {
+            shaders::select(name, self.features).ok_or_else(|| {
+                RenderError::Gpu(GpuError::BadSpirv(name, "not compiled by build.rs".into()))
+            })
+        };
+        Ok((pick(vert)?, pick(frag)?))
+    }
+
+    /// The stage files (`shaders/`) of the pipeline, or `None` for a combination that has none.
     fn stage_files(self) -> Option<(&'static str, &'static str)> {
         Some(match (self.method, self.aovs) {
             (ShadingMethod::Gouraud, false) => ("vertex_lit.vert", "vertex_lit.frag"),
@@ -258,18 +347,14 @@ impl Renderer {
         if let Some(p) = self.pipelines.get(&key) {
             return Ok(p.raw);
         }
-        let (vert, frag) = key
-            .stage_files()
-            .ok_or_else(|| RenderError::AovUnsupported(object.to_string()))?;
-        let missing =
-            |name: &'static str| GpuError::BadSpirv(name, "not compiled by build.rs".into());
+        let (vertex, fragment) = key.modules(object)?;
         let mut color_formats = vec![key.format.vk_format()];
         if key.aovs {
             color_formats.extend([AOV_FORMAT; AOV_ATTACHMENTS]);
         }
         let desc = PipelineDesc {
-            vertex: shaders::find(vert).ok_or_else(|| missing(vert))?,
-            fragment: shaders::find(frag).ok_or_else(|| missing(frag))?,
+            vertex,
+            fragment,
             layout: &self.pipeline_layout,
             color_formats: &color_formats,
             depth_format: DEPTH_FORMAT,
@@ -311,12 +396,14 @@ impl Renderer {
         Ok(())
     }
 
-    /// Renders `scene` at its image size and reads the pixels back.
-    pub fn render_frame(
+    /// Builds everything `scene` needs on the GPU (meshes, uniforms, attachments, pipelines), so
+    /// that [`draw`](Self::draw) can render it, once or many times. The frame belongs to this
+    /// renderer: draw it with no other.
+    pub fn prepare(
         &mut self,
         scene: &Scene,
         options: RenderOptions,
-    ) -> Result<Frame, RenderError> {
+    ) -> Result<PreparedFrame, RenderError> {
         let (width, height) = (scene.image.width, scene.image.height);
         self.check_size(width, height, options)?;
         let device = self.device.clone();
@@ -340,11 +427,7 @@ impl Renderer {
 
         let mut objects = Vec::with_capacity(scene.objects.len());
         for (id, object) in scene.objects.iter().enumerate() {
-            let key = PipelineKey {
-                method: object.shading,
-                format: options.format,
-                aovs: options.aovs,
-            };
+            let key = PipelineKey::new(scene, object, options);
             let pipeline = self.pipeline(key, &object.name)?;
             // The model-view matrix is composed in f64: camera-relative, so far-away scenes keep
             // their precision in f32.
@@ -432,26 +515,46 @@ impl Renderer {
         let background = scene.image.background.as_vec3();
         let mut clears = vec![[background.x, background.y, background.z, 1.0]];
         clears.extend([[0.0; 4]; AOV_ATTACHMENTS].iter().take(colors.len() - 1));
+        Ok(PreparedFrame {
+            objects,
+            frame_set,
+            colors,
+            depth,
+            readback,
+            offsets,
+            clears,
+            width,
+            height,
+            options,
+            _frame_buffer: frame_buffer,
+            _pool: pool,
+        })
+    }
+
+    /// Renders a prepared frame and waits for it; returns the fence-waited wall time of the
+    /// submission (recording, drawing, the copy into the readback buffer).
+    pub fn draw(&mut self, frame: &PreparedFrame) -> Result<std::time::Duration, RenderError> {
         let layout = self.pipeline_layout.raw;
+        let started = std::time::Instant::now();
         self.recorder.submit_and_wait(|d, cb| {
             let targets = FrameTargets {
-                colors: &colors,
-                clears: &clears,
-                depth: &depth,
-                readback: &readback,
-                offsets: &offsets,
+                colors: &frame.colors,
+                clears: &frame.clears,
+                depth: &frame.depth,
+                readback: &frame.readback,
+                offsets: &frame.offsets,
             };
-            // SAFETY: every handle used below lives until after the fence wait.
+            // SAFETY: every handle used below lives as long as `frame`, past the fence wait.
             unsafe {
                 record_frame(d, cb, targets, |d, cb| {
-                    for object in &objects {
+                    for object in &frame.objects {
                         d.cmd_bind_pipeline(cb, vk::PipelineBindPoint::GRAPHICS, object.pipeline);
                         d.cmd_bind_descriptor_sets(
                             cb,
                             vk::PipelineBindPoint::GRAPHICS,
                             layout,
                             0,
-                            &[frame_set, object.set],
+                            &[frame.frame_set, object.set],
                             &[],
                         );
                         d.cmd_bind_vertex_buffers(cb, 0, &[object.vertices.raw], &[0]);
@@ -461,8 +564,67 @@ impl Renderer {
                 });
             }
         })?;
+        Ok(started.elapsed())
+    }
 
-        let bytes = readback.bytes();
+    /// Renders `scene` at its image size and reads the pixels back.
+    pub fn render_frame(
+        &mut self,
+        scene: &Scene,
+        options: RenderOptions,
+    ) -> Result<Frame, RenderError> {
+        let frame = self.prepare(scene, options)?;
+        self.draw(&frame)?;
+        Ok(frame.read())
+    }
+
+    /// Renders `scene` into `format` (no per-term images).
+    pub fn render(&mut self, scene: &Scene, format: TargetFormat) -> Result<Rendered, RenderError> {
+        Ok(self.render_frame(scene, RenderOptions::new(format))?.color)
+    }
+
+    /// Renders to a float target.
+    pub fn render_float(&mut self, scene: &Scene) -> Result<FloatImage, RenderError> {
+        match self.render(scene, TargetFormat::Float32)? {
+            Rendered::Float(image) => Ok(image),
+            Rendered::Srgb8(_) => unreachable!("a float target reads back floats"),
+        }
+    }
+
+    /// Renders to an 8-bit sRGB target.
+    pub fn render_srgb8(&mut self, scene: &Scene) -> Result<Srgb8Image, RenderError> {
+        match self.render(scene, TargetFormat::Srgb8)? {
+            Rendered::Srgb8(image) => Ok(image),
+            Rendered::Float(_) => unreachable!("an sRGB target reads back bytes"),
+        }
+    }
+}
+
+/// Everything one scene needs on the GPU, ready to be drawn again and again (see
+/// [`Renderer::prepare`]).
+pub struct PreparedFrame {
+    objects: Vec<ObjectResources>,
+    frame_set: vk::DescriptorSet,
+    colors: Vec<Image>,
+    depth: Image,
+    readback: Buffer,
+    /// Where each colour attachment's pixels go in `readback`.
+    offsets: Vec<usize>,
+    clears: Vec<[f32; 4]>,
+    width: u32,
+    height: u32,
+    options: RenderOptions,
+    _frame_buffer: Buffer,
+    _pool: DescriptorPool,
+}
+
+impl PreparedFrame {
+    /// The pixels of the last [`Renderer::draw`] of this frame.
+    pub fn read(&self) -> Frame {
+        let (width, height, options, offsets) =
+            (self.width, self.height, self.options, &self.offsets);
+        let pixel_count = width as usize * height as usize;
+        let bytes = self.readback.bytes();
         let color_bytes = &bytes[..pixel_count * options.format.bytes_per_pixel()];
         let color = match options.format {
             TargetFormat::Srgb8 => Rendered::Srgb8(Srgb8Image {
@@ -490,36 +652,7 @@ impl Renderer {
                 cosines: image(7),
             }
         });
-        Ok(Frame { color, aovs })
-    }
-
-    /// Renders `scene` into `format` (no per-term images).
-    pub fn render(&mut self, scene: &Scene, format: TargetFormat) -> Result<Rendered, RenderError> {
-        Ok(self
-            .render_frame(
-                scene,
-                RenderOptions {
-                    format,
-                    aovs: false,
-                },
-            )?
-            .color)
-    }
-
-    /// Renders to a float target.
-    pub fn render_float(&mut self, scene: &Scene) -> Result<FloatImage, RenderError> {
-        match self.render(scene, TargetFormat::Float32)? {
-            Rendered::Float(image) => Ok(image),
-            Rendered::Srgb8(_) => unreachable!("a float target reads back floats"),
-        }
-    }
-
-    /// Renders to an 8-bit sRGB target.
-    pub fn render_srgb8(&mut self, scene: &Scene) -> Result<Srgb8Image, RenderError> {
-        match self.render(scene, TargetFormat::Srgb8)? {
-            Rendered::Srgb8(image) => Ok(image),
-            Rendered::Float(_) => unreachable!("an sRGB target reads back bytes"),
-        }
+        Frame { color, aovs }
     }
 }
 

@@ -7,17 +7,32 @@ pub enum ShaderStage {
     Fragment,
 }
 
-/// One compiled stage: its source file name in `shaders/` and its SPIR-V bytes.
+/// One compiled module: the stage file in `shaders/` it comes from (or its AOV variant's name),
+/// which variant switches (`shading::feature_bits`) are on, and its SPIR-V bytes.
 #[derive(Clone, Copy, Debug)]
 pub struct CompiledShader {
     pub name: &'static str,
     pub stage: ShaderStage,
+    /// The switches compiled in (only relevant ones: see `relevant`).
+    pub features: u32,
+    /// The switches that change this stage at all; the others make no difference to it.
+    pub relevant: u32,
     pub spirv: &'static [u8],
 }
 
 include!(concat!(env!("OUT_DIR"), "/shaders.rs"));
 
-/// The compiled module built from `shaders/<name>`, if there is one.
+/// The uber module of `shaders/<name>`: every feature compiled in.
 pub fn find(name: &str) -> Option<&'static CompiledShader> {
-    SHADERS.iter().find(|s| s.name == name)
+    select(name, crate::shading::feature_bits::ALL)
+}
+
+/// The smallest module of `shaders/<name>` whose features cover `wanted` (a superset, on the
+/// switches that matter to it). Every useful combination is compiled, so this is normally an
+/// exact match; the uber module covers everything.
+pub fn select(name: &str, wanted: u32) -> Option<&'static CompiledShader> {
+    SHADERS
+        .iter()
+        .filter(|s| s.name == name && (wanted & s.relevant) & !s.features == 0)
+        .min_by_key(|s| s.features.count_ones())
 }

@@ -55,6 +55,20 @@ pub fn render_float(scene: &Scene) -> FloatImage {
     validated(&mut r, |r| r.render_float(scene).expect("render"))
 }
 
+/// A float render with the uber shaders (`--all-effects`).
+pub fn render_float_all_effects(scene: &Scene) -> FloatImage {
+    let mut r = renderer();
+    let options = vkshade::render::RenderOptions {
+        all_effects: true,
+        ..vkshade::render::RenderOptions::new(vkshade::render::TargetFormat::Float32)
+    };
+    let frame = validated(&mut r, |r| r.render_frame(scene, options).expect("render"));
+    match frame.color {
+        vkshade::image::Rendered::Float(image) => image,
+        vkshade::image::Rendered::Srgb8(_) => panic!("a float frame was asked for"),
+    }
+}
+
 pub fn render_srgb8(scene: &Scene) -> Srgb8Image {
     let mut r = renderer();
     validated(&mut r, |r| r.render_srgb8(scene).expect("render"))
@@ -178,8 +192,8 @@ fn judge(
 pub fn render_with_aovs(scene: &Scene) -> (FloatImage, vkshade::render::AovImages) {
     let mut r = renderer();
     let options = vkshade::render::RenderOptions {
-        format: vkshade::render::TargetFormat::Float32,
         aovs: true,
+        ..vkshade::render::RenderOptions::new(vkshade::render::TargetFormat::Float32)
     };
     let frame = validated(&mut r, |r| r.render_frame(scene, options).expect("render"));
     match (frame.color, frame.aovs) {

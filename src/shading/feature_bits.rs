@@ -1,0 +1,46 @@
+// The switches of the shader variants, as bits. This file is included by build.rs (which compiles
+// the variants) and by the library (which picks them), so the two cannot disagree; the GLSL side
+// is shaders/features.glsl.
+
+/// Directional lights (`WITH_DIRECTIONAL`).
+pub const DIRECTIONAL: u32 = 1 << 0;
+/// Point and spot lights: a position and a distance (`WITH_POSITIONAL`).
+pub const POSITIONAL: u32 = 1 << 1;
+/// Spot lights' angular attenuation (`WITH_SPOT`).
+pub const SPOT: u32 = 1 << 2;
+/// Radial attenuation other than none (`WITH_ATTENUATION`).
+pub const ATTENUATION: u32 = 1 << 3;
+/// A specular term with R·V (`WITH_PHONG_SPECULAR`).
+pub const PHONG_SPECULAR: u32 = 1 << 4;
+/// A specular term with N·H (`WITH_BLINN_SPECULAR`).
+pub const BLINN_SPECULAR: u32 = 1 << 5;
+/// Emission other than 0 (`WITH_EMISSION`).
+pub const EMISSION: u32 = 1 << 6;
+/// Two-sided lighting (`WITH_TWO_SIDED`).
+pub const TWO_SIDED: u32 = 1 << 7;
+/// Every feature: the uber shader.
+pub const ALL: u32 = (1 << 8) - 1;
+
+/// Each bit and the GLSL switch it sets.
+pub const DEFINES: [(u32, &str); 8] = [
+    (DIRECTIONAL, "WITH_DIRECTIONAL"),
+    (POSITIONAL, "WITH_POSITIONAL"),
+    (SPOT, "WITH_SPOT"),
+    (ATTENUATION, "WITH_ATTENUATION"),
+    (PHONG_SPECULAR, "WITH_PHONG_SPECULAR"),
+    (BLINN_SPECULAR, "WITH_BLINN_SPECULAR"),
+    (EMISSION, "WITH_EMISSION"),
+    (TWO_SIDED, "WITH_TWO_SIDED"),
+];
+
+/// The combinations build.rs compiles: every one that a single object can need (spot lights and
+/// attenuation come with positional lights; one material has one specular model), plus the uber
+/// shader with both specular models behind a run-time switch.
+pub const fn is_compiled(bits: u32) -> bool {
+    if bits == ALL {
+        return true;
+    }
+    let needs_positional = bits & (SPOT | ATTENUATION) != 0;
+    let both_speculars = bits & PHONG_SPECULAR != 0 && bits & BLINN_SPECULAR != 0;
+    bits & !ALL == 0 && !(needs_positional && bits & POSITIONAL == 0) && !both_speculars
+}
