@@ -45,6 +45,9 @@ enum Command {
     /// Render a scene file to an image.
     #[command(after_help = EXIT_CODES)]
     Render(RenderArgs),
+    /// Measure frame times (median of fence-waited frames after warm-up) and print ratios.
+    #[command(after_help = EXIT_CODES)]
+    Bench(BenchArgs),
     /// List the Vulkan devices, which one vkshade uses, and its key limits.
     #[command(after_help = EXIT_CODES)]
     Info {
@@ -91,6 +94,34 @@ struct RenderArgs {
     quiet: bool,
 }
 
+#[derive(clap::Args)]
+struct BenchArgs {
+    /// What to measure. variants: the smallest shader variant against the uber shader
+    /// (--all-effects), for one directional light and for two attenuated point lights.
+    #[arg(value_enum, default_value = "variants")]
+    suite: BenchSuite,
+    /// Image width and height.
+    #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(1..=16384))]
+    size: u32,
+    /// Sphere segments (320: 101,760 triangles).
+    #[arg(long, default_value_t = 320, value_parser = clap::value_parser!(u32).range(3..=4096))]
+    segments: u32,
+    /// Frames timed per configuration.
+    #[arg(long, default_value_t = 15, value_parser = clap::value_parser!(u32).range(1..))]
+    frames: u32,
+    /// Frames drawn first and not timed (lavapipe compiles shaders at the first draw).
+    #[arg(long, default_value_t = 3)]
+    warmup: u32,
+    /// Pick the Vulkan device whose name contains this (case-insensitive).
+    #[arg(long, value_name = "NAME")]
+    device: Option<String>,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum BenchSuite {
+    Variants,
+}
+
 #[derive(Clone, Copy, ValueEnum)]
 enum ShadingArg {
     /// Vertex-lit: the lighting equation per vertex, shades interpolated.
@@ -134,6 +165,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Render(args) => render(args),
         Command::Info { device } => info(device.as_deref()),
+        Command::Bench(args) => bench(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -274,6 +306,43 @@ fn aov_path(output: &Path, aov: Aov) -> PathBuf {
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_default();
     output.with_file_name(format!("{stem}.{}.exr", aov.name()))
+}
+
+fn bench(args: BenchArgs) -> anyhow::Result<()> {
+    let device = open_device(args.device.as_deref())?;
+    let mut renderer = Renderer::new(&device)?;
+    let settings = vkshade::bench::BenchSettings {
+        size: args.size,
+        segments: args.segments,
+        warmup: args.warmup,
+        frames: args.frames,
+    };
+    match args.suite {
+        BenchSuite::Variants => {
+            println!(
+                "Shader variants against the uber shader: {0}x{0}, Phong shading, 8-bit target, median of {1} \
+                 frames after {2} warm-up frames, fence-waited wall time, on {3}",
+                settings.size,
+                settings.frames,
+                settings.warmup,
+                device.description()
+            );
+            println!();
+            println!("| scene | triangles | specialized (ms) | all effects (ms) | ratio |");
+            println!("|---|---|---|---|---|");
+            for row in vkshade::bench::variants(&mut renderer, &settings)? {
+                println!(
+                    "| {} | {} | {:.1} | {:.1} | {:.2} |",
+                    row.scene,
+                    row.triangles,
+                    row.specialized_ms,
+                    row.all_effects_ms,
+                    row.ratio()
+                );
+            }
+        }
+    }
+    check_validation(&device)
 }
 
 fn sample_counts(flags: vk::SampleCountFlags) -> String {

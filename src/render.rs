@@ -168,6 +168,18 @@ impl RenderOptions {
     }
 }
 
+/// The vertex and fragment modules each object of `scene` gets under `options`.
+pub fn chosen_modules(
+    scene: &Scene,
+    options: RenderOptions,
+) -> Result<Vec<(&'static CompiledShader, &'static CompiledShader)>, RenderError> {
+    scene
+        .objects
+        .iter()
+        .map(|object| PipelineKey::new(scene, object, options).modules(&object.name))
+        .collect()
+}
+
 /// What the renderer will run for each object of `scene`, in words a student understands:
 /// "ball: fragment-lit (Phong shading), 1 directional light, no attenuation, no spot,
 /// specular: phong, no emission, one-sided; modules fragment_lit.vert + fragment_lit.frag [13]".

@@ -1,0 +1,139 @@
+//! Each scene runs only the effects it calls for: the variant an object gets contains no code for
+//! features it does not use, and renders exactly what the uber shader (`--all-effects`) renders.
+
+mod common;
+
+use common::{render_float, render_float_all_effects};
+use vkshade::gpu::shaders::CompiledShader;
+use vkshade::render::{RenderOptions, TargetFormat, chosen_modules};
+use vkshade::scene::Scene;
+
+/// Whether a function of this name survives in the module (naga keeps the names of functions).
+fn has_function(module: &CompiledShader, name: &str) -> bool {
+    let needle = format!("{name}\0");
+    module
+        .spirv
+        .windows(needle.len())
+        .any(|w| w == needle.as_bytes())
+}
+
+/// A sphere under `lights` with material `material` (TOML fragments), shaded by `method`.
+fn scene(lights: &str, material: &str, method: &str, two_sided: bool) -> Scene {
+    let text = format!(
+        "[image]\nwidth = 40\nheight = 40\n{lights}\n[materials.m]\n{material}\n\
+         [[objects]]\nmesh = {{ sphere = {{ segments = 16 }} }}\nmaterial = \"m\"\nshading = \"{method}\"\ntwo_sided = {two_sided}\n"
+    );
+    Scene::from_toml(&text, "variant.toml").expect("scene")
+}
+
+const DIRECTIONAL: &str = "[[lights]]\nkind = \"directional\"\ndirection = [-1.0, -1.0, -1.0]\nintensity = [0.7, 0.7, 0.6]\n";
+const POINT: &str =
+    "[[lights]]\nkind = \"point\"\nposition = [2.0, 1.0, 3.0]\nintensity = [0.8, 0.6, 0.5]\n";
+const POINT_ATTENUATED: &str = "[[lights]]\nkind = \"point\"\nposition = [-2.0, 1.0, 2.0]\nintensity = [2.0, 2.0, 2.0]\nattenuation = [1.0, 0.3, 0.2]\n";
+const SPOT: &str = "[[lights]]\nkind = \"spot\"\nposition = [0.0, 3.0, 2.0]\ndirection = [0.0, -1.0, -0.7]\n\
+                    intensity = [1.5, 1.5, 1.5]\ncutoff_deg = 30.0\ninner_deg = 20.0\nexponent = 2.0\n";
+
+fn fragment_module(scene: &Scene) -> &'static CompiledShader {
+    chosen_modules(scene, RenderOptions::new(TargetFormat::Float32)).unwrap()[0].1
+}
+
+#[test]
+fn the_chosen_module_lacks_what_the_scene_does_not_use() {
+    let matte = "kd = [0.6, 0.6, 0.6]\nks = [0.0, 0.0, 0.0]";
+    let shiny = "ks = [0.5, 0.5, 0.5]";
+    // One directional light, no specular, no emission: none of those functions exist.
+    let m = fragment_module(&scene(DIRECTIONAL, matte, "phong", false));
+    for absent in [
+        "angular_attenuation",
+        "radial_attenuation",
+        "specular_term",
+        "specular_cosine",
+        "emission_term",
+    ] {
+        assert!(
+            !has_function(m, absent),
+            "{absent} in {}[{:02x}]",
+            m.name,
+            m.features
+        );
+    }
+    assert!(has_function(m, "diffuse_term") && has_function(m, "ambient_term"));
+    // No spot light ⇒ no spot code; attenuation only where a light attenuates.
+    let m = fragment_module(&scene(POINT, shiny, "phong", false));
+    assert!(!has_function(m, "angular_attenuation") && !has_function(m, "radial_attenuation"));
+    assert!(has_function(m, "specular_term"));
+    let m = fragment_module(&scene(POINT_ATTENUATED, shiny, "phong", false));
+    assert!(has_function(m, "radial_attenuation") && !has_function(m, "angular_attenuation"));
+    let m = fragment_module(&scene(SPOT, "emission = [0.1, 0.0, 0.0]", "phong", false));
+    assert!(has_function(m, "angular_attenuation") && has_function(m, "emission_term"));
+    // Gouraud: the same in the vertex stage; the fragment stage only interpolates.
+    let s = scene(DIRECTIONAL, matte, "gouraud", false);
+    let (vert, frag) = chosen_modules(&s, RenderOptions::new(TargetFormat::Float32)).unwrap()[0];
+    assert!(!has_function(vert, "specular_term") && has_function(vert, "diffuse_term"));
+    assert!(!has_function(frag, "diffuse_term"));
+    // --all-effects gets everything.
+    let all = RenderOptions {
+        all_effects: true,
+        ..RenderOptions::new(TargetFormat::Float32)
+    };
+    let m = chosen_modules(&scene(DIRECTIONAL, matte, "phong", false), all).unwrap()[0].1;
+    for present in [
+        "angular_attenuation",
+        "radial_attenuation",
+        "specular_term",
+        "emission_term",
+    ] {
+        assert!(has_function(m, present), "{present}");
+    }
+}
+
+/// Every combination of light kinds, attenuation, specular model, emission and sides, in both
+/// lighting pipelines: the chosen variant renders what the uber shader renders, to 1e-5.
+#[test]
+fn every_variant_renders_what_the_uber_shader_renders() {
+    let light_options = [DIRECTIONAL, POINT, POINT_ATTENUATED, SPOT];
+    let materials = [
+        "ks = [0.0, 0.0, 0.0]",
+        "ks = [0.5, 0.4, 0.3]\nshininess = 20.0",
+        "ks = [0.5, 0.4, 0.3]\nshininess = 40.0\nspecular = \"blinn\"",
+    ];
+    let mut seen = std::collections::BTreeSet::new();
+    for mask in 0..16 {
+        let lights: String = light_options
+            .iter()
+            .enumerate()
+            .filter(|(i, _)| mask & (1 << i) != 0)
+            .map(|(_, l)| *l)
+            .collect();
+        for material in materials {
+            for emission in ["", "\nemission = [0.05, 0.1, 0.0]"] {
+                for two_sided in [false, true] {
+                    for method in ["phong", "gouraud"] {
+                        let s = scene(&lights, &format!("{material}{emission}"), method, two_sided);
+                        let (vert, frag) =
+                            chosen_modules(&s, RenderOptions::new(TargetFormat::Float32)).unwrap()
+                                [0];
+                        seen.insert((vert.name, vert.features, frag.name, frag.features));
+                        let specialized = render_float(&s);
+                        let uber = render_float_all_effects(&s);
+                        for (a, b) in specialized.pixels.iter().zip(&uber.pixels) {
+                            for k in 0..4 {
+                                let (a, b) = (f64::from(a[k]), f64::from(b[k]));
+                                assert!(
+                                    (a - b).abs() <= 1e-5 * b.abs().max(1.0),
+                                    "{method} [{:02x}] lights {mask:04b}, {material}{emission}, two-sided {two_sided}: {a} against {b}",
+                                    frag.features
+                                );
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    assert!(
+        seen.len() >= 150,
+        "{} distinct pipelines exercised",
+        seen.len()
+    );
+}
