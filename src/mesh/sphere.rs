@@ -3,7 +3,10 @@
 //! Vertex (i, j), for rings i = 0..=R and segments j = 0..=S (the seam column j = S repeats j = 0),
 //! has index a = i·(S+1) + j and sits at θ = π·i/R, φ = 2π·j/S:
 //! p = radius · (sin θ sin φ, cos θ, sin θ cos φ), with the normal n = p/|p| exactly
-//! (the notes' "Smooth Shading": if centred at the origin, n = p).
+//! (the notes' "Smooth Shading": if centred at the origin, n = p). The seam is computed with
+//! φ = 2π·(j mod S)/S and the poles with sin θ = 0, so that the seam column repeats j = 0 and
+//! each pole's vertices coincide bit for bit (f64 gives sin 2π ≈ −2.4e-16 and sin π ≈ 1.2e-16):
+//! welding by position then closes the mesh.
 //! Each quad a, b = a+S+1, c = a+S+2, d = a+1 gives the triangles (a, b, d), left out on the top
 //! ring i = 0, and (d, b, c), left out on the bottom ring i = R−1: both would have zero area at a
 //! pole. Seen from outside, every triangle is counter-clockwise.
@@ -16,13 +19,10 @@ pub fn uv_sphere(segments: u32, rings: u32, radius: f64) -> Mesh {
     let mut mesh = Mesh::default();
     for i in 0..=r {
         let theta = std::f64::consts::PI * f64::from(i) / f64::from(r);
+        let sin_theta = if i == 0 || i == r { 0.0 } else { theta.sin() };
         for j in 0..=s {
-            let phi = 2.0 * std::f64::consts::PI * f64::from(j) / f64::from(s);
-            let n = [
-                theta.sin() * phi.sin(),
-                theta.cos(),
-                theta.sin() * phi.cos(),
-            ];
+            let phi = 2.0 * std::f64::consts::PI * f64::from(j % s) / f64::from(s);
+            let n = [sin_theta * phi.sin(), theta.cos(), sin_theta * phi.cos()];
             mesh.normals.push(n.map(|c| c as f32));
             mesh.positions.push(n.map(|c| (c * radius) as f32));
         }
@@ -87,6 +87,18 @@ mod tests {
             for k in 0..3 {
                 assert!((p[k] / 3.0 - n[k]).abs() < 1e-6);
             }
+        }
+    }
+
+    #[test]
+    fn seam_and_poles_repeat_bit_for_bit() {
+        let m = uv_sphere(9, 5, 2.0);
+        for i in 0..=5 {
+            assert_eq!(m.positions[i * 10 + 9], m.positions[i * 10], "ring {i}");
+        }
+        for j in 0..=9 {
+            assert_eq!(m.positions[j].map(|c| c + 0.0), [0.0, 2.0, 0.0]);
+            assert_eq!(m.positions[50 + j].map(|c| c + 0.0), [0.0, -2.0, 0.0]);
         }
     }
 
