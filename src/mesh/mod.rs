@@ -1,7 +1,17 @@
-//! Triangle meshes with per-vertex normals, and the primitives vkshade generates.
+//! Triangle meshes with per-vertex normals, the primitives vkshade generates, and normals
+//! computed as the notes define them.
 
+mod normals;
+mod primitives;
 mod sphere;
 
+use std::collections::HashMap;
+
+pub use normals::{
+    FALLBACK_NORMAL, FlatMesh, NormalMode, NormalOptions, face_normal, face_normal_f32,
+    flat_shaded, smooth_normals,
+};
+pub use primitives::{ICOSPHERE_MAX_SUBDIVISIONS, cube, icosphere, plane, torus};
 pub use sphere::uv_sphere;
 
 /// An indexed triangle mesh. Triangles are counter-clockwise seen from outside.
@@ -12,6 +22,21 @@ pub struct Mesh {
     pub normals: Vec<[f32; 3]>,
     /// Three indices per triangle.
     pub indices: Vec<u32>,
+}
+
+/// What [`Mesh::validate`] found wrong with a mesh.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum InvalidMesh {
+    #[error("{positions} positions but {normals} normals")]
+    NormalCount { positions: usize, normals: usize },
+    #[error("{0} indices is not a whole number of triangles")]
+    PartialTriangle(usize),
+    #[error("triangle {triangle} uses vertex {index}, but there are only {vertices} vertices")]
+    IndexOutOfRange {
+        triangle: usize,
+        index: u32,
+        vertices: usize,
+    },
 }
 
 impl Mesh {
@@ -26,5 +51,98 @@ impl Mesh {
             .zip(&self.normals)
             .map(|(p, n)| [p[0], p[1], p[2], n[0], n[1], n[2]])
             .collect()
+    }
+
+    /// Checks what the rest of vkshade relies on: one normal per position, whole triangles, and
+    /// every index < the number of vertices. (Normals are not checked for unit length.)
+    pub fn validate(&self) -> Result<(), InvalidMesh> {
+        if self.positions.len() != self.normals.len() {
+            return Err(InvalidMesh::NormalCount {
+                positions: self.positions.len(),
+                normals: self.normals.len(),
+            });
+        }
+        if self.indices.len() % 3 != 0 {
+            return Err(InvalidMesh::PartialTriangle(self.indices.len()));
+        }
+        let vertices = self.positions.len();
+        match self.indices.iter().position(|&i| i as usize >= vertices) {
+            Some(k) => Err(InvalidMesh::IndexOutOfRange {
+                triangle: k / 3,
+                index: self.indices[k],
+                vertices,
+            }),
+            None => Ok(()),
+        }
+    }
+
+    /// Whether the surface is closed: every undirected edge, with vertices identified by welded
+    /// position (bit-identical, −0.0 = +0.0, as in [`NormalOptions::weld`]), is used by exactly two
+    /// triangles. Edges whose two ends weld to the same position (zero length) are ignored.
+    /// `false` for a mesh without triangles, or with an index out of range or a partial triangle.
+    /// A closed mesh can have its back faces culled.
+    pub fn is_closed(&self) -> bool {
+        if self.indices.is_empty()
+            || self.indices.len() % 3 != 0
+            || self
+                .indices
+                .iter()
+                .any(|&i| i as usize >= self.positions.len())
+        {
+            return false;
+        }
+        let group = normals::weld_groups(&self.positions, true);
+        let mut uses: HashMap<(u32, u32), u32> = HashMap::with_capacity(self.indices.len());
+        for t in self.indices.chunks_exact(3) {
+            for k in 0..3 {
+                let (a, b) = (group[t[k] as usize], group[t[(k + 1) % 3] as usize]);
+                if a != b {
+                    *uses.entry((a.min(b), a.max(b))).or_insert(0) += 1;
+                }
+            }
+        }
+        uses.values().all(|&n| n == 2)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn validate_finds_each_problem() {
+        let mut m = plane(1.0);
+        assert_eq!(m.validate(), Ok(()));
+        m.indices.push(0);
+        assert_eq!(m.validate(), Err(InvalidMesh::PartialTriangle(7)));
+        m.indices.extend([1, 4]);
+        assert_eq!(
+            m.validate(),
+            Err(InvalidMesh::IndexOutOfRange {
+                triangle: 2,
+                index: 4,
+                vertices: 4
+            })
+        );
+        m.normals.pop();
+        assert!(matches!(m.validate(), Err(InvalidMesh::NormalCount { .. })));
+    }
+
+    #[test]
+    fn closed_or_open() {
+        assert!(cube(1.0).is_closed(), "welded by position");
+        assert!(icosphere(1, 1.0).is_closed());
+        assert!(uv_sphere(12, 6, 1.0).is_closed(), "seam and poles weld");
+        assert!(!plane(1.0).is_closed());
+        let mut open = icosphere(1, 1.0);
+        open.indices.truncate(open.indices.len() - 3);
+        assert!(!open.is_closed());
+        // An edge used by three triangles is not closed either.
+        let mut fin = cube(1.0);
+        fin.positions.push([5.0, 5.0, 5.0]);
+        fin.normals.push([0.0, 0.0, 1.0]);
+        fin.indices.extend([0, 1, 24]);
+        assert!(!fin.is_closed());
+        assert!(!Mesh::default().is_closed());
     }
 }
