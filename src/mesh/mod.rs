@@ -1,7 +1,8 @@
-//! Triangle meshes with per-vertex normals, the primitives vkshade generates, and normals
-//! computed as the notes define them.
+//! Triangle meshes with per-vertex normals, the primitives vkshade generates, normals computed
+//! as the notes define them, and OBJ/MTL loading.
 
 mod normals;
+mod obj;
 mod primitives;
 mod sphere;
 
@@ -11,6 +12,7 @@ pub use normals::{
     FALLBACK_NORMAL, FlatMesh, NormalMode, NormalOptions, face_normal, face_normal_f32,
     flat_shaded, smooth_normals,
 };
+pub use obj::{MeshError, ObjMaterial, ObjModel, ObjPart, load_obj, parse_obj_bytes};
 pub use primitives::{ICOSPHERE_MAX_SUBDIVISIONS, cube, icosphere, plane, torus};
 pub use sphere::uv_sphere;
 
