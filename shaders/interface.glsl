@@ -27,6 +27,7 @@ layout(set = 0, binding = 0) uniform Frame {
     mat4 projection;   // view space -> clip space (reversed-Z)
     vec4 ambient;      // rgb: I_a
     int light_count;   // lights[0 .. light_count) are on
+    int orthographic;  // 1: an orthographic camera, the eye infinitely far along +z
     Light lights[MAX_LIGHTS];
 } frame;
 

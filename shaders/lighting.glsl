@@ -133,9 +133,18 @@ struct PhongTerms {
     vec3 specular;
 };
 
+// V, the unit vector from P to the eye: a perspective eye sits at the view-space origin, an
+// orthographic one infinitely far along +z.
+vec3 view_vector(vec3 P) {
+    if (frame.orthographic != 0) {
+        return vec3(0.0, 0.0, 1.0);
+    }
+    return normalize(-P);
+}
+
 // Evaluates every term at the view-space point P with unit normal N.
 PhongTerms phong_terms(vec3 P, vec3 N) {
-    vec3 V = normalize(-P); // the eye is at the view-space origin
+    vec3 V = view_vector(P);
     PhongTerms terms;
     terms.emission = vec3(0.0);
 #if WITH_EMISSION
@@ -183,6 +192,6 @@ vec2 first_light_cosines(vec3 P, vec3 N) {
     }
     float d;
     vec3 L = light_vector(frame.lights[0], P, d);
-    return vec2(dot(N, L), specular_cosine(N, L, normalize(-P)));
+    return vec2(dot(N, L), specular_cosine(N, L, view_vector(P)));
 }
 #endif

@@ -130,6 +130,8 @@ enum ShadingArg {
     Phong,
     /// Vertex shades computed on the CPU (f64 reference), sent as a vertex attribute.
     VertexColors,
+    /// One shade per triangle: the face normal, lit at the triangle's centroid.
+    Flat,
 }
 
 impl From<ShadingArg> for ShadingMethod {
@@ -138,6 +140,7 @@ impl From<ShadingArg> for ShadingMethod {
             ShadingArg::Gouraud => ShadingMethod::Gouraud,
             ShadingArg::Phong => ShadingMethod::Phong,
             ShadingArg::VertexColors => ShadingMethod::VertexColors,
+            ShadingArg::Flat => ShadingMethod::Flat,
         }
     }
 }

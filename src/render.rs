@@ -13,8 +13,7 @@ use crate::gpu::{
     Pipeline, PipelineDesc, PipelineLayout, shaders,
 };
 use crate::image::{FloatImage, Rendered, Srgb8Image};
-use crate::mesh::Mesh;
-use crate::scene::{Object, Scene};
+use crate::scene::{Object, Part, Scene};
 use crate::shading::features::Features;
 use crate::shading::uniforms::{FrameBlock, MaterialBlock, ObjectBlock};
 use crate::shading::{ShadingMethod, ViewLight, reference};
@@ -168,6 +167,16 @@ impl RenderOptions {
     }
 }
 
+/// What an object needs: the union over the materials of its parts.
+fn object_features(scene: &Scene, object: &Object) -> Features {
+    object
+        .part_materials()
+        .iter()
+        .fold(Features(0), |all, material| {
+            Features(all.0 | Features::of(&scene.lights, material, object.two_sided).0)
+        })
+}
+
 /// The vertex and fragment modules each object of `scene` gets under `options`.
 pub fn chosen_modules(
     scene: &Scene,
@@ -176,7 +185,9 @@ pub fn chosen_modules(
     scene
         .objects
         .iter()
-        .map(|object| PipelineKey::new(scene, object, options).modules(&object.name))
+        .map(|object| {
+            PipelineKey::new(scene, object, options, scene.image.msaa).modules(&object.name)
+        })
         .collect()
 }
 
@@ -188,11 +199,12 @@ pub fn explain(scene: &Scene, options: RenderOptions) -> Vec<String> {
         .objects
         .iter()
         .map(|object| {
-            let key = PipelineKey::new(scene, object, options);
+            let key = PipelineKey::new(scene, object, options, scene.image.msaa);
             let pipeline = match object.shading {
                 ShadingMethod::Phong => "fragment-lit (Phong shading)",
                 ShadingMethod::Gouraud => "vertex-lit (Gouraud shading)",
                 ShadingMethod::VertexColors => "vertex colours lit on the CPU",
+                ShadingMethod::Flat => "flat (one shade per triangle, at its centroid)",
             };
             let modules = match key.modules(&object.name) {
                 Ok((v, f)) => format!(
@@ -201,7 +213,7 @@ pub fn explain(scene: &Scene, options: RenderOptions) -> Vec<String> {
                 ),
                 Err(e) => e.to_string(),
             };
-            let needed = Features::of(&scene.lights, &object.material, object.two_sided);
+            let needed = object_features(scene, object);
             let why = if options.aovs {
                 " (the uber shaders, for the per-term images)"
             } else if options.all_effects {
@@ -242,9 +254,11 @@ pub enum RenderError {
         heap_mib: u64,
     },
     #[error(
-        "{0}: per-term images (--aov) need a lighting pipeline, and vertex-colors shading lights on the CPU"
+        "{0}: per-term images (--aov) come from the phong and gouraud pipelines only (flat and vertex-colors shading have none)"
     )]
     AovUnsupported(String),
+    #[error("{0}x multisampling is not supported by this device")]
+    SamplesUnsupported(u32),
 }
 
 /// A pipeline as the renderer keeps it: which stages, and for which attachments.
@@ -255,11 +269,13 @@ struct PipelineKey {
     aovs: bool,
     /// The variant switches the object needs (`shading::feature_bits`).
     features: u32,
+    /// Samples per pixel.
+    samples: u32,
 }
 
 impl PipelineKey {
-    fn new(scene: &Scene, object: &Object, options: RenderOptions) -> PipelineKey {
-        let needed = Features::of(&scene.lights, &object.material, object.two_sided);
+    fn new(scene: &Scene, object: &Object, options: RenderOptions, samples: u32) -> PipelineKey {
+        let needed = object_features(scene, object);
         // The per-term images come from the uber shaders only.
         let features = if options.all_effects || options.aovs {
             Features::ALL
@@ -271,6 +287,7 @@ impl PipelineKey {
             format: options.format,
             aovs: options.aovs,
             features: features.0,
+            samples,
         }
     }
 
@@ -300,6 +317,8 @@ impl PipelineKey {
             (ShadingMethod::Phong, true) => ("fragment_lit.vert", "fragment_lit_aov.frag"),
             (ShadingMethod::VertexColors, false) => ("vertex_colors.vert", "vertex_lit.frag"),
             (ShadingMethod::VertexColors, true) => return None,
+            (ShadingMethod::Flat, false) => ("flat.vert", "flat.frag"),
+            (ShadingMethod::Flat, true) => return None,
         })
     }
 
@@ -308,6 +327,7 @@ impl PipelineKey {
     fn vertex_locations(self) -> &'static [u32] {
         match self.method {
             ShadingMethod::VertexColors => &[0, 2, 3],
+            ShadingMethod::Flat => &[0, 1, 4],
             _ => &[0, 1],
         }
     }
@@ -327,11 +347,12 @@ pub struct Renderer {
 }
 
 /// What one object needs on the GPU during a frame.
-struct ObjectResources {
+struct PartResources {
     vertices: Buffer,
     indices: Buffer,
     index_count: u32,
-    _uniforms: [Buffer; 2],
+    /// The `Object` and `Material` blocks.
+    uniforms: [Buffer; 2],
     set: vk::DescriptorSet,
     pipeline: vk::Pipeline,
 }
@@ -371,6 +392,7 @@ impl Renderer {
             color_formats: &color_formats,
             depth_format: DEPTH_FORMAT,
             vertex_locations: key.vertex_locations(),
+            samples: vk::SampleCountFlags::from_raw(key.samples),
         };
         let pipeline = Pipeline::new_graphics(&self.device, &desc)?;
         let raw = pipeline.raw;
@@ -378,12 +400,14 @@ impl Renderer {
         Ok(raw)
     }
 
-    /// Checks that a `width` × `height` frame fits the device before anything is allocated.
+    /// Checks that a `width` × `height` frame with `msaa` samples per pixel fits the device
+    /// before anything is allocated.
     pub fn check_size(
         &self,
         width: u32,
         height: u32,
         options: RenderOptions,
+        msaa: u32,
     ) -> Result<(), RenderError> {
         let max = self.device.limits().max_image_dimension2_d;
         if width > max || height > max {
@@ -391,9 +415,20 @@ impl Renderer {
         }
         // Colour, depth and their readback.
         let pixels = u64::from(width) * u64::from(height);
-        let mut per_pixel = 2 * options.format.bytes_per_pixel() as u64 + 4;
+        // Colour and its readback, depth; each multisampled attachment `msaa` times over.
+        let samples = u64::from(msaa.max(1));
+        let ms = |bytes: u64| {
+            if samples > 1 {
+                bytes * (samples + 1)
+            } else {
+                bytes
+            }
+        };
+        let mut per_pixel = ms(options.format.bytes_per_pixel() as u64)
+            + options.format.bytes_per_pixel() as u64
+            + 4 * samples;
         if options.aovs {
-            per_pixel += 2 * 16 * AOV_ATTACHMENTS as u64;
+            per_pixel += (ms(16) + 16) * AOV_ATTACHMENTS as u64;
         }
         let needed = pixels * per_pixel;
         let heap = self.device.largest_heap();
@@ -417,7 +452,8 @@ impl Renderer {
         options: RenderOptions,
     ) -> Result<PreparedFrame, RenderError> {
         let (width, height) = (scene.image.width, scene.image.height);
-        self.check_size(width, height, options)?;
+        self.check_size(width, height, options, scene.image.msaa)?;
+        let samples = self.sample_count(scene.image.msaa)?;
         let device = self.device.clone();
 
         // Uniforms of the frame: projection, ambient and the lights, in view space.
@@ -426,93 +462,116 @@ impl Renderer {
             .camera
             .projection(f64::from(width) / f64::from(height));
         let lights: Vec<ViewLight> = scene.lights.iter().map(|l| l.to_view(&view)).collect();
-        let frame_block = FrameBlock::new(&projection, scene.ambient, &lights);
+        let frame_block = FrameBlock::new(
+            &projection,
+            scene.ambient,
+            &lights,
+            scene.camera.is_orthographic(),
+        );
         let frame_buffer = Buffer::with_data(
             &device,
             bytemuck::bytes_of(&frame_block),
             vk::BufferUsageFlags::UNIFORM_BUFFER,
         )?;
 
-        let object_count = scene.objects.len() as u32;
-        let pool = DescriptorPool::new(&device, 1 + object_count, 1 + 2 * object_count)?;
-        let frame_set = pool.allocate(&self.frame_layout, &[&frame_buffer])?;
-
-        let mut objects = Vec::with_capacity(scene.objects.len());
+        let mut parts = Vec::new();
         for (id, object) in scene.objects.iter().enumerate() {
-            let key = PipelineKey::new(scene, object, options);
+            let key = PipelineKey::new(scene, object, options, scene.image.msaa);
             let pipeline = self.pipeline(key, &object.name)?;
             // The model-view matrix is composed in f64: camera-relative, so far-away scenes keep
             // their precision in f32.
             let model_view = view * object.transform.matrix();
-            let mesh = object.mesh.build();
-            let vertex_data = match object.shading {
-                ShadingMethod::VertexColors => {
-                    vertex_colors(&mesh, object, &model_view, scene.ambient, &lights)
-                }
-                _ => bytemuck::cast_slice(&mesh.interleaved()).to_vec(),
-            };
-            let vertices =
-                Buffer::with_data(&device, &vertex_data, vk::BufferUsageFlags::VERTEX_BUFFER)?;
-            let indices = Buffer::with_data(
-                &device,
-                bytemuck::cast_slice(&mesh.indices),
-                vk::BufferUsageFlags::INDEX_BUFFER,
-            )?;
             let object_block = ObjectBlock::new(
                 &model_view,
                 object.clamp_vertex_shades,
                 object.two_sided,
                 id,
             );
-            let material_block = MaterialBlock::new(&object.material);
-            let uniforms = [
-                Buffer::with_data(
-                    &device,
-                    bytemuck::bytes_of(&object_block),
-                    vk::BufferUsageFlags::UNIFORM_BUFFER,
-                )?,
-                Buffer::with_data(
-                    &device,
-                    bytemuck::bytes_of(&material_block),
-                    vk::BufferUsageFlags::UNIFORM_BUFFER,
-                )?,
-            ];
-            let set = pool.allocate(&self.object_layout, &[&uniforms[0], &uniforms[1]])?;
-            objects.push(ObjectResources {
-                vertices,
-                indices,
-                index_count: mesh.indices.len() as u32,
-                _uniforms: uniforms,
-                set,
-                pipeline,
-            });
-        }
-
-        let color_usage = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC;
-        let mut colors = vec![Image::new_attachment(
-            &device,
-            options.format.vk_format(),
-            width,
-            height,
-            color_usage,
-        )?];
-        if options.aovs {
-            for _ in 0..AOV_ATTACHMENTS {
-                colors.push(Image::new_attachment(
-                    &device,
-                    AOV_FORMAT,
-                    width,
-                    height,
-                    color_usage,
-                )?);
+            for part in object.parts() {
+                // Flat shading draws unshared triangles carrying their face normal and centroid.
+                let (vertex_data, indices) = match object.shading {
+                    ShadingMethod::VertexColors => (
+                        vertex_colors(&part, object, &model_view, scene.ambient, &lights),
+                        part.mesh.indices,
+                    ),
+                    ShadingMethod::Flat => {
+                        let flat = part.mesh.flat_shaded();
+                        (
+                            bytemuck::cast_slice(&flat.interleaved()).to_vec(),
+                            flat.mesh.indices,
+                        )
+                    }
+                    _ => (
+                        bytemuck::cast_slice(&part.mesh.interleaved()).to_vec(),
+                        part.mesh.indices,
+                    ),
+                };
+                let uniform = |bytes: &[u8]| {
+                    Buffer::with_data(&device, bytes, vk::BufferUsageFlags::UNIFORM_BUFFER)
+                };
+                parts.push(PartResources {
+                    vertices: Buffer::with_data(
+                        &device,
+                        &vertex_data,
+                        vk::BufferUsageFlags::VERTEX_BUFFER,
+                    )?,
+                    indices: Buffer::with_data(
+                        &device,
+                        bytemuck::cast_slice(&indices),
+                        vk::BufferUsageFlags::INDEX_BUFFER,
+                    )?,
+                    index_count: indices.len() as u32,
+                    uniforms: [
+                        uniform(bytemuck::bytes_of(&object_block))?,
+                        uniform(bytemuck::bytes_of(&MaterialBlock::new(&part.material)))?,
+                    ],
+                    set: vk::DescriptorSet::null(),
+                    pipeline,
+                });
             }
         }
-        let depth = Image::new_attachment(
+        let part_count = parts.len() as u32;
+        let pool = DescriptorPool::new(&device, 1 + part_count, 1 + 2 * part_count)?;
+        let frame_set = pool.allocate(&self.frame_layout, &[&frame_buffer])?;
+        for part in &mut parts {
+            part.set =
+                pool.allocate(&self.object_layout, &[&part.uniforms[0], &part.uniforms[1]])?;
+        }
+
+        // The images read back, then (with MSAA) the multisampled images that resolve into them.
+        let color_usage = vk::ImageUsageFlags::COLOR_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC;
+        let mut formats = vec![options.format.vk_format()];
+        if options.aovs {
+            formats.extend([AOV_FORMAT; AOV_ATTACHMENTS]);
+        }
+        let colors = formats
+            .iter()
+            .map(|&f| Image::new_attachment(&device, f, width, height, color_usage))
+            .collect::<Result<Vec<_>, _>>()?;
+        let multisampled = if samples == vk::SampleCountFlags::TYPE_1 {
+            Vec::new()
+        } else {
+            formats
+                .iter()
+                .map(|&f| {
+                    Image::new_multisampled(
+                        &device,
+                        f,
+                        width,
+                        height,
+                        vk::ImageUsageFlags::COLOR_ATTACHMENT,
+                        samples,
+                    )
+                })
+                .collect::<Result<Vec<_>, _>>()?
+        };
+        let depth = Image::new_multisampled(
             &device,
             DEPTH_FORMAT,
             width,
             height,
             vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT,
+            samples,
         )?;
         let pixel_count = width as usize * height as usize;
         let mut offsets = vec![0usize];
@@ -528,9 +587,10 @@ impl Renderer {
         let mut clears = vec![[background.x, background.y, background.z, 1.0]];
         clears.extend([[0.0; 4]; AOV_ATTACHMENTS].iter().take(colors.len() - 1));
         Ok(PreparedFrame {
-            objects,
+            parts,
             frame_set,
             colors,
+            multisampled,
             depth,
             readback,
             offsets,
@@ -543,6 +603,19 @@ impl Renderer {
         })
     }
 
+    /// The Vulkan sample count for `msaa` samples per pixel, if the device has it.
+    fn sample_count(&self, msaa: u32) -> Result<vk::SampleCountFlags, RenderError> {
+        let flags = vk::SampleCountFlags::from_raw(msaa);
+        let limits = self.device.limits();
+        let supported =
+            limits.framebuffer_color_sample_counts & limits.framebuffer_depth_sample_counts;
+        if msaa.is_power_of_two() && supported.contains(flags) {
+            Ok(flags)
+        } else {
+            Err(RenderError::SamplesUnsupported(msaa))
+        }
+    }
+
     /// Renders a prepared frame and waits for it; returns the fence-waited wall time of the
     /// submission (recording, drawing, the copy into the readback buffer).
     pub fn draw(&mut self, frame: &PreparedFrame) -> Result<std::time::Duration, RenderError> {
@@ -551,6 +624,7 @@ impl Renderer {
         self.recorder.submit_and_wait(|d, cb| {
             let targets = FrameTargets {
                 colors: &frame.colors,
+                multisampled: &frame.multisampled,
                 clears: &frame.clears,
                 depth: &frame.depth,
                 readback: &frame.readback,
@@ -559,7 +633,7 @@ impl Renderer {
             // SAFETY: every handle used below lives as long as `frame`, past the fence wait.
             unsafe {
                 record_frame(d, cb, targets, |d, cb| {
-                    for object in &frame.objects {
+                    for object in &frame.parts {
                         d.cmd_bind_pipeline(cb, vk::PipelineBindPoint::GRAPHICS, object.pipeline);
                         d.cmd_bind_descriptor_sets(
                             cb,
@@ -615,9 +689,12 @@ impl Renderer {
 /// Everything one scene needs on the GPU, ready to be drawn again and again (see
 /// [`Renderer::prepare`]).
 pub struct PreparedFrame {
-    objects: Vec<ObjectResources>,
+    parts: Vec<PartResources>,
     frame_set: vk::DescriptorSet,
+    /// The single-sampled colour attachments that are read back.
     colors: Vec<Image>,
+    /// With MSAA: the multisampled attachments that resolve into `colors`; empty otherwise.
+    multisampled: Vec<Image>,
     depth: Image,
     readback: Buffer,
     /// Where each colour attachment's pixels go in `readback`.
@@ -679,7 +756,7 @@ fn float_image(width: u32, height: u32, bytes: &[u8]) -> FloatImage {
 /// The vertex buffer of a vertex-colors object: position and the front and back vertex shades
 /// computed by the f64 reference (`shading::reference`) in view space, interleaved.
 fn vertex_colors(
-    mesh: &Mesh,
+    part: &Part,
     object: &Object,
     model_view: &DMat4,
     ambient: DVec3,
@@ -687,7 +764,7 @@ fn vertex_colors(
 ) -> Vec<u8> {
     let normal_matrix = model_view.inverse().transpose();
     let shade = |p: DVec3, n: DVec3| {
-        let s = reference::phong_illumination(&object.material, ambient, lights, p, n);
+        let s = reference::phong_illumination(&part.material, ambient, lights, p, n);
         let s = if object.clamp_vertex_shades {
             s.clamp(DVec3::ZERO, DVec3::ONE)
         } else {
@@ -695,10 +772,11 @@ fn vertex_colors(
         };
         s.as_vec3().to_array()
     };
-    let vertices: Vec<[[f32; 3]; 3]> = mesh
+    let vertices: Vec<[[f32; 3]; 3]> = part
+        .mesh
         .positions
         .par_iter()
-        .zip(&mesh.normals)
+        .zip(&part.mesh.normals)
         .map(|(position, normal)| {
             let p = model_view.transform_point3(DVec3::from_array(position.map(f64::from)));
             let n = normal_matrix
@@ -717,6 +795,7 @@ fn vertex_colors(
 
 struct FrameTargets<'a> {
     colors: &'a [Image],
+    multisampled: &'a [Image],
     clears: &'a [[f32; 4]],
     depth: &'a Image,
     readback: &'a Buffer,
@@ -739,6 +818,7 @@ unsafe fn record_frame(
     use vk::{AccessFlags2 as A, ImageLayout as L, PipelineStageFlags2 as S};
     let FrameTargets {
         colors,
+        multisampled,
         clears,
         depth,
         readback,
@@ -748,6 +828,7 @@ unsafe fn record_frame(
     let depth_range = gpu::subresource_range(vk::ImageAspectFlags::DEPTH);
     let mut to_attachments: Vec<_> = colors
         .iter()
+        .chain(multisampled)
         .map(|color| {
             vk::ImageMemoryBarrier2::default()
                 .src_stage_mask(S::NONE)
@@ -773,15 +854,26 @@ unsafe fn record_frame(
     let color_attachments: Vec<_> = colors
         .iter()
         .zip(clears)
-        .map(|(color, clear)| {
-            vk::RenderingAttachmentInfo::default()
-                .image_view(color.view)
+        .enumerate()
+        .map(|(i, (color, clear))| {
+            let attachment = vk::RenderingAttachmentInfo::default()
                 .image_layout(L::COLOR_ATTACHMENT_OPTIMAL)
                 .load_op(vk::AttachmentLoadOp::CLEAR)
-                .store_op(vk::AttachmentStoreOp::STORE)
                 .clear_value(vk::ClearValue {
                     color: vk::ClearColorValue { float32: *clear },
-                })
+                });
+            match multisampled.get(i) {
+                // MSAA: draw into the multisampled image, average its samples into `color`.
+                Some(ms) => attachment
+                    .image_view(ms.view)
+                    .store_op(vk::AttachmentStoreOp::DONT_CARE)
+                    .resolve_mode(vk::ResolveModeFlags::AVERAGE)
+                    .resolve_image_view(color.view)
+                    .resolve_image_layout(L::COLOR_ATTACHMENT_OPTIMAL),
+                None => attachment
+                    .image_view(color.view)
+                    .store_op(vk::AttachmentStoreOp::STORE),
+            }
         })
         .collect();
     let depth_attachment = vk::RenderingAttachmentInfo::default()

@@ -262,6 +262,43 @@ fn bad_scenes_name_file_line_and_problem() {
             "[[lights]]\nkind = \"directional\"\ndirection = [0, 0, -1]\nattenuation = [1, 0, 0]\n",
             &["bad.toml:4:", "directional light has no `attenuation`"],
         ),
+        (
+            "[[objects]]\nmesh = { obj = \"missing.obj\" }\n",
+            &[
+                "bad.toml:2:16",
+                "cannot load the mesh",
+                "missing.obj",
+                "No such file",
+            ],
+        ),
+        (
+            "[[objects]]\nmesh = { obj = \".\" }\n",
+            &["bad.toml:2:16", "is a directory"],
+        ),
+        (
+            "[[objects]]\nmesh = { sphere = {} }\nnormals = \"smooth\"\n",
+            &["bad.toml:3:11", "unknown variant `smooth`"],
+        ),
+        (
+            "[[objects]]\nmesh = { sphere = {} }\ncrease_deg = 200\n",
+            &["bad.toml:3:14", "between 0 and 180"],
+        ),
+        (
+            "[[objects]]\nmesh = { sphere = {} }\nnormals = \"file\"\ncrease_deg = 30\n",
+            &["bad.toml:3:", "computed normals"],
+        ),
+        (
+            "[image]\nmsaa = 2\n",
+            &["bad.toml:2:8", "msaa must be 1 or 4"],
+        ),
+        (
+            "[[objects]]\nmesh = { icosphere = { subdivisions = 9 } }\n",
+            &["bad.toml:2:", "at most 8"],
+        ),
+        (
+            "[camera]\northo_height = 3.0\n",
+            &["bad.toml:2:", "needs projection"],
+        ),
     ];
     for (text, expected) in cases {
         let (_dir, scene, out) = scene_file(text);

@@ -61,3 +61,42 @@ fn material_figure() {
     check_golden_float("materials", &render_float(&scene));
     check_golden_srgb8("materials", &render_srgb8(&scene));
 }
+
+#[test]
+fn flat_sphere_coarse() {
+    // Flat against smooth on the same coarse sphere (`sphere_phong_s12` is the smooth one).
+    let scene = example_sphere(12, ShadingMethod::Flat, SIZE);
+    check_golden_srgb8("sphere_flat_s12", &render_srgb8(&scene));
+}
+
+#[test]
+fn real_mesh_with_each_vertex_normal_mode() {
+    // Keenan Crane's Spot (tests/data/spot, public domain): the notes' averaging, then area and
+    // angle weights, then angle weights keeping edges sharper than 30° hard.
+    for (name, keys) in [
+        ("average", "normals = \"average\""),
+        ("area", "normals = \"area\""),
+        ("angle", "normals = \"angle\""),
+        ("angle_crease30", "normals = \"angle\"\ncrease_deg = 30.0"),
+    ] {
+        let text = format!(
+            "[image]\nwidth = 128\nheight = 128\n[camera]\neye = [1.6, 0.8, 2.0]\ntarget = [0.0, 0.1, 0.0]\nfov_y_deg = 40.0\n\
+             [[lights]]\nkind = \"point\"\nposition = [2.0, 3.0, 3.0]\n[[lights]]\nkind = \"directional\"\ndirection = [-1.0, -0.2, -0.5]\nintensity = [0.3, 0.3, 0.3]\n\
+             [materials.m]\npreset = \"plastic\"\ncolor = [0.9, 0.6, 0.4]\n\
+             [[objects]]\nmesh = {{ obj = \"tests/data/spot/spot_triangulated.obj\" }}\nmaterial = \"m\"\n{keys}\n"
+        );
+        let scene =
+            vkshade::scene::Scene::from_toml(&text, common::repo_path("spot.toml")).unwrap();
+        check_golden_srgb8(&format!("spot_normals_{name}"), &render_srgb8(&scene));
+    }
+}
+
+#[test]
+fn several_objects_materials_and_methods_with_and_without_msaa() {
+    let mut scene = vkshade::scene::Scene::load(common::repo_path("scenes/meshes.toml")).unwrap();
+    scene.override_with(None, Some(256), Some(160));
+    assert_eq!(scene.image.msaa, 4);
+    check_golden_srgb8("meshes_msaa4", &render_srgb8(&scene));
+    scene.image.msaa = 1;
+    check_golden_srgb8("meshes", &render_srgb8(&scene));
+}

@@ -80,13 +80,9 @@ fn material() -> Material {
 
 fn object(mesh: MeshSource, shading: ShadingMethod) -> Object {
     Object {
-        name: "test".into(),
-        mesh,
         material: material(),
         shading,
-        transform: Transform::default(),
-        clamp_vertex_shades: false,
-        two_sided: false,
+        ..Object::new("test", mesh)
     }
 }
 

@@ -121,6 +121,8 @@ pub struct PipelineDesc<'a> {
     /// The shader locations of the vertex attributes: consecutive vec3s of one interleaved
     /// vertex, in this order (the stride is 12 bytes per attribute).
     pub vertex_locations: &'a [u32],
+    /// Samples per pixel of the attachments.
+    pub samples: vk::SampleCountFlags,
 }
 
 /// A graphics `VkPipeline` for dynamic rendering: triangle lists, no culling, counter-clockwise
@@ -171,8 +173,8 @@ impl Pipeline {
             .cull_mode(vk::CullModeFlags::NONE)
             .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
             .line_width(1.0);
-        let multisample = vk::PipelineMultisampleStateCreateInfo::default()
-            .rasterization_samples(vk::SampleCountFlags::TYPE_1);
+        let multisample =
+            vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(desc.samples);
         let depth = vk::PipelineDepthStencilStateCreateInfo::default()
             .depth_test_enable(true)
             .depth_write_enable(true)

@@ -140,13 +140,32 @@ pub struct Image {
 
 impl Image {
     /// An attachment image of `format`, `width` × `height`, with `usage` (a depth format gets a
-    /// depth view, anything else a colour view).
+    /// depth view, anything else a colour view), single-sampled.
     pub fn new_attachment(
         device: &Arc<Device>,
         format: vk::Format,
         width: u32,
         height: u32,
         usage: vk::ImageUsageFlags,
+    ) -> Result<Image, GpuError> {
+        Image::new_multisampled(
+            device,
+            format,
+            width,
+            height,
+            usage,
+            vk::SampleCountFlags::TYPE_1,
+        )
+    }
+
+    /// Like [`Image::new_attachment`], with `samples` samples per pixel.
+    pub fn new_multisampled(
+        device: &Arc<Device>,
+        format: vk::Format,
+        width: u32,
+        height: u32,
+        usage: vk::ImageUsageFlags,
+        samples: vk::SampleCountFlags,
     ) -> Result<Image, GpuError> {
         let extent = vk::Extent2D { width, height };
         let info = vk::ImageCreateInfo::default()
@@ -159,7 +178,7 @@ impl Image {
             })
             .mip_levels(1)
             .array_layers(1)
-            .samples(vk::SampleCountFlags::TYPE_1)
+            .samples(samples)
             .tiling(vk::ImageTiling::OPTIMAL)
             .usage(usage)
             .sharing_mode(vk::SharingMode::EXCLUSIVE)

@@ -2,6 +2,16 @@
 
 use glam::{DMat4, DVec3, DVec4};
 
+/// How the camera projects: with perspective (the default), or orthographically (parallel rays).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Projection {
+    /// Rays from the eye; `fov_y_deg` is the vertical field of view.
+    Perspective,
+    /// Parallel rays along the view direction; the view volume is `height` tall (and as wide as
+    /// the image's aspect makes it). The eye is infinitely far away, so V = +z in view space.
+    Orthographic { height: f64 },
+}
+
 /// Where the eye is and how it sees. Angles in degrees; the image aspect comes from the image size.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Camera {
@@ -11,6 +21,7 @@ pub struct Camera {
     pub fov_y_deg: f64,
     pub near: f64,
     pub far: f64,
+    pub projection: Projection,
 }
 
 impl Default for Camera {
@@ -22,6 +33,7 @@ impl Default for Camera {
             fov_y_deg: 45.0,
             near: 0.1,
             far: 100.0,
+            projection: Projection::Perspective,
         }
     }
 }
@@ -33,26 +45,60 @@ impl Camera {
     }
 
     /// View → clip for Vulkan: y flipped (row 0 of the image is the top), depth reversed
-    /// (near → 1, far → 0) for precision. Otherwise the standard right-handed perspective.
+    /// (near → 1, far → 0) for precision. Otherwise the standard right-handed perspective or
+    /// orthographic projection.
     pub fn projection(&self, aspect: f64) -> DMat4 {
-        let f = 1.0 / (self.fov_y_deg.to_radians() / 2.0).tan();
         let (n, far) = (self.near, self.far);
-        DMat4::from_cols(
-            DVec4::new(f / aspect, 0.0, 0.0, 0.0),
-            DVec4::new(0.0, -f, 0.0, 0.0),
-            DVec4::new(0.0, 0.0, n / (far - n), -1.0),
-            DVec4::new(0.0, 0.0, far * n / (far - n), 0.0),
-        )
+        match self.projection {
+            Projection::Perspective => {
+                let f = 1.0 / (self.fov_y_deg.to_radians() / 2.0).tan();
+                DMat4::from_cols(
+                    DVec4::new(f / aspect, 0.0, 0.0, 0.0),
+                    DVec4::new(0.0, -f, 0.0, 0.0),
+                    DVec4::new(0.0, 0.0, n / (far - n), -1.0),
+                    DVec4::new(0.0, 0.0, far * n / (far - n), 0.0),
+                )
+            }
+            Projection::Orthographic { height } => DMat4::from_cols(
+                DVec4::new(2.0 / (height * aspect), 0.0, 0.0, 0.0),
+                DVec4::new(0.0, -2.0 / height, 0.0, 0.0),
+                DVec4::new(0.0, 0.0, 1.0 / (far - n), 0.0),
+                DVec4::new(0.0, 0.0, far / (far - n), 1.0),
+            ),
+        }
     }
 
-    /// The unit view-space direction of the ray through the centre (px + 0.5, py + 0.5) of
-    /// pixel (px, py) of a `width` × `height` image, row 0 at the top.
-    pub fn pixel_ray(&self, px: u32, py: u32, width: u32, height: u32) -> DVec3 {
+    pub fn is_orthographic(&self) -> bool {
+        matches!(self.projection, Projection::Orthographic { .. })
+    }
+
+    /// The view-space ray through the centre (px + 0.5, py + 0.5) of pixel (px, py) of a
+    /// `width` × `height` image, row 0 at the top: its origin (on the near plane for an
+    /// orthographic camera, the eye otherwise) and unit direction.
+    pub fn ray(&self, px: u32, py: u32, width: u32, height: u32) -> (DVec3, DVec3) {
         let aspect = f64::from(width) / f64::from(height);
-        let tan_half = (self.fov_y_deg.to_radians() / 2.0).tan();
         let ndc_x = 2.0 * (f64::from(px) + 0.5) / f64::from(width) - 1.0;
         let ndc_y = 2.0 * (f64::from(py) + 0.5) / f64::from(height) - 1.0;
-        DVec3::new(ndc_x * aspect * tan_half, -ndc_y * tan_half, -1.0).normalize()
+        match self.projection {
+            Projection::Perspective => {
+                let tan_half = (self.fov_y_deg.to_radians() / 2.0).tan();
+                let d = DVec3::new(ndc_x * aspect * tan_half, -ndc_y * tan_half, -1.0);
+                (DVec3::ZERO, d.normalize())
+            }
+            Projection::Orthographic { height } => {
+                let origin = DVec3::new(
+                    ndc_x * aspect * height / 2.0,
+                    -ndc_y * height / 2.0,
+                    -self.near,
+                );
+                (origin, DVec3::NEG_Z)
+            }
+        }
+    }
+
+    /// The unit direction of [`Camera::ray`].
+    pub fn pixel_ray(&self, px: u32, py: u32, width: u32, height: u32) -> DVec3 {
+        self.ray(px, py, width, height).1
     }
 }
 
@@ -68,6 +114,30 @@ mod tests {
         let far = p * DVec4::new(0.0, 0.0, -camera.far, 1.0);
         assert!((near.z / near.w - 1.0).abs() < 1e-12);
         assert!((far.z / far.w).abs() < 1e-12);
+    }
+
+    #[test]
+    fn orthographic_rays_are_parallel_and_land_on_their_pixels() {
+        let camera = Camera {
+            projection: Projection::Orthographic { height: 3.0 },
+            ..Camera::default()
+        };
+        let (w, h) = (40, 20);
+        let p = camera.projection(2.0);
+        for (px, py) in [(0, 0), (39, 19), (7, 11)] {
+            let (origin, d) = camera.ray(px, py, w, h);
+            assert_eq!(d, DVec3::NEG_Z);
+            let clip = p * (origin + 2.0 * d).extend(1.0);
+            let x = (clip.x / clip.w + 1.0) / 2.0 * f64::from(w);
+            let y = (clip.y / clip.w + 1.0) / 2.0 * f64::from(h);
+            assert!(
+                (x - (f64::from(px) + 0.5)).abs() < 1e-9
+                    && (y - (f64::from(py) + 0.5)).abs() < 1e-9
+            );
+        }
+        let near = p * DVec4::new(0.0, 0.0, -camera.near, 1.0);
+        let far = p * DVec4::new(0.0, 0.0, -camera.far, 1.0);
+        assert!((near.z - 1.0).abs() < 1e-12 && far.z.abs() < 1e-12);
     }
 
     #[test]

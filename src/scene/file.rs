@@ -13,7 +13,10 @@ use serde::Deserialize;
 use serde::de::{self, Deserializer, Visitor};
 use toml::Spanned;
 
-use super::{Camera, ImageSettings, MeshSource, Object, Scene, SceneError, Transform};
+use super::{
+    Camera, ImageSettings, MeshSource, Normals, Object, Projection, Scene, SceneError, Transform,
+};
+use crate::mesh::{NormalMode, NormalOptions};
 use crate::shading::{
     Light, LightKind, MAX_LIGHTS, Material, Preset, ShadingMethod, SpecularModel,
 };
@@ -129,6 +132,7 @@ struct ImageFile {
     width: Option<Count<1>>,
     height: Option<Count<1>>,
     background: Option<[NonNeg; 3]>,
+    msaa: Option<Spanned<u32>>,
 }
 
 #[derive(Deserialize, Default)]
@@ -140,6 +144,25 @@ struct CameraFile {
     fov_y_deg: Option<Spanned<Num>>,
     near: Option<Positive>,
     far: Option<Spanned<Positive>>,
+    projection: Option<ProjectionFile>,
+    ortho_height: Option<Spanned<Positive>>,
+}
+
+#[derive(Deserialize, Clone, Copy)]
+#[serde(rename_all = "lowercase")]
+enum ProjectionFile {
+    Perspective,
+    Orthographic,
+}
+
+#[derive(Deserialize, Clone, Copy)]
+#[serde(rename_all = "lowercase")]
+enum NormalsFile {
+    File,
+    Face,
+    Average,
+    Area,
+    Angle,
 }
 
 #[derive(Deserialize, Default)]
@@ -204,6 +227,7 @@ enum ShadingFile {
     Gouraud,
     Phong,
     VertexColors,
+    Flat,
 }
 
 #[derive(Deserialize, Default)]
@@ -218,9 +242,11 @@ struct TransformFile {
 #[serde(deny_unknown_fields)]
 struct ObjectFile {
     name: Option<String>,
-    mesh: MeshFile,
+    mesh: Spanned<MeshFile>,
     material: Option<Spanned<String>>,
     shading: Option<ShadingFile>,
+    normals: Option<Spanned<NormalsFile>>,
+    crease_deg: Option<Spanned<Num>>,
     transform: Option<TransformFile>,
     #[serde(default)]
     clamp_vertex_shades: bool,
@@ -232,6 +258,34 @@ struct ObjectFile {
 #[serde(rename_all = "lowercase", deny_unknown_fields)]
 enum MeshFile {
     Sphere(SphereFile),
+    Cube(CubeFile),
+    Plane(CubeFile),
+    Torus(TorusFile),
+    Icosphere(IcosphereFile),
+    Obj(Spanned<String>),
+}
+
+/// `cube = { size }` and `plane = { size }`.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CubeFile {
+    size: Option<Positive>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TorusFile {
+    major: Option<Positive>,
+    minor: Option<Positive>,
+    segments: Option<Count<3>>,
+    sides: Option<Count<3>>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct IcosphereFile {
+    subdivisions: Option<Spanned<Count<0>>>,
+    radius: Option<Positive>,
 }
 
 #[derive(Deserialize)]
@@ -274,10 +328,21 @@ pub(super) fn parse(text: &str, file: &Path) -> Result<Scene, SceneError> {
     })?;
 
     let defaults = ImageSettings::default();
+    let msaa = match &parsed.image.msaa {
+        None => 1,
+        Some(m) if [1, 4].contains(m.get_ref()) => *m.get_ref(),
+        Some(m) => {
+            return Err(at.error(
+                Some(m.span()),
+                "msaa must be 1 or 4 (the sample counts vkshade supports)",
+            ));
+        }
+    };
     let image = ImageSettings {
         width: parsed.image.width.map_or(defaults.width, |c| c.0),
         height: parsed.image.height.map_or(defaults.height, |c| c.0),
         background: parsed.image.background.map_or(defaults.background, color),
+        msaa,
     };
 
     let camera = parse_camera(&parsed.camera, &at)?;
@@ -332,13 +397,7 @@ pub(super) fn parse(text: &str, file: &Path) -> Result<Scene, SceneError> {
                 )
             })?,
         };
-        let MeshFile::Sphere(sphere) = &object.mesh;
-        let segments = sphere.segments.map_or(64, |c| c.0);
-        let mesh = MeshSource::Sphere {
-            segments,
-            rings: sphere.rings.map_or((segments / 2).max(2), |c| c.0),
-            radius: sphere.radius.map_or(1.0, |r| r.0),
-        };
+        let mesh = parse_mesh(&object.mesh, &at, &mut warnings)?;
         objects.push(Object {
             name: object
                 .name
@@ -346,10 +405,13 @@ pub(super) fn parse(text: &str, file: &Path) -> Result<Scene, SceneError> {
                 .unwrap_or_else(|| format!("object {}", index + 1)),
             mesh,
             material,
+            file_materials: object.material.is_none(),
+            normals: parse_normals(object, &at)?,
             shading: match object.shading {
                 Some(ShadingFile::Gouraud) => ShadingMethod::Gouraud,
                 Some(ShadingFile::Phong) | None => ShadingMethod::Phong,
                 Some(ShadingFile::VertexColors) => ShadingMethod::VertexColors,
+                Some(ShadingFile::Flat) => ShadingMethod::Flat,
             },
             transform: parse_transform(object.transform.as_ref(), &at)?,
             clamp_vertex_shades: object.clamp_vertex_shades,
@@ -380,6 +442,20 @@ fn parse_camera(file: &CameraFile, at: &Locator) -> Result<Camera, SceneError> {
             .map_or(defaults.fov_y_deg, |f| f.get_ref().0),
         near: file.near.map_or(defaults.near, |n| n.0),
         far: file.far.as_ref().map_or(defaults.far, |f| f.get_ref().0),
+        projection: match file.projection {
+            Some(ProjectionFile::Orthographic) => Projection::Orthographic {
+                height: file.ortho_height.as_ref().map_or(2.0, |h| h.get_ref().0),
+            },
+            Some(ProjectionFile::Perspective) | None => {
+                if let Some(h) = &file.ortho_height {
+                    return Err(at.error(
+                        Some(h.span()),
+                        "ortho_height needs projection = \"orthographic\"",
+                    ));
+                }
+                Projection::Perspective
+            }
+        },
     };
     if let Some(fov) = &file.fov_y_deg
         && !(fov.get_ref().0 > 0.0 && fov.get_ref().0 < 180.0)
@@ -494,6 +570,103 @@ fn parse_light(file: &LightFile, at: &Locator) -> Result<Light, SceneError> {
         light.exponent = e.0;
     }
     Ok(light)
+}
+
+fn parse_mesh(
+    file: &Spanned<MeshFile>,
+    at: &Locator,
+    warnings: &mut Vec<String>,
+) -> Result<MeshSource, SceneError> {
+    Ok(match file.get_ref() {
+        MeshFile::Sphere(sphere) => {
+            let segments = sphere.segments.map_or(64, |c| c.0);
+            MeshSource::Sphere {
+                segments,
+                rings: sphere.rings.map_or((segments / 2).max(2), |c| c.0),
+                radius: sphere.radius.map_or(1.0, |r| r.0),
+            }
+        }
+        MeshFile::Cube(cube) => MeshSource::Cube {
+            size: cube.size.map_or(1.0, |s| s.0),
+        },
+        MeshFile::Plane(plane) => MeshSource::Plane {
+            size: plane.size.map_or(2.0, |s| s.0),
+        },
+        MeshFile::Torus(torus) => MeshSource::Torus {
+            major: torus.major.map_or(1.0, |r| r.0),
+            minor: torus.minor.map_or(0.3, |r| r.0),
+            segments: torus.segments.map_or(48, |c| c.0),
+            sides: torus.sides.map_or(24, |c| c.0),
+        },
+        MeshFile::Icosphere(ico) => {
+            let subdivisions = ico.subdivisions.as_ref().map_or(3, |s| s.get_ref().0);
+            if subdivisions > crate::mesh::ICOSPHERE_MAX_SUBDIVISIONS {
+                let span = ico.subdivisions.as_ref().map(|s| s.span());
+                return Err(at.error(
+                    span,
+                    format!(
+                        "subdivisions must be at most {}",
+                        crate::mesh::ICOSPHERE_MAX_SUBDIVISIONS
+                    ),
+                ));
+            }
+            MeshSource::Icosphere {
+                subdivisions,
+                radius: ico.radius.map_or(1.0, |r| r.0),
+            }
+        }
+        MeshFile::Obj(relative) => {
+            // Relative to the scene file's folder.
+            let base = at.file.parent().unwrap_or(Path::new(""));
+            let path = base.join(relative.get_ref());
+            let model = crate::mesh::load_obj(&path).map_err(|e| {
+                at.error(Some(relative.span()), format!("cannot load the mesh: {e}"))
+            })?;
+            warnings.extend(model.warnings.iter().cloned());
+            MeshSource::Obj {
+                path,
+                model: std::sync::Arc::new(model),
+            }
+        }
+    })
+}
+
+fn parse_normals(object: &ObjectFile, at: &Locator) -> Result<Normals, SceneError> {
+    let crease = match &object.crease_deg {
+        Some(c) if !(0.0..=180.0).contains(&c.get_ref().0) => {
+            return Err(at.error(
+                Some(c.span()),
+                "crease_deg must be between 0 and 180 degrees",
+            ));
+        }
+        c => c.as_ref().map(|c| c.get_ref().0),
+    };
+    let computed = |mode| {
+        Normals::Computed(NormalOptions {
+            mode,
+            crease_deg: crease,
+            ..NormalOptions::default()
+        })
+    };
+    Ok(
+        match object.normals.as_ref().map(|n| (*n.get_ref(), n.span())) {
+            None if crease.is_some() => computed(NormalMode::Average),
+            None | Some((NormalsFile::File, _)) | Some((NormalsFile::Face, _))
+                if crease.is_some() =>
+            {
+                let span = object.normals.as_ref().map(|n| n.span());
+                return Err(at.error(
+                    span,
+                    "crease_deg applies to computed normals: average, area or angle",
+                ));
+            }
+            None | Some((NormalsFile::File, _)) => Normals::File,
+            Some((NormalsFile::Face, _)) => Normals::Face,
+            Some((NormalsFile::Average, _)) => computed(NormalMode::Average),
+            Some((NormalsFile::Area, _)) => computed(NormalMode::Area),
+            Some((NormalsFile::Angle, _)) => computed(NormalMode::Angle),
+        },
+    )
 }
 
 fn parse_transform(file: Option<&TransformFile>, at: &Locator) -> Result<Transform, SceneError> {

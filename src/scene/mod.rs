@@ -11,9 +11,9 @@ use std::sync::Arc;
 
 use glam::{DMat4, DQuat, DVec3};
 
-pub use camera::Camera;
+pub use camera::{Camera, Projection};
 
-use crate::mesh::{self, Mesh};
+use crate::mesh::{self, Mesh, NormalOptions, ObjMaterial, ObjModel, ObjPart};
 use crate::shading::{Light, Material, ShadingMethod};
 
 /// A scene that could not be read, with the place in the file where that is known.
@@ -33,6 +33,9 @@ pub struct ImageSettings {
     pub height: u32,
     /// Linear RGB.
     pub background: DVec3,
+    /// Samples per pixel: 1 (exact per-pixel values, the default for tests and studies) or 4
+    /// (multisample anti-aliasing, resolved before readback).
+    pub msaa: u32,
 }
 
 impl Default for ImageSettings {
@@ -41,34 +44,133 @@ impl Default for ImageSettings {
             width: 512,
             height: 512,
             background: DVec3::ZERO,
+            msaa: 1,
         }
     }
 }
 
-/// Where an object's triangles come from.
+/// Where an object's triangles come from. Every primitive is centred at the origin, with
+/// counter-clockwise triangles seen from outside and exact analytic normals (see `mesh`).
 #[derive(Clone, Debug, PartialEq)]
 pub enum MeshSource {
-    /// The UV sphere of [`mesh::uv_sphere`], centred at the origin.
+    /// The UV sphere of [`mesh::uv_sphere`].
     Sphere {
         segments: u32,
         rings: u32,
         radius: f64,
     },
+    /// An axis-aligned cube with edge length `size` and hard edges ([`mesh::cube`]).
+    Cube { size: f64 },
+    /// A `size` × `size` square in the XZ plane facing +Y ([`mesh::plane`]).
+    Plane { size: f64 },
+    /// A torus around the Y axis ([`mesh::torus`]).
+    Torus {
+        major: f64,
+        minor: f64,
+        segments: u32,
+        sides: u32,
+    },
+    /// A subdivided icosahedron projected onto a sphere ([`mesh::icosphere`]).
+    Icosphere { subdivisions: u32, radius: f64 },
+    /// An OBJ file (loaded with the scene), with the materials of its MTL files.
+    Obj { path: PathBuf, model: Arc<ObjModel> },
     /// A mesh built in code (scenes made by programs and tests, not files).
     Inline(Arc<Mesh>),
 }
 
+/// Where an object's vertex normals come from.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Normals {
+    /// The mesh's own: analytic for primitives, the file's `vn` for an OBJ (computed by
+    /// averaging where the file has none).
+    File,
+    /// Each triangle's face normal at its three corners (a faceted look, lit per pixel).
+    Face,
+    /// Computed from the faces: the notes' average, or area- or angle-weighted, optionally
+    /// keeping edges sharper than a crease angle hard.
+    Computed(NormalOptions),
+}
+
+/// One drawable piece of an object: its triangles and its material (an OBJ part's own, from
+/// its MTL, or the object's).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Part {
+    pub mesh: Mesh,
+    pub material: Material,
+}
+
 impl MeshSource {
-    pub fn build(&self) -> Mesh {
+    /// The triangles and normals as the source defines them (for an OBJ: one part per object,
+    /// group or material run).
+    fn raw_parts(&self) -> Vec<(Mesh, Option<&ObjPart>)> {
+        let one = |mesh: Mesh| vec![(mesh, None)];
         match self {
             MeshSource::Sphere {
                 segments,
                 rings,
                 radius,
-            } => mesh::uv_sphere(*segments, *rings, *radius),
-            MeshSource::Inline(mesh) => Mesh::clone(mesh),
+            } => one(mesh::uv_sphere(*segments, *rings, *radius)),
+            MeshSource::Cube { size } => one(mesh::cube(*size)),
+            MeshSource::Plane { size } => one(mesh::plane(*size)),
+            MeshSource::Torus {
+                major,
+                minor,
+                segments,
+                sides,
+            } => one(mesh::torus(*major, *minor, *segments, *sides)),
+            MeshSource::Icosphere {
+                subdivisions,
+                radius,
+            } => one(mesh::icosphere(*subdivisions, *radius)),
+            MeshSource::Obj { model, .. } => model
+                .parts
+                .iter()
+                .map(|part| (part.to_mesh(&NormalOptions::default(), true), Some(part)))
+                .collect(),
+            MeshSource::Inline(mesh) => one(Mesh::clone(mesh)),
         }
     }
+
+    /// The mesh with its own normals, all parts merged (for code that needs one mesh).
+    pub fn build(&self) -> Mesh {
+        let mut merged = Mesh::default();
+        for (mesh, _) in self.raw_parts() {
+            let base = merged.positions.len() as u32;
+            merged.positions.extend(&mesh.positions);
+            merged.normals.extend(&mesh.normals);
+            merged.indices.extend(mesh.indices.iter().map(|i| i + base));
+        }
+        merged
+    }
+}
+
+/// An MTL material as the notes' model reads it: Ka → k_a, Kd → k_d, Ks → k_s, Ns → n, Ke →
+/// I_emit. `illum 0` is "colour only" (the surface shows Kd, unlit: I_emit = Kd, no reflection),
+/// `illum 1` has no specular term, 2 and above are the full model. Without Ns, n = 32.
+pub fn material_from_mtl(mtl: &ObjMaterial) -> Material {
+    let rgb = |c: [f32; 3]| DVec3::from_array(c.map(f64::from));
+    let mut material = Material {
+        ka: rgb(mtl.ka),
+        kd: rgb(mtl.kd),
+        ks: rgb(mtl.ks),
+        emission: mtl.emission.map_or(DVec3::ZERO, rgb),
+        shininess: mtl.shininess.map_or(32.0, f64::from).max(0.0),
+        ..Material::default()
+    };
+    match mtl.illum {
+        Some(0) => {
+            material = Material {
+                emission: material.kd,
+                ka: DVec3::ZERO,
+                kd: DVec3::ZERO,
+                ks: DVec3::ZERO,
+                ..material
+            }
+        }
+        Some(1) => material.ks = DVec3::ZERO,
+        _ => {}
+    }
+    material
 }
 
 /// Where an object sits: scaled, then rotated about X, then Y, then Z (world axes, degrees,
@@ -106,7 +208,11 @@ impl Transform {
 pub struct Object {
     pub name: String,
     pub mesh: MeshSource,
+    /// The object's material; parts of an OBJ with MTL materials use theirs instead, unless
+    /// `file_materials` is off (a scene that names a material overrides the file's).
     pub material: Material,
+    pub file_materials: bool,
+    pub normals: Normals,
     pub shading: ShadingMethod,
     pub transform: Transform,
     /// Clamp each vertex shade to [0, 1] before interpolation (Gouraud only), as OpenGL's
@@ -114,6 +220,57 @@ pub struct Object {
     pub clamp_vertex_shades: bool,
     /// Light back faces with the flipped normal (OpenGL's two-sided lighting).
     pub two_sided: bool,
+}
+
+impl Object {
+    /// An object with the defaults of the scene format: grey plastic, Phong shading, the mesh's
+    /// own normals, no transform, one-sided.
+    pub fn new(name: impl Into<String>, mesh: MeshSource) -> Object {
+        Object {
+            name: name.into(),
+            mesh,
+            material: Material::default(),
+            file_materials: true,
+            normals: Normals::File,
+            shading: ShadingMethod::Phong,
+            transform: Transform::default(),
+            clamp_vertex_shades: false,
+            two_sided: false,
+        }
+    }
+
+    /// The materials its parts will be drawn with (without building the meshes).
+    pub fn part_materials(&self) -> Vec<Material> {
+        match &self.mesh {
+            MeshSource::Obj { model, .. } if self.file_materials => model
+                .parts
+                .iter()
+                .map(|p| p.material.as_ref().map_or(self.material, material_from_mtl))
+                .collect(),
+            _ => vec![self.material],
+        }
+    }
+
+    /// What gets drawn: the mesh's parts with the normals the object asks for, each with its
+    /// material.
+    pub fn parts(&self) -> Vec<Part> {
+        self.mesh
+            .raw_parts()
+            .into_iter()
+            .map(|(mesh, obj_part)| {
+                let mesh = match self.normals {
+                    Normals::File => mesh,
+                    Normals::Face => mesh.flat_shaded().mesh,
+                    Normals::Computed(options) => mesh.with_smooth_normals(&options),
+                };
+                let material = match obj_part.and_then(|p| p.material.as_ref()) {
+                    Some(mtl) if self.file_materials => material_from_mtl(mtl),
+                    _ => self.material,
+                };
+                Part { mesh, material }
+            })
+            .collect()
+    }
 }
 
 /// A validated scene.

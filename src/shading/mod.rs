@@ -23,13 +23,17 @@ pub enum ShadingMethod {
     /// "Vertex colors become vertex shades": the equation per vertex on the CPU (the f64
     /// reference), the shades uploaded as a vertex attribute and interpolated.
     VertexColors,
+    /// Flat shading: one normal per triangle (its face normal), the equation evaluated once per
+    /// triangle at its centroid, so each triangle has one shade.
+    Flat,
 }
 
 impl ShadingMethod {
-    pub const ALL: [ShadingMethod; 3] = [
+    pub const ALL: [ShadingMethod; 4] = [
         ShadingMethod::Gouraud,
         ShadingMethod::Phong,
         ShadingMethod::VertexColors,
+        ShadingMethod::Flat,
     ];
 
     /// The name used in scene files and on the command line.
@@ -38,6 +42,7 @@ impl ShadingMethod {
             ShadingMethod::Gouraud => "gouraud",
             ShadingMethod::Phong => "phong",
             ShadingMethod::VertexColors => "vertex-colors",
+            ShadingMethod::Flat => "flat",
         }
     }
 

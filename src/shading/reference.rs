@@ -141,7 +141,19 @@ pub fn phong_terms(
     p: DVec3,
     n: DVec3,
 ) -> PhongTerms {
-    let v = (-p).normalize();
+    phong_terms_seen_from(material, ambient, lights, p, n, (-p).normalize())
+}
+
+/// [`phong_terms`] with the unit vector `v` to the eye given: +z for an orthographic camera,
+/// whose eye is infinitely far away.
+pub fn phong_terms_seen_from(
+    material: &Material,
+    ambient: DVec3,
+    lights: &[ViewLight],
+    p: DVec3,
+    n: DVec3,
+    v: DVec3,
+) -> PhongTerms {
     let mut terms = PhongTerms {
         emission: emission_term(material),
         ambient: ambient_term(material, ambient),

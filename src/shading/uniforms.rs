@@ -32,7 +32,8 @@ pub struct FrameBlock {
     pub projection: [f32; 16],
     pub ambient: [f32; 4],
     pub light_count: i32,
-    pub _pad: [i32; 3],
+    pub orthographic: i32,
+    pub _pad: [i32; 2],
     pub lights: [LightBlock; MAX_LIGHTS],
 }
 
@@ -70,6 +71,7 @@ const _: () = {
     assert!(size_of::<LightBlock>() == 96);
     assert!(offset_of!(FrameBlock, ambient) == 64);
     assert!(offset_of!(FrameBlock, light_count) == 80);
+    assert!(offset_of!(FrameBlock, orthographic) == 84);
     assert!(offset_of!(FrameBlock, lights) == 96);
     assert!(size_of::<FrameBlock>() == 96 + 96 * MAX_LIGHTS);
     assert!(offset_of!(ObjectBlock, normal_matrix) == 64);
@@ -100,6 +102,7 @@ pub fn mirror_layouts() -> Vec<(&'static str, &'static str, u32, u32)> {
         member!("Frame", FrameBlock, projection, [f32; 16]),
         member!("Frame", FrameBlock, ambient, [f32; 4]),
         member!("Frame", FrameBlock, light_count, i32),
+        member!("Frame", FrameBlock, orthographic, i32),
         member!("Frame", FrameBlock, lights, [LightBlock; MAX_LIGHTS]),
         (
             "Frame",
@@ -186,7 +189,13 @@ impl LightBlock {
 
 impl FrameBlock {
     /// The frame's uniforms; `lights` must hold at most [`MAX_LIGHTS`] (the scene checks it).
-    pub fn new(projection: &DMat4, ambient: DVec3, lights: &[ViewLight]) -> Self {
+    /// `orthographic`: the camera's projection is orthographic (V = +z everywhere).
+    pub fn new(
+        projection: &DMat4,
+        ambient: DVec3,
+        lights: &[ViewLight],
+        orthographic: bool,
+    ) -> Self {
         let mut blocks = [LightBlock::default(); MAX_LIGHTS];
         for (block, light) in blocks.iter_mut().zip(lights) {
             *block = LightBlock::new(light);
@@ -195,7 +204,8 @@ impl FrameBlock {
             projection: mat4(projection),
             ambient: vec4(ambient, 0.0),
             light_count: lights.len().min(MAX_LIGHTS) as i32,
-            _pad: [0; 3],
+            orthographic: orthographic as i32,
+            _pad: [0; 2],
             lights: blocks,
         }
     }

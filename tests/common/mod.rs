@@ -251,7 +251,12 @@ pub fn compare_with_reference(scene: &Scene, relative: f64) -> ReferenceReport {
             report.near_discontinuity += 1;
             continue;
         }
-        let terms = reference::phong_terms(material, scene.ambient, &lights, p, n);
+        let v = if scene.camera.is_orthographic() {
+            DVec3::Z
+        } else {
+            (-p).normalize()
+        };
+        let terms = reference::phong_terms_seen_from(material, scene.ambient, &lights, p, n, v);
         let checks = [
             ("colour", d3(color.pixels[i]), terms.total()),
             ("emission", d3(aovs.emission.pixels[i]), terms.emission),
