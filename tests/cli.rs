@@ -419,7 +419,7 @@ fn usage_errors_exit_with_2() {
             "-o".into(),
             out.display().to_string(),
             "--shading".into(),
-            "flat".into(),
+            "smooth".into(),
         ],
         vec!["paint".into()],
     ];
