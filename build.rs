@@ -43,6 +43,8 @@ const AOV_VARIANTS: &[(&str, &str)] = &[
     ("vertex_lit_aov.vert", "vertex_lit.vert"),
     ("vertex_lit_aov.frag", "vertex_lit.frag"),
     ("fragment_lit_aov.frag", "fragment_lit.frag"),
+    ("toon_aov.frag", "toon.frag"),
+    ("outline_aov.frag", "outline.frag"),
 ];
 
 fn main() {

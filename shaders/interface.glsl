@@ -28,6 +28,7 @@ layout(set = 0, binding = 0) uniform Frame {
     vec4 ambient;      // rgb: I_a
     int light_count;   // lights[0 .. light_count) are on
     int orthographic;  // 1: an orthographic camera, the eye infinitely far along +z
+    vec2 viewport;     // the image's width and height in pixels
     Light lights[MAX_LIGHTS];
 } frame;
 
@@ -38,6 +39,8 @@ layout(set = 1, binding = 0) uniform Object {
     int clamp_vertex_shades; // 1: clamp each vertex shade to [0, 1] (OpenGL fixed function)
     int two_sided;           // 1: light back faces with the flipped normal
     int id;                  // the object's index in the scene (for the object-id image)
+    float outline_width;     // silhouette outline width in pixels (the outline pass)
+    vec4 outline_color;      // rgb: the outline's colour
 } object;
 
 layout(set = 1, binding = 1) uniform Material {
@@ -47,4 +50,8 @@ layout(set = 1, binding = 1) uniform Material {
     vec4 emission;   // rgb: I_emit
     float shininess; // n
     int specular_model; // SPECULAR_PHONG (R.V) or SPECULAR_BLINN (N.H)
+    vec4 toon_dark;      // toon shading: rgb of the dark tone
+    vec4 toon_light;     // toon shading: rgb of the light tone
+    vec4 toon_highlight; // toon shading: rgb of the highlight
+    vec4 toon_thresholds; // toon shading: x on the diffuse amount, y on the highlight amount
 } material;

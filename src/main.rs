@@ -132,6 +132,8 @@ enum ShadingArg {
     VertexColors,
     /// One shade per triangle: the face normal, lit at the triangle's centroid.
     Flat,
+    /// Two diffuse tones and a highlight (the notes' simple non-photorealistic rendering).
+    Toon,
 }
 
 impl From<ShadingArg> for ShadingMethod {
@@ -141,6 +143,7 @@ impl From<ShadingArg> for ShadingMethod {
             ShadingArg::Phong => ShadingMethod::Phong,
             ShadingArg::VertexColors => ShadingMethod::VertexColors,
             ShadingArg::Flat => ShadingMethod::Flat,
+            ShadingArg::Toon => ShadingMethod::Toon,
         }
     }
 }

@@ -13,10 +13,11 @@ use crate::gpu::{
     Pipeline, PipelineDesc, PipelineLayout, shaders,
 };
 use crate::image::{FloatImage, Rendered, Srgb8Image};
+use crate::mesh::NormalOptions;
 use crate::scene::{Object, Part, Scene};
 use crate::shading::features::Features;
 use crate::shading::uniforms::{FrameBlock, MaterialBlock, ObjectBlock};
-use crate::shading::{ShadingMethod, ViewLight, reference};
+use crate::shading::{Material, ShadingMethod, SpecularModel, ViewLight, feature_bits, reference};
 
 /// The colour attachment a frame is rendered into.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -167,13 +168,21 @@ impl RenderOptions {
     }
 }
 
-/// What an object needs: the union over the materials of its parts.
+/// What an object needs: the union over the materials of its parts. Toon shading's highlight
+/// needs the specular cosine whatever k_s is.
 fn object_features(scene: &Scene, object: &Object) -> Features {
     object
         .part_materials()
         .iter()
         .fold(Features(0), |all, material| {
-            Features(all.0 | Features::of(&scene.lights, material, object.two_sided).0)
+            let mut needed = Features::of(&scene.lights, material, object.two_sided).0;
+            if object.shading == ShadingMethod::Toon {
+                needed |= match material.specular {
+                    SpecularModel::Phong => feature_bits::PHONG_SPECULAR,
+                    SpecularModel::Blinn => feature_bits::BLINN_SPECULAR,
+                };
+            }
+            Features(all.0 | needed)
         })
 }
 
@@ -205,6 +214,7 @@ pub fn explain(scene: &Scene, options: RenderOptions) -> Vec<String> {
                 ShadingMethod::Gouraud => "vertex-lit (Gouraud shading)",
                 ShadingMethod::VertexColors => "vertex colours lit on the CPU",
                 ShadingMethod::Flat => "flat (one shade per triangle, at its centroid)",
+                ShadingMethod::Toon => "toon (two tones and a highlight)",
             };
             let modules = match key.modules(&object.name) {
                 Ok((v, f)) => format!(
@@ -221,8 +231,12 @@ pub fn explain(scene: &Scene, options: RenderOptions) -> Vec<String> {
             } else {
                 ""
             };
+            let outline = match &object.outline {
+                Some(o) => format!(", with a {} px outline pass", o.width_px),
+                None => String::new(),
+            };
             format!(
-                "{}: {pipeline}, {}; {modules}{why}",
+                "{}: {pipeline}{outline}, {}; {modules}{why}",
                 object.name,
                 needed.describe(&scene.lights)
             )
@@ -271,6 +285,8 @@ struct PipelineKey {
     features: u32,
     /// Samples per pixel.
     samples: u32,
+    /// The silhouette outline pass (inverted hull) instead of the object's own shading.
+    outline: bool,
 }
 
 impl PipelineKey {
@@ -288,6 +304,15 @@ impl PipelineKey {
             aovs: options.aovs,
             features: features.0,
             samples,
+            outline: false,
+        }
+    }
+
+    /// The object's silhouette outline pass.
+    fn outline(self) -> PipelineKey {
+        PipelineKey {
+            outline: true,
+            ..self
         }
     }
 
@@ -310,6 +335,16 @@ impl PipelineKey {
 
     /// The stage files (`shaders/`) of the pipeline, or `None` for a combination that has none.
     fn stage_files(self) -> Option<(&'static str, &'static str)> {
+        if self.outline {
+            return Some((
+                "outline.vert",
+                if self.aovs {
+                    "outline_aov.frag"
+                } else {
+                    "outline.frag"
+                },
+            ));
+        }
         Some(match (self.method, self.aovs) {
             (ShadingMethod::Gouraud, false) => ("vertex_lit.vert", "vertex_lit.frag"),
             (ShadingMethod::Gouraud, true) => ("vertex_lit_aov.vert", "vertex_lit_aov.frag"),
@@ -319,12 +354,17 @@ impl PipelineKey {
             (ShadingMethod::VertexColors, true) => return None,
             (ShadingMethod::Flat, false) => ("flat.vert", "flat.frag"),
             (ShadingMethod::Flat, true) => return None,
+            (ShadingMethod::Toon, false) => ("fragment_lit.vert", "toon.frag"),
+            (ShadingMethod::Toon, true) => ("fragment_lit.vert", "toon_aov.frag"),
         })
     }
 
     /// The vertex attributes (`docs/shader-interface.md`): position and normal at locations 0 and
     /// 1; a vertex-colors object has its position and its front and back shades (0, 2, 3) instead.
     fn vertex_locations(self) -> &'static [u32] {
+        if self.outline {
+            return &[0, 5]; // position and the smoothed outline normal
+        }
         match self.method {
             ShadingMethod::VertexColors => &[0, 2, 3],
             ShadingMethod::Flat => &[0, 1, 4],
@@ -355,6 +395,36 @@ struct PartResources {
     uniforms: [Buffer; 2],
     set: vk::DescriptorSet,
     pipeline: vk::Pipeline,
+}
+
+impl PartResources {
+    /// Uploads one draw's vertices, indices and uniforms (its descriptor set comes later).
+    fn new(
+        device: &Arc<Device>,
+        vertex_data: &[u8],
+        indices: &[u32],
+        object: &ObjectBlock,
+        material: &Material,
+        pipeline: vk::Pipeline,
+    ) -> Result<PartResources, GpuError> {
+        let uniform =
+            |bytes: &[u8]| Buffer::with_data(device, bytes, vk::BufferUsageFlags::UNIFORM_BUFFER);
+        Ok(PartResources {
+            vertices: Buffer::with_data(device, vertex_data, vk::BufferUsageFlags::VERTEX_BUFFER)?,
+            indices: Buffer::with_data(
+                device,
+                bytemuck::cast_slice(indices),
+                vk::BufferUsageFlags::INDEX_BUFFER,
+            )?,
+            index_count: indices.len() as u32,
+            uniforms: [
+                uniform(bytemuck::bytes_of(object))?,
+                uniform(bytemuck::bytes_of(&MaterialBlock::new(material)))?,
+            ],
+            set: vk::DescriptorSet::null(),
+            pipeline,
+        })
+    }
 }
 
 impl Renderer {
@@ -393,6 +463,12 @@ impl Renderer {
             depth_format: DEPTH_FORMAT,
             vertex_locations: key.vertex_locations(),
             samples: vk::SampleCountFlags::from_raw(key.samples),
+            // The inverted hull shows its back faces only; everything else draws both sides.
+            cull_mode: if key.outline {
+                vk::CullModeFlags::FRONT
+            } else {
+                vk::CullModeFlags::NONE
+            },
         };
         let pipeline = Pipeline::new_graphics(&self.device, &desc)?;
         let raw = pipeline.raw;
@@ -467,6 +543,7 @@ impl Renderer {
             scene.ambient,
             &lights,
             scene.camera.is_orthographic(),
+            [width, height],
         );
         let frame_buffer = Buffer::with_data(
             &device,
@@ -487,12 +564,13 @@ impl Renderer {
                 object.two_sided,
                 id,
             );
-            for part in object.parts() {
+            let object_parts = object.parts();
+            for part in &object_parts {
                 // Flat shading draws unshared triangles carrying their face normal and centroid.
                 let (vertex_data, indices) = match object.shading {
                     ShadingMethod::VertexColors => (
-                        vertex_colors(&part, object, &model_view, scene.ambient, &lights),
-                        part.mesh.indices,
+                        vertex_colors(part, object, &model_view, scene.ambient, &lights),
+                        part.mesh.indices.clone(),
                     ),
                     ShadingMethod::Flat => {
                         let flat = part.mesh.flat_shaded();
@@ -503,31 +581,35 @@ impl Renderer {
                     }
                     _ => (
                         bytemuck::cast_slice(&part.mesh.interleaved()).to_vec(),
-                        part.mesh.indices,
+                        part.mesh.indices.clone(),
                     ),
                 };
-                let uniform = |bytes: &[u8]| {
-                    Buffer::with_data(&device, bytes, vk::BufferUsageFlags::UNIFORM_BUFFER)
-                };
-                parts.push(PartResources {
-                    vertices: Buffer::with_data(
+                parts.push(PartResources::new(
+                    &device,
+                    &vertex_data,
+                    &indices,
+                    &object_block,
+                    &part.material,
+                    pipeline,
+                )?);
+            }
+            // The outline pass, drawn after the object: the same triangles with normals averaged
+            // over welded positions, so that hard edges (a cube's) leave no gaps in the hull.
+            if let Some(outline) = &object.outline {
+                let pipeline = self.pipeline(key.outline(), &object.name)?;
+                let block = object_block.with_outline(outline.width_px, outline.color);
+                for part in &object_parts {
+                    let smooth = part.mesh.with_smooth_normals(&NormalOptions::default());
+                    let vertex_data = bytemuck::cast_slice(&smooth.interleaved()).to_vec();
+                    parts.push(PartResources::new(
                         &device,
                         &vertex_data,
-                        vk::BufferUsageFlags::VERTEX_BUFFER,
-                    )?,
-                    indices: Buffer::with_data(
-                        &device,
-                        bytemuck::cast_slice(&indices),
-                        vk::BufferUsageFlags::INDEX_BUFFER,
-                    )?,
-                    index_count: indices.len() as u32,
-                    uniforms: [
-                        uniform(bytemuck::bytes_of(&object_block))?,
-                        uniform(bytemuck::bytes_of(&MaterialBlock::new(&part.material)))?,
-                    ],
-                    set: vk::DescriptorSet::null(),
-                    pipeline,
-                });
+                        &smooth.indices,
+                        &block,
+                        &part.material,
+                        pipeline,
+                    )?);
+                }
             }
         }
         let part_count = parts.len() as u32;

@@ -215,8 +215,8 @@ fn bad_scenes_name_file_line_and_problem() {
             &["bad.toml:2:", "unknown variant `cone`"],
         ),
         (
-            "[[objects]]\nmesh = { sphere = {} }\nshading = \"toon\"\n",
-            &["bad.toml:3:", "unknown variant `toon`"],
+            "[[objects]]\nmesh = { sphere = {} }\nshading = \"cel\"\n",
+            &["bad.toml:3:", "unknown variant `cel`"],
         ),
         (
             "[[lights]]\nkind = \"point\"\n",

@@ -123,6 +123,8 @@ pub struct PipelineDesc<'a> {
     pub vertex_locations: &'a [u32],
     /// Samples per pixel of the attachments.
     pub samples: vk::SampleCountFlags,
+    /// Which faces are not drawn (counter-clockwise faces are front faces).
+    pub cull_mode: vk::CullModeFlags,
 }
 
 /// A graphics `VkPipeline` for dynamic rendering: triangle lists, no culling, counter-clockwise
@@ -170,7 +172,7 @@ impl Pipeline {
             .scissor_count(1);
         let rasterization = vk::PipelineRasterizationStateCreateInfo::default()
             .polygon_mode(vk::PolygonMode::FILL)
-            .cull_mode(vk::CullModeFlags::NONE)
+            .cull_mode(desc.cull_mode)
             .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
             .line_width(1.0);
         let multisample =

@@ -14,11 +14,12 @@ use serde::de::{self, Deserializer, Visitor};
 use toml::Spanned;
 
 use super::{
-    Camera, ImageSettings, MeshSource, Normals, Object, Projection, Scene, SceneError, Transform,
+    Camera, ImageSettings, MeshSource, Normals, Object, Outline, Projection, Scene, SceneError,
+    Transform,
 };
 use crate::mesh::{NormalMode, NormalOptions};
 use crate::shading::{
-    Light, LightKind, MAX_LIGHTS, Material, Preset, ShadingMethod, SpecularModel,
+    Light, LightKind, MAX_LIGHTS, Material, Preset, ShadingMethod, SpecularModel, Toon,
 };
 
 /// A finite number; TOML integers are accepted where a float is expected.
@@ -210,6 +211,17 @@ struct MaterialFile {
     emission: Option<[NonNeg; 3]>,
     shininess: Option<NonNeg>,
     specular: Option<SpecularFile>,
+    toon_colors: Option<[[NonNeg; 3]; 2]>,
+    toon_threshold: Option<Num>,
+    highlight_color: Option<[NonNeg; 3]>,
+    highlight_threshold: Option<Num>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct OutlineFile {
+    width_px: Option<Spanned<Num>>,
+    color: Option<[NonNeg; 3]>,
 }
 
 #[derive(Deserialize, Clone, Copy)]
@@ -228,6 +240,7 @@ enum ShadingFile {
     Phong,
     VertexColors,
     Flat,
+    Toon,
 }
 
 #[derive(Deserialize, Default)]
@@ -248,6 +261,7 @@ struct ObjectFile {
     normals: Option<Spanned<NormalsFile>>,
     crease_deg: Option<Spanned<Num>>,
     transform: Option<TransformFile>,
+    outline: Option<OutlineFile>,
     #[serde(default)]
     clamp_vertex_shades: bool,
     #[serde(default)]
@@ -412,6 +426,11 @@ pub(super) fn parse(text: &str, file: &Path) -> Result<Scene, SceneError> {
                 Some(ShadingFile::Phong) | None => ShadingMethod::Phong,
                 Some(ShadingFile::VertexColors) => ShadingMethod::VertexColors,
                 Some(ShadingFile::Flat) => ShadingMethod::Flat,
+                Some(ShadingFile::Toon) => ShadingMethod::Toon,
+            },
+            outline: match &object.outline {
+                None => None,
+                Some(outline) => Some(parse_outline(outline, &at)?),
             },
             transform: parse_transform(object.transform.as_ref(), &at)?,
             clamp_vertex_shades: object.clamp_vertex_shades,
@@ -669,6 +688,20 @@ fn parse_normals(object: &ObjectFile, at: &Locator) -> Result<Normals, SceneErro
     )
 }
 
+fn parse_outline(file: &OutlineFile, at: &Locator) -> Result<Outline, SceneError> {
+    let defaults = Outline::default();
+    let width_px = match &file.width_px {
+        Some(w) if !(0.0..=64.0).contains(&w.get_ref().0) => {
+            return Err(at.error(Some(w.span()), "width_px must be between 0 and 64 pixels"));
+        }
+        w => w.as_ref().map_or(defaults.width_px, |w| w.get_ref().0),
+    };
+    Ok(Outline {
+        width_px,
+        color: file.color.map_or(defaults.color, color),
+    })
+}
+
 fn parse_transform(file: Option<&TransformFile>, at: &Locator) -> Result<Transform, SceneError> {
     let mut transform = Transform::default();
     let Some(file) = file else {
@@ -698,15 +731,26 @@ fn parse_material(file: &MaterialFile) -> Material {
         Some(PresetFile::Chalk) => Preset::Chalk,
     };
     let defaults = preset.material(file.color.map_or(DVec3::ONE, color));
+    let kd = file.kd.map_or(defaults.kd, color);
+    let toon = Toon::from_kd(kd);
     Material {
         ka: file.ka.map_or(defaults.ka, color),
-        kd: file.kd.map_or(defaults.kd, color),
+        kd,
         ks: file.ks.map_or(defaults.ks, color),
         emission: file.emission.map_or(defaults.emission, color),
         shininess: file.shininess.map_or(defaults.shininess, |n| n.0),
         specular: match file.specular {
             Some(SpecularFile::Blinn) => SpecularModel::Blinn,
             Some(SpecularFile::Phong) | None => SpecularModel::Phong,
+        },
+        toon: Toon {
+            dark: file.toon_colors.map_or(toon.dark, |c| color(c[0])),
+            light: file.toon_colors.map_or(toon.light, |c| color(c[1])),
+            highlight: file.highlight_color.map_or(toon.highlight, color),
+            threshold: file.toon_threshold.map_or(toon.threshold, |t| t.0),
+            highlight_threshold: file
+                .highlight_threshold
+                .map_or(toon.highlight_threshold, |t| t.0),
         },
     }
 }

@@ -220,6 +220,26 @@ pub struct Object {
     pub clamp_vertex_shades: bool,
     /// Light back faces with the flipped normal (OpenGL's two-sided lighting).
     pub two_sided: bool,
+    /// A silhouette outline (the inverted-hull pass), for toon shading or any other.
+    pub outline: Option<Outline>,
+}
+
+/// The black line at the silhouette of the notes' non-photorealistic rendering.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Outline {
+    /// Width in pixels, constant on screen.
+    pub width_px: f64,
+    /// Linear RGB.
+    pub color: DVec3,
+}
+
+impl Default for Outline {
+    fn default() -> Self {
+        Outline {
+            width_px: 2.0,
+            color: DVec3::ZERO,
+        }
+    }
 }
 
 impl Object {
@@ -236,6 +256,7 @@ impl Object {
             transform: Transform::default(),
             clamp_vertex_shades: false,
             two_sided: false,
+            outline: None,
         }
     }
 

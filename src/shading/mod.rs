@@ -26,14 +26,17 @@ pub enum ShadingMethod {
     /// Flat shading: one normal per triangle (its face normal), the equation evaluated once per
     /// triangle at its centroid, so each triangle has one shade.
     Flat,
+    /// The notes' simple non-photorealistic rendering: two diffuse tones and a highlight.
+    Toon,
 }
 
 impl ShadingMethod {
-    pub const ALL: [ShadingMethod; 4] = [
+    pub const ALL: [ShadingMethod; 5] = [
         ShadingMethod::Gouraud,
         ShadingMethod::Phong,
         ShadingMethod::VertexColors,
         ShadingMethod::Flat,
+        ShadingMethod::Toon,
     ];
 
     /// The name used in scene files and on the command line.
@@ -43,6 +46,7 @@ impl ShadingMethod {
             ShadingMethod::Phong => "phong",
             ShadingMethod::VertexColors => "vertex-colors",
             ShadingMethod::Flat => "flat",
+            ShadingMethod::Toon => "toon",
         }
     }
 
@@ -74,6 +78,35 @@ pub struct Material {
     /// n, the shininess exponent.
     pub shininess: f64,
     pub specular: SpecularModel,
+    /// The colours and steps of toon shading (used by `shading = "toon"` only).
+    pub toon: Toon,
+}
+
+/// Toon shading's two diffuse tones and one highlight colour, and where they switch
+/// (`shaders/toon.frag`): the highlight where the highlight amount Σ f_rad f_ang lum(I_l) (R·V)^n
+/// exceeds `highlight_threshold`, else the light tone where the diffuse amount
+/// Σ f_rad f_ang lum(I_l) max(N·L, 0) exceeds `threshold`, else the dark tone.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Toon {
+    pub dark: DVec3,
+    pub light: DVec3,
+    pub highlight: DVec3,
+    pub threshold: f64,
+    pub highlight_threshold: f64,
+}
+
+impl Toon {
+    /// The defaults for a material with diffuse colour `kd`: the light tone is k_d, the dark
+    /// tone 40 % of it, a white highlight; steps at 0.4 (diffuse) and 0.6 (highlight).
+    pub fn from_kd(kd: DVec3) -> Toon {
+        Toon {
+            dark: 0.4 * kd,
+            light: kd,
+            highlight: DVec3::ONE,
+            threshold: 0.4,
+            highlight_threshold: 0.6,
+        }
+    }
 }
 
 impl Default for Material {
@@ -164,6 +197,7 @@ impl Preset {
             emission: DVec3::ZERO,
             shininess,
             specular: SpecularModel::Phong,
+            toon: Toon::from_kd(kd),
         }
     }
 }

@@ -228,6 +228,7 @@ mod tests {
             emission: DVec3::ZERO,
             shininess: 10.0,
             specular: SpecularModel::Phong,
+            toon: crate::shading::Toon::from_kd(DVec3::splat(0.5)),
         }
     }
 

@@ -33,7 +33,8 @@ pub struct FrameBlock {
     pub ambient: [f32; 4],
     pub light_count: i32,
     pub orthographic: i32,
-    pub _pad: [i32; 2],
+    /// Width and height of the image in pixels.
+    pub viewport: [f32; 2],
     pub lights: [LightBlock; MAX_LIGHTS],
 }
 
@@ -46,7 +47,8 @@ pub struct ObjectBlock {
     pub clamp_vertex_shades: i32,
     pub two_sided: i32,
     pub id: i32,
-    pub _pad: i32,
+    pub outline_width: f32,
+    pub outline_color: [f32; 4],
 }
 
 /// The `Material` block (set 1, binding 1).
@@ -60,6 +62,11 @@ pub struct MaterialBlock {
     pub shininess: f32,
     pub specular_model: i32,
     pub _pad: [i32; 2],
+    pub toon_dark: [f32; 4],
+    pub toon_light: [f32; 4],
+    pub toon_highlight: [f32; 4],
+    /// x: the diffuse step, y: the highlight step.
+    pub toon_thresholds: [f32; 4],
 }
 
 // std140 by hand: vec4 and mat4 columns align to 16, an array of structs has a 16-aligned stride,
@@ -72,17 +79,22 @@ const _: () = {
     assert!(offset_of!(FrameBlock, ambient) == 64);
     assert!(offset_of!(FrameBlock, light_count) == 80);
     assert!(offset_of!(FrameBlock, orthographic) == 84);
+    assert!(offset_of!(FrameBlock, viewport) == 88);
     assert!(offset_of!(FrameBlock, lights) == 96);
     assert!(size_of::<FrameBlock>() == 96 + 96 * MAX_LIGHTS);
     assert!(offset_of!(ObjectBlock, normal_matrix) == 64);
     assert!(offset_of!(ObjectBlock, clamp_vertex_shades) == 128);
     assert!(offset_of!(ObjectBlock, two_sided) == 132);
     assert!(offset_of!(ObjectBlock, id) == 136);
-    assert!(size_of::<ObjectBlock>() == 144);
+    assert!(offset_of!(ObjectBlock, outline_width) == 140);
+    assert!(offset_of!(ObjectBlock, outline_color) == 144);
+    assert!(size_of::<ObjectBlock>() == 160);
     assert!(offset_of!(MaterialBlock, emission) == 48);
     assert!(offset_of!(MaterialBlock, shininess) == 64);
     assert!(offset_of!(MaterialBlock, specular_model) == 68);
-    assert!(size_of::<MaterialBlock>() == 80);
+    assert!(offset_of!(MaterialBlock, toon_dark) == 80);
+    assert!(offset_of!(MaterialBlock, toon_thresholds) == 128);
+    assert!(size_of::<MaterialBlock>() == 144);
 };
 
 /// (member path, offset, size) of every mirror, written like build.rs's `BLOCK_LAYOUTS`.
@@ -103,6 +115,7 @@ pub fn mirror_layouts() -> Vec<(&'static str, &'static str, u32, u32)> {
         member!("Frame", FrameBlock, ambient, [f32; 4]),
         member!("Frame", FrameBlock, light_count, i32),
         member!("Frame", FrameBlock, orthographic, i32),
+        member!("Frame", FrameBlock, viewport, [f32; 2]),
         member!("Frame", FrameBlock, lights, [LightBlock; MAX_LIGHTS]),
         (
             "Frame",
@@ -147,12 +160,18 @@ pub fn mirror_layouts() -> Vec<(&'static str, &'static str, u32, u32)> {
         member!("Material", MaterialBlock, emission, [f32; 4]),
         member!("Material", MaterialBlock, shininess, f32),
         member!("Material", MaterialBlock, specular_model, i32),
+        member!("Material", MaterialBlock, toon_dark, [f32; 4]),
+        member!("Material", MaterialBlock, toon_light, [f32; 4]),
+        member!("Material", MaterialBlock, toon_highlight, [f32; 4]),
+        member!("Material", MaterialBlock, toon_thresholds, [f32; 4]),
         ("Object", "", 0, size_of::<ObjectBlock>() as u32),
         member!("Object", ObjectBlock, model_view, [f32; 16]),
         member!("Object", ObjectBlock, normal_matrix, [f32; 16]),
         member!("Object", ObjectBlock, clamp_vertex_shades, i32),
         member!("Object", ObjectBlock, two_sided, i32),
         member!("Object", ObjectBlock, id, i32),
+        member!("Object", ObjectBlock, outline_width, f32),
+        member!("Object", ObjectBlock, outline_color, [f32; 4]),
     ]
 }
 
@@ -195,6 +214,7 @@ impl FrameBlock {
         ambient: DVec3,
         lights: &[ViewLight],
         orthographic: bool,
+        viewport: [u32; 2],
     ) -> Self {
         let mut blocks = [LightBlock::default(); MAX_LIGHTS];
         for (block, light) in blocks.iter_mut().zip(lights) {
@@ -205,7 +225,7 @@ impl FrameBlock {
             ambient: vec4(ambient, 0.0),
             light_count: lights.len().min(MAX_LIGHTS) as i32,
             orthographic: orthographic as i32,
-            _pad: [0; 2],
+            viewport: viewport.map(|v| v as f32),
             lights: blocks,
         }
     }
@@ -221,7 +241,17 @@ impl ObjectBlock {
             clamp_vertex_shades: clamp_vertex_shades as i32,
             two_sided: two_sided as i32,
             id: id as i32,
-            _pad: 0,
+            outline_width: 0.0,
+            outline_color: [0.0, 0.0, 0.0, 1.0],
+        }
+    }
+
+    /// The same block with a silhouette outline `width` pixels wide in `color`.
+    pub fn with_outline(self, width: f64, color: DVec3) -> Self {
+        ObjectBlock {
+            outline_width: width as f32,
+            outline_color: vec4(color, 1.0),
+            ..self
         }
     }
 }
@@ -239,6 +269,15 @@ impl MaterialBlock {
                 SpecularModel::Blinn => 1,
             },
             _pad: [0; 2],
+            toon_dark: vec4(material.toon.dark, 0.0),
+            toon_light: vec4(material.toon.light, 0.0),
+            toon_highlight: vec4(material.toon.highlight, 0.0),
+            toon_thresholds: [
+                material.toon.threshold as f32,
+                material.toon.highlight_threshold as f32,
+                0.0,
+                0.0,
+            ],
         }
     }
 }

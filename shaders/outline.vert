@@ -1,0 +1,27 @@
+// The silhouette outline of toon shading ("At Silhouette: Black line"), by the inverted hull:
+// the mesh is drawn a second time with its front faces culled, each vertex pushed outwards along
+// its smoothed normal by a fixed number of pixels. The back faces of this slightly larger hull
+// show only around the silhouette, where they peek out from behind the object.
+//
+// The push is done in clip space, scaled by w, so the outline is `outline_width` pixels wide
+// wherever the object is (as three.js's OutlineEffect keeps it constant on screen). The normals
+// are averaged over welded positions even where the shading normals are split (a cube's hard
+// edges), so the hull has no gaps.
+#include "interface.glsl"
+
+layout(location = 0) in vec3 in_position;       // model space
+layout(location = 5) in vec3 in_outline_normal; // model space, smoothed over welded vertices
+
+void main() {
+    vec4 P = object.model_view * vec4(in_position, 1.0);
+    vec3 N = normalize(mat3(object.normal_matrix) * in_outline_normal);
+    vec4 clip = frame.projection * P;
+    vec2 direction = (frame.projection * vec4(N, 0.0)).xy; // the normal's direction on screen
+    float length_on_screen = length(direction);
+    if (length_on_screen > 0.0) {
+        // One pixel is 2 / viewport in normalized device coordinates; times w for clip space.
+        vec2 pixels = direction / length_on_screen * object.outline_width;
+        clip.xy += pixels * 2.0 / frame.viewport * clip.w;
+    }
+    gl_Position = clip;
+}
