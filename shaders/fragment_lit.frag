@@ -13,7 +13,7 @@ layout(location = 0) out vec4 out_color;
 #endif
 
 void main() {
-    vec3 N = normalize(v_normal); // interpolation shortens normals: renormalize
+    vec3 N = surface_normal(v_normal, v_position); // interpolation shortens normals: renormalize
 #if WITH_TWO_SIDED
     if (object.two_sided != 0 && !gl_FrontFacing) {
         N = -N; // a back face is lit as seen from its own side

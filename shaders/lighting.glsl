@@ -13,6 +13,11 @@
 // has spot lights".
 #include "features.glsl"
 
+// Below this distance a point or spot light is "on" the surface: it has no direction, adds nothing.
+#define MIN_LIGHT_DISTANCE 1e-6
+// The smallest denominator of the radial attenuation: f_rad stays finite in f32.
+#define MIN_ATTENUATION_DENOMINATOR 1e-20
+
 #if WITH_EMISSION
 // Emission: light the surface gives off itself, added once and not lit ("Emission and attenuation").
 vec3 emission_term() {
@@ -75,7 +80,8 @@ float radial_attenuation(Light light, float d) {
         return 1.0;
     }
     vec3 clq = light.attenuation.xyz;
-    return 1.0 / (clq.x + clq.y * d + clq.z * d * d);
+    // The floor keeps f_rad finite in f32 when c = 0 and the light is very close.
+    return 1.0 / max(clq.x + clq.y * d + clq.z * d * d, MIN_ATTENUATION_DENOMINATOR);
 }
 #endif
 
@@ -114,7 +120,7 @@ vec3 light_vector(Light light, vec3 P, out float d) {
 #if WITH_POSITIONAL
     vec3 to_light = light.position.xyz - P;
     d = length(to_light);
-    if (d == 0.0) {
+    if (d < MIN_LIGHT_DISTANCE) {
         return vec3(0.0); // the light sits on the surface: no direction, so N.L = 0
     }
     return to_light / d;
@@ -136,10 +142,28 @@ struct PhongTerms {
 // V, the unit vector from P to the eye: a perspective eye sits at the view-space origin, an
 // orthographic one infinitely far along +z.
 vec3 view_vector(vec3 P) {
-    if (frame.orthographic != 0) {
+    float distance_to_eye = length(P);
+    if (frame.orthographic != 0 || distance_to_eye == 0.0) {
+        return vec3(0.0, 0.0, 1.0); // (a vertex exactly at the eye looks along +z too)
+    }
+    return -P / distance_to_eye;
+}
+
+// A unit normal from an interpolated one. Interpolation can shorten a normal to nothing (vertex
+// normals that point opposite ways); then the triangle's own plane, from the screen-space
+// derivatives of the position, gives the normal, turned towards the eye.
+vec3 surface_normal(vec3 interpolated, vec3 P) {
+    float length_N = length(interpolated);
+    if (length_N > 1e-6) {
+        return interpolated / length_N;
+    }
+    vec3 geometric = cross(dFdx(P), dFdy(P));
+    float length_G = length(geometric);
+    if (length_G == 0.0) {
         return vec3(0.0, 0.0, 1.0);
     }
-    return normalize(-P);
+    geometric /= length_G;
+    return dot(geometric, view_vector(P)) < 0.0 ? -geometric : geometric;
 }
 
 // Evaluates every term at the view-space point P with unit normal N.

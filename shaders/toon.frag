@@ -67,7 +67,7 @@ vec3 toon_shade(vec3 P, vec3 N) {
 }
 
 void main() {
-    vec3 N = normalize(v_normal);
+    vec3 N = surface_normal(v_normal, v_position);
 #if WITH_TWO_SIDED
     if (object.two_sided != 0 && !gl_FrontFacing) {
         N = -N;

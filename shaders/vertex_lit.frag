@@ -35,7 +35,7 @@ void main() {
         out_color = vec4(v_shade, 1.0);
     }
 #ifdef VKSHADE_AOV
-    vec3 N = normalize(v_normal);
+    vec3 N = surface_normal(v_normal, v_position);
     PhongTerms terms;
     terms.emission = v_emission;
     terms.ambient = v_ambient;

@@ -66,6 +66,17 @@ pub fn specular_term(
     material.ks * intensity * specular_power(specular_cosine(material, n, l, v), material.shininess)
 }
 
+/// V, the unit vector from `p` to a perspective eye at the view-space origin (+z for a point at
+/// the eye itself, which has no direction to it).
+pub fn view_vector(p: DVec3) -> DVec3 {
+    let distance = p.length();
+    if distance == 0.0 {
+        DVec3::Z
+    } else {
+        -p / distance
+    }
+}
+
 /// GLSL's `reflect(I, N) = I − 2 (N·I) N`; with I = −L this is R = 2 (N·L) N − L.
 pub fn reflect(i: DVec3, n: DVec3) -> DVec3 {
     i - 2.0 * n.dot(i) * n
@@ -77,8 +88,16 @@ pub fn radial_attenuation(light: &ViewLight, d: f64) -> f64 {
         return 1.0;
     }
     let [c, l, q] = light.attenuation.to_array();
-    1.0 / (c + l * d + q * d * d)
+    1.0 / (c + l * d + q * d * d).max(MIN_ATTENUATION_DENOMINATOR)
 }
+
+/// Below this distance a point or spot light is "on" the surface: no direction, no light
+/// (`MIN_LIGHT_DISTANCE` in `shaders/lighting.glsl`).
+pub const MIN_LIGHT_DISTANCE: f64 = 1e-6;
+
+/// The smallest denominator of the radial attenuation, which keeps f_rad finite in f32 when
+/// c = 0 and a light is very close.
+pub const MIN_ATTENUATION_DENOMINATOR: f64 = 1e-20;
 
 /// Angular attenuation of a spot light: max(−L·D, 0)^exponent inside the cone (times the soft
 /// edge between `cos_cutoff` and `cos_inner`), 0 outside; 1 for other lights.
@@ -106,8 +125,8 @@ pub fn light_vector(light: &ViewLight, p: DVec3) -> (DVec3, f64) {
     }
     let to_light = light.position - p;
     let d = to_light.length();
-    if d == 0.0 {
-        return (DVec3::ZERO, 0.0);
+    if d < MIN_LIGHT_DISTANCE {
+        return (DVec3::ZERO, d);
     }
     (to_light / d, d)
 }
@@ -141,7 +160,7 @@ pub fn phong_terms(
     p: DVec3,
     n: DVec3,
 ) -> PhongTerms {
-    phong_terms_seen_from(material, ambient, lights, p, n, (-p).normalize())
+    phong_terms_seen_from(material, ambient, lights, p, n, view_vector(p))
 }
 
 /// [`phong_terms`] with the unit vector `v` to the eye given: +z for an orthographic camera,
@@ -211,7 +230,7 @@ pub fn first_light_cosines(
         return (0.0, 0.0);
     };
     let (l, _) = light_vector(light, p);
-    (n.dot(l), specular_cosine(material, n, l, (-p).normalize()))
+    (n.dot(l), specular_cosine(material, n, l, view_vector(p)))
 }
 
 #[cfg(test)]
