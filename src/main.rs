@@ -134,6 +134,8 @@ enum ShadingArg {
     Flat,
     /// Two diffuse tones and a highlight (the notes' simple non-photorealistic rendering).
     Toon,
+    /// No lighting, k_d as the colour (the benchmarks' raster floor).
+    Unlit,
 }
 
 impl From<ShadingArg> for ShadingMethod {
@@ -144,6 +146,7 @@ impl From<ShadingArg> for ShadingMethod {
             ShadingArg::VertexColors => ShadingMethod::VertexColors,
             ShadingArg::Flat => ShadingMethod::Flat,
             ShadingArg::Toon => ShadingMethod::Toon,
+            ShadingArg::Unlit => ShadingMethod::Unlit,
         }
     }
 }

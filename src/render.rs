@@ -168,6 +168,49 @@ impl RenderOptions {
     }
 }
 
+/// Whether all of `mesh` lies beyond the near plane (its bounding sphere, in view space). Then
+/// the eye is outside it and no clipping opens it up: a closed mesh shows front faces only.
+fn beyond_near_plane(mesh: &crate::mesh::Mesh, model_view: &DMat4, near: f64) -> bool {
+    let Some(first) = mesh.positions.first() else {
+        return false;
+    };
+    let (mut lo, mut hi) = (
+        DVec3::from_array(first.map(f64::from)),
+        DVec3::from_array(first.map(f64::from)),
+    );
+    for p in &mesh.positions {
+        let p = DVec3::from_array(p.map(f64::from));
+        lo = lo.min(p);
+        hi = hi.max(p);
+    }
+    let centre = model_view.transform_point3((lo + hi) / 2.0);
+    let scale = [model_view.x_axis, model_view.y_axis, model_view.z_axis]
+        .iter()
+        .map(|c| c.truncate().length())
+        .fold(0.0, f64::max);
+    let radius = (hi - lo).length() / 2.0 * scale;
+    centre.z + radius < -near
+}
+
+/// Which faces a draw may skip without changing the image. Back faces of a closed, one-sided
+/// mesh that lies beyond the near plane are always hidden behind its front faces, so they are
+/// culled (`cullable`); open meshes, two-sided objects and meshes the eye may be inside draw
+/// both sides. The outline's inverted hull culls its front faces. A
+/// mirroring transform (negative determinant) turns counter-clockwise faces clockwise on screen,
+/// so it swaps front and back.
+fn cull_mode(cullable: bool, mirrored: bool, outline: bool) -> vk::CullModeFlags {
+    let (back, front) = if mirrored {
+        (vk::CullModeFlags::FRONT, vk::CullModeFlags::BACK)
+    } else {
+        (vk::CullModeFlags::BACK, vk::CullModeFlags::FRONT)
+    };
+    match (outline, cullable) {
+        (true, _) => front,
+        (false, true) => back,
+        (false, false) => vk::CullModeFlags::NONE,
+    }
+}
+
 /// What an object needs: the union over the materials of its parts. Toon shading's highlight
 /// needs the specular cosine whatever k_s is.
 fn object_features(scene: &Scene, object: &Object) -> Features {
@@ -215,6 +258,7 @@ pub fn explain(scene: &Scene, options: RenderOptions) -> Vec<String> {
                 ShadingMethod::VertexColors => "vertex colours lit on the CPU",
                 ShadingMethod::Flat => "flat (one shade per triangle, at its centroid)",
                 ShadingMethod::Toon => "toon (two tones and a highlight)",
+                ShadingMethod::Unlit => "unlit (k_d, no lighting)",
             };
             let modules = match key.modules(&object.name) {
                 Ok((v, f)) => format!(
@@ -287,6 +331,8 @@ struct PipelineKey {
     samples: u32,
     /// The silhouette outline pass (inverted hull) instead of the object's own shading.
     outline: bool,
+    /// Which faces are culled (`vk::CullModeFlags` as raw bits): see [`cull_mode`].
+    cull: u32,
 }
 
 impl PipelineKey {
@@ -305,6 +351,14 @@ impl PipelineKey {
             features: features.0,
             samples,
             outline: false,
+            cull: 0,
+        }
+    }
+
+    fn with_cull(self, cull: vk::CullModeFlags) -> PipelineKey {
+        PipelineKey {
+            cull: cull.as_raw(),
+            ..self
         }
     }
 
@@ -356,6 +410,8 @@ impl PipelineKey {
             (ShadingMethod::Flat, true) => return None,
             (ShadingMethod::Toon, false) => ("fragment_lit.vert", "toon.frag"),
             (ShadingMethod::Toon, true) => ("fragment_lit.vert", "toon_aov.frag"),
+            (ShadingMethod::Unlit, false) => ("unlit.vert", "unlit.frag"),
+            (ShadingMethod::Unlit, true) => return None,
         })
     }
 
@@ -368,6 +424,7 @@ impl PipelineKey {
         match self.method {
             ShadingMethod::VertexColors => &[0, 2, 3],
             ShadingMethod::Flat => &[0, 1, 4],
+            ShadingMethod::Unlit => &[0],
             _ => &[0, 1],
         }
     }
@@ -463,12 +520,7 @@ impl Renderer {
             depth_format: DEPTH_FORMAT,
             vertex_locations: key.vertex_locations(),
             samples: vk::SampleCountFlags::from_raw(key.samples),
-            // The inverted hull shows its back faces only; everything else draws both sides.
-            cull_mode: if key.outline {
-                vk::CullModeFlags::FRONT
-            } else {
-                vk::CullModeFlags::NONE
-            },
+            cull_mode: vk::CullModeFlags::from_raw(key.cull),
         };
         let pipeline = Pipeline::new_graphics(&self.device, &desc)?;
         let raw = pipeline.raw;
@@ -554,10 +606,10 @@ impl Renderer {
         let mut parts = Vec::new();
         for (id, object) in scene.objects.iter().enumerate() {
             let key = PipelineKey::new(scene, object, options, scene.image.msaa);
-            let pipeline = self.pipeline(key, &object.name)?;
             // The model-view matrix is composed in f64: camera-relative, so far-away scenes keep
             // their precision in f32.
             let model_view = view * object.transform.matrix();
+            let mirrored = object.transform.matrix().determinant() < 0.0;
             let object_block = ObjectBlock::new(
                 &model_view,
                 object.clamp_vertex_shades,
@@ -566,6 +618,11 @@ impl Renderer {
             );
             let object_parts = object.parts();
             for part in &object_parts {
+                let cullable = !object.two_sided
+                    && beyond_near_plane(&part.mesh, &model_view, scene.camera.near)
+                    && part.mesh.is_closed();
+                let cull = cull_mode(cullable, mirrored, false);
+                let pipeline = self.pipeline(key.with_cull(cull), &object.name)?;
                 // Flat shading draws unshared triangles carrying their face normal and centroid.
                 let (vertex_data, indices) = match object.shading {
                     ShadingMethod::VertexColors => (
@@ -579,6 +636,10 @@ impl Renderer {
                             flat.mesh.indices,
                         )
                     }
+                    ShadingMethod::Unlit => (
+                        bytemuck::cast_slice(&part.mesh.positions).to_vec(),
+                        part.mesh.indices.clone(),
+                    ),
                     _ => (
                         bytemuck::cast_slice(&part.mesh.interleaved()).to_vec(),
                         part.mesh.indices.clone(),
@@ -596,7 +657,8 @@ impl Renderer {
             // The outline pass, drawn after the object: the same triangles with normals averaged
             // over welded positions, so that hard edges (a cube's) leave no gaps in the hull.
             if let Some(outline) = &object.outline {
-                let pipeline = self.pipeline(key.outline(), &object.name)?;
+                let outline_key = key.outline().with_cull(cull_mode(true, mirrored, true));
+                let pipeline = self.pipeline(outline_key, &object.name)?;
                 let block = object_block.with_outline(outline.width_px, outline.color);
                 for part in &object_parts {
                     let smooth = part.mesh.with_smooth_normals(&NormalOptions::default());

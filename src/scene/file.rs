@@ -241,6 +241,7 @@ enum ShadingFile {
     VertexColors,
     Flat,
     Toon,
+    Unlit,
 }
 
 #[derive(Deserialize, Default)]
@@ -427,6 +428,7 @@ pub(super) fn parse(text: &str, file: &Path) -> Result<Scene, SceneError> {
                 Some(ShadingFile::VertexColors) => ShadingMethod::VertexColors,
                 Some(ShadingFile::Flat) => ShadingMethod::Flat,
                 Some(ShadingFile::Toon) => ShadingMethod::Toon,
+                Some(ShadingFile::Unlit) => ShadingMethod::Unlit,
             },
             outline: match &object.outline {
                 None => None,

@@ -28,15 +28,18 @@ pub enum ShadingMethod {
     Flat,
     /// The notes' simple non-photorealistic rendering: two diffuse tones and a highlight.
     Toon,
+    /// No lighting: k_d as a flat colour. The benchmarks' raster floor.
+    Unlit,
 }
 
 impl ShadingMethod {
-    pub const ALL: [ShadingMethod; 5] = [
+    pub const ALL: [ShadingMethod; 6] = [
         ShadingMethod::Gouraud,
         ShadingMethod::Phong,
         ShadingMethod::VertexColors,
         ShadingMethod::Flat,
         ShadingMethod::Toon,
+        ShadingMethod::Unlit,
     ];
 
     /// The name used in scene files and on the command line.
@@ -47,6 +50,7 @@ impl ShadingMethod {
             ShadingMethod::VertexColors => "vertex-colors",
             ShadingMethod::Flat => "flat",
             ShadingMethod::Toon => "toon",
+            ShadingMethod::Unlit => "unlit",
         }
     }
 
