@@ -139,3 +139,147 @@ pub fn variants(
     }
     Ok(rows)
 }
+
+/// One row of the frame-time benchmark.
+#[derive(Clone, Debug)]
+pub struct FrameRow {
+    pub mesh: &'static str,
+    pub triangles: usize,
+    pub size: u32,
+    pub lights: usize,
+    pub mode: &'static str,
+    pub ms: f64,
+}
+
+/// The frame benchmark's meshes: the example's UV sphere at S = 256 (rings S/2, as the peer
+/// renderer in shared/peers builds it: 65,024 triangles) and an icosphere of 7 subdivisions
+/// (327,680 triangles), both generated, nothing read from outside the repository.
+pub const FRAME_MESHES: [(&str, MeshSource); 2] = [
+    ("uv sphere S=256", MeshSource::Sphere { segments: 256, rings: 128, radius: 1.0 }),
+    ("icosphere 7", MeshSource::Icosphere { subdivisions: 7, radius: 1.0 }),
+];
+
+/// The modes compared: the raster floor (no lighting), then the notes' methods.
+pub const FRAME_MODES: [&str; 5] = ["unlit (floor)", "flat", "gouraud", "phong", "toon + outline"];
+
+/// The example scene's lights, and with `lights = 4` two more (a point and a directional).
+fn frame_scene(mesh: &MeshSource, size: u32, lights: usize, mode: &str) -> Scene {
+    let mut text = String::from(
+        "[[lights]]\nkind = \"point\"\nposition = [2.0, 2.0, 3.0]\n\
+         [[lights]]\nkind = \"directional\"\ndirection = [1.0, 0.5, -1.0]\nintensity = [0.2, 0.2, 0.2]\n",
+    );
+    if lights == 4 {
+        text += "[[lights]]\nkind = \"point\"\nposition = [-2.0, 1.0, 2.0]\nintensity = [0.3, 0.3, 0.4]\n\
+                 [[lights]]\nkind = \"directional\"\ndirection = [-1.0, -1.0, -0.5]\nintensity = [0.2, 0.2, 0.2]\n";
+    }
+    text += "[materials.orange]\nka = [0.1, 0.05, 0.02]\nkd = [0.6, 0.3, 0.12]\nks = [0.5, 0.5, 0.5]\nshininess = 32.0\n\
+             [[objects]]\nmesh = { sphere = {} }\nmaterial = \"orange\"\n";
+    let mut scene = Scene::from_toml(&text, "bench.toml").expect("the benchmark scenes are valid");
+    if lights == 1 {
+        scene.lights.truncate(1);
+    }
+    scene.override_with(None, Some(size), Some(size));
+    let object = &mut scene.objects[0];
+    object.mesh = mesh.clone();
+    object.shading = match mode {
+        "unlit (floor)" => ShadingMethod::Unlit,
+        "flat" => ShadingMethod::Flat,
+        "gouraud" => ShadingMethod::Gouraud,
+        "toon + outline" => ShadingMethod::Toon,
+        _ => ShadingMethod::Phong,
+    };
+    if mode == "toon + outline" {
+        object.outline = Some(crate::scene::Outline::default());
+    }
+    scene
+}
+
+/// Median frame times of every mode on every mesh, size and light count. `progress` is called
+/// after each configuration with (done, total).
+pub fn frames(
+    renderer: &mut Renderer,
+    settings: &BenchSettings,
+    sizes: &[u32],
+    light_counts: &[usize],
+    mut progress: impl FnMut(usize, usize),
+) -> Result<Vec<FrameRow>, RenderError> {
+    let total = FRAME_MESHES.len() * sizes.len() * light_counts.len();
+    let mut rows = Vec::new();
+    let mut done = 0;
+    for (mesh_name, mesh) in &FRAME_MESHES {
+        let triangles = mesh.build().triangle_count();
+        for &size in sizes {
+            for &lights in light_counts {
+                // All modes of one configuration interleaved, so drift hits them alike.
+                let scenes: Vec<Scene> = FRAME_MODES.iter().map(|m| frame_scene(mesh, size, lights, m)).collect();
+                let options = RenderOptions::new(TargetFormat::Srgb8);
+                let prepared = scenes.iter().map(|s| renderer.prepare(s, options)).collect::<Result<Vec<_>, _>>()?;
+                for frame in &prepared {
+                    for _ in 0..settings.warmup {
+                        renderer.draw(frame)?;
+                    }
+                }
+                let mut times = vec![Vec::new(); prepared.len()];
+                for _ in 0..settings.frames {
+                    for (frame, t) in prepared.iter().zip(&mut times) {
+                        t.push(renderer.draw(frame)?);
+                    }
+                }
+                for (mode, t) in FRAME_MODES.iter().zip(&mut times) {
+                    rows.push(FrameRow { mesh: mesh_name, triangles, size, lights, mode, ms: median_ms(t) });
+                }
+                done += 1;
+                progress(done, total);
+            }
+        }
+    }
+    Ok(rows)
+}
+
+/// Loading an OBJ and computing its vertex normals (the notes' average), at 4 mesh sizes.
+#[derive(Clone, Debug)]
+pub struct LoadRow {
+    pub triangles: usize,
+    pub bytes: u64,
+    pub load_ms: f64,
+    pub normals_ms: f64,
+}
+
+/// Writes icospheres of 4 sizes (up to 327,680 triangles, like the 375k-triangle meshes users
+/// load) as OBJ files into `dir`, then times `mesh::load_obj` and the averaged vertex normals,
+/// median of `runs`.
+pub fn loading(dir: &std::path::Path, runs: usize) -> std::io::Result<Vec<LoadRow>> {
+    use std::fmt::Write as _;
+    use std::time::Instant;
+    let mut rows = Vec::new();
+    for subdivisions in 4..=7 {
+        let mesh = crate::mesh::icosphere(subdivisions, 1.0);
+        let mut text = String::with_capacity(mesh.positions.len() * 40 + mesh.indices.len() * 10);
+        for p in &mesh.positions {
+            let _ = writeln!(text, "v {} {} {}", p[0], p[1], p[2]);
+        }
+        for t in mesh.indices.chunks(3) {
+            let _ = writeln!(text, "f {} {} {}", t[0] + 1, t[1] + 1, t[2] + 1);
+        }
+        let path = dir.join(format!("icosphere{subdivisions}.obj"));
+        std::fs::write(&path, &text)?;
+        let (mut load, mut normals) = (Vec::new(), Vec::new());
+        for _ in 0..runs.max(1) {
+            let started = Instant::now();
+            let model = crate::mesh::load_obj(&path).map_err(std::io::Error::other)?;
+            load.push(started.elapsed());
+            let started = Instant::now();
+            for part in &model.parts {
+                std::hint::black_box(part.to_mesh(&crate::mesh::NormalOptions::default(), false));
+            }
+            normals.push(started.elapsed());
+        }
+        rows.push(LoadRow {
+            triangles: mesh.triangle_count(),
+            bytes: text.len() as u64,
+            load_ms: median_ms(&mut load),
+            normals_ms: median_ms(&mut normals),
+        });
+    }
+    Ok(rows)
+}

@@ -7,7 +7,8 @@ use anyhow::{Context as _, bail};
 use clap::{Parser, Subcommand, ValueEnum};
 
 use vkshade::gpu::{Device, Instance, InstanceOptions, list_devices, vk};
-use vkshade::image::{Rendered, write_exr, write_png};
+use vkshade::batch::png_text;
+use vkshade::image::{PngCompression, Rendered, write_exr, write_png_with};
 use vkshade::render::{Aov, RenderOptions, Renderer, TargetFormat, explain};
 use vkshade::scene::Scene;
 use vkshade::shading::ShadingMethod;
@@ -48,6 +49,9 @@ enum Command {
     /// Measure frame times (median of fence-waited frames after warm-up) and print ratios.
     #[command(after_help = EXIT_CODES)]
     Bench(BenchArgs),
+    /// Render a turntable: the camera orbits its target, one PNG per frame, with a progress bar.
+    #[command(after_help = EXIT_CODES)]
+    Turntable(TurntableArgs),
     /// List the Vulkan devices, which one vkshade uses, and its key limits.
     #[command(after_help = EXIT_CODES)]
     Info {
@@ -59,11 +63,17 @@ enum Command {
 
 #[derive(clap::Args)]
 struct RenderArgs {
-    /// The scene file (TOML). See README.md for the format; scenes/sphere.toml is an example.
-    scene: PathBuf,
-    /// Output image: .png (8-bit sRGB) or .exr (linear float32 RGBA, no tone mapping).
-    #[arg(short, long, value_name = "FILE", value_parser = parse_output)]
+    /// The scene file(s) (TOML). See README.md for the format; scenes/sphere.toml is an example.
+    /// With several scenes, -o names a folder and each image is named after its scene.
+    #[arg(required = true, num_args = 1..)]
+    scenes: Vec<PathBuf>,
+    /// Output image: .png (8-bit sRGB) or .exr (linear float32 RGBA, no tone mapping); or, for
+    /// several scenes, a folder (created if missing) that receives SCENE.png for each.
+    #[arg(short, long, value_name = "FILE|DIR")]
     output: PathBuf,
+    /// PNG compression: fast (default for several scenes), default, or best.
+    #[arg(long, value_enum)]
+    png_compression: Option<CompressionArg>,
     /// Shading method for every object, overriding the scene.
     #[arg(long, value_enum)]
     shading: Option<ShadingArg>,
@@ -95,6 +105,58 @@ struct RenderArgs {
 }
 
 #[derive(clap::Args)]
+struct TurntableArgs {
+    /// The scene file (TOML).
+    scene: PathBuf,
+    /// The folder (created if missing) that receives frame_0000.png, frame_0001.png, …
+    #[arg(short, long, value_name = "DIR")]
+    output: PathBuf,
+    /// Frames in one full turn of the camera about the `up` axis through its target.
+    #[arg(long, default_value_t = 120, value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    frames: u32,
+    /// Write linear float EXR frames instead of PNG.
+    #[arg(long)]
+    exr: bool,
+    /// PNG compression.
+    #[arg(long, value_enum, default_value = "fast")]
+    png_compression: CompressionArg,
+    /// Shading method for every object, overriding the scene.
+    #[arg(long, value_enum)]
+    shading: Option<ShadingArg>,
+    /// Image width in pixels, overriding the scene.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    width: Option<u32>,
+    /// Image height in pixels, overriding the scene.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    height: Option<u32>,
+    /// Pick the Vulkan device whose name contains this (case-insensitive).
+    #[arg(long, value_name = "NAME")]
+    device: Option<String>,
+    /// Print nothing but errors (no progress bar).
+    #[arg(short, long)]
+    quiet: bool,
+}
+
+#[derive(Clone, Copy, ValueEnum)]
+enum CompressionArg {
+    /// Several times faster than default, files a few percent larger.
+    Fast,
+    Default,
+    /// Slowest, smallest.
+    Best,
+}
+
+impl From<CompressionArg> for PngCompression {
+    fn from(arg: CompressionArg) -> Self {
+        match arg {
+            CompressionArg::Fast => PngCompression::Fast,
+            CompressionArg::Default => PngCompression::Default,
+            CompressionArg::Best => PngCompression::Best,
+        }
+    }
+}
+
+#[derive(clap::Args)]
 struct BenchArgs {
     /// What to measure. variants: the smallest shader variant against the uber shader
     /// (--all-effects), for one directional light and for two attenuated point lights.
@@ -119,7 +181,19 @@ struct BenchArgs {
 
 #[derive(Clone, Copy, ValueEnum)]
 enum BenchSuite {
+    /// The smallest shader variant against the uber shader.
     Variants,
+    /// Median frame times of the raster floor (unlit), flat, Gouraud, Phong and toon with outline
+    /// on a 65k- and a 328k-triangle sphere at 512² and 1024² with 1 and 4 lights.
+    Frames,
+    /// Process start to PNG written, with Mesa's shader cache cold and warm.
+    Startup,
+    /// OBJ loading and vertex normals at 4 mesh sizes.
+    Loading,
+    /// A 60-frame turntable: render only, encode only, and the two overlapped.
+    Batch,
+    /// Everything above.
+    All,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -151,14 +225,6 @@ impl From<ShadingArg> for ShadingMethod {
     }
 }
 
-fn parse_output(value: &str) -> Result<PathBuf, String> {
-    let path = PathBuf::from(value);
-    match output_format(&path) {
-        Some(_) => Ok(path),
-        None => Err("the output must end in .png or .exr".to_string()),
-    }
-}
-
 fn output_format(path: &Path) -> Option<TargetFormat> {
     let ext = path.extension()?.to_str()?.to_ascii_lowercase();
     match ext.as_str() {
@@ -175,6 +241,7 @@ fn main() -> ExitCode {
         Command::Render(args) => render(args),
         Command::Info { device } => info(device.as_deref()),
         Command::Bench(args) => bench(args),
+        Command::Turntable(args) => turntable(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -208,10 +275,35 @@ fn check_validation(device: &Device) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// Exits with a usage error (code 2), as clap does for bad flags.
+fn usage_error(message: &str) -> ! {
+    use clap::CommandFactory;
+    Cli::command().error(clap::error::ErrorKind::InvalidValue, message).exit()
+}
+
+/// A progress bar on stderr (drawn only on a terminal), or none with --quiet.
+fn progress_bar(total: usize, what: &str, quiet: bool) -> indicatif::ProgressBar {
+    if quiet {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(total as u64);
+    let template = format!("{{bar:40}} {{pos}}/{{len}} {what} {{per_sec}} ETA {{eta}}");
+    if let Ok(style) = indicatif::ProgressStyle::with_template(&template) {
+        bar.set_style(style);
+    }
+    bar
+}
+
 fn render(args: RenderArgs) -> anyhow::Result<()> {
-    let mut scene = Scene::load(&args.scene)?;
+    if args.scenes.len() > 1 || args.output.is_dir() {
+        return render_several(args);
+    }
+    let scene_path = &args.scenes[0];
+    let Some(format) = output_format(&args.output) else {
+        usage_error("the output must end in .png or .exr (or be a folder, for several scenes)")
+    };
+    let mut scene = Scene::load(scene_path)?;
     scene.override_with(args.shading.map(Into::into), args.width, args.height);
-    let format = output_format(&args.output).context("the output must end in .png or .exr")?;
     if let Some(dir) = args.output.parent().filter(|d| !d.as_os_str().is_empty())
         && !dir.is_dir()
     {
@@ -257,12 +349,9 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
     }
     match &frame.color {
         Rendered::Srgb8(image) => {
-            let text = [
-                ("Software", format!("vkshade {}", env!("CARGO_PKG_VERSION"))),
-                ("Device", device.description()),
-                ("Scene", args.scene.display().to_string()),
-            ];
-            write_png(&args.output, image, &text)?;
+            let text = png_text(&renderer, &scene_path.display().to_string());
+            let compression = args.png_compression.map_or(PngCompression::Default, Into::into);
+            write_png_with(&args.output, image, &text, compression)?;
         }
         Rendered::Float(image) => write_exr(&args.output, image)?,
     }
@@ -274,6 +363,88 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
             scene.image.height,
             scene.objects.len(),
             scene.lights.len(),
+            device.info.name
+        );
+    }
+    Ok(())
+}
+
+/// `vkshade render a.toml b.toml -o DIR`: every scene into DIR/<scene>.png, rendering one while
+/// the previous is encoded.
+fn render_several(args: RenderArgs) -> anyhow::Result<()> {
+    if args.aov.is_some() {
+        usage_error("--aov needs a single scene and an image file as the output");
+    }
+    let mut jobs = Vec::new();
+    let mut names = std::collections::BTreeSet::new();
+    for path in &args.scenes {
+        let mut scene = Scene::load(path)?;
+        scene.override_with(args.shading.map(Into::into), args.width, args.height);
+        let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "scene".into());
+        if !names.insert(stem.clone()) {
+            bail!("{}: two scenes would both be written to {stem}.png", path.display());
+        }
+        if args.explain {
+            for line in explain(&scene, RenderOptions::new(TargetFormat::Srgb8)) {
+                println!("{}: {line}", path.display());
+            }
+        }
+        jobs.push((scene, args.output.join(format!("{stem}.png"))));
+    }
+    std::fs::create_dir_all(&args.output).with_context(|| format!("{}: cannot create the folder", args.output.display()))?;
+    let device = open_device(args.device.as_deref())?;
+    let mut renderer = Renderer::new(&device)?;
+    let bar = progress_bar(jobs.len(), "scenes", args.quiet);
+    let compression = args.png_compression.map_or(PngCompression::Fast, Into::into);
+    let stats = vkshade::batch::render_all(&mut renderer, &jobs, compression, |done, _| bar.set_position(done as u64))?;
+    bar.finish_and_clear();
+    check_validation(&device)?;
+    if !args.quiet {
+        for (scene, _) in &jobs {
+            for warning in &scene.warnings {
+                eprintln!("vkshade: warning: {warning}");
+            }
+        }
+        eprintln!(
+            "vkshade: wrote {} image(s) to {} in {:.2} s ({:.1} images/s) on {}",
+            stats.frames,
+            args.output.display(),
+            stats.elapsed.as_secs_f64(),
+            stats.frames_per_second(),
+            device.info.name
+        );
+    }
+    Ok(())
+}
+
+fn turntable(args: TurntableArgs) -> anyhow::Result<()> {
+    let mut scene = Scene::load(&args.scene)?;
+    scene.override_with(args.shading.map(Into::into), args.width, args.height);
+    let device = open_device(args.device.as_deref())?;
+    let mut renderer = Renderer::new(&device)?;
+    let frames = args.frames as usize;
+    let bar = progress_bar(frames, "frames", args.quiet);
+    let format = if args.exr { TargetFormat::Float32 } else { TargetFormat::Srgb8 };
+    let stats = vkshade::batch::turntable(
+        &mut renderer,
+        &scene,
+        &args.output,
+        frames,
+        format,
+        args.png_compression.into(),
+        |done, _| bar.set_position(done as u64),
+    )?;
+    bar.finish_and_clear();
+    check_validation(&device)?;
+    if !args.quiet {
+        eprintln!(
+            "vkshade: wrote {} frames to {} in {:.2} s ({:.1} frames/s; rendering {:.2} s, encoding {:.2} s, overlapped) on {}",
+            stats.frames,
+            args.output.display(),
+            stats.elapsed.as_secs_f64(),
+            stats.frames_per_second(),
+            stats.render.as_secs_f64(),
+            stats.encode.as_secs_f64(),
             device.info.name
         );
     }
@@ -326,7 +497,67 @@ fn bench(args: BenchArgs) -> anyhow::Result<()> {
         warmup: args.warmup,
         frames: args.frames,
     };
-    match args.suite {
+    let suites: Vec<BenchSuite> = match args.suite {
+        BenchSuite::All => vec![BenchSuite::Frames, BenchSuite::Variants, BenchSuite::Batch, BenchSuite::Startup, BenchSuite::Loading],
+        one => vec![one],
+    };
+    for suite in suites {
+        bench_suite(suite, &mut renderer, &settings, &device)?;
+        println!();
+    }
+    check_validation(&device)
+}
+
+fn bench_suite(
+    suite: BenchSuite,
+    renderer: &mut Renderer,
+    settings: &vkshade::bench::BenchSettings,
+    device: &Device,
+) -> anyhow::Result<()> {
+    match suite {
+        BenchSuite::All => {}
+        BenchSuite::Frames => {
+            println!(
+                "Frame times: 8-bit target, median of {} frames after {} warm-up frames, fence-waited wall time \
+                 (recording, drawing, copy to the readback buffer), on {}",
+                settings.frames,
+                settings.warmup,
+                device.description()
+            );
+            let bar = progress_bar(8, "configurations", false);
+            let rows = vkshade::bench::frames(renderer, settings, &[512, 1024], &[1, 4], |done, _| bar.set_position(done as u64))?;
+            bar.finish_and_clear();
+            println!();
+            println!("| mesh | triangles | size | lights | unlit (floor) ms | flat ms | gouraud ms | phong ms | toon + outline ms | gouraud / floor | phong / floor |");
+            println!("|---|---|---|---|---|---|---|---|---|---|---|");
+            for chunk in rows.chunks(vkshade::bench::FRAME_MODES.len()) {
+                let ms: Vec<f64> = chunk.iter().map(|r| r.ms).collect();
+                let r = &chunk[0];
+                println!(
+                    "| {} | {} | {}² | {} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.2} | {:.2} |",
+                    r.mesh, r.triangles, r.size, r.lights, ms[0], ms[1], ms[2], ms[3], ms[4], ms[2] / ms[0], ms[3] / ms[0]
+                );
+            }
+        }
+        BenchSuite::Startup => bench_startup(settings)?,
+        BenchSuite::Loading => {
+            let dir = tempfile::tempdir()?;
+            println!("Loading OBJ files (generated icospheres) and computing averaged vertex normals, median of 3 runs:");
+            println!();
+            println!("| triangles | file MiB | load ms | normals ms | total ms per 100k triangles |");
+            println!("|---|---|---|---|---|");
+            for row in vkshade::bench::loading(dir.path(), 3)? {
+                println!(
+                    "| {} | {:.1} | {:.1} | {:.1} | {:.1} |",
+                    row.triangles,
+                    row.bytes as f64 / (1 << 20) as f64,
+                    row.load_ms,
+                    row.normals_ms,
+                    (row.load_ms + row.normals_ms) * 1e5 / row.triangles as f64
+                );
+            }
+        }
+        BenchSuite::Batch => bench_batch(renderer, device)?,
         BenchSuite::Variants => {
             println!(
                 "Shader variants against the uber shader: {0}x{0}, Phong shading, 8-bit target, median of {1} \
@@ -339,7 +570,7 @@ fn bench(args: BenchArgs) -> anyhow::Result<()> {
             println!();
             println!("| scene | triangles | specialized (ms) | all effects (ms) | ratio |");
             println!("|---|---|---|---|---|");
-            for row in vkshade::bench::variants(&mut renderer, &settings)? {
+            for row in vkshade::bench::variants(renderer, settings)? {
                 println!(
                     "| {} | {} | {:.1} | {:.1} | {:.2} |",
                     row.scene,
@@ -351,7 +582,92 @@ fn bench(args: BenchArgs) -> anyhow::Result<()> {
             }
         }
     }
-    check_validation(&device)
+    Ok(())
+}
+
+/// Process start → PNG written, median of 5 runs of this very binary, on the example scene at
+/// 512², with Mesa's shader cache in a fresh folder each run (cold) and in one warmed folder (warm).
+fn bench_startup(settings: &vkshade::bench::BenchSettings) -> anyhow::Result<()> {
+    let exe = std::env::current_exe()?;
+    let dir = tempfile::tempdir()?;
+    let scene = dir.path().join("sphere.toml");
+    std::fs::write(&scene, include_str!("../scenes/sphere.toml"))?;
+    let out = dir.path().join("sphere.png");
+    let run = |cache: &Path| -> anyhow::Result<std::time::Duration> {
+        let started = std::time::Instant::now();
+        let status = std::process::Command::new(&exe)
+            .args(["render", "-q", "--width", "512", "--height", "512", "-o"])
+            .arg(&out)
+            .arg(&scene)
+            .env("MESA_SHADER_CACHE_DIR", cache)
+            .env_remove("MESA_SHADER_CACHE_DISABLE")
+            .status()?;
+        anyhow::ensure!(status.success(), "the render failed");
+        Ok(started.elapsed())
+    };
+    let runs = settings.frames.clamp(3, 9) as usize;
+    let mut cold = Vec::new();
+    for i in 0..runs {
+        cold.push(run(&dir.path().join(format!("cold-cache-{i}")))?);
+    }
+    let warm_cache = dir.path().join("warm-cache");
+    run(&warm_cache)?;
+    let mut warm = Vec::new();
+    for _ in 0..runs {
+        warm.push(run(&warm_cache)?);
+    }
+    println!("Cold start: process start to a 512² PNG of scenes/sphere.toml, median of {runs} runs:");
+    println!();
+    println!("| Mesa shader cache | ms |");
+    println!("|---|---|");
+    println!("| cold (a fresh cache folder each run) | {:.0} |", vkshade::bench::median_ms(&mut cold));
+    println!("| warm | {:.0} |", vkshade::bench::median_ms(&mut warm));
+    Ok(())
+}
+
+/// A 60-frame turntable of the example sphere at 512²: render only (no files), encode only (the
+/// same frames, PNG fast, one thread), and the batch with both overlapped.
+fn bench_batch(renderer: &mut Renderer, device: &Device) -> anyhow::Result<()> {
+    let frames = 60;
+    let mut scene = Scene::from_toml(include_str!("../scenes/sphere.toml"), "sphere.toml")?;
+    scene.override_with(None, Some(512), Some(512));
+    let mut prepared = renderer.prepare(&scene, RenderOptions::new(TargetFormat::Srgb8))?;
+    renderer.draw(&prepared)?;
+    let mut images = Vec::new();
+    let started = std::time::Instant::now();
+    for i in 0..frames {
+        prepared.set_camera(&scene, &vkshade::batch::orbit(&scene.camera, i, frames));
+        renderer.draw(&prepared)?;
+        images.push(prepared.read().color);
+    }
+    let render = started.elapsed();
+    let dir = tempfile::tempdir()?;
+    let started = std::time::Instant::now();
+    for (i, image) in images.iter().enumerate() {
+        if let Rendered::Srgb8(image) = image {
+            write_png_with(&dir.path().join(format!("e{i}.png")), image, &[], PngCompression::Fast)?;
+        }
+    }
+    let encode = started.elapsed();
+    let default_started = std::time::Instant::now();
+    if let Some(Rendered::Srgb8(image)) = images.first() {
+        write_png_with(&dir.path().join("default.png"), image, &[], PngCompression::Default)?;
+    }
+    let default_one = default_started.elapsed();
+    let stats = vkshade::batch::turntable(renderer, &scene, &dir.path().join("batch"), frames, TargetFormat::Srgb8, PngCompression::Fast, |_, _| {})?;
+    let per = |d: std::time::Duration| d.as_secs_f64() * 1e3 / frames as f64;
+    let sequential = 1e3 / (per(render) + per(encode));
+    println!("Batch: a {frames}-frame turntable of scenes/sphere.toml at 512² on {}:", device.description());
+    println!();
+    println!("| | ms per frame | frames/s |");
+    println!("|---|---|---|");
+    println!("| render only (draw + readback) | {:.1} | {:.1} |", per(render), 1e3 / per(render));
+    println!("| encode only (PNG fast, one thread) | {:.1} | {:.1} |", per(encode), 1e3 / per(encode));
+    println!("| encode one frame with PNG default | {:.1} | |", default_one.as_secs_f64() * 1e3);
+    println!("| batch (`vkshade turntable`, overlapped) | {:.1} | {:.1} |", 1e3 / stats.frames_per_second(), stats.frames_per_second());
+    println!();
+    println!("batch / (1 / (t_render + t_encode)) = {:.2}", stats.frames_per_second() / sequential);
+    Ok(())
 }
 
 fn sample_counts(flags: vk::SampleCountFlags) -> String {

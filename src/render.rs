@@ -195,18 +195,12 @@ fn beyond_near_plane(mesh: &crate::mesh::Mesh, model_view: &DMat4, near: f64) ->
 /// Which faces a draw may skip without changing the image. Back faces of a closed, one-sided
 /// mesh that lies beyond the near plane are always hidden behind its front faces, so they are
 /// culled (`cullable`); open meshes, two-sided objects and meshes the eye may be inside draw
-/// both sides. The outline's inverted hull culls its front faces. A
-/// mirroring transform (negative determinant) turns counter-clockwise faces clockwise on screen,
-/// so it swaps front and back.
-fn cull_mode(cullable: bool, mirrored: bool, outline: bool) -> vk::CullModeFlags {
-    let (back, front) = if mirrored {
-        (vk::CullModeFlags::FRONT, vk::CullModeFlags::BACK)
-    } else {
-        (vk::CullModeFlags::BACK, vk::CullModeFlags::FRONT)
-    };
+/// both sides. The outline's inverted hull culls its front faces. (A mirroring transform
+/// changes which winding is the front: see `PipelineKey::mirrored`.)
+fn cull_mode(cullable: bool, outline: bool) -> vk::CullModeFlags {
     match (outline, cullable) {
-        (true, _) => front,
-        (false, true) => back,
+        (true, _) => vk::CullModeFlags::FRONT,
+        (false, true) => vk::CullModeFlags::BACK,
         (false, false) => vk::CullModeFlags::NONE,
     }
 }
@@ -333,6 +327,9 @@ struct PipelineKey {
     outline: bool,
     /// Which faces are culled (`vk::CullModeFlags` as raw bits): see [`cull_mode`].
     cull: u32,
+    /// The object's transform mirrors it (negative determinant): its counter-clockwise triangles
+    /// appear clockwise on screen, so clockwise is its front (for culling and `gl_FrontFacing`).
+    mirrored: bool,
 }
 
 impl PipelineKey {
@@ -352,6 +349,7 @@ impl PipelineKey {
             samples,
             outline: false,
             cull: 0,
+            mirrored: object.transform.matrix().determinant() < 0.0,
         }
     }
 
@@ -452,6 +450,9 @@ struct PartResources {
     uniforms: [Buffer; 2],
     set: vk::DescriptorSet,
     pipeline: vk::Pipeline,
+    /// The object's `Object` block and model matrix, to redo its model-view for a new camera.
+    block: ObjectBlock,
+    model: DMat4,
 }
 
 impl PartResources {
@@ -460,7 +461,7 @@ impl PartResources {
         device: &Arc<Device>,
         vertex_data: &[u8],
         indices: &[u32],
-        object: &ObjectBlock,
+        (object, model): (&ObjectBlock, DMat4),
         material: &Material,
         pipeline: vk::Pipeline,
     ) -> Result<PartResources, GpuError> {
@@ -480,6 +481,8 @@ impl PartResources {
             ],
             set: vk::DescriptorSet::null(),
             pipeline,
+            block: *object,
+            model,
         })
     }
 }
@@ -521,6 +524,7 @@ impl Renderer {
             vertex_locations: key.vertex_locations(),
             samples: vk::SampleCountFlags::from_raw(key.samples),
             cull_mode: vk::CullModeFlags::from_raw(key.cull),
+            front_face: if key.mirrored { vk::FrontFace::CLOCKWISE } else { vk::FrontFace::COUNTER_CLOCKWISE },
         };
         let pipeline = Pipeline::new_graphics(&self.device, &desc)?;
         let raw = pipeline.raw;
@@ -608,8 +612,8 @@ impl Renderer {
             let key = PipelineKey::new(scene, object, options, scene.image.msaa);
             // The model-view matrix is composed in f64: camera-relative, so far-away scenes keep
             // their precision in f32.
-            let model_view = view * object.transform.matrix();
-            let mirrored = object.transform.matrix().determinant() < 0.0;
+            let model = object.transform.matrix();
+            let model_view = view * model;
             let object_block = ObjectBlock::new(
                 &model_view,
                 object.clamp_vertex_shades,
@@ -621,7 +625,7 @@ impl Renderer {
                 let cullable = !object.two_sided
                     && beyond_near_plane(&part.mesh, &model_view, scene.camera.near)
                     && part.mesh.is_closed();
-                let cull = cull_mode(cullable, mirrored, false);
+                let cull = cull_mode(cullable, false);
                 let pipeline = self.pipeline(key.with_cull(cull), &object.name)?;
                 // Flat shading draws unshared triangles carrying their face normal and centroid.
                 let (vertex_data, indices) = match object.shading {
@@ -649,7 +653,7 @@ impl Renderer {
                     &device,
                     &vertex_data,
                     &indices,
-                    &object_block,
+                    (&object_block, model),
                     &part.material,
                     pipeline,
                 )?);
@@ -657,7 +661,7 @@ impl Renderer {
             // The outline pass, drawn after the object: the same triangles with normals averaged
             // over welded positions, so that hard edges (a cube's) leave no gaps in the hull.
             if let Some(outline) = &object.outline {
-                let outline_key = key.outline().with_cull(cull_mode(true, mirrored, true));
+                let outline_key = key.outline().with_cull(cull_mode(true, true));
                 let pipeline = self.pipeline(outline_key, &object.name)?;
                 let block = object_block.with_outline(outline.width_px, outline.color);
                 for part in &object_parts {
@@ -667,7 +671,7 @@ impl Renderer {
                         &device,
                         &vertex_data,
                         &smooth.indices,
-                        &block,
+                        (&block, model),
                         &part.material,
                         pipeline,
                     )?);
@@ -742,7 +746,8 @@ impl Renderer {
             width,
             height,
             options,
-            _frame_buffer: frame_buffer,
+            frame_buffer,
+            view_dependent_vertices: scene.objects.iter().any(|o| o.shading == ShadingMethod::VertexColors),
             _pool: pool,
         })
     }
@@ -847,11 +852,35 @@ pub struct PreparedFrame {
     width: u32,
     height: u32,
     options: RenderOptions,
-    _frame_buffer: Buffer,
+    frame_buffer: Buffer,
+    /// Vertex data depends on the camera (vertex colours are lit in view space on the CPU).
+    view_dependent_vertices: bool,
     _pool: DescriptorPool,
 }
 
 impl PreparedFrame {
+    /// Points the frame's camera at `camera` (same image size), rewriting only the uniforms:
+    /// the projection, the lights in view space and each object's model-view and normal matrices.
+    /// `scene` is the scene the frame was prepared from. Returns false, changing nothing, when the
+    /// frame must be prepared again instead (its vertex colours were lit for the old camera).
+    pub fn set_camera(&mut self, scene: &Scene, camera: &crate::scene::Camera) -> bool {
+        if self.view_dependent_vertices {
+            return false;
+        }
+        let view = camera.view();
+        let projection = camera.projection(f64::from(self.width) / f64::from(self.height));
+        let lights: Vec<ViewLight> = scene.lights.iter().map(|l| l.to_view(&view)).collect();
+        let block = FrameBlock::new(&projection, scene.ambient, &lights, camera.is_orthographic(), [self.width, self.height]);
+        self.frame_buffer.write(0, bytemuck::bytes_of(&block));
+        for part in &mut self.parts {
+            let model_view = view * part.model;
+            let fresh = ObjectBlock::new(&model_view, false, false, 0);
+            let block = ObjectBlock { model_view: fresh.model_view, normal_matrix: fresh.normal_matrix, ..part.block };
+            part.uniforms[0].write(0, bytemuck::bytes_of(&block));
+        }
+        true
+    }
+
     /// The pixels of the last [`Renderer::draw`] of this frame.
     pub fn read(&self) -> Frame {
         let (width, height, options, offsets) =

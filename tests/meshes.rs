@@ -335,3 +335,29 @@ fn primitives_render_in_every_pipeline() {
     }
     let _ = MeshSource::Cube { size: 1.0 };
 }
+
+#[test]
+fn back_face_culling_never_changes_an_image() {
+    // A one-sided closed mesh seen from outside is culled; the same object two-sided is not
+    // (and lights back faces, which are hidden anyway): the images must be identical. Also with
+    // a mirroring transform, which swaps which faces are "back".
+    for (mesh, scale) in [
+        ("sphere = { segments = 24 }", [1.0, 1.0, 1.0]),
+        ("torus = {}", [-1.0, 1.0, 1.0]),
+        ("cube = {}", [1.0, -1.0, 1.0]),
+        ("icosphere = { subdivisions = 2 }", [-1.0, -1.0, -1.0]),
+    ] {
+        for method in ["phong", "gouraud", "flat", "toon"] {
+            let text = format!(
+                "[image]\nwidth = 64\nheight = 64\n[camera]\neye = [1.0, 1.5, 3.0]\n{LIGHTS}\n\
+                 [[objects]]\nmesh = {{ {mesh} }}\nshading = \"{method}\"\ntransform = {{ scale = {scale:?}, rotate_deg = [10.0, 20.0, 30.0] }}\n"
+            );
+            let culled = Scene::from_toml(&text, "cull.toml").unwrap();
+            let mut both_sides = culled.clone();
+            both_sides.objects[0].two_sided = true;
+            let (a, b) = (render_float(&culled), render_float(&both_sides));
+            assert!(a == b, "{mesh} {scale:?} {method}: culling changed the image");
+            assert!(a.pixels.iter().filter(|p| p[0] > 0.0).count() > 200, "{mesh}: drawn");
+        }
+    }
+}

@@ -123,8 +123,10 @@ pub struct PipelineDesc<'a> {
     pub vertex_locations: &'a [u32],
     /// Samples per pixel of the attachments.
     pub samples: vk::SampleCountFlags,
-    /// Which faces are not drawn (counter-clockwise faces are front faces).
+    /// Which faces are not drawn.
     pub cull_mode: vk::CullModeFlags,
+    /// Which winding on screen is a front face.
+    pub front_face: vk::FrontFace,
 }
 
 /// A graphics `VkPipeline` for dynamic rendering: triangle lists, no culling, counter-clockwise
@@ -173,7 +175,7 @@ impl Pipeline {
         let rasterization = vk::PipelineRasterizationStateCreateInfo::default()
             .polygon_mode(vk::PolygonMode::FILL)
             .cull_mode(desc.cull_mode)
-            .front_face(vk::FrontFace::COUNTER_CLOCKWISE)
+            .front_face(desc.front_face)
             .line_width(1.0);
         let multisample =
             vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(desc.samples);

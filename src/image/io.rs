@@ -57,17 +57,42 @@ fn write_atomically(
     Ok(())
 }
 
+/// How hard the PNG encoder works: `Fast` is several times quicker than `Default` for files a few
+/// percent larger, `Best` is slowest and smallest.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum PngCompression {
+    Fast,
+    #[default]
+    Default,
+    Best,
+}
+
 /// Writes an 8-bit sRGB PNG (RGB, alpha dropped when it is opaque everywhere) with `text`
-/// key/value pairs as tEXt chunks.
+/// key/value pairs as tEXt chunks, default compression.
 pub fn write_png(
     path: &Path,
     image: &Srgb8Image,
     text: &[(&str, String)],
 ) -> Result<(), ImageIoError> {
+    write_png_with(path, image, text, PngCompression::Default)
+}
+
+/// [`write_png`] with a choice of compression.
+pub fn write_png_with(
+    path: &Path,
+    image: &Srgb8Image,
+    text: &[(&str, String)],
+    compression: PngCompression,
+) -> Result<(), ImageIoError> {
     write_atomically(path, |file| {
         let opaque = image.pixels.iter().all(|p| p[3] == 255);
         let mut encoder = png::Encoder::new(BufWriter::new(file), image.width, image.height);
         encoder.set_depth(png::BitDepth::Eight);
+        encoder.set_compression(match compression {
+            PngCompression::Fast => png::Compression::Fast,
+            PngCompression::Default => png::Compression::Balanced,
+            PngCompression::Best => png::Compression::High,
+        });
         encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
         if opaque {
             encoder.set_color(png::ColorType::Rgb);

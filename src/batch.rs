@@ -1,0 +1,210 @@
+//! Many frames in one process: turntables and lists of scenes. Rendering and encoding overlap:
+//! the renderer draws frame n + 1 while an encoder thread compresses and writes frame n.
+
+use std::path::{Path, PathBuf};
+use std::sync::mpsc::{SyncSender, sync_channel};
+use std::thread::JoinHandle;
+use std::time::{Duration, Instant};
+
+use glam::DQuat;
+
+use crate::image::{ImageIoError, PngCompression, Rendered, write_exr, write_png_with};
+use crate::render::{RenderError, RenderOptions, Renderer, TargetFormat};
+use crate::scene::{Camera, Scene};
+
+/// Why a batch stopped.
+#[derive(Debug, thiserror::Error)]
+pub enum BatchError {
+    #[error(transparent)]
+    Render(#[from] RenderError),
+    #[error(transparent)]
+    Write(#[from] ImageIoError),
+    #[error("{0}: {1}")]
+    Folder(PathBuf, std::io::Error),
+}
+
+/// One image to write, and the text chunks of its PNG.
+pub struct Output {
+    pub path: PathBuf,
+    pub text: Vec<(&'static str, String)>,
+}
+
+/// What a batch did and where its time went.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct BatchStats {
+    pub frames: usize,
+    /// Wall time of the whole batch.
+    pub elapsed: Duration,
+    /// Time the renderer spent (draw, wait, readback), summed.
+    pub render: Duration,
+    /// Time the encoder thread spent compressing and writing, summed.
+    pub encode: Duration,
+}
+
+impl BatchStats {
+    pub fn frames_per_second(&self) -> f64 {
+        self.frames as f64 / self.elapsed.as_secs_f64().max(1e-9)
+    }
+}
+
+/// A thread that writes images as they come, at most two waiting.
+pub struct Encoder {
+    sender: Option<SyncSender<(Rendered, Output)>>,
+    handle: Option<JoinHandle<Result<Duration, ImageIoError>>>,
+}
+
+impl Encoder {
+    pub fn spawn(compression: PngCompression) -> Encoder {
+        let (sender, receiver) = sync_channel::<(Rendered, Output)>(2);
+        let handle = std::thread::spawn(move || {
+            let mut busy = Duration::ZERO;
+            for (image, output) in receiver {
+                let started = Instant::now();
+                match &image {
+                    Rendered::Srgb8(image) => write_png_with(&output.path, image, &output.text, compression)?,
+                    Rendered::Float(image) => write_exr(&output.path, image)?,
+                }
+                busy += started.elapsed();
+            }
+            Ok(busy)
+        });
+        Encoder { sender: Some(sender), handle: Some(handle) }
+    }
+
+    /// Hands an image to the thread; blocks while two are waiting. Returns false when the thread
+    /// has stopped (after a write error: [`Encoder::finish`] says which).
+    pub fn submit(&self, image: Rendered, output: Output) -> bool {
+        self.sender.as_ref().is_some_and(|s| s.send((image, output)).is_ok())
+    }
+
+    /// Waits for every image to be written; the encoder's busy time, or the first write error.
+    pub fn finish(mut self) -> Result<Duration, ImageIoError> {
+        self.sender.take();
+        match self.handle.take().map(JoinHandle::join) {
+            Some(Ok(result)) => result,
+            _ => Err(ImageIoError::Io { path: PathBuf::new(), message: "the encoder thread panicked".into() }),
+        }
+    }
+}
+
+impl Drop for Encoder {
+    fn drop(&mut self) {
+        self.sender.take();
+        if let Some(handle) = self.handle.take() {
+            let _ = handle.join();
+        }
+    }
+}
+
+/// The camera of frame `index` of `frames` of a turntable: the eye orbits the target about the
+/// `up` axis through it, keeping its distance and height; frame 0 is the scene's own camera.
+pub fn orbit(camera: &Camera, index: usize, frames: usize) -> Camera {
+    let angle = std::f64::consts::TAU * index as f64 / frames.max(1) as f64;
+    let rotation = DQuat::from_axis_angle(camera.up.normalize(), angle);
+    Camera { eye: camera.target + rotation * (camera.eye - camera.target), ..*camera }
+}
+
+/// The PNG text chunks vkshade writes.
+pub fn png_text(renderer: &Renderer, scene_label: &str) -> Vec<(&'static str, String)> {
+    vec![
+        ("Software", format!("vkshade {}", env!("CARGO_PKG_VERSION"))),
+        ("Device", renderer.device().description()),
+        ("Scene", scene_label.to_string()),
+    ]
+}
+
+fn ensure_folder(dir: &Path) -> Result<(), BatchError> {
+    std::fs::create_dir_all(dir).map_err(|e| BatchError::Folder(dir.to_path_buf(), e))
+}
+
+/// Renders `frames` frames of a turntable of `scene` into `dir/frame_0000.png` (or `.exr`), the
+/// scene prepared once and only its camera uniforms changed per frame. `progress(done, total)`
+/// after each frame.
+pub fn turntable(
+    renderer: &mut Renderer,
+    scene: &Scene,
+    dir: &Path,
+    frames: usize,
+    format: TargetFormat,
+    compression: PngCompression,
+    mut progress: impl FnMut(usize, usize),
+) -> Result<BatchStats, BatchError> {
+    ensure_folder(dir)?;
+    let started = Instant::now();
+    let options = RenderOptions::new(format);
+    let mut frame = renderer.prepare(scene, options)?;
+    let encoder = Encoder::spawn(compression);
+    let label = scene.path.as_ref().map_or("(scene)".to_string(), |p| p.display().to_string());
+    let text = png_text(renderer, &label);
+    let extension = if format == TargetFormat::Float32 { "exr" } else { "png" };
+    let mut stats = BatchStats { frames, ..BatchStats::default() };
+    for index in 0..frames {
+        let camera = orbit(&scene.camera, index, frames);
+        let render_started = Instant::now();
+        if !frame.set_camera(scene, &camera) {
+            let mut moved = scene.clone();
+            moved.camera = camera;
+            frame = renderer.prepare(&moved, options)?;
+        }
+        renderer.draw(&frame)?;
+        let image = frame.read().color;
+        stats.render += render_started.elapsed();
+        let output = Output { path: dir.join(format!("frame_{index:04}.{extension}")), text: text.clone() };
+        if !encoder.submit(image, output) {
+            break;
+        }
+        progress(index + 1, frames);
+    }
+    stats.encode = encoder.finish()?;
+    stats.elapsed = started.elapsed();
+    Ok(stats)
+}
+
+/// Renders each scene to its output (PNG or EXR by extension), encoding the previous while
+/// drawing the next.
+pub fn render_all(
+    renderer: &mut Renderer,
+    jobs: &[(Scene, PathBuf)],
+    compression: PngCompression,
+    mut progress: impl FnMut(usize, usize),
+) -> Result<BatchStats, BatchError> {
+    let started = Instant::now();
+    let encoder = Encoder::spawn(compression);
+    let mut stats = BatchStats { frames: jobs.len(), ..BatchStats::default() };
+    for (index, (scene, path)) in jobs.iter().enumerate() {
+        let format = if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("exr")) {
+            TargetFormat::Float32
+        } else {
+            TargetFormat::Srgb8
+        };
+        let render_started = Instant::now();
+        let image = renderer.render(scene, format)?;
+        stats.render += render_started.elapsed();
+        let label = scene.path.as_ref().map_or("(scene)".to_string(), |p| p.display().to_string());
+        if !encoder.submit(image, Output { path: path.clone(), text: png_text(renderer, &label) }) {
+            break;
+        }
+        progress(index + 1, jobs.len());
+    }
+    stats.encode = encoder.finish()?;
+    stats.elapsed = started.elapsed();
+    Ok(stats)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::DVec3;
+
+    #[test]
+    fn the_orbit_keeps_distance_and_height_and_comes_round() {
+        let camera = Camera { eye: DVec3::new(0.0, 1.0, 3.0), ..Camera::default() };
+        for i in 0..8 {
+            let c = orbit(&camera, i, 8);
+            assert!(((c.eye - c.target).length() - (camera.eye - camera.target).length()).abs() < 1e-12);
+            assert!((c.eye.y - 1.0).abs() < 1e-12);
+        }
+        assert!((orbit(&camera, 2, 8).eye - DVec3::new(3.0, 1.0, 0.0)).length() < 1e-12);
+        assert!((orbit(&camera, 8, 8).eye - camera.eye).length() < 1e-9);
+    }
+}
