@@ -61,20 +61,27 @@ impl Encoder {
             for (image, output) in receiver {
                 let started = Instant::now();
                 match &image {
-                    Rendered::Srgb8(image) => write_png_with(&output.path, image, &output.text, compression)?,
+                    Rendered::Srgb8(image) => {
+                        write_png_with(&output.path, image, &output.text, compression)?
+                    }
                     Rendered::Float(image) => write_exr(&output.path, image)?,
                 }
                 busy += started.elapsed();
             }
             Ok(busy)
         });
-        Encoder { sender: Some(sender), handle: Some(handle) }
+        Encoder {
+            sender: Some(sender),
+            handle: Some(handle),
+        }
     }
 
     /// Hands an image to the thread; blocks while two are waiting. Returns false when the thread
     /// has stopped (after a write error: [`Encoder::finish`] says which).
     pub fn submit(&self, image: Rendered, output: Output) -> bool {
-        self.sender.as_ref().is_some_and(|s| s.send((image, output)).is_ok())
+        self.sender
+            .as_ref()
+            .is_some_and(|s| s.send((image, output)).is_ok())
     }
 
     /// Waits for every image to be written; the encoder's busy time, or the first write error.
@@ -82,7 +89,10 @@ impl Encoder {
         self.sender.take();
         match self.handle.take().map(JoinHandle::join) {
             Some(Ok(result)) => result,
-            _ => Err(ImageIoError::Io { path: PathBuf::new(), message: "the encoder thread panicked".into() }),
+            _ => Err(ImageIoError::Io {
+                path: PathBuf::new(),
+                message: "the encoder thread panicked".into(),
+            }),
         }
     }
 }
@@ -101,7 +111,10 @@ impl Drop for Encoder {
 pub fn orbit(camera: &Camera, index: usize, frames: usize) -> Camera {
     let angle = std::f64::consts::TAU * index as f64 / frames.max(1) as f64;
     let rotation = DQuat::from_axis_angle(camera.up.normalize(), angle);
-    Camera { eye: camera.target + rotation * (camera.eye - camera.target), ..*camera }
+    Camera {
+        eye: camera.target + rotation * (camera.eye - camera.target),
+        ..*camera
+    }
 }
 
 /// The PNG text chunks vkshade writes.
@@ -134,10 +147,20 @@ pub fn turntable(
     let options = RenderOptions::new(format);
     let mut frame = renderer.prepare(scene, options)?;
     let encoder = Encoder::spawn(compression);
-    let label = scene.path.as_ref().map_or("(scene)".to_string(), |p| p.display().to_string());
+    let label = scene
+        .path
+        .as_ref()
+        .map_or("(scene)".to_string(), |p| p.display().to_string());
     let text = png_text(renderer, &label);
-    let extension = if format == TargetFormat::Float32 { "exr" } else { "png" };
-    let mut stats = BatchStats { frames, ..BatchStats::default() };
+    let extension = if format == TargetFormat::Float32 {
+        "exr"
+    } else {
+        "png"
+    };
+    let mut stats = BatchStats {
+        frames,
+        ..BatchStats::default()
+    };
     for index in 0..frames {
         let camera = orbit(&scene.camera, index, frames);
         let render_started = Instant::now();
@@ -149,7 +172,10 @@ pub fn turntable(
         renderer.draw(&frame)?;
         let image = frame.read().color;
         stats.render += render_started.elapsed();
-        let output = Output { path: dir.join(format!("frame_{index:04}.{extension}")), text: text.clone() };
+        let output = Output {
+            path: dir.join(format!("frame_{index:04}.{extension}")),
+            text: text.clone(),
+        };
         if !encoder.submit(image, output) {
             break;
         }
@@ -170,9 +196,15 @@ pub fn render_all(
 ) -> Result<BatchStats, BatchError> {
     let started = Instant::now();
     let encoder = Encoder::spawn(compression);
-    let mut stats = BatchStats { frames: jobs.len(), ..BatchStats::default() };
+    let mut stats = BatchStats {
+        frames: jobs.len(),
+        ..BatchStats::default()
+    };
     for (index, (scene, path)) in jobs.iter().enumerate() {
-        let format = if path.extension().is_some_and(|e| e.eq_ignore_ascii_case("exr")) {
+        let format = if path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("exr"))
+        {
             TargetFormat::Float32
         } else {
             TargetFormat::Srgb8
@@ -180,8 +212,17 @@ pub fn render_all(
         let render_started = Instant::now();
         let image = renderer.render(scene, format)?;
         stats.render += render_started.elapsed();
-        let label = scene.path.as_ref().map_or("(scene)".to_string(), |p| p.display().to_string());
-        if !encoder.submit(image, Output { path: path.clone(), text: png_text(renderer, &label) }) {
+        let label = scene
+            .path
+            .as_ref()
+            .map_or("(scene)".to_string(), |p| p.display().to_string());
+        if !encoder.submit(
+            image,
+            Output {
+                path: path.clone(),
+                text: png_text(renderer, &label),
+            },
+        ) {
             break;
         }
         progress(index + 1, jobs.len());
@@ -198,10 +239,15 @@ mod tests {
 
     #[test]
     fn the_orbit_keeps_distance_and_height_and_comes_round() {
-        let camera = Camera { eye: DVec3::new(0.0, 1.0, 3.0), ..Camera::default() };
+        let camera = Camera {
+            eye: DVec3::new(0.0, 1.0, 3.0),
+            ..Camera::default()
+        };
         for i in 0..8 {
             let c = orbit(&camera, i, 8);
-            assert!(((c.eye - c.target).length() - (camera.eye - camera.target).length()).abs() < 1e-12);
+            assert!(
+                ((c.eye - c.target).length() - (camera.eye - camera.target).length()).abs() < 1e-12
+            );
             assert!((c.eye.y - 1.0).abs() < 1e-12);
         }
         assert!((orbit(&camera, 2, 8).eye - DVec3::new(3.0, 1.0, 0.0)).length() < 1e-12);

@@ -155,12 +155,31 @@ pub struct FrameRow {
 /// renderer in shared/peers builds it: 65,024 triangles) and an icosphere of 7 subdivisions
 /// (327,680 triangles), both generated, nothing read from outside the repository.
 pub const FRAME_MESHES: [(&str, MeshSource); 2] = [
-    ("uv sphere S=256", MeshSource::Sphere { segments: 256, rings: 128, radius: 1.0 }),
-    ("icosphere 7", MeshSource::Icosphere { subdivisions: 7, radius: 1.0 }),
+    (
+        "uv sphere S=256",
+        MeshSource::Sphere {
+            segments: 256,
+            rings: 128,
+            radius: 1.0,
+        },
+    ),
+    (
+        "icosphere 7",
+        MeshSource::Icosphere {
+            subdivisions: 7,
+            radius: 1.0,
+        },
+    ),
 ];
 
 /// The modes compared: the raster floor (no lighting), then the notes' methods.
-pub const FRAME_MODES: [&str; 5] = ["unlit (floor)", "flat", "gouraud", "phong", "toon + outline"];
+pub const FRAME_MODES: [&str; 5] = [
+    "unlit (floor)",
+    "flat",
+    "gouraud",
+    "phong",
+    "toon + outline",
+];
 
 /// The example scene's lights, and with `lights = 4` two more (a point and a directional).
 fn frame_scene(mesh: &MeshSource, size: u32, lights: usize, mode: &str) -> Scene {
@@ -211,9 +230,15 @@ pub fn frames(
         for &size in sizes {
             for &lights in light_counts {
                 // All modes of one configuration interleaved, so drift hits them alike.
-                let scenes: Vec<Scene> = FRAME_MODES.iter().map(|m| frame_scene(mesh, size, lights, m)).collect();
+                let scenes: Vec<Scene> = FRAME_MODES
+                    .iter()
+                    .map(|m| frame_scene(mesh, size, lights, m))
+                    .collect();
                 let options = RenderOptions::new(TargetFormat::Srgb8);
-                let prepared = scenes.iter().map(|s| renderer.prepare(s, options)).collect::<Result<Vec<_>, _>>()?;
+                let prepared = scenes
+                    .iter()
+                    .map(|s| renderer.prepare(s, options))
+                    .collect::<Result<Vec<_>, _>>()?;
                 for frame in &prepared {
                     for _ in 0..settings.warmup {
                         renderer.draw(frame)?;
@@ -226,7 +251,14 @@ pub fn frames(
                     }
                 }
                 for (mode, t) in FRAME_MODES.iter().zip(&mut times) {
-                    rows.push(FrameRow { mesh: mesh_name, triangles, size, lights, mode, ms: median_ms(t) });
+                    rows.push(FrameRow {
+                        mesh: mesh_name,
+                        triangles,
+                        size,
+                        lights,
+                        mode,
+                        ms: median_ms(t),
+                    });
                 }
                 done += 1;
                 progress(done, total);

@@ -1,4 +1,5 @@
 //! vkshade: an offscreen Vulkan renderer of classic shading, as the course notes teach it.
+pub mod batch;
 pub mod bench;
 pub mod gpu;
 pub mod image;
@@ -6,4 +7,3 @@ pub mod mesh;
 pub mod render;
 pub mod scene;
 pub mod shading;
-pub mod batch;

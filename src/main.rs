@@ -6,8 +6,8 @@ use std::process::ExitCode;
 use anyhow::{Context as _, bail};
 use clap::{Parser, Subcommand, ValueEnum};
 
-use vkshade::gpu::{Device, Instance, InstanceOptions, list_devices, vk};
 use vkshade::batch::png_text;
+use vkshade::gpu::{Device, Instance, InstanceOptions, list_devices, vk};
 use vkshade::image::{PngCompression, Rendered, write_exr, write_png_with};
 use vkshade::render::{Aov, RenderOptions, Renderer, TargetFormat, explain};
 use vkshade::scene::Scene;
@@ -278,7 +278,9 @@ fn check_validation(device: &Device) -> anyhow::Result<()> {
 /// Exits with a usage error (code 2), as clap does for bad flags.
 fn usage_error(message: &str) -> ! {
     use clap::CommandFactory;
-    Cli::command().error(clap::error::ErrorKind::InvalidValue, message).exit()
+    Cli::command()
+        .error(clap::error::ErrorKind::InvalidValue, message)
+        .exit()
 }
 
 /// A progress bar on stderr (drawn only on a terminal), or none with --quiet.
@@ -350,7 +352,9 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
     match &frame.color {
         Rendered::Srgb8(image) => {
             let text = png_text(&renderer, &scene_path.display().to_string());
-            let compression = args.png_compression.map_or(PngCompression::Default, Into::into);
+            let compression = args
+                .png_compression
+                .map_or(PngCompression::Default, Into::into);
             write_png_with(&args.output, image, &text, compression)?;
         }
         Rendered::Float(image) => write_exr(&args.output, image)?,
@@ -380,9 +384,15 @@ fn render_several(args: RenderArgs) -> anyhow::Result<()> {
     for path in &args.scenes {
         let mut scene = Scene::load(path)?;
         scene.override_with(args.shading.map(Into::into), args.width, args.height);
-        let stem = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "scene".into());
+        let stem = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "scene".into());
         if !names.insert(stem.clone()) {
-            bail!("{}: two scenes would both be written to {stem}.png", path.display());
+            bail!(
+                "{}: two scenes would both be written to {stem}.png",
+                path.display()
+            );
         }
         if args.explain {
             for line in explain(&scene, RenderOptions::new(TargetFormat::Srgb8)) {
@@ -391,12 +401,17 @@ fn render_several(args: RenderArgs) -> anyhow::Result<()> {
         }
         jobs.push((scene, args.output.join(format!("{stem}.png"))));
     }
-    std::fs::create_dir_all(&args.output).with_context(|| format!("{}: cannot create the folder", args.output.display()))?;
+    std::fs::create_dir_all(&args.output)
+        .with_context(|| format!("{}: cannot create the folder", args.output.display()))?;
     let device = open_device(args.device.as_deref())?;
     let mut renderer = Renderer::new(&device)?;
     let bar = progress_bar(jobs.len(), "scenes", args.quiet);
-    let compression = args.png_compression.map_or(PngCompression::Fast, Into::into);
-    let stats = vkshade::batch::render_all(&mut renderer, &jobs, compression, |done, _| bar.set_position(done as u64))?;
+    let compression = args
+        .png_compression
+        .map_or(PngCompression::Fast, Into::into);
+    let stats = vkshade::batch::render_all(&mut renderer, &jobs, compression, |done, _| {
+        bar.set_position(done as u64)
+    })?;
     bar.finish_and_clear();
     check_validation(&device)?;
     if !args.quiet {
@@ -424,7 +439,11 @@ fn turntable(args: TurntableArgs) -> anyhow::Result<()> {
     let mut renderer = Renderer::new(&device)?;
     let frames = args.frames as usize;
     let bar = progress_bar(frames, "frames", args.quiet);
-    let format = if args.exr { TargetFormat::Float32 } else { TargetFormat::Srgb8 };
+    let format = if args.exr {
+        TargetFormat::Float32
+    } else {
+        TargetFormat::Srgb8
+    };
     let stats = vkshade::batch::turntable(
         &mut renderer,
         &scene,
@@ -498,7 +517,13 @@ fn bench(args: BenchArgs) -> anyhow::Result<()> {
         frames: args.frames,
     };
     let suites: Vec<BenchSuite> = match args.suite {
-        BenchSuite::All => vec![BenchSuite::Frames, BenchSuite::Variants, BenchSuite::Batch, BenchSuite::Startup, BenchSuite::Loading],
+        BenchSuite::All => vec![
+            BenchSuite::Frames,
+            BenchSuite::Variants,
+            BenchSuite::Batch,
+            BenchSuite::Startup,
+            BenchSuite::Loading,
+        ],
         one => vec![one],
     };
     for suite in suites {
@@ -525,26 +550,45 @@ fn bench_suite(
                 device.description()
             );
             let bar = progress_bar(8, "configurations", false);
-            let rows = vkshade::bench::frames(renderer, settings, &[512, 1024], &[1, 4], |done, _| bar.set_position(done as u64))?;
+            let rows =
+                vkshade::bench::frames(renderer, settings, &[512, 1024], &[1, 4], |done, _| {
+                    bar.set_position(done as u64)
+                })?;
             bar.finish_and_clear();
             println!();
-            println!("| mesh | triangles | size | lights | unlit (floor) ms | flat ms | gouraud ms | phong ms | toon + outline ms | gouraud / floor | phong / floor |");
+            println!(
+                "| mesh | triangles | size | lights | unlit (floor) ms | flat ms | gouraud ms | phong ms | toon + outline ms | gouraud / floor | phong / floor |"
+            );
             println!("|---|---|---|---|---|---|---|---|---|---|---|");
             for chunk in rows.chunks(vkshade::bench::FRAME_MODES.len()) {
                 let ms: Vec<f64> = chunk.iter().map(|r| r.ms).collect();
                 let r = &chunk[0];
                 println!(
                     "| {} | {} | {}² | {} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.2} | {:.2} |",
-                    r.mesh, r.triangles, r.size, r.lights, ms[0], ms[1], ms[2], ms[3], ms[4], ms[2] / ms[0], ms[3] / ms[0]
+                    r.mesh,
+                    r.triangles,
+                    r.size,
+                    r.lights,
+                    ms[0],
+                    ms[1],
+                    ms[2],
+                    ms[3],
+                    ms[4],
+                    ms[2] / ms[0],
+                    ms[3] / ms[0]
                 );
             }
         }
         BenchSuite::Startup => bench_startup(settings)?,
         BenchSuite::Loading => {
             let dir = tempfile::tempdir()?;
-            println!("Loading OBJ files (generated icospheres) and computing averaged vertex normals, median of 3 runs:");
+            println!(
+                "Loading OBJ files (generated icospheres) and computing averaged vertex normals, median of 3 runs:"
+            );
             println!();
-            println!("| triangles | file MiB | load ms | normals ms | total ms per 100k triangles |");
+            println!(
+                "| triangles | file MiB | load ms | normals ms | total ms per 100k triangles |"
+            );
             println!("|---|---|---|---|---|");
             for row in vkshade::bench::loading(dir.path(), 3)? {
                 println!(
@@ -616,11 +660,16 @@ fn bench_startup(settings: &vkshade::bench::BenchSettings) -> anyhow::Result<()>
     for _ in 0..runs {
         warm.push(run(&warm_cache)?);
     }
-    println!("Cold start: process start to a 512² PNG of scenes/sphere.toml, median of {runs} runs:");
+    println!(
+        "Cold start: process start to a 512² PNG of scenes/sphere.toml, median of {runs} runs:"
+    );
     println!();
     println!("| Mesa shader cache | ms |");
     println!("|---|---|");
-    println!("| cold (a fresh cache folder each run) | {:.0} |", vkshade::bench::median_ms(&mut cold));
+    println!(
+        "| cold (a fresh cache folder each run) | {:.0} |",
+        vkshade::bench::median_ms(&mut cold)
+    );
     println!("| warm | {:.0} |", vkshade::bench::median_ms(&mut warm));
     Ok(())
 }
@@ -645,28 +694,67 @@ fn bench_batch(renderer: &mut Renderer, device: &Device) -> anyhow::Result<()> {
     let started = std::time::Instant::now();
     for (i, image) in images.iter().enumerate() {
         if let Rendered::Srgb8(image) = image {
-            write_png_with(&dir.path().join(format!("e{i}.png")), image, &[], PngCompression::Fast)?;
+            write_png_with(
+                &dir.path().join(format!("e{i}.png")),
+                image,
+                &[],
+                PngCompression::Fast,
+            )?;
         }
     }
     let encode = started.elapsed();
     let default_started = std::time::Instant::now();
     if let Some(Rendered::Srgb8(image)) = images.first() {
-        write_png_with(&dir.path().join("default.png"), image, &[], PngCompression::Default)?;
+        write_png_with(
+            &dir.path().join("default.png"),
+            image,
+            &[],
+            PngCompression::Default,
+        )?;
     }
     let default_one = default_started.elapsed();
-    let stats = vkshade::batch::turntable(renderer, &scene, &dir.path().join("batch"), frames, TargetFormat::Srgb8, PngCompression::Fast, |_, _| {})?;
+    let stats = vkshade::batch::turntable(
+        renderer,
+        &scene,
+        &dir.path().join("batch"),
+        frames,
+        TargetFormat::Srgb8,
+        PngCompression::Fast,
+        |_, _| {},
+    )?;
     let per = |d: std::time::Duration| d.as_secs_f64() * 1e3 / frames as f64;
     let sequential = 1e3 / (per(render) + per(encode));
-    println!("Batch: a {frames}-frame turntable of scenes/sphere.toml at 512² on {}:", device.description());
+    println!(
+        "Batch: a {frames}-frame turntable of scenes/sphere.toml at 512² on {}:",
+        device.description()
+    );
     println!();
     println!("| | ms per frame | frames/s |");
     println!("|---|---|---|");
-    println!("| render only (draw + readback) | {:.1} | {:.1} |", per(render), 1e3 / per(render));
-    println!("| encode only (PNG fast, one thread) | {:.1} | {:.1} |", per(encode), 1e3 / per(encode));
-    println!("| encode one frame with PNG default | {:.1} | |", default_one.as_secs_f64() * 1e3);
-    println!("| batch (`vkshade turntable`, overlapped) | {:.1} | {:.1} |", 1e3 / stats.frames_per_second(), stats.frames_per_second());
+    println!(
+        "| render only (draw + readback) | {:.1} | {:.1} |",
+        per(render),
+        1e3 / per(render)
+    );
+    println!(
+        "| encode only (PNG fast, one thread) | {:.1} | {:.1} |",
+        per(encode),
+        1e3 / per(encode)
+    );
+    println!(
+        "| encode one frame with PNG default | {:.1} | |",
+        default_one.as_secs_f64() * 1e3
+    );
+    println!(
+        "| batch (`vkshade turntable`, overlapped) | {:.1} | {:.1} |",
+        1e3 / stats.frames_per_second(),
+        stats.frames_per_second()
+    );
     println!();
-    println!("batch / (1 / (t_render + t_encode)) = {:.2}", stats.frames_per_second() / sequential);
+    println!(
+        "batch / (1 / (t_render + t_encode)) = {:.2}",
+        stats.frames_per_second() / sequential
+    );
     Ok(())
 }
 

@@ -524,7 +524,11 @@ impl Renderer {
             vertex_locations: key.vertex_locations(),
             samples: vk::SampleCountFlags::from_raw(key.samples),
             cull_mode: vk::CullModeFlags::from_raw(key.cull),
-            front_face: if key.mirrored { vk::FrontFace::CLOCKWISE } else { vk::FrontFace::COUNTER_CLOCKWISE },
+            front_face: if key.mirrored {
+                vk::FrontFace::CLOCKWISE
+            } else {
+                vk::FrontFace::COUNTER_CLOCKWISE
+            },
         };
         let pipeline = Pipeline::new_graphics(&self.device, &desc)?;
         let raw = pipeline.raw;
@@ -747,7 +751,10 @@ impl Renderer {
             height,
             options,
             frame_buffer,
-            view_dependent_vertices: scene.objects.iter().any(|o| o.shading == ShadingMethod::VertexColors),
+            view_dependent_vertices: scene
+                .objects
+                .iter()
+                .any(|o| o.shading == ShadingMethod::VertexColors),
             _pool: pool,
         })
     }
@@ -870,12 +877,22 @@ impl PreparedFrame {
         let view = camera.view();
         let projection = camera.projection(f64::from(self.width) / f64::from(self.height));
         let lights: Vec<ViewLight> = scene.lights.iter().map(|l| l.to_view(&view)).collect();
-        let block = FrameBlock::new(&projection, scene.ambient, &lights, camera.is_orthographic(), [self.width, self.height]);
+        let block = FrameBlock::new(
+            &projection,
+            scene.ambient,
+            &lights,
+            camera.is_orthographic(),
+            [self.width, self.height],
+        );
         self.frame_buffer.write(0, bytemuck::bytes_of(&block));
         for part in &mut self.parts {
             let model_view = view * part.model;
             let fresh = ObjectBlock::new(&model_view, false, false, 0);
-            let block = ObjectBlock { model_view: fresh.model_view, normal_matrix: fresh.normal_matrix, ..part.block };
+            let block = ObjectBlock {
+                model_view: fresh.model_view,
+                normal_matrix: fresh.normal_matrix,
+                ..part.block
+            };
             part.uniforms[0].write(0, bytemuck::bytes_of(&block));
         }
         true

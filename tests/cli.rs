@@ -520,3 +520,68 @@ fn parameter_tips_are_warnings_once_each_and_quiet_silences_them() {
         stderr(&result)
     );
 }
+
+#[test]
+fn several_scenes_go_to_a_folder_named_after_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("frames");
+    let result = run(vkshade()
+        .arg("render")
+        .arg(example())
+        .arg(repo_path("scenes/toon.toml"))
+        .arg("-o")
+        .arg(&out)
+        .args([
+            "--width",
+            "48",
+            "--height",
+            "32",
+            "--png-compression",
+            "best",
+        ]));
+    assert!(result.status.success(), "{}", stderr(&result));
+    for name in ["sphere.png", "toon.png"] {
+        let image = vkshade::image::read_png(&out.join(name)).unwrap();
+        assert_eq!((image.width, image.height), (48, 32));
+    }
+    // Two scenes with the same name would overwrite each other: refused before rendering.
+    let result = run(vkshade()
+        .arg("render")
+        .arg(example())
+        .arg(example())
+        .arg("-o")
+        .arg(&out));
+    assert_fails(
+        &result,
+        &out.join("never.png"),
+        &["both be written to sphere.png"],
+    );
+}
+
+#[test]
+fn a_turntable_writes_every_frame_and_turns_the_camera() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("turn");
+    let result = run(vkshade()
+        .arg("turntable")
+        .arg(repo_path("scenes/toon.toml"))
+        .arg("-o")
+        .arg(&out)
+        .args(["--frames", "8", "--width", "64", "--height", "32"]));
+    assert!(result.status.success(), "{}", stderr(&result));
+    let frames: Vec<_> = (0..8)
+        .map(|i| vkshade::image::read_png(&out.join(format!("frame_{i:04}.png"))).unwrap())
+        .collect();
+    assert!(!out.join("frame_0008.png").exists());
+    assert_ne!(frames[0], frames[2], "the camera moved");
+    // The turntable's first frame is the scene's own view.
+    let single = dir.path().join("single.png");
+    let result = run(vkshade()
+        .arg("render")
+        .arg(repo_path("scenes/toon.toml"))
+        .arg("-o")
+        .arg(&single)
+        .args(["--width", "64", "--height", "32", "-q"]));
+    assert!(result.status.success(), "{}", stderr(&result));
+    assert_eq!(vkshade::image::read_png(&single).unwrap(), frames[0]);
+}

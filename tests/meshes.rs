@@ -356,8 +356,14 @@ fn back_face_culling_never_changes_an_image() {
             let mut both_sides = culled.clone();
             both_sides.objects[0].two_sided = true;
             let (a, b) = (render_float(&culled), render_float(&both_sides));
-            assert!(a == b, "{mesh} {scale:?} {method}: culling changed the image");
-            assert!(a.pixels.iter().filter(|p| p[0] > 0.0).count() > 200, "{mesh}: drawn");
+            assert!(
+                a == b,
+                "{mesh} {scale:?} {method}: culling changed the image"
+            );
+            assert!(
+                a.pixels.iter().filter(|p| p[0] > 0.0).count() > 200,
+                "{mesh}: drawn"
+            );
         }
     }
 }

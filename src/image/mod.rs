@@ -4,7 +4,9 @@
 pub mod compare;
 mod io;
 
-pub use io::{ImageIoError, PngCompression, read_exr, read_png, write_exr, write_png, write_png_with};
+pub use io::{
+    ImageIoError, PngCompression, read_exr, read_png, write_exr, write_png, write_png_with,
+};
 
 /// A linear float RGBA image, as the lighting computed it (no tone mapping, no clamping).
 #[derive(Clone, Debug, PartialEq)]
