@@ -1,11 +1,10 @@
 //! Compiles every shader in `shaders/` to SPIR-V with naga, at build time.
 //!
 //! * `*.vert` and `*.frag` are pipeline stages; `*.glsl` files are only included.
-//! * `#include "file.glsl"` is expanded here (naga's GLSL front end has none). Each file is included
-//!   once per stage. A line map remembers where every expanded line came from, so that errors
-//!   name the original file and line: `shaders/lighting.glsl:42:9: error: …` with the source line.
-//! * Each module is validated with all of naga's validation flags, then written as SPIR-V 1.3
-//!   *without* naga's Y flip (vkshade's projection matrix does that itself).
+//! * `#include "file.glsl"` is expanded, each module validated and written as SPIR-V 1.3 without
+//!   naga's Y flip by `src/shader_compiler.rs`, which the library shares to compile students'
+//!   shaders at run time. Errors name the original file and line:
+//!   `shaders/lighting.glsl:42:9: error: …` with the source line.
 //! * `$OUT_DIR/shaders.rs` lists the modules, and the std140 layout naga computed for every
 //!   uniform block, so that a test can check the Rust mirrors against the shaders themselves.
 //!
@@ -15,21 +14,12 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use naga::front::glsl;
-use naga::valid::{Capabilities, ValidationFlags, Validator};
-
-/// One line of the expanded source: which file and line it came from.
-#[derive(Clone)]
-struct Origin {
-    file: PathBuf,
-    line: usize,
-}
-
-/// A stage's source after `#include` expansion.
-struct Expanded {
-    text: String,
-    origins: Vec<Origin>,
-}
+/// Include expansion, compilation and error messages: shared with the library, which compiles
+/// students' shaders with it at run time.
+#[allow(dead_code)]
+#[path = "src/shader_compiler.rs"]
+mod shader_compiler;
+use shader_compiler::compile;
 
 /// The variant switches, as bits: shared with the library, so the two cannot disagree.
 mod feature_bits {
@@ -49,6 +39,7 @@ fn main() {
     // VKSHADE_SHADER_DIR lets a test run this script on a folder of broken shaders.
     println!("cargo:rerun-if-env-changed=VKSHADE_SHADER_DIR");
     println!("cargo:rerun-if-changed=src/shading/feature_bits.rs");
+    println!("cargo:rerun-if-changed=src/shader_compiler.rs");
     let shader_dir =
         PathBuf::from(std::env::var_os("VKSHADE_SHADER_DIR").unwrap_or_else(|| "shaders".into()));
     println!("cargo:rerun-if-changed={}", shader_dir.display());
@@ -281,149 +272,6 @@ fn build_all(shader_dir: &Path, out_dir: &Path) -> Result<(), String> {
     writeln!(table, "];").unwrap();
     let table_path = out_dir.join("shaders.rs");
     std::fs::write(&table_path, table).map_err(|e| format!("{}: {e}", table_path.display()))
-}
-
-/// Expands includes, parses, validates and writes one stage.
-fn compile(
-    path: &Path,
-    stage: naga::ShaderStage,
-    defines: &[(String, String)],
-) -> Result<(Vec<u32>, naga::Module), String> {
-    let mut expanded = Expanded {
-        text: String::new(),
-        origins: Vec::new(),
-    };
-    let mut included = Vec::new();
-    expand(path, &mut expanded, &mut included, None)?;
-
-    let mut options = glsl::Options::from(stage);
-    for (key, value) in defines {
-        options.defines.insert(key.clone(), value.clone());
-    }
-    let module = glsl::Frontend::default()
-        .parse(&options, &expanded.text)
-        .map_err(|errors| {
-            errors
-                .errors
-                .iter()
-                .map(|e| format_error(&expanded, e.meta, &e.kind.to_string()))
-                .collect::<Vec<_>>()
-                .join("\n")
-        })?;
-
-    let info = Validator::new(ValidationFlags::all(), Capabilities::empty())
-        .validate(&module)
-        .map_err(|error| {
-            let mut message = error.as_inner().to_string();
-            let mut source: &dyn std::error::Error = error.as_inner();
-            while let Some(next) = source.source() {
-                message.push_str(": ");
-                message.push_str(&next.to_string());
-                source = next;
-            }
-            let span = error
-                .spans()
-                .next()
-                .map(|(span, _)| *span)
-                .unwrap_or_default();
-            format_error(&expanded, span, &format!("validation: {message}"))
-        })?;
-
-    let mut spv_options = naga::back::spv::Options {
-        lang_version: (1, 3),
-        ..Default::default()
-    };
-    // vkshade flips Y in its projection matrix; naga's flip would turn the image upside down.
-    spv_options
-        .flags
-        .remove(naga::back::spv::WriterFlags::ADJUST_COORDINATE_SPACE);
-    // Names of functions and variables stay in the module, whatever the build profile: a test
-    // reads them to see which parts of the lighting equation a variant contains.
-    spv_options
-        .flags
-        .insert(naga::back::spv::WriterFlags::DEBUG);
-    let words = naga::back::spv::write_vec(&module, &info, &spv_options, None)
-        .map_err(|e| format!("{}: error: SPIR-V output: {e}", path.display()))?;
-    Ok((words, module))
-}
-
-/// Appends `path` to `out`, replacing each `#include "x"` line with the file `x` (relative to the
-/// including file). A file already included in this stage is skipped, so headers need no guards.
-fn expand(
-    path: &Path,
-    out: &mut Expanded,
-    included: &mut Vec<PathBuf>,
-    from: Option<&Origin>,
-) -> Result<(), String> {
-    let canonical = path.canonicalize().unwrap_or_else(|_| path.to_path_buf());
-    if included.contains(&canonical) {
-        return Ok(());
-    }
-    included.push(canonical);
-    let text = std::fs::read_to_string(path).map_err(|e| match from {
-        Some(origin) => format!(
-            "{}:{}:1: error: cannot include {}: {e}",
-            origin.file.display(),
-            origin.line,
-            path.display()
-        ),
-        None => format!("{}: error: {e}", path.display()),
-    })?;
-    for (index, line) in text.lines().enumerate() {
-        let origin = Origin {
-            file: path.to_path_buf(),
-            line: index + 1,
-        };
-        if let Some(rest) = line.trim_start().strip_prefix("#include") {
-            let name = rest.trim().trim_matches('"');
-            if name.is_empty() || !rest.trim().starts_with('"') {
-                return Err(format!(
-                    "{}:{}:1: error: expected #include \"file.glsl\"\n{line}",
-                    path.display(),
-                    index + 1
-                ));
-            }
-            let target = path.parent().unwrap_or(Path::new(".")).join(name);
-            expand(&target, out, included, Some(&origin))?;
-        } else {
-            out.text.push_str(line);
-            out.text.push('\n');
-            out.origins.push(origin);
-        }
-    }
-    Ok(())
-}
-
-/// `file:line:col: error: message`, then the original source line and a caret under the column.
-fn format_error(expanded: &Expanded, span: naga::Span, message: &str) -> String {
-    let in_range = span
-        .to_range()
-        .is_some_and(|r| r.end <= expanded.text.len());
-    if !in_range {
-        let file = expanded
-            .origins
-            .first()
-            .map(|o| o.file.display().to_string());
-        return format!(
-            "{}: error: {message}",
-            file.unwrap_or_else(|| "shader".into())
-        );
-    }
-    let location = span.location(&expanded.text);
-    let line_index = location.line_number as usize - 1;
-    let Some(origin) = expanded.origins.get(line_index) else {
-        return format!("shader: error: {message}");
-    };
-    let source_line = expanded.text.lines().nth(line_index).unwrap_or_default();
-    let column = location.line_position as usize;
-    let caret = " ".repeat(column.saturating_sub(1));
-    format!(
-        "{}:{}:{}: error: {message}\n{:>5} | {source_line}\n      | {caret}^",
-        origin.file.display(),
-        origin.line,
-        column,
-        origin.line
-    )
 }
 
 /// Records (member path, offset, size) of every uniform block in `module`.

@@ -5,4 +5,5 @@ pub mod image;
 pub mod mesh;
 pub mod render;
 pub mod scene;
+pub mod shader_compiler;
 pub mod shading;

@@ -1,0 +1,216 @@
+//! GLSL → naga → validated SPIR-V, with `#include` expansion and compiler-style error messages.
+//!
+//! One copy of this logic serves two users: `build.rs` includes this file
+//! (`#[path = "src/shader_compiler.rs"] mod shader_compiler;`) to compile vkshade's own shaders at
+//! build time, and the library exposes it as [`crate::shader_compiler`] to compile students'
+//! shaders at run time ([`crate::user_shader`]). It depends on nothing but naga and std.
+//!
+//! * `#include "file.glsl"` is expanded here (naga's GLSL front end has none). Each file is
+//!   included once per stage. An include is looked for beside the including file first, then
+//!   among the *built-in* sources given to [`compile_with`] (vkshade's headers, embedded into the
+//!   binary); a built-in file's own includes are built-ins.
+//! * A line map remembers where every expanded line came from, so that errors name the original
+//!   file and line: `shaders/lighting.glsl:42:9: error: …`, then the source line and a caret.
+//! * Each module is validated with all of naga's validation flags, then written as SPIR-V 1.3
+//!   *without* naga's Y flip (vkshade's projection matrix does that itself), with debug names.
+
+use std::path::{Path, PathBuf};
+
+use naga::front::glsl;
+use naga::valid::{Capabilities, ValidationFlags, Validator};
+
+/// Built-in sources are named `<vkshade>/shaders/NAME` in messages.
+pub const BUILTIN_ROOT: &str = "<vkshade>/shaders";
+
+/// One line of the expanded source: which file and line it came from.
+#[derive(Clone)]
+struct Origin {
+    file: PathBuf,
+    line: usize,
+}
+
+/// A stage's source after `#include` expansion.
+struct Expanded {
+    text: String,
+    origins: Vec<Origin>,
+}
+
+/// Expands includes, parses, validates and writes one stage; includes are found beside the
+/// including file only.
+pub fn compile(
+    path: &Path,
+    stage: naga::ShaderStage,
+    defines: &[(String, String)],
+) -> Result<(Vec<u32>, naga::Module), String> {
+    compile_with(path, stage, defines, &[])
+}
+
+/// Like [`compile`], with `builtins` — (file name, text) pairs — as the fallback for includes
+/// not found beside the including file.
+pub fn compile_with(
+    path: &Path,
+    stage: naga::ShaderStage,
+    defines: &[(String, String)],
+    builtins: &[(&str, &str)],
+) -> Result<(Vec<u32>, naga::Module), String> {
+    let mut expanded = Expanded {
+        text: String::new(),
+        origins: Vec::new(),
+    };
+    let mut included = Vec::new();
+    let text =
+        std::fs::read_to_string(path).map_err(|e| format!("{}: error: {e}", path.display()))?;
+    expand(path, &text, &mut expanded, &mut included, builtins)?;
+
+    let mut options = glsl::Options::from(stage);
+    for (key, value) in defines {
+        options.defines.insert(key.clone(), value.clone());
+    }
+    let module = glsl::Frontend::default()
+        .parse(&options, &expanded.text)
+        .map_err(|errors| {
+            errors
+                .errors
+                .iter()
+                .map(|e| format_error(&expanded, e.meta, &e.kind.to_string()))
+                .collect::<Vec<_>>()
+                .join("\n")
+        })?;
+
+    let info = Validator::new(ValidationFlags::all(), Capabilities::empty())
+        .validate(&module)
+        .map_err(|error| {
+            let mut message = error.as_inner().to_string();
+            let mut source: &dyn std::error::Error = error.as_inner();
+            while let Some(next) = source.source() {
+                message.push_str(": ");
+                message.push_str(&next.to_string());
+                source = next;
+            }
+            let span = error
+                .spans()
+                .next()
+                .map(|(span, _)| *span)
+                .unwrap_or_default();
+            format_error(&expanded, span, &format!("validation: {message}"))
+        })?;
+
+    let mut spv_options = naga::back::spv::Options {
+        lang_version: (1, 3),
+        ..Default::default()
+    };
+    // vkshade flips Y in its projection matrix; naga's flip would turn the image upside down.
+    spv_options
+        .flags
+        .remove(naga::back::spv::WriterFlags::ADJUST_COORDINATE_SPACE);
+    // Names of functions and variables stay in the module, whatever the build profile: a test
+    // reads them to see which parts of the lighting equation a variant contains.
+    spv_options
+        .flags
+        .insert(naga::back::spv::WriterFlags::DEBUG);
+    let words = naga::back::spv::write_vec(&module, &info, &spv_options, None)
+        .map_err(|e| format!("{}: error: SPIR-V output: {e}", path.display()))?;
+    Ok((words, module))
+}
+
+/// The text of built-in `name`, if there is one.
+fn builtin<'a>(builtins: &[(&str, &'a str)], name: &str) -> Option<&'a str> {
+    builtins.iter().find(|(n, _)| *n == name).map(|(_, t)| *t)
+}
+
+fn is_builtin(path: &Path) -> bool {
+    path.starts_with(BUILTIN_ROOT)
+}
+
+/// Appends `text` (the contents of `path`) to `out`, replacing each `#include "x"` line with the
+/// file `x`. A file already included in this stage is skipped, so headers need no guards.
+fn expand(
+    path: &Path,
+    text: &str,
+    out: &mut Expanded,
+    included: &mut Vec<PathBuf>,
+    builtins: &[(&str, &str)],
+) -> Result<(), String> {
+    let canonical = if is_builtin(path) {
+        path.to_path_buf()
+    } else {
+        path.canonicalize().unwrap_or_else(|_| path.to_path_buf())
+    };
+    if included.contains(&canonical) {
+        return Ok(());
+    }
+    included.push(canonical);
+    for (index, line) in text.lines().enumerate() {
+        let origin = Origin {
+            file: path.to_path_buf(),
+            line: index + 1,
+        };
+        let Some(rest) = line.trim_start().strip_prefix("#include") else {
+            out.text.push_str(line);
+            out.text.push('\n');
+            out.origins.push(origin);
+            continue;
+        };
+        let name = rest.trim().trim_matches('"');
+        if name.is_empty() || !rest.trim().starts_with('"') {
+            return Err(format!(
+                "{}:{}:1: error: expected #include \"file.glsl\"\n{line}",
+                path.display(),
+                index + 1
+            ));
+        }
+        let cannot = |target: &Path, why: &dyn std::fmt::Display| {
+            format!(
+                "{}:{}:1: error: cannot include {}: {why}\n{:>5} | {line}",
+                path.display(),
+                index + 1,
+                target.display(),
+                index + 1
+            )
+        };
+        let beside = path.parent().unwrap_or(Path::new(".")).join(name);
+        let as_builtin = Path::new(BUILTIN_ROOT).join(name);
+        if !is_builtin(path) && (beside.exists() || builtin(builtins, name).is_none()) {
+            let text = std::fs::read_to_string(&beside).map_err(|e| cannot(&beside, &e))?;
+            expand(&beside, &text, out, included, builtins)?;
+        } else {
+            let text = builtin(builtins, name).ok_or_else(|| {
+                cannot(&as_builtin, &"no such file among vkshade's shader sources")
+            })?;
+            expand(&as_builtin, text, out, included, builtins)?;
+        }
+    }
+    Ok(())
+}
+
+/// `file:line:col: error: message`, then the original source line and a caret under the column.
+fn format_error(expanded: &Expanded, span: naga::Span, message: &str) -> String {
+    let in_range = span
+        .to_range()
+        .is_some_and(|r| r.end <= expanded.text.len());
+    if !in_range {
+        let file = expanded
+            .origins
+            .first()
+            .map(|o| o.file.display().to_string());
+        return format!(
+            "{}: error: {message}",
+            file.unwrap_or_else(|| "shader".into())
+        );
+    }
+    let location = span.location(&expanded.text);
+    let line_index = location.line_number as usize - 1;
+    let Some(origin) = expanded.origins.get(line_index) else {
+        return format!("shader: error: {message}");
+    };
+    let source_line = expanded.text.lines().nth(line_index).unwrap_or_default();
+    let column = location.line_position as usize;
+    let caret = " ".repeat(column.saturating_sub(1));
+    format!(
+        "{}:{}:{}: error: {message}\n{:>5} | {source_line}\n      | {caret}^",
+        origin.file.display(),
+        origin.line,
+        column,
+        origin.line
+    )
+}
