@@ -1,9 +1,11 @@
 //! vkshade: an offscreen Vulkan renderer of classic shading, as the course notes teach it.
 pub mod bench;
 pub mod gpu;
+pub mod grade;
 pub mod image;
 pub mod mesh;
 pub mod render;
 pub mod scene;
 pub mod shader_compiler;
 pub mod shading;
+pub mod user_shader;

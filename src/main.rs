@@ -48,6 +48,10 @@ enum Command {
     /// Measure frame times (median of fence-waited frames after warm-up) and print ratios.
     #[command(after_help = EXIT_CODES)]
     Bench(BenchArgs),
+    /// Grade a student's shader: render the grading scenes with it and with vkshade's reference,
+    /// and compare; exit 0 only when every scene passes.
+    #[command(after_help = EXIT_CODES)]
+    Grade(GradeArgs),
     /// List the Vulkan devices, which one vkshade uses, and its key limits.
     #[command(after_help = EXIT_CODES)]
     Info {
@@ -92,6 +96,8 @@ struct RenderArgs {
     /// Print nothing but errors (no warnings, no progress).
     #[arg(short, long)]
     quiet: bool,
+    #[command(flatten)]
+    student: StudentShaderArgs,
 }
 
 #[derive(clap::Args)]
@@ -169,6 +175,7 @@ fn main() -> ExitCode {
         Command::Render(args) => render(args),
         Command::Info { device } => info(device.as_deref()),
         Command::Bench(args) => bench(args),
+        Command::Grade(args) => grade(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -222,6 +229,7 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
         format,
         aovs: !aovs.is_empty(),
         all_effects: args.all_effects,
+        user_stages: student_stages(&args.student, &mut scene)?,
     };
     if args.explain {
         for line in explain(&scene, options) {
@@ -427,5 +435,188 @@ fn info(wanted: Option<&str>) -> anyhow::Result<()> {
             "off (set VKSHADE_VALIDATION=1 to enable)"
         }
     );
+    Ok(())
+}
+
+// ---- Students' shaders: `render --frag/--vert` and `vkshade grade` -------------------------
+
+/// `--frag` / `--vert`: a student's stages in place of vkshade's.
+#[derive(clap::Args)]
+struct StudentShaderArgs {
+    /// Your fragment shader (GLSL), compiled at run time against docs/shader-interface.md. It
+    /// replaces fragment_lit.frag, and every object is drawn with Phong shading (fragment-lit).
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["shading", "aov"])]
+    frag: Option<PathBuf>,
+    /// Your vertex shader (GLSL). With --frag it replaces fragment_lit.vert (Phong shading);
+    /// alone it replaces vertex_lit.vert and every object is drawn with Gouraud shading.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["shading", "aov"])]
+    vert: Option<PathBuf>,
+}
+
+/// Compiles the student's stages, prints compiler errors as a compiler does (`file:line:col:
+/// error: …` and the source line), and forces every object of `scene` to their method.
+fn student_stages(
+    args: &StudentShaderArgs,
+    scene: &mut Scene,
+) -> anyhow::Result<Option<vkshade::user_shader::StageOverrides>> {
+    let Some(stages) = compile_student(args.vert.as_deref(), args.frag.as_deref())? else {
+        return Ok(None);
+    };
+    scene.override_with(Some(stages.method), None, None);
+    Ok(Some(stages))
+}
+
+/// `--frag` (and `--vert`): Phong shading; `--vert` alone: Gouraud shading.
+fn compile_student(
+    vert: Option<&Path>,
+    frag: Option<&Path>,
+) -> anyhow::Result<Option<vkshade::user_shader::StageOverrides>> {
+    use vkshade::gpu::shaders::ShaderStage;
+    use vkshade::user_shader::{StageOverrides, UserShader, UserShaderError};
+    if vert.is_none() && frag.is_none() {
+        return Ok(None);
+    }
+    let compile = |path: &Path, stage| {
+        UserShader::compile(path, stage).map_err(|e| match e {
+            UserShaderError::Compile(message) => {
+                eprintln!("{message}");
+                anyhow::anyhow!("{}: the shader did not compile", path.display())
+            }
+            other => anyhow::anyhow!("{other}"),
+        })
+    };
+    let vertex = vert.map(|p| compile(p, ShaderStage::Vertex)).transpose()?;
+    let fragment = frag
+        .map(|p| compile(p, ShaderStage::Fragment))
+        .transpose()?;
+    let method = if fragment.is_some() {
+        ShadingMethod::Phong
+    } else {
+        ShadingMethod::Gouraud
+    };
+    // An interface error already names the file: no "vkshade: error: file: error:" twice.
+    let stages = StageOverrides::new(method, vertex.as_ref(), fragment.as_ref())
+        .map_err(|e| anyhow::anyhow!("{}", e.to_string().replacen(": error: ", ": ", 1)))?;
+    Ok(Some(stages))
+}
+
+#[derive(clap::Args)]
+#[command(group(clap::ArgGroup::new("stages").required(true).multiple(true).args(["frag", "vert"])))]
+struct GradeArgs {
+    /// Your fragment shader: graded against fragment_lit.frag (Phong shading).
+    #[arg(long, value_name = "FILE")]
+    frag: Option<PathBuf>,
+    /// Your vertex shader: with --frag against fragment_lit.vert; alone against vertex_lit.vert
+    /// (Gouraud shading).
+    #[arg(long, value_name = "FILE")]
+    vert: Option<PathBuf>,
+    /// Grade on the *.toml scenes of this folder instead of the built-in ones (scenes/grade/).
+    #[arg(long, value_name = "DIR")]
+    scenes: Option<PathBuf>,
+    /// Where the difference heatmaps of failing scenes go (created when needed).
+    #[arg(long, value_name = "DIR", default_value = "grade-out")]
+    out: PathBuf,
+    /// Pick the Vulkan device whose name contains this (case-insensitive).
+    #[arg(long, value_name = "NAME")]
+    device: Option<String>,
+    /// Print the results as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+fn grade(args: GradeArgs) -> anyhow::Result<()> {
+    use vkshade::grade::{self as g, HEATMAP_SCALE, PASS_MAX_ABS, PASS_RMSE};
+    let stages = compile_student(args.vert.as_deref(), args.frag.as_deref())?
+        .context("name a shader with --frag or --vert")?;
+    let scenes = match &args.scenes {
+        Some(dir) => g::scenes_in(dir)?,
+        None => g::builtin_scenes(),
+    };
+    let device = open_device(args.device.as_deref())?;
+    let mut renderer = Renderer::new(&device)?;
+    let mut results = Vec::new();
+    for scene in &scenes {
+        let result = g::grade(&mut renderer, scene, stages)
+            .with_context(|| format!("grading scene {}", scene.name))?;
+        let heatmap = if result.passed {
+            None
+        } else {
+            std::fs::create_dir_all(&args.out)
+                .with_context(|| format!("{}: cannot create the folder", args.out.display()))?;
+            let path = args.out.join(format!("{}-difference.png", result.name));
+            let image =
+                vkshade::image::compare::heatmap(&result.expected, &result.actual, HEATMAP_SCALE)?;
+            write_png(&path, &image, &[])?;
+            Some(path)
+        };
+        results.push((result, heatmap));
+    }
+    check_validation(&device)?;
+    let failed = results.iter().filter(|(r, _)| !r.passed).count();
+    let replaced = stages.replaced().join(" + ");
+    if args.json {
+        let scenes: Vec<serde_json::Value> = results
+            .iter()
+            .map(|(r, heatmap)| {
+                serde_json::json!({
+                    "scene": r.name,
+                    "tests": r.description,
+                    "passed": r.passed,
+                    "rmse": r.stats.rmse,
+                    "max_abs": r.stats.max_abs,
+                    "mean_abs": r.stats.mean_abs,
+                    "worst": [r.stats.worst.0, r.stats.worst.1],
+                    "expected_at_worst": r.expected_at_worst,
+                    "actual_at_worst": r.actual_at_worst,
+                    "heatmap": heatmap.as_ref().map(|p| p.display().to_string()),
+                })
+            })
+            .collect();
+        let report = serde_json::json!({
+            "passed": failed == 0,
+            "method": stages.method.name(),
+            "replaces": stages.replaced(),
+            "tolerance": { "max_abs": PASS_MAX_ABS, "rmse": PASS_RMSE },
+            "scenes": scenes,
+        });
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        println!(
+            "Grading against {replaced} ({} shading); a scene passes with max |Δ| ≤ {PASS_MAX_ABS:e} and RMSE ≤ {PASS_RMSE:e} (linear float)",
+            stages.method.name()
+        );
+        for (r, heatmap) in &results {
+            let figures = format!(
+                "RMSE {:.2e}, max |Δ| {:.2e} at ({}, {})",
+                r.stats.rmse, r.stats.max_abs, r.stats.worst.0, r.stats.worst.1
+            );
+            if r.passed {
+                println!("PASS {}: {figures}", r.name);
+            } else {
+                let rgb = |c: [f32; 3]| format!("({:.4}, {:.4}, {:.4})", c[0], c[1], c[2]);
+                println!(
+                    "FAIL {}: {figures}: reference {}, yours {}",
+                    r.name,
+                    rgb(r.expected_at_worst),
+                    rgb(r.actual_at_worst)
+                );
+                if !r.description.is_empty() {
+                    println!("     this scene tests: {}", r.description);
+                }
+                if let Some(path) = heatmap {
+                    println!(
+                        "     difference: {} (white = {HEATMAP_SCALE} off)",
+                        path.display()
+                    );
+                }
+            }
+        }
+    }
+    if failed > 0 {
+        bail!("{failed} of {} scene(s) failed", results.len());
+    }
+    if !args.json {
+        println!("all {} scenes pass", results.len());
+    }
     Ok(())
 }

@@ -17,6 +17,7 @@ use crate::scene::{Object, Part, Scene};
 use crate::shading::features::Features;
 use crate::shading::uniforms::{FrameBlock, MaterialBlock, ObjectBlock};
 use crate::shading::{ShadingMethod, ViewLight, reference};
+use crate::user_shader::StageOverrides;
 
 /// The colour attachment a frame is rendered into.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
@@ -154,6 +155,9 @@ pub struct RenderOptions {
     /// Use the shaders with every effect compiled in (the "uber shader") instead of the smallest
     /// variant that covers each object.
     pub all_effects: bool,
+    /// Students' stages in place of vkshade's, for the objects shaded with their method
+    /// (`crate::user_shader`); `None`: vkshade's own shaders everywhere.
+    pub user_stages: Option<StageOverrides>,
 }
 
 impl RenderOptions {
@@ -163,6 +167,7 @@ impl RenderOptions {
             format,
             aovs: false,
             all_effects: false,
+            user_stages: None,
         }
     }
 }
@@ -259,6 +264,10 @@ pub enum RenderError {
     AovUnsupported(String),
     #[error("{0}x multisampling is not supported by this device")]
     SamplesUnsupported(u32),
+    #[error(
+        "{0}: per-term images (--aov) need vkshade's own shaders, not a student's (--frag/--vert)"
+    )]
+    AovWithUserShader(String),
 }
 
 /// A pipeline as the renderer keeps it: which stages, and for which attachments.
@@ -271,6 +280,8 @@ struct PipelineKey {
     features: u32,
     /// Samples per pixel.
     samples: u32,
+    /// A student's stages, when they replace this pipeline's.
+    user: Option<StageOverrides>,
 }
 
 impl PipelineKey {
@@ -288,6 +299,9 @@ impl PipelineKey {
             aovs: options.aovs,
             features: features.0,
             samples,
+            user: options
+                .user_stages
+                .filter(|stages| stages.method == object.shading),
         }
     }
 
@@ -305,7 +319,19 @@ impl PipelineKey {
                 RenderError::Gpu(GpuError::BadSpirv(name, "not compiled by build.rs".into()))
             })
         };
-        Ok((pick(vert)?, pick(frag)?))
+        let (mut vertex, mut fragment) = (pick(vert)?, pick(frag)?);
+        if let Some(user) = self.user {
+            if self.aovs {
+                return Err(RenderError::AovWithUserShader(object.to_string()));
+            }
+            if let Some(stage) = user.vertex {
+                vertex = stage.0;
+            }
+            if let Some(stage) = user.fragment {
+                fragment = stage.0;
+            }
+        }
+        Ok((vertex, fragment))
     }
 
     /// The stage files (`shaders/`) of the pipeline, or `None` for a combination that has none.

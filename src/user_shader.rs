@@ -1,0 +1,435 @@
+//! Students' own shaders: GLSL compiled **at run time** with naga against vkshade's frozen shader
+//! interface (`docs/shader-interface.md`), then used in place of a reference stage.
+//!
+//! * Compiled by [`crate::shader_compiler`], the same code build.rs uses, with every `WITH_*`
+//!   switch of `features.glsl` on (the uber shader). Errors read like a compiler's:
+//!   `my.frag:12:5: error: …` with the source line.
+//! * `#include "lighting.glsl"` (or `interface.glsl`, `features.glsl`) is looked for beside the
+//!   student's file first, then among vkshade's own shader sources, embedded in the binary
+//!   ([`BUILTIN_SOURCES`]), so that an installed `vkshade` needs no copy of the repository.
+//! * Before a pipeline is built, [`StageOverrides::new`] checks the stage against the interface
+//!   it will meet: vertex inputs, the varyings between the two stages, the colour output and the
+//!   uniform blocks. A mismatch is an error naming the file, not a validation message.
+//!
+//! A compiled module lives until the process ends (leaked, a few tens of KiB): pipelines refer to
+//! modules as `&'static`, like build.rs's. Compile once, render many scenes with it.
+
+use std::path::{Path, PathBuf};
+
+use crate::gpu::shaders::{CompiledShader, ShaderStage};
+use crate::shader_compiler;
+use crate::shading::ShadingMethod;
+use crate::shading::feature_bits;
+
+/// vkshade's shader headers, embedded: what a student's `#include` finds when the file is not
+/// beside the student's shader.
+pub const BUILTIN_SOURCES: &[(&str, &str)] = &[
+    ("interface.glsl", include_str!("../shaders/interface.glsl")),
+    ("lighting.glsl", include_str!("../shaders/lighting.glsl")),
+    ("features.glsl", include_str!("../shaders/features.glsl")),
+    (
+        "aov_outputs.glsl",
+        include_str!("../shaders/aov_outputs.glsl"),
+    ),
+];
+
+/// Why a student's shader cannot be used.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum UserShaderError {
+    /// The compiler's messages, `file:line:col: error: …` each followed by the source line.
+    #[error("{0}")]
+    Compile(String),
+    /// The shader compiled but does not fit the interface of the pipeline it is put into.
+    #[error("{}: error: {message}", file.display())]
+    Interface { file: PathBuf, message: String },
+}
+
+/// One user-defined input or output of a stage: location, GLSL type, name.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Slot {
+    pub location: u32,
+    pub ty: String,
+    pub name: String,
+}
+
+/// A student's stage, compiled.
+#[derive(Clone, Debug)]
+pub struct UserShader {
+    pub file: PathBuf,
+    pub module: &'static CompiledShader,
+    /// Inputs and outputs with a `location`, sorted by location.
+    pub inputs: Vec<Slot>,
+    pub outputs: Vec<Slot>,
+    /// Uniform, storage and push-constant variables: (set, binding or None for push constants,
+    /// byte size, name).
+    resources: Vec<Resource>,
+}
+
+/// A resource variable: (set, binding), or `None` for push constants; byte size; name.
+type Resource = (Option<(u32, u32)>, u32, String);
+
+impl UserShader {
+    /// Compiles the GLSL stage at `path` (every `WITH_*` switch on).
+    pub fn compile(path: &Path, stage: ShaderStage) -> Result<UserShader, UserShaderError> {
+        let naga_stage = match stage {
+            ShaderStage::Vertex => naga::ShaderStage::Vertex,
+            ShaderStage::Fragment => naga::ShaderStage::Fragment,
+        };
+        let defines: Vec<(String, String)> = feature_bits::DEFINES
+            .iter()
+            .map(|(_, name)| (name.to_string(), "1".to_string()))
+            .collect();
+        let (words, module) =
+            shader_compiler::compile_with(path, naga_stage, &defines, BUILTIN_SOURCES)
+                .map_err(UserShaderError::Compile)?;
+        let interface_error = |message: String| UserShaderError::Interface {
+            file: path.to_path_buf(),
+            message,
+        };
+        let entry = module
+            .entry_points
+            .iter()
+            .find(|e| e.stage == naga_stage && e.name == "main")
+            .ok_or_else(|| interface_error("no main() entry point".into()))?;
+        let mut inputs = Vec::new();
+        for argument in &entry.function.arguments {
+            slots(
+                &module,
+                argument.ty,
+                argument.binding.as_ref(),
+                argument.name.as_deref(),
+                &mut inputs,
+            );
+        }
+        let mut outputs = Vec::new();
+        if let Some(result) = &entry.function.result {
+            slots(
+                &module,
+                result.ty,
+                result.binding.as_ref(),
+                None,
+                &mut outputs,
+            );
+        }
+        inputs.sort_by_key(|s| s.location);
+        outputs.sort_by_key(|s| s.location);
+        let resources = module
+            .global_variables
+            .iter()
+            .filter_map(|(_, g)| {
+                let kind = match g.space {
+                    naga::AddressSpace::Uniform
+                    | naga::AddressSpace::Storage { .. }
+                    | naga::AddressSpace::Handle => {
+                        g.binding.as_ref().map(|b| (b.group, b.binding))
+                    }
+                    naga::AddressSpace::Immediate => None,
+                    _ => return None,
+                };
+                let size = module.types[g.ty].inner.size(module.to_ctx());
+                let name = g
+                    .name
+                    .clone()
+                    .or_else(|| module.types[g.ty].name.clone())
+                    .unwrap_or_default();
+                let kind = if g.space == naga::AddressSpace::Uniform {
+                    kind
+                } else {
+                    // Anything but a uniform block: reported by the check.
+                    Some((u32::MAX, kind.map_or(u32::MAX, |k| k.1)))
+                };
+                Some((kind, size, name))
+            })
+            .collect();
+        let bytes: Vec<u8> = words.iter().flat_map(|w| w.to_le_bytes()).collect();
+        let name = path.file_name().map_or_else(
+            || path.display().to_string(),
+            |n| n.to_string_lossy().into_owned(),
+        );
+        let module: &'static CompiledShader = Box::leak(Box::new(CompiledShader {
+            name: Box::leak(name.into_boxed_str()),
+            stage,
+            features: feature_bits::ALL,
+            relevant: feature_bits::ALL,
+            spirv: Box::leak(bytes.into_boxed_slice()),
+        }));
+        Ok(UserShader {
+            file: path.to_path_buf(),
+            module,
+            inputs,
+            outputs,
+            resources,
+        })
+    }
+
+    fn error(&self, message: String) -> UserShaderError {
+        UserShaderError::Interface {
+            file: self.file.clone(),
+            message,
+        }
+    }
+}
+
+fn type_name(module: &naga::Module, ty: naga::Handle<naga::Type>) -> String {
+    use naga::{ScalarKind, TypeInner, VectorSize};
+    let scalar = |s: naga::Scalar| match (s.kind, s.width) {
+        (ScalarKind::Float, 4) => "float",
+        (ScalarKind::Sint, 4) => "int",
+        (ScalarKind::Uint, 4) => "uint",
+        (ScalarKind::Bool, _) => "bool",
+        _ => "?",
+    };
+    match &module.types[ty].inner {
+        TypeInner::Scalar(s) => scalar(*s).to_string(),
+        TypeInner::Vector { size, scalar: s } => {
+            let n = match size {
+                VectorSize::Bi => 2,
+                VectorSize::Tri => 3,
+                VectorSize::Quad => 4,
+            };
+            let prefix = match scalar(*s) {
+                "float" => "",
+                "int" => "i",
+                "uint" => "u",
+                _ => "b",
+            };
+            format!("{prefix}vec{n}")
+        }
+        other => format!("{other:?}"),
+    }
+}
+
+/// Collects the `location` slots of an entry point argument or result (a struct's members).
+fn slots(
+    module: &naga::Module,
+    ty: naga::Handle<naga::Type>,
+    binding: Option<&naga::Binding>,
+    name: Option<&str>,
+    out: &mut Vec<Slot>,
+) {
+    match binding {
+        Some(naga::Binding::Location { location, .. }) => out.push(Slot {
+            location: *location,
+            ty: type_name(module, ty),
+            name: name.unwrap_or("?").to_string(),
+        }),
+        Some(naga::Binding::BuiltIn(_)) => {}
+        None => {
+            if let naga::TypeInner::Struct { members, .. } = &module.types[ty].inner {
+                for m in members {
+                    slots(module, m.ty, m.binding.as_ref(), m.name.as_deref(), out);
+                }
+            }
+        }
+    }
+}
+
+/// The reference interface of a pipeline (`docs/shader-interface.md`).
+struct Reference {
+    vertex: &'static str,
+    fragment: &'static str,
+    /// What the vertex stage writes for the fragment stage.
+    varyings: &'static [(u32, &'static str, &'static str)],
+}
+
+const VERTEX_INPUTS: &[(u32, &str, &str)] = &[(0, "vec3", "in_position"), (1, "vec3", "in_normal")];
+const FRAGMENT_OUTPUT: (u32, &str, &str) = (0, "vec4", "out_color");
+/// (set, binding, block, std140 size) of the interface's uniform blocks.
+const BLOCKS: &[(u32, u32, &str, u32)] = &[
+    (0, 0, "Frame", 1632),
+    (1, 0, "Object", 144),
+    (1, 1, "Material", 80),
+];
+
+fn reference(method: ShadingMethod) -> Option<Reference> {
+    match method {
+        ShadingMethod::Phong => Some(Reference {
+            vertex: "fragment_lit.vert",
+            fragment: "fragment_lit.frag",
+            varyings: &[(0, "vec3", "v_position"), (1, "vec3", "v_normal")],
+        }),
+        ShadingMethod::Gouraud => Some(Reference {
+            vertex: "vertex_lit.vert",
+            fragment: "vertex_lit.frag",
+            varyings: &[(0, "vec3", "v_shade"), (1, "vec3", "v_back_shade")],
+        }),
+        _ => None,
+    }
+}
+
+/// A stage of vkshade's in a pipeline: identity is the module's address.
+#[derive(Clone, Copy, Debug)]
+pub struct UserStage(pub &'static CompiledShader);
+
+impl PartialEq for UserStage {
+    fn eq(&self, other: &Self) -> bool {
+        std::ptr::eq(self.0, other.0)
+    }
+}
+impl Eq for UserStage {}
+impl std::hash::Hash for UserStage {
+    fn hash<H: std::hash::Hasher>(&self, state: &mut H) {
+        std::ptr::hash(self.0, state)
+    }
+}
+
+/// Students' stages in place of vkshade's, for the objects shaded with `method` (`phong`: the
+/// fragment-lit pipeline, `fragment_lit.vert` + `fragment_lit.frag`; `gouraud`: the vertex-lit
+/// pipeline, `vertex_lit.vert` + `vertex_lit.frag`). A stage left `None` stays vkshade's.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct StageOverrides {
+    pub method: ShadingMethod,
+    pub vertex: Option<UserStage>,
+    pub fragment: Option<UserStage>,
+}
+
+impl StageOverrides {
+    /// Checks `vertex` and `fragment` against the interface of `method`'s pipeline and against
+    /// each other.
+    pub fn new(
+        method: ShadingMethod,
+        vertex: Option<&UserShader>,
+        fragment: Option<&UserShader>,
+    ) -> Result<StageOverrides, UserShaderError> {
+        let reference = reference(method).ok_or_else(|| UserShaderError::Interface {
+            file: vertex
+                .or(fragment)
+                .map(|s| s.file.clone())
+                .unwrap_or_default(),
+            message: format!(
+                "students' shaders replace the stages of the phong or gouraud pipeline, not {}",
+                method.name()
+            ),
+        })?;
+        let describe = |s: &[(u32, &str, &str)]| {
+            s.iter()
+                .map(|(l, t, n)| format!("{t} {n} at location {l}"))
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let reference_varyings: Vec<Slot> = reference
+            .varyings
+            .iter()
+            .map(|&(location, ty, name)| Slot {
+                location,
+                ty: ty.into(),
+                name: name.into(),
+            })
+            .collect();
+        for shader in [vertex, fragment].into_iter().flatten() {
+            check_resources(shader)?;
+        }
+        if let Some(v) = vertex {
+            if v.module.stage != ShaderStage::Vertex {
+                return Err(v.error("this is not a vertex shader".into()));
+            }
+            for input in &v.inputs {
+                let ok = VERTEX_INPUTS
+                    .iter()
+                    .any(|&(l, t, _)| l == input.location && (t == input.ty || input.ty == "vec4"));
+                if !ok {
+                    return Err(v.error(format!(
+                        "input {} {} at location {} is not a vertex attribute vkshade provides ({})",
+                        input.ty,
+                        input.name,
+                        input.location,
+                        describe(VERTEX_INPUTS)
+                    )));
+                }
+            }
+        }
+        if let Some(f) = fragment {
+            if f.module.stage != ShaderStage::Fragment {
+                return Err(f.error("this is not a fragment shader".into()));
+            }
+            let (ty, name) = (FRAGMENT_OUTPUT.1, FRAGMENT_OUTPUT.2);
+            if !f.outputs.iter().any(|o| o.location == 0 && o.ty == ty) {
+                return Err(f.error(format!(
+                    "the shader must write the colour: layout(location = 0) out {ty} {name}"
+                )));
+            }
+        }
+        // The varyings: what the fragment stage reads, the vertex stage must write.
+        let (written, writer) = match vertex {
+            Some(v) => (v.outputs.clone(), v.file.display().to_string()),
+            None => (reference_varyings.clone(), reference.vertex.to_string()),
+        };
+        let (read, reader, reader_file) = match fragment {
+            Some(f) => (f.inputs.clone(), f.file.display().to_string(), Some(f)),
+            None => (
+                reference_varyings.clone(),
+                reference.fragment.to_string(),
+                None,
+            ),
+        };
+        for input in &read {
+            match written.iter().find(|o| o.location == input.location) {
+                Some(o) if o.ty == input.ty => {}
+                found => {
+                    let what = match found {
+                        Some(o) => format!("writes {} {} there", o.ty, o.name),
+                        None => "does not write it".to_string(),
+                    };
+                    let passes = describe(reference.varyings);
+                    let slot =
+                        format!("{} {} at location {}", input.ty, input.name, input.location);
+                    let method = method.name();
+                    return Err(match (reader_file, vertex) {
+                        (Some(f), None) => f.error(format!(
+                            "this shader reads {slot}, but {writer} {what} (the {method} pipeline passes {passes})"
+                        )),
+                        (_, Some(v)) => v.error(format!(
+                            "{reader} reads {slot}, but this shader {what} (the {method} pipeline passes {passes})"
+                        )),
+                        (None, None) => unreachable!("nothing to check without a user stage"),
+                    });
+                }
+            }
+        }
+        Ok(StageOverrides {
+            method,
+            vertex: vertex.map(|v| UserStage(v.module)),
+            fragment: fragment.map(|f| UserStage(f.module)),
+        })
+    }
+
+    /// The stage files these replace (for messages).
+    pub fn replaced(&self) -> Vec<&'static str> {
+        let Some(reference) = reference(self.method) else {
+            return Vec::new();
+        };
+        let mut names = Vec::new();
+        if self.vertex.is_some() {
+            names.push(reference.vertex);
+        }
+        if self.fragment.is_some() {
+            names.push(reference.fragment);
+        }
+        names
+    }
+}
+
+/// Uniform blocks only, at the interface's sets and bindings, no larger than the interface's.
+fn check_resources(shader: &UserShader) -> Result<(), UserShaderError> {
+    for (binding, size, name) in &shader.resources {
+        let Some((set, binding)) = *binding else {
+            return Err(shader.error(format!(
+                "{name}: push constants are not part of vkshade's shader interface"
+            )));
+        };
+        match BLOCKS.iter().find(|b| b.0 == set && b.1 == binding) {
+            Some(&(_, _, _, max)) if *size <= max => {}
+            Some(&(_, _, block, max)) => {
+                return Err(shader.error(format!(
+                    "uniform block {name} at set {set}, binding {binding} is {size} bytes, larger than vkshade's {block} block ({max} bytes): #include \"interface.glsl\" instead of declaring it"
+                )));
+            }
+            None => {
+                return Err(shader.error(format!(
+                    "{name}: only the uniform blocks of interface.glsl exist (Frame at set 0, binding 0; Object and Material at set 1, bindings 0 and 1)"
+                )));
+            }
+        }
+    }
+    Ok(())
+}
