@@ -48,6 +48,13 @@ enum Command {
     /// Measure frame times (median of fence-waited frames after warm-up) and print ratios.
     #[command(after_help = EXIT_CODES)]
     Bench(BenchArgs),
+    /// Validate a scene file completely (syntax, keys, references, mesh files) without a device.
+    #[command(after_help = EXIT_CODES)]
+    Check(CheckArgs),
+    /// Compare two images (PNG or EXR) with the golden-test metrics; exit 0 match, 1 mismatch,
+    /// 2 could not compare.
+    #[command(after_help = DIFF_EXIT_CODES)]
+    Diff(DiffArgs),
     /// Grade a student's shader: render the grading scenes with it and with vkshade's reference,
     /// and compare; exit 0 only when every scene passes.
     #[command(after_help = EXIT_CODES)]
@@ -121,6 +128,9 @@ struct BenchArgs {
     /// Pick the Vulkan device whose name contains this (case-insensitive).
     #[arg(long, value_name = "NAME")]
     device: Option<String>,
+    /// Print the results as JSON.
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -175,7 +185,9 @@ fn main() -> ExitCode {
         Command::Render(args) => render(args),
         Command::Info { device } => info(device.as_deref()),
         Command::Bench(args) => bench(args),
+        Command::Check(args) => check(args),
         Command::Grade(args) => grade(args),
+        Command::Diff(args) => return diff(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -329,6 +341,11 @@ fn bench(args: BenchArgs) -> anyhow::Result<()> {
         frames: args.frames,
     };
     match args.suite {
+        BenchSuite::Variants if args.json => {
+            let rows = vkshade::bench::variants(&mut renderer, &settings)?;
+            check_validation(&device)?;
+            return bench_json(&settings, &device, &rows);
+        }
         BenchSuite::Variants => {
             println!(
                 "Shader variants against the uber shader: {0}x{0}, Phong shading, 8-bit target, median of {1} \
@@ -618,5 +635,243 @@ fn grade(args: GradeArgs) -> anyhow::Result<()> {
     if !args.json {
         println!("all {} scenes pass", results.len());
     }
+    Ok(())
+}
+
+// ---- `vkshade check` --------------------------------------------------------------------
+
+#[derive(clap::Args)]
+struct CheckArgs {
+    /// The scene file (TOML).
+    scene: PathBuf,
+    /// Print the result as JSON (also on failure, on stdout; the exit code is the same).
+    #[arg(long)]
+    json: bool,
+}
+
+/// `Scene::load` reads and validates everything (mesh files included) without a device.
+fn check(args: CheckArgs) -> anyhow::Result<()> {
+    let result = Scene::load(&args.scene);
+    match (result, args.json) {
+        (Ok(scene), false) => {
+            let mut line = format!(
+                "ok: {} object(s), {} light(s)",
+                scene.objects.len(),
+                scene.lights.len()
+            );
+            if scene.warnings.is_empty() {
+                line += ", no warnings";
+            } else {
+                line += &format!(", {} warning(s)", scene.warnings.len());
+            }
+            println!("{line}");
+            for warning in &scene.warnings {
+                println!("warning: {warning}");
+            }
+            Ok(())
+        }
+        (Ok(scene), true) => {
+            let report = serde_json::json!({
+                "ok": true,
+                "scene": args.scene.display().to_string(),
+                "objects": scene.objects.len(),
+                "lights": scene.lights.len(),
+                "warnings": scene.warnings,
+            });
+            println!("{}", serde_json::to_string_pretty(&report)?);
+            Ok(())
+        }
+        (Err(e), false) => Err(e.into()),
+        (Err(e), true) => {
+            let report = serde_json::json!({
+                "ok": false,
+                "scene": args.scene.display().to_string(),
+                "error": e.to_string(),
+            });
+            println!("{}", serde_json::to_string_pretty(&report)?);
+            Err(e.into())
+        }
+    }
+}
+
+// ---- `vkshade diff` ---------------------------------------------------------------------
+
+const DIFF_EXIT_CODES: &str = "\
+Exit codes:
+  0  the images match (within the tolerance)
+  1  they do not
+  2  they could not be compared (unreadable file, different sizes) or a usage error
+
+PNGs are compared in units of the 8-bit sRGB-encoded value, EXRs in linear units; a PNG against
+an EXR compares the EXR sRGB-encoded (clamped to [0, 1]). RGB channels only.";
+
+#[derive(clap::Args)]
+struct DiffArgs {
+    /// The expected image (.png or .exr).
+    expected: PathBuf,
+    /// The actual image (.png or .exr).
+    actual: PathBuf,
+    /// A pixel differs when its largest channel difference exceeds this (default: 2.5/255 for
+    /// PNGs, 0.01 for EXRs, as the golden tests).
+    #[arg(long, value_name = "T")]
+    threshold: Option<f64>,
+    /// At most this share of the pixels may differ (default 0.005).
+    #[arg(long, value_name = "FRACTION")]
+    max_over: Option<f64>,
+    /// The mean channel difference may be at most this (default: 0.5/255 for PNGs, 1e-3 for EXRs).
+    #[arg(long, value_name = "M")]
+    max_mean: Option<f64>,
+    /// Also fail when the SSIM of the luminances is below this (1 = identical).
+    #[arg(long, value_name = "S")]
+    min_ssim: Option<f64>,
+    /// Write a heatmap of the differences (black = equal, white = 10 × the threshold).
+    #[arg(long, value_name = "FILE.png")]
+    heatmap: Option<PathBuf>,
+    /// Print the figures as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Reads a PNG (as encoded units in [0, 1]) or an EXR (linear); `true` for a PNG.
+fn read_image(path: &Path) -> anyhow::Result<(vkshade::image::FloatImage, bool)> {
+    match output_format(path) {
+        Some(TargetFormat::Srgb8) => Ok((vkshade::image::read_png(path)?.to_unit_float(), true)),
+        Some(TargetFormat::Float32) => Ok((vkshade::image::read_exr(path)?, false)),
+        None => bail!("{}: not a .png or .exr file", path.display()),
+    }
+}
+
+fn srgb_encoded(image: &vkshade::image::FloatImage) -> vkshade::image::FloatImage {
+    let encode = |c: f32| vkshade::image::srgb_encode(f64::from(c)) as f32;
+    vkshade::image::FloatImage {
+        width: image.width,
+        height: image.height,
+        pixels: image
+            .pixels
+            .iter()
+            .map(|p| [encode(p[0]), encode(p[1]), encode(p[2]), p[3]])
+            .collect(),
+    }
+}
+
+fn diff(args: DiffArgs) -> ExitCode {
+    match diff_images(&args) {
+        Ok(true) => ExitCode::SUCCESS,
+        Ok(false) => ExitCode::from(1),
+        Err(error) => {
+            let message: Vec<String> = error.chain().map(|e| e.to_string()).collect();
+            let message = message.join(": ");
+            if args.json {
+                println!(
+                    "{}",
+                    serde_json::json!({ "verdict": "error", "error": message })
+                );
+            }
+            eprintln!("vkshade: error: {message}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+/// Whether the images match; an error when they cannot be compared.
+fn diff_images(args: &DiffArgs) -> anyhow::Result<bool> {
+    use vkshade::image::compare::{self, Tolerance};
+    let (expected, expected_png) = read_image(&args.expected)?;
+    let (actual, actual_png) = read_image(&args.actual)?;
+    let png = expected_png || actual_png;
+    let (expected, actual) = match (expected_png, actual_png) {
+        (true, false) => (expected, srgb_encoded(&actual)),
+        (false, true) => (srgb_encoded(&expected), actual),
+        _ => (expected, actual),
+    };
+    let base = if png {
+        Tolerance::SRGB8
+    } else {
+        Tolerance::FLOAT
+    };
+    let tolerance = Tolerance {
+        threshold: args.threshold.unwrap_or(base.threshold),
+        max_over_fraction: args.max_over.unwrap_or(base.max_over_fraction),
+        max_mean_abs: args.max_mean.unwrap_or(base.max_mean_abs),
+    };
+    for (name, value) in [
+        ("--threshold", tolerance.threshold),
+        ("--max-over", tolerance.max_over_fraction),
+        ("--max-mean", tolerance.max_mean_abs),
+    ] {
+        if !(value.is_finite() && value >= 0.0) {
+            bail!("{name} must be a finite number ≥ 0, not {value}");
+        }
+    }
+    let stats = compare::compare(&expected, &actual, tolerance.threshold, |_, _| true)?;
+    let ssim = compare::ssim(&expected, &actual)?;
+    let matches = tolerance.accepts(&stats) && args.min_ssim.is_none_or(|min| ssim >= min);
+    if let Some(path) = &args.heatmap {
+        let scale = if tolerance.threshold > 0.0 {
+            10.0 * tolerance.threshold
+        } else {
+            0.1
+        };
+        write_png(path, &compare::heatmap(&expected, &actual, scale)?, &[])?;
+    }
+    let verdict = if matches { "match" } else { "mismatch" };
+    if args.json {
+        let report = serde_json::json!({
+            "verdict": verdict,
+            "expected": args.expected.display().to_string(),
+            "actual": args.actual.display().to_string(),
+            "units": if png { "srgb-encoded" } else { "linear" },
+            "pixels": stats.pixels,
+            "mean_abs": stats.mean_abs,
+            "rmse": stats.rmse,
+            "max_abs": stats.max_abs,
+            "worst": [stats.worst.0, stats.worst.1],
+            "over_threshold": stats.over_threshold,
+            "over_fraction": stats.over_fraction(),
+            "ssim": ssim,
+            "tolerance": {
+                "threshold": tolerance.threshold,
+                "max_over_fraction": tolerance.max_over_fraction,
+                "max_mean_abs": tolerance.max_mean_abs,
+                "min_ssim": args.min_ssim,
+            },
+            "heatmap": args.heatmap.as_ref().map(|p| p.display().to_string()),
+        });
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        println!("{verdict}: {stats}, SSIM {ssim:.5}");
+    }
+    Ok(matches)
+}
+
+// ---- `vkshade bench --json` -------------------------------------------------------------
+
+fn bench_json(
+    settings: &vkshade::bench::BenchSettings,
+    device: &Device,
+    rows: &[vkshade::bench::VariantRow],
+) -> anyhow::Result<()> {
+    let rows: Vec<serde_json::Value> = rows
+        .iter()
+        .map(|row| {
+            serde_json::json!({
+                "scene": row.scene,
+                "triangles": row.triangles,
+                "specialized_ms": row.specialized_ms,
+                "all_effects_ms": row.all_effects_ms,
+                "ratio": row.ratio(),
+            })
+        })
+        .collect();
+    let report = serde_json::json!({
+        "suite": "variants",
+        "device": device.description(),
+        "size": settings.size,
+        "segments": settings.segments,
+        "frames": settings.frames,
+        "warmup": settings.warmup,
+        "rows": rows,
+    });
+    println!("{}", serde_json::to_string_pretty(&report)?);
     Ok(())
 }

@@ -174,6 +174,89 @@ pub fn heatmap(
     })
 }
 
+/// The structural similarity index (SSIM, Wang et al. 2004) of the Rec. 709 luminance of `a` and
+/// `b`: the mean over every pixel of the local SSIM in an 11 × 11 Gaussian window (σ = 1.5,
+/// edges clamped), with the usual constants C1 = (0.01 L)², C2 = (0.03 L)² for a range L = 1.
+/// 1 means identical structure; it is a perceptual companion to the per-channel figures above,
+/// meant for images in [0, 1] (8-bit PNGs, or tone-mapped floats). NaN counts as 0.
+pub fn ssim(a: &FloatImage, b: &FloatImage) -> Result<f64, SizeMismatch> {
+    if (a.width, a.height) != (b.width, b.height) {
+        return Err(SizeMismatch(a.width, a.height, b.width, b.height));
+    }
+    let (w, h) = (a.width as usize, a.height as usize);
+    if w == 0 || h == 0 {
+        return Ok(1.0);
+    }
+    let luminance = |image: &FloatImage| -> Vec<f64> {
+        image
+            .pixels
+            .iter()
+            .map(|p| {
+                let y =
+                    0.2126 * f64::from(p[0]) + 0.7152 * f64::from(p[1]) + 0.0722 * f64::from(p[2]);
+                if y.is_finite() { y } else { 0.0 }
+            })
+            .collect()
+    };
+    let (la, lb) = (luminance(a), luminance(b));
+    let kernel: Vec<f64> = {
+        let k: Vec<f64> = (-5i32..=5)
+            .map(|i| (-f64::from(i * i) / (2.0 * 1.5 * 1.5)).exp())
+            .collect();
+        let sum: f64 = k.iter().sum();
+        k.iter().map(|v| v / sum).collect()
+    };
+    // Separable Gaussian blur with clamped edges.
+    let blur = |values: &[f64]| -> Vec<f64> {
+        let mut rows = vec![0.0; w * h];
+        for y in 0..h {
+            for x in 0..w {
+                rows[y * w + x] = kernel
+                    .iter()
+                    .enumerate()
+                    .map(|(i, k)| {
+                        let xi = (x as i64 + i as i64 - 5).clamp(0, w as i64 - 1) as usize;
+                        k * values[y * w + xi]
+                    })
+                    .sum();
+            }
+        }
+        let mut out = vec![0.0; w * h];
+        for y in 0..h {
+            for x in 0..w {
+                out[y * w + x] = kernel
+                    .iter()
+                    .enumerate()
+                    .map(|(i, k)| {
+                        let yi = (y as i64 + i as i64 - 5).clamp(0, h as i64 - 1) as usize;
+                        k * rows[yi * w + x]
+                    })
+                    .sum();
+            }
+        }
+        out
+    };
+    let product =
+        |p: &[f64], q: &[f64]| -> Vec<f64> { p.iter().zip(q).map(|(x, y)| x * y).collect() };
+    let (mu_a, mu_b) = (blur(&la), blur(&lb));
+    let (aa, bb, ab) = (
+        blur(&product(&la, &la)),
+        blur(&product(&lb, &lb)),
+        blur(&product(&la, &lb)),
+    );
+    let (c1, c2) = (0.01f64.powi(2), 0.03f64.powi(2));
+    let total: f64 = (0..w * h)
+        .map(|i| {
+            let (ma, mb) = (mu_a[i], mu_b[i]);
+            let va = aa[i] - ma * ma;
+            let vb = bb[i] - mb * mb;
+            let cov = ab[i] - ma * mb;
+            ((2.0 * ma * mb + c1) * (2.0 * cov + c2)) / ((ma * ma + mb * mb + c1) * (va + vb + c2))
+        })
+        .sum();
+    Ok(total / (w * h) as f64)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -239,5 +322,28 @@ mod tests {
         let h = heatmap(&image(&[0.0, 0.0]), &image(&[0.0, 2.0]), 1.0).unwrap();
         assert_eq!(h.pixels[0], [0, 0, 0, 255]);
         assert_eq!(h.pixels[1], [255, 255, 255, 255]);
+    }
+    #[test]
+    fn ssim_is_one_for_equal_images_and_drops_with_noise() {
+        let a = FloatImage {
+            width: 16,
+            height: 16,
+            pixels: (0..256)
+                .map(|i| {
+                    let v = (i % 16) as f32 / 16.0;
+                    [v, v, v, 1.0]
+                })
+                .collect(),
+        };
+        assert!((ssim(&a, &a).unwrap() - 1.0).abs() < 1e-12);
+        let mut b = a.clone();
+        for (i, p) in b.pixels.iter_mut().enumerate() {
+            if i % 3 == 0 {
+                *p = [1.0 - p[0], 1.0 - p[1], 1.0 - p[2], 1.0];
+            }
+        }
+        let s = ssim(&a, &b).unwrap();
+        assert!(s < 0.9, "{s}");
+        assert!(ssim(&a, &image(&[0.0])).is_err());
     }
 }

@@ -1,0 +1,266 @@
+//! The tools for CI users: `vkshade diff`, `vkshade check` and `--json` (also on `bench`), as a
+//! CI step meets them: exit codes, one-line verdicts and errors, machine-readable output.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use common::{LAVAPIPE_ICD, repo_path};
+use vkshade::image::{FloatImage, Srgb8Image, write_exr, write_png};
+
+fn vkshade() -> Command {
+    let mut command = Command::new(env!("CARGO_BIN_EXE_vkshade"));
+    command
+        .env("VK_ICD_FILENAMES", LAVAPIPE_ICD)
+        .env("VKSHADE_VALIDATION", "1");
+    command
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+fn gradient(width: u32, height: u32, spot: Option<(u32, u32, u8)>) -> Srgb8Image {
+    let mut pixels = Vec::new();
+    for y in 0..height {
+        for x in 0..width {
+            let v = ((x + y) * 4) as u8;
+            pixels.push([v, v / 2, 255 - v, 255]);
+        }
+    }
+    let mut image = Srgb8Image {
+        width,
+        height,
+        pixels,
+    };
+    if let Some((x, y, v)) = spot {
+        image.pixels[(y * width + x) as usize] = [v, v, v, 255];
+    }
+    image
+}
+
+fn png(dir: &Path, name: &str, image: &Srgb8Image) -> PathBuf {
+    let path = dir.join(name);
+    write_png(&path, image, &[]).unwrap();
+    path
+}
+
+fn diff(args: &[&Path], extra: &[&str]) -> Output {
+    vkshade()
+        .arg("diff")
+        .args(args)
+        .args(extra)
+        .output()
+        .unwrap()
+}
+
+#[test]
+fn diff_of_equal_images_is_a_match() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = png(dir.path(), "a.png", &gradient(32, 24, None));
+    let b = png(dir.path(), "b.png", &gradient(32, 24, None));
+    let out = diff(&[&a, &b], &[]);
+    let stdout = text(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{stdout}{}", text(&out.stderr));
+    assert_eq!(stdout.lines().count(), 1, "one-line verdict: {stdout}");
+    assert!(stdout.starts_with("match: mean |Δ| 0.000e0"), "{stdout}");
+    assert!(stdout.contains("SSIM 1.00000"), "{stdout}");
+}
+
+#[test]
+fn diff_of_different_images_is_a_mismatch_with_figures_and_a_heatmap() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = png(dir.path(), "a.png", &gradient(16, 12, None));
+    let b = png(dir.path(), "b.png", &gradient(16, 12, Some((5, 7, 0))));
+    let heatmap = dir.path().join("heat.png");
+    let out = diff(&[&a, &b], &["--heatmap", heatmap.to_str().unwrap()]);
+    let stdout = text(&out.stdout);
+    // One pixel of 192 is 0.52 %: more than the 0.5 % the golden tests allow.
+    assert_eq!(out.status.code(), Some(1), "{stdout}{}", text(&out.stderr));
+    assert!(stdout.starts_with("mismatch: "), "{stdout}");
+    assert!(stdout.contains("at (5, 7)"), "the worst pixel: {stdout}");
+    assert!(stdout.contains("1 of 192 pixels"), "{stdout}");
+    let map = vkshade::image::read_png(&heatmap).unwrap();
+    assert_eq!(map.at(5, 7), [255, 255, 255, 255]);
+    assert_eq!(map.at(0, 0), [0, 0, 0, 255]);
+    // A looser tolerance accepts it; a required SSIM can still refuse it.
+    let loose = ["--max-over", "0.01", "--max-mean", "0.01"];
+    assert_eq!(diff(&[&a, &b], &loose).status.code(), Some(0));
+    let strict = [
+        "--max-over",
+        "0.01",
+        "--max-mean",
+        "0.01",
+        "--min-ssim",
+        "0.99999",
+    ];
+    assert_eq!(diff(&[&a, &b], &strict).status.code(), Some(1));
+    // --json: the same figures, machine-readable.
+    let out = diff(&[&a, &b], &["--json"]);
+    assert_eq!(out.status.code(), Some(1));
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(report["verdict"], "mismatch");
+    assert_eq!(report["worst"], serde_json::json!([5, 7]));
+    assert_eq!(report["over_threshold"], 1);
+    assert_eq!(report["units"], "srgb-encoded");
+    assert!(report["ssim"].as_f64().unwrap() < 1.0);
+    assert!((report["tolerance"]["threshold"].as_f64().unwrap() - 2.5 / 255.0).abs() < 1e-12);
+}
+
+#[test]
+fn diff_compares_exr_in_linear_units_and_mixed_inputs_encoded() {
+    let dir = tempfile::tempdir().unwrap();
+    let float = |v: f32| FloatImage {
+        width: 8,
+        height: 8,
+        pixels: vec![[v, v, v, 1.0]; 64],
+    };
+    let a = dir.path().join("a.exr");
+    let b = dir.path().join("b.exr");
+    write_exr(&a, &float(0.5)).unwrap();
+    write_exr(&b, &float(0.5005)).unwrap();
+    let out = diff(&[&a, &b], &["--json"]);
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(report["units"], "linear");
+    assert!((report["max_abs"].as_f64().unwrap() - 5e-4).abs() < 1e-6);
+    // 0.5 linear is 188/255 encoded: a PNG of that matches the EXR.
+    let p = png(
+        dir.path(),
+        "a.png",
+        &Srgb8Image {
+            width: 8,
+            height: 8,
+            pixels: vec![[188, 188, 188, 255]; 64],
+        },
+    );
+    assert_eq!(diff(&[&p, &a], &[]).status.code(), Some(0));
+}
+
+#[test]
+fn diff_that_cannot_compare_exits_2_with_one_line_and_writes_no_heatmap() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = png(dir.path(), "a.png", &gradient(32, 24, None));
+    let small = png(dir.path(), "small.png", &gradient(16, 24, None));
+    let garbage = dir.path().join("garbage.png");
+    std::fs::write(&garbage, b"not a png").unwrap();
+    let heatmap = dir.path().join("heat.png");
+    let cases: [(&Path, &str); 4] = [
+        (&small, "the images differ in size: 32x24 against 16x24"),
+        (&garbage, "garbage.png"),
+        (&dir.path().join("missing.png"), "missing.png"),
+        (&dir.path().join("a.txt"), "not a .png or .exr file"),
+    ];
+    for (other, expected) in cases {
+        let out = diff(&[&a, other], &["--heatmap", heatmap.to_str().unwrap()]);
+        let stderr = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{stderr}");
+        assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+        assert!(stderr.starts_with("vkshade: error: "), "{stderr}");
+        assert!(stderr.contains(expected), "{expected}: {stderr}");
+        assert!(!heatmap.exists());
+    }
+    let out = diff(&[&a, &small], &["--json"]);
+    assert_eq!(out.status.code(), Some(2));
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(report["verdict"], "error");
+    // A bad number is refused too.
+    assert_eq!(
+        diff(&[&a, &a], &["--threshold", "nan"]).status.code(),
+        Some(2)
+    );
+}
+
+#[test]
+fn check_validates_a_scene_without_a_device() {
+    // No Vulkan driver at all: check still works.
+    let no_vulkan = |command: &mut Command| {
+        command.env("VK_ICD_FILENAMES", "/nonexistent/icd.json");
+    };
+    let mut command = vkshade();
+    no_vulkan(&mut command);
+    let out = command
+        .arg("check")
+        .arg(repo_path("scenes/sphere.toml"))
+        .output()
+        .unwrap();
+    let stdout = text(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{stdout}{}", text(&out.stderr));
+    assert!(
+        stdout.starts_with("ok: 1 object(s), 2 light(s), 1 warning(s)"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("warning: "), "{stdout}");
+    let mut command = vkshade();
+    no_vulkan(&mut command);
+    let out = command
+        .arg("check")
+        .arg(repo_path("scenes/meshes.toml"))
+        .arg("--json")
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(report["ok"], true);
+    assert!(report["objects"].as_u64().unwrap() > 1);
+    assert!(report["warnings"].is_array());
+}
+
+#[test]
+fn check_fails_a_bad_scene_with_one_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("bad.toml");
+    std::fs::write(&scene, "[[objects]]\nmesh = { obj = \"missing.obj\" }\n").unwrap();
+    let out = vkshade().arg("check").arg(&scene).output().unwrap();
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
+    assert!(
+        stderr.starts_with("vkshade: error: ") && stderr.contains("bad.toml"),
+        "{stderr}"
+    );
+    assert!(stderr.contains("missing.obj"), "{stderr}");
+    std::fs::write(&scene, "[camera]\neye = [0.0, 0.0]\n").unwrap();
+    let out = vkshade()
+        .arg("check")
+        .arg(&scene)
+        .arg("--json")
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(report["ok"], false);
+    assert!(
+        report["error"].as_str().unwrap().contains("bad.toml:2:"),
+        "{report}"
+    );
+}
+
+#[test]
+fn bench_json_is_machine_readable() {
+    let out = vkshade()
+        .args([
+            "bench",
+            "--size",
+            "16",
+            "--segments",
+            "8",
+            "--frames",
+            "1",
+            "--warmup",
+            "0",
+            "--json",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(report["suite"], "variants");
+    let rows = report["rows"].as_array().unwrap();
+    assert_eq!(rows.len(), 2);
+    for row in rows {
+        assert!(row["specialized_ms"].as_f64().unwrap() > 0.0, "{row}");
+        assert!(row["ratio"].as_f64().unwrap() > 0.0, "{row}");
+    }
+}
