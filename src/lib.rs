@@ -1,4 +1,43 @@
 //! vkshade: an offscreen Vulkan renderer of classic shading, as the course notes teach it.
+//!
+//! # Rendering from another crate's tests
+//!
+//! [`render_scene`] opens a Vulkan device once per process (a GPU if there is one, else
+//! lavapipe; `VKSHADE_VALIDATION=1` turns the validation layer on) and renders a scene into a
+//! linear float image in memory; [`image::compare`] holds the metrics and tolerances vkshade's
+//! own golden tests use. Load a scene with [`scene::Scene::load`], or write one in code:
+//!
+//! ```
+//! use vkshade::image::compare::{Tolerance, compare};
+//! use vkshade::scene::Scene;
+//!
+//! let scene = Scene::from_toml(
+//!     r#"
+//!     [image]
+//!     width = 32
+//!     height = 32
+//!     [[lights]]
+//!     kind = "directional"
+//!     direction = [-1.0, -1.0, -1.0]
+//!     [[objects]]
+//!     mesh = { sphere = { segments = 24 } }
+//!     "#,
+//!     "inline.toml",
+//! )?;
+//! let image = vkshade::render_scene(&scene)?;
+//! assert_eq!((image.width, image.height), (32, 32));
+//! assert!(image.at(16, 16)[0] > 0.1, "the lit sphere covers the centre");
+//!
+//! // A golden would come from a file: vkshade::image::read_exr("tests/golden/x.exr")?
+//! let golden = vkshade::render_scene(&scene)?;
+//! let stats = compare(&golden, &image, Tolerance::FLOAT.threshold, |_, _| true)?;
+//! assert!(Tolerance::FLOAT.accepts(&stats), "{stats}");
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
+//!
+//! For more control (8-bit targets, per-term images, a chosen device, students' shaders) use
+//! [`gpu::Device::open`] and [`render::Renderer`] directly, as [`render_scene`] does.
+
 pub mod bench;
 pub mod gpu;
 pub mod grade;
@@ -9,3 +48,31 @@ pub mod scene;
 pub mod shader_compiler;
 pub mod shading;
 pub mod user_shader;
+
+use std::sync::Mutex;
+
+/// Why [`render_scene`] failed.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    #[error(transparent)]
+    Gpu(#[from] gpu::GpuError),
+    #[error(transparent)]
+    Render(#[from] render::RenderError),
+}
+
+/// Renders `scene` into a linear float image (`R32G32B32A32_SFLOAT`, RGBA, row 0 at the top) with
+/// vkshade's own shaders, on a device opened at the first call and kept for the process
+/// (calls from several threads take turns). A device that cannot be opened is an error each call.
+pub fn render_scene(scene: &scene::Scene) -> Result<image::FloatImage, Error> {
+    static RENDERER: Mutex<Option<render::Renderer>> = Mutex::new(None);
+    // A panic while rendering leaves the renderer usable.
+    let mut guard = RENDERER.lock().unwrap_or_else(|e| e.into_inner());
+    let renderer = match &mut *guard {
+        Some(renderer) => renderer,
+        empty => {
+            let device = gpu::Device::open(&gpu::InstanceOptions::from_env(), None)?;
+            empty.insert(render::Renderer::new(&device)?)
+        }
+    };
+    Ok(renderer.render_float(scene)?)
+}
