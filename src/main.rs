@@ -8,7 +8,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 
 use vkshade::batch::png_text;
 use vkshade::gpu::{Device, Instance, InstanceOptions, list_devices, vk};
-use vkshade::image::{PngCompression, Rendered, write_exr, write_png_with};
+use vkshade::image::{PngCompression, Rendered, write_exr, write_png, write_png_with};
 use vkshade::render::{Aov, RenderOptions, Renderer, TargetFormat, explain};
 use vkshade::scene::Scene;
 use vkshade::shading::ShadingMethod;
@@ -52,6 +52,17 @@ enum Command {
     /// Render a turntable: the camera orbits its target, one PNG per frame, with a progress bar.
     #[command(after_help = EXIT_CODES)]
     Turntable(TurntableArgs),
+    /// Validate a scene file completely (syntax, keys, references, mesh files) without a device.
+    #[command(after_help = EXIT_CODES)]
+    Check(CheckArgs),
+    /// Compare two images (PNG or EXR) with the golden-test metrics; exit 0 match, 1 mismatch,
+    /// 2 could not compare.
+    #[command(after_help = DIFF_EXIT_CODES)]
+    Diff(DiffArgs),
+    /// Grade a student's shader: render the grading scenes with it and with vkshade's reference,
+    /// and compare; exit 0 only when every scene passes.
+    #[command(after_help = EXIT_CODES)]
+    Grade(GradeArgs),
     /// List the Vulkan devices, which one vkshade uses, and its key limits.
     #[command(after_help = EXIT_CODES)]
     Info {
@@ -102,6 +113,8 @@ struct RenderArgs {
     /// Print nothing but errors (no warnings, no progress).
     #[arg(short, long)]
     quiet: bool,
+    #[command(flatten)]
+    student: StudentShaderArgs,
 }
 
 #[derive(clap::Args)]
@@ -177,6 +190,9 @@ struct BenchArgs {
     /// Pick the Vulkan device whose name contains this (case-insensitive).
     #[arg(long, value_name = "NAME")]
     device: Option<String>,
+    /// Print the results as JSON.
+    #[arg(long)]
+    json: bool,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -242,6 +258,9 @@ fn main() -> ExitCode {
         Command::Info { device } => info(device.as_deref()),
         Command::Bench(args) => bench(args),
         Command::Turntable(args) => turntable(args),
+        Command::Check(args) => check(args),
+        Command::Grade(args) => grade(args),
+        Command::Diff(args) => return diff(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
@@ -322,6 +341,7 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
         format,
         aovs: !aovs.is_empty(),
         all_effects: args.all_effects,
+        user_stages: student_stages(&args.student, &mut scene)?,
     };
     if args.explain {
         for line in explain(&scene, options) {
@@ -516,6 +536,14 @@ fn bench(args: BenchArgs) -> anyhow::Result<()> {
         warmup: args.warmup,
         frames: args.frames,
     };
+    if args.json {
+        if !matches!(args.suite, BenchSuite::Variants) {
+            usage_error("--json is available for `bench variants`");
+        }
+        let rows = vkshade::bench::variants(&mut renderer, &settings)?;
+        check_validation(&device)?;
+        return bench_json(&settings, &device, &rows);
+    }
     let suites: Vec<BenchSuite> = match args.suite {
         BenchSuite::All => vec![
             BenchSuite::Frames,
@@ -837,5 +865,426 @@ fn info(wanted: Option<&str>) -> anyhow::Result<()> {
             "off (set VKSHADE_VALIDATION=1 to enable)"
         }
     );
+    Ok(())
+}
+
+// ---- Students' shaders: `render --frag/--vert` and `vkshade grade` -------------------------
+
+/// `--frag` / `--vert`: a student's stages in place of vkshade's.
+#[derive(clap::Args)]
+struct StudentShaderArgs {
+    /// Your fragment shader (GLSL), compiled at run time against docs/shader-interface.md. It
+    /// replaces fragment_lit.frag, and every object is drawn with Phong shading (fragment-lit).
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["shading", "aov"])]
+    frag: Option<PathBuf>,
+    /// Your vertex shader (GLSL). With --frag it replaces fragment_lit.vert (Phong shading);
+    /// alone it replaces vertex_lit.vert and every object is drawn with Gouraud shading.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["shading", "aov"])]
+    vert: Option<PathBuf>,
+}
+
+/// Compiles the student's stages, prints compiler errors as a compiler does (`file:line:col:
+/// error: …` and the source line), and forces every object of `scene` to their method.
+fn student_stages(
+    args: &StudentShaderArgs,
+    scene: &mut Scene,
+) -> anyhow::Result<Option<vkshade::user_shader::StageOverrides>> {
+    let Some(stages) = compile_student(args.vert.as_deref(), args.frag.as_deref())? else {
+        return Ok(None);
+    };
+    scene.override_with(Some(stages.method), None, None);
+    Ok(Some(stages))
+}
+
+/// `--frag` (and `--vert`): Phong shading; `--vert` alone: Gouraud shading.
+fn compile_student(
+    vert: Option<&Path>,
+    frag: Option<&Path>,
+) -> anyhow::Result<Option<vkshade::user_shader::StageOverrides>> {
+    use vkshade::gpu::shaders::ShaderStage;
+    use vkshade::user_shader::{StageOverrides, UserShader, UserShaderError};
+    if vert.is_none() && frag.is_none() {
+        return Ok(None);
+    }
+    let compile = |path: &Path, stage| {
+        UserShader::compile(path, stage).map_err(|e| match e {
+            UserShaderError::Compile(message) => {
+                eprintln!("{message}");
+                anyhow::anyhow!("{}: the shader did not compile", path.display())
+            }
+            other => anyhow::anyhow!("{other}"),
+        })
+    };
+    let vertex = vert.map(|p| compile(p, ShaderStage::Vertex)).transpose()?;
+    let fragment = frag
+        .map(|p| compile(p, ShaderStage::Fragment))
+        .transpose()?;
+    let method = if fragment.is_some() {
+        ShadingMethod::Phong
+    } else {
+        ShadingMethod::Gouraud
+    };
+    // An interface error already names the file: no "vkshade: error: file: error:" twice.
+    let stages = StageOverrides::new(method, vertex.as_ref(), fragment.as_ref())
+        .map_err(|e| anyhow::anyhow!("{}", e.to_string().replacen(": error: ", ": ", 1)))?;
+    Ok(Some(stages))
+}
+
+#[derive(clap::Args)]
+#[command(group(clap::ArgGroup::new("stages").required(true).multiple(true).args(["frag", "vert"])))]
+struct GradeArgs {
+    /// Your fragment shader: graded against fragment_lit.frag (Phong shading).
+    #[arg(long, value_name = "FILE")]
+    frag: Option<PathBuf>,
+    /// Your vertex shader: with --frag against fragment_lit.vert; alone against vertex_lit.vert
+    /// (Gouraud shading).
+    #[arg(long, value_name = "FILE")]
+    vert: Option<PathBuf>,
+    /// Grade on the *.toml scenes of this folder instead of the built-in ones (scenes/grade/).
+    #[arg(long, value_name = "DIR")]
+    scenes: Option<PathBuf>,
+    /// Where the difference heatmaps of failing scenes go (created when needed).
+    #[arg(long, value_name = "DIR", default_value = "grade-out")]
+    out: PathBuf,
+    /// Pick the Vulkan device whose name contains this (case-insensitive).
+    #[arg(long, value_name = "NAME")]
+    device: Option<String>,
+    /// Print the results as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+fn grade(args: GradeArgs) -> anyhow::Result<()> {
+    use vkshade::grade::{self as g, HEATMAP_SCALE, PASS_MAX_ABS, PASS_RMSE};
+    let stages = compile_student(args.vert.as_deref(), args.frag.as_deref())?
+        .context("name a shader with --frag or --vert")?;
+    let scenes = match &args.scenes {
+        Some(dir) => g::scenes_in(dir)?,
+        None => g::builtin_scenes(),
+    };
+    let device = open_device(args.device.as_deref())?;
+    let mut renderer = Renderer::new(&device)?;
+    let mut results = Vec::new();
+    for scene in &scenes {
+        let result = g::grade(&mut renderer, scene, stages)
+            .with_context(|| format!("grading scene {}", scene.name))?;
+        let heatmap = if result.passed {
+            None
+        } else {
+            std::fs::create_dir_all(&args.out)
+                .with_context(|| format!("{}: cannot create the folder", args.out.display()))?;
+            let path = args.out.join(format!("{}-difference.png", result.name));
+            let image =
+                vkshade::image::compare::heatmap(&result.expected, &result.actual, HEATMAP_SCALE)?;
+            write_png(&path, &image, &[])?;
+            Some(path)
+        };
+        results.push((result, heatmap));
+    }
+    check_validation(&device)?;
+    let failed = results.iter().filter(|(r, _)| !r.passed).count();
+    let replaced = stages.replaced().join(" + ");
+    if args.json {
+        let scenes: Vec<serde_json::Value> = results
+            .iter()
+            .map(|(r, heatmap)| {
+                serde_json::json!({
+                    "scene": r.name,
+                    "tests": r.description,
+                    "passed": r.passed,
+                    "rmse": r.stats.rmse,
+                    "max_abs": r.stats.max_abs,
+                    "mean_abs": r.stats.mean_abs,
+                    "worst": [r.stats.worst.0, r.stats.worst.1],
+                    "expected_at_worst": r.expected_at_worst,
+                    "actual_at_worst": r.actual_at_worst,
+                    "heatmap": heatmap.as_ref().map(|p| p.display().to_string()),
+                })
+            })
+            .collect();
+        let report = serde_json::json!({
+            "passed": failed == 0,
+            "method": stages.method.name(),
+            "replaces": stages.replaced(),
+            "tolerance": { "max_abs": PASS_MAX_ABS, "rmse": PASS_RMSE },
+            "scenes": scenes,
+        });
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        println!(
+            "Grading against {replaced} ({} shading); a scene passes with max |Δ| ≤ {PASS_MAX_ABS:e} and RMSE ≤ {PASS_RMSE:e} (linear float)",
+            stages.method.name()
+        );
+        for (r, heatmap) in &results {
+            let figures = format!(
+                "RMSE {:.2e}, max |Δ| {:.2e} at ({}, {})",
+                r.stats.rmse, r.stats.max_abs, r.stats.worst.0, r.stats.worst.1
+            );
+            if r.passed {
+                println!("PASS {}: {figures}", r.name);
+            } else {
+                let rgb = |c: [f32; 3]| format!("({:.4}, {:.4}, {:.4})", c[0], c[1], c[2]);
+                println!(
+                    "FAIL {}: {figures}: reference {}, yours {}",
+                    r.name,
+                    rgb(r.expected_at_worst),
+                    rgb(r.actual_at_worst)
+                );
+                if !r.description.is_empty() {
+                    println!("     this scene tests: {}", r.description);
+                }
+                if let Some(path) = heatmap {
+                    println!(
+                        "     difference: {} (white = {HEATMAP_SCALE} off)",
+                        path.display()
+                    );
+                }
+            }
+        }
+    }
+    if failed > 0 {
+        bail!("{failed} of {} scene(s) failed", results.len());
+    }
+    if !args.json {
+        println!("all {} scenes pass", results.len());
+    }
+    Ok(())
+}
+
+// ---- `vkshade check` --------------------------------------------------------------------
+
+#[derive(clap::Args)]
+struct CheckArgs {
+    /// The scene file (TOML).
+    scene: PathBuf,
+    /// Print the result as JSON (also on failure, on stdout; the exit code is the same).
+    #[arg(long)]
+    json: bool,
+}
+
+/// `Scene::load` reads and validates everything (mesh files included) without a device.
+fn check(args: CheckArgs) -> anyhow::Result<()> {
+    let result = Scene::load(&args.scene);
+    match (result, args.json) {
+        (Ok(scene), false) => {
+            let mut line = format!(
+                "ok: {} object(s), {} light(s)",
+                scene.objects.len(),
+                scene.lights.len()
+            );
+            if scene.warnings.is_empty() {
+                line += ", no warnings";
+            } else {
+                line += &format!(", {} warning(s)", scene.warnings.len());
+            }
+            println!("{line}");
+            for warning in &scene.warnings {
+                println!("warning: {warning}");
+            }
+            Ok(())
+        }
+        (Ok(scene), true) => {
+            let report = serde_json::json!({
+                "ok": true,
+                "scene": args.scene.display().to_string(),
+                "objects": scene.objects.len(),
+                "lights": scene.lights.len(),
+                "warnings": scene.warnings,
+            });
+            println!("{}", serde_json::to_string_pretty(&report)?);
+            Ok(())
+        }
+        (Err(e), false) => Err(e.into()),
+        (Err(e), true) => {
+            let report = serde_json::json!({
+                "ok": false,
+                "scene": args.scene.display().to_string(),
+                "error": e.to_string(),
+            });
+            println!("{}", serde_json::to_string_pretty(&report)?);
+            Err(e.into())
+        }
+    }
+}
+
+// ---- `vkshade diff` ---------------------------------------------------------------------
+
+const DIFF_EXIT_CODES: &str = "\
+Exit codes:
+  0  the images match (within the tolerance)
+  1  they do not
+  2  they could not be compared (unreadable file, different sizes) or a usage error
+
+PNGs are compared in units of the 8-bit sRGB-encoded value, EXRs in linear units; a PNG against
+an EXR compares the EXR sRGB-encoded (clamped to [0, 1]). RGB channels only.";
+
+#[derive(clap::Args)]
+struct DiffArgs {
+    /// The expected image (.png or .exr).
+    expected: PathBuf,
+    /// The actual image (.png or .exr).
+    actual: PathBuf,
+    /// A pixel differs when its largest channel difference exceeds this (default: 2.5/255 for
+    /// PNGs, 0.01 for EXRs, as the golden tests).
+    #[arg(long, value_name = "T")]
+    threshold: Option<f64>,
+    /// At most this share of the pixels may differ (default 0.005).
+    #[arg(long, value_name = "FRACTION")]
+    max_over: Option<f64>,
+    /// The mean channel difference may be at most this (default: 0.5/255 for PNGs, 1e-3 for EXRs).
+    #[arg(long, value_name = "M")]
+    max_mean: Option<f64>,
+    /// Also fail when the SSIM of the luminances is below this (1 = identical).
+    #[arg(long, value_name = "S")]
+    min_ssim: Option<f64>,
+    /// Write a heatmap of the differences (black = equal, white = 10 × the threshold).
+    #[arg(long, value_name = "FILE.png")]
+    heatmap: Option<PathBuf>,
+    /// Print the figures as JSON.
+    #[arg(long)]
+    json: bool,
+}
+
+/// Reads a PNG (as encoded units in [0, 1]) or an EXR (linear); `true` for a PNG.
+fn read_image(path: &Path) -> anyhow::Result<(vkshade::image::FloatImage, bool)> {
+    match output_format(path) {
+        Some(TargetFormat::Srgb8) => Ok((vkshade::image::read_png(path)?.to_unit_float(), true)),
+        Some(TargetFormat::Float32) => Ok((vkshade::image::read_exr(path)?, false)),
+        None => bail!("{}: not a .png or .exr file", path.display()),
+    }
+}
+
+fn srgb_encoded(image: &vkshade::image::FloatImage) -> vkshade::image::FloatImage {
+    let encode = |c: f32| vkshade::image::srgb_encode(f64::from(c)) as f32;
+    vkshade::image::FloatImage {
+        width: image.width,
+        height: image.height,
+        pixels: image
+            .pixels
+            .iter()
+            .map(|p| [encode(p[0]), encode(p[1]), encode(p[2]), p[3]])
+            .collect(),
+    }
+}
+
+fn diff(args: DiffArgs) -> ExitCode {
+    match diff_images(&args) {
+        Ok(true) => ExitCode::SUCCESS,
+        Ok(false) => ExitCode::from(1),
+        Err(error) => {
+            let message: Vec<String> = error.chain().map(|e| e.to_string()).collect();
+            let message = message.join(": ");
+            if args.json {
+                println!(
+                    "{}",
+                    serde_json::json!({ "verdict": "error", "error": message })
+                );
+            }
+            eprintln!("vkshade: error: {message}");
+            ExitCode::from(2)
+        }
+    }
+}
+
+/// Whether the images match; an error when they cannot be compared.
+fn diff_images(args: &DiffArgs) -> anyhow::Result<bool> {
+    use vkshade::image::compare::{self, Tolerance};
+    let (expected, expected_png) = read_image(&args.expected)?;
+    let (actual, actual_png) = read_image(&args.actual)?;
+    let png = expected_png || actual_png;
+    let (expected, actual) = match (expected_png, actual_png) {
+        (true, false) => (expected, srgb_encoded(&actual)),
+        (false, true) => (srgb_encoded(&expected), actual),
+        _ => (expected, actual),
+    };
+    let base = if png {
+        Tolerance::SRGB8
+    } else {
+        Tolerance::FLOAT
+    };
+    let tolerance = Tolerance {
+        threshold: args.threshold.unwrap_or(base.threshold),
+        max_over_fraction: args.max_over.unwrap_or(base.max_over_fraction),
+        max_mean_abs: args.max_mean.unwrap_or(base.max_mean_abs),
+    };
+    for (name, value) in [
+        ("--threshold", tolerance.threshold),
+        ("--max-over", tolerance.max_over_fraction),
+        ("--max-mean", tolerance.max_mean_abs),
+    ] {
+        if !(value.is_finite() && value >= 0.0) {
+            bail!("{name} must be a finite number ≥ 0, not {value}");
+        }
+    }
+    let stats = compare::compare(&expected, &actual, tolerance.threshold, |_, _| true)?;
+    let ssim = compare::ssim(&expected, &actual)?;
+    let matches = tolerance.accepts(&stats) && args.min_ssim.is_none_or(|min| ssim >= min);
+    if let Some(path) = &args.heatmap {
+        let scale = if tolerance.threshold > 0.0 {
+            10.0 * tolerance.threshold
+        } else {
+            0.1
+        };
+        write_png(path, &compare::heatmap(&expected, &actual, scale)?, &[])?;
+    }
+    let verdict = if matches { "match" } else { "mismatch" };
+    if args.json {
+        let report = serde_json::json!({
+            "verdict": verdict,
+            "expected": args.expected.display().to_string(),
+            "actual": args.actual.display().to_string(),
+            "units": if png { "srgb-encoded" } else { "linear" },
+            "pixels": stats.pixels,
+            "mean_abs": stats.mean_abs,
+            "rmse": stats.rmse,
+            "max_abs": stats.max_abs,
+            "worst": [stats.worst.0, stats.worst.1],
+            "over_threshold": stats.over_threshold,
+            "over_fraction": stats.over_fraction(),
+            "ssim": ssim,
+            "tolerance": {
+                "threshold": tolerance.threshold,
+                "max_over_fraction": tolerance.max_over_fraction,
+                "max_mean_abs": tolerance.max_mean_abs,
+                "min_ssim": args.min_ssim,
+            },
+            "heatmap": args.heatmap.as_ref().map(|p| p.display().to_string()),
+        });
+        println!("{}", serde_json::to_string_pretty(&report)?);
+    } else {
+        println!("{verdict}: {stats}, SSIM {ssim:.5}");
+    }
+    Ok(matches)
+}
+
+// ---- `vkshade bench --json` -------------------------------------------------------------
+
+fn bench_json(
+    settings: &vkshade::bench::BenchSettings,
+    device: &Device,
+    rows: &[vkshade::bench::VariantRow],
+) -> anyhow::Result<()> {
+    let rows: Vec<serde_json::Value> = rows
+        .iter()
+        .map(|row| {
+            serde_json::json!({
+                "scene": row.scene,
+                "triangles": row.triangles,
+                "specialized_ms": row.specialized_ms,
+                "all_effects_ms": row.all_effects_ms,
+                "ratio": row.ratio(),
+            })
+        })
+        .collect();
+    let report = serde_json::json!({
+        "suite": "variants",
+        "device": device.description(),
+        "size": settings.size,
+        "segments": settings.segments,
+        "frames": settings.frames,
+        "warmup": settings.warmup,
+        "rows": rows,
+    });
+    println!("{}", serde_json::to_string_pretty(&report)?);
     Ok(())
 }
