@@ -177,27 +177,29 @@ PhongTerms phong_terms(vec3 P, vec3 N) {
     terms.ambient = ambient_term();
     terms.diffuse = vec3(0.0);
     terms.specular = vec3(0.0);
+    // (The loop has no `continue`: every pixel runs the same iterations, which lets the GPU treat
+    // the light index as the same for all pixels and load each light once.)
     for (int l = 0; l < frame.light_count; l++) {
         Light light = frame.lights[l];
         float d;
         vec3 L = light_vector(light, P, d);
         float N_dot_L = dot(N, L);
-        if (N_dot_L <= 0.0) {
-            continue; // facing away (or the light sits on the surface): this light adds nothing
-        }
-        // f_rad_atten f_ang_atten, then k_d I_l (N.L) and k_s I_l (R.V)^n.
-        float attenuation = 1.0;
+        // Facing away (or the light sits on the surface): this light adds nothing.
+        if (N_dot_L > 0.0) {
+            // f_rad_atten f_ang_atten, then k_d I_l (N.L) and k_s I_l (R.V)^n.
+            float attenuation = 1.0;
 #if WITH_ATTENUATION
-        attenuation *= radial_attenuation(light, d);
+            attenuation *= radial_attenuation(light, d);
 #endif
 #if WITH_SPOT
-        attenuation *= angular_attenuation(light, L);
+            attenuation *= angular_attenuation(light, L);
 #endif
-        vec3 I_l = light.intensity.rgb;
-        terms.diffuse += attenuation * diffuse_term(I_l, N_dot_L);
+            vec3 I_l = light.intensity.rgb;
+            terms.diffuse += attenuation * diffuse_term(I_l, N_dot_L);
 #if WITH_PHONG_SPECULAR || WITH_BLINN_SPECULAR
-        terms.specular += attenuation * specular_term(I_l, N, L, V, N_dot_L);
+            terms.specular += attenuation * specular_term(I_l, N, L, V, N_dot_L);
 #endif
+        }
     }
     return terms;
 }
