@@ -3,7 +3,7 @@
 
 use std::time::Duration;
 
-use crate::render::{RenderError, RenderOptions, Renderer, TargetFormat};
+use crate::render::{PreparedFrame, RenderError, RenderOptions, Renderer, TargetFormat};
 use crate::scene::{MeshSource, Scene};
 use crate::shading::ShadingMethod;
 
@@ -42,6 +42,17 @@ pub fn median_ms(times: &mut [Duration]) -> f64 {
     }
 }
 
+/// The median frame times of one prepared frame, in ms.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrameTiming {
+    /// Fence-waited wall time: recording, submission, the GPU's work (drawing and the copy into
+    /// the readback buffer) and the wait ([`Renderer::draw`]).
+    pub wall_ms: f64,
+    /// The GPU's work alone, between timestamps ([`Renderer::last_gpu_time`]); `None` where the
+    /// device has no timestamps.
+    pub gpu_ms: Option<f64>,
+}
+
 /// Times `scene` under several option sets, interleaving their frames so that drift on a shared
 /// machine affects all of them alike. Returns the median fence-waited frame time of each, in ms.
 pub fn time_interleaved(
@@ -54,18 +65,40 @@ pub fn time_interleaved(
         .iter()
         .map(|o| renderer.prepare(scene, *o))
         .collect::<Result<_, _>>()?;
-    for frame in &frames {
+    let timings = time_frames_interleaved(renderer, &frames, settings)?;
+    Ok(timings.iter().map(|t| t.wall_ms).collect())
+}
+
+/// Draws each prepared frame `settings.warmup` times untimed, then `settings.frames` times
+/// timed, the frames interleaved (one of each in turn). Returns the medians of each.
+pub fn time_frames_interleaved(
+    renderer: &mut Renderer,
+    frames: &[PreparedFrame],
+    settings: &BenchSettings,
+) -> Result<Vec<FrameTiming>, RenderError> {
+    for frame in frames {
         for _ in 0..settings.warmup {
             renderer.draw(frame)?;
         }
     }
-    let mut times = vec![Vec::new(); frames.len()];
+    let mut wall = vec![Vec::new(); frames.len()];
+    let mut gpu = vec![Vec::new(); frames.len()];
     for _ in 0..settings.frames {
-        for (frame, times) in frames.iter().zip(&mut times) {
-            times.push(renderer.draw(frame)?);
+        for (i, frame) in frames.iter().enumerate() {
+            wall[i].push(renderer.draw(frame)?);
+            if let Some(t) = renderer.last_gpu_time() {
+                gpu[i].push(t);
+            }
         }
     }
-    Ok(times.iter_mut().map(|t| median_ms(t)).collect())
+    Ok(wall
+        .iter_mut()
+        .zip(&mut gpu)
+        .map(|(wall, gpu)| FrameTiming {
+            wall_ms: median_ms(wall),
+            gpu_ms: (!gpu.is_empty() && gpu.len() == wall.len()).then(|| median_ms(gpu)),
+        })
+        .collect())
 }
 
 /// One row of the variant benchmark.

@@ -653,6 +653,13 @@ impl Renderer {
         Ok(started.elapsed())
     }
 
+    /// The GPU time of the last [`draw`](Self::draw), between timestamps written at the start and
+    /// the end of its command buffer (the rendering and the copy into the readback buffer, not
+    /// the recording, submission or wait); `None` where the device has no timestamps.
+    pub fn last_gpu_time(&self) -> Option<std::time::Duration> {
+        self.recorder.last_gpu_time()
+    }
+
     /// Renders `scene` at its image size and reads the pixels back.
     pub fn render_frame(
         &mut self,

@@ -12,10 +12,17 @@ use super::error::{GpuError, VkResultExt};
 pub const GPU_TIMEOUT: Duration = Duration::from_secs(120);
 
 /// A command pool with one primary command buffer, reset and reused for every submission.
+///
+/// Where the queue has timestamps, every submission is bracketed by two of them (at the top of
+/// the command buffer and after all of its commands), and [`last_gpu_time`](Self::last_gpu_time)
+/// gives the time between them.
 pub struct CommandRecorder {
     pool: vk::CommandPool,
     pub(crate) buffer: vk::CommandBuffer,
     fence: vk::Fence,
+    /// Two timestamp queries, if the queue has timestamps.
+    timestamps: Option<vk::QueryPool>,
+    last_gpu_time: Option<Duration>,
     /// A submission whose fence has not been seen signalled (only after a failed wait).
     pending: bool,
     device: Arc<Device>,
@@ -49,6 +56,9 @@ impl CommandRecorder {
                     pool,
                     buffer,
                     fence,
+                    // Without a query pool, frames are simply not timed on the GPU.
+                    timestamps: timestamp_pool(device),
+                    last_gpu_time: None,
                     pending: false,
                     device: device.clone(),
                 }),
@@ -81,7 +91,25 @@ impl CommandRecorder {
                 .flags(vk::CommandBufferUsageFlags::ONE_TIME_SUBMIT);
             d.begin_command_buffer(self.buffer, &begin)
                 .vk("vkBeginCommandBuffer")?;
+            if let Some(queries) = self.timestamps {
+                d.cmd_reset_query_pool(self.buffer, queries, 0, 2);
+                d.cmd_write_timestamp2(
+                    self.buffer,
+                    vk::PipelineStageFlags2::TOP_OF_PIPE,
+                    queries,
+                    0,
+                );
+            }
             record(d, self.buffer);
+            if let Some(queries) = self.timestamps {
+                d.cmd_write_timestamp2(
+                    self.buffer,
+                    vk::PipelineStageFlags2::ALL_COMMANDS,
+                    queries,
+                    1,
+                );
+            }
+            self.last_gpu_time = None;
             d.end_command_buffer(self.buffer).vk("vkEndCommandBuffer")?;
             let buffers = [vk::CommandBufferSubmitInfo::default().command_buffer(self.buffer)];
             let submit = [vk::SubmitInfo2::default().command_buffer_infos(&buffers)];
@@ -92,6 +120,7 @@ impl CommandRecorder {
             match d.wait_for_fences(&[self.fence], true, GPU_TIMEOUT.as_nanos() as u64) {
                 Ok(()) => {
                     self.pending = false;
+                    self.last_gpu_time = self.read_timestamps();
                     Ok(())
                 }
                 Err(vk::Result::TIMEOUT) => {
@@ -106,6 +135,51 @@ impl CommandRecorder {
     }
 }
 
+impl CommandRecorder {
+    /// The GPU time of the last completed submission, from the first of its commands to the end
+    /// of the last (timestamps); `None` where the queue has no timestamps.
+    pub fn last_gpu_time(&self) -> Option<Duration> {
+        self.last_gpu_time
+    }
+
+    fn read_timestamps(&self) -> Option<Duration> {
+        let queries = self.timestamps?;
+        let mut ticks = [0u64; 2];
+        // SAFETY: the submission that wrote both queries has completed (its fence signalled).
+        unsafe {
+            self.device.raw.get_query_pool_results(
+                queries,
+                0,
+                &mut ticks,
+                vk::QueryResultFlags::TYPE_64,
+            )
+        }
+        .ok()?;
+        let bits = self.device.info.timestamp_bits;
+        let mask = if bits >= 64 {
+            u64::MAX
+        } else {
+            (1u64 << bits) - 1
+        };
+        let elapsed = ticks[1].wrapping_sub(ticks[0]) & mask;
+        let period = f64::from(self.device.limits().timestamp_period);
+        Some(Duration::from_secs_f64(elapsed as f64 * period * 1e-9))
+    }
+}
+
+/// A pool of two timestamp queries, where the device times graphics work.
+fn timestamp_pool(device: &Device) -> Option<vk::QueryPool> {
+    let limits = device.limits();
+    if limits.timestamp_compute_and_graphics == vk::FALSE || device.info.timestamp_bits == 0 {
+        return None;
+    }
+    let info = vk::QueryPoolCreateInfo::default()
+        .query_type(vk::QueryType::TIMESTAMP)
+        .query_count(2);
+    // SAFETY: valid device and create info.
+    unsafe { device.raw.create_query_pool(&info, None) }.ok()
+}
+
 impl Drop for CommandRecorder {
     fn drop(&mut self) {
         // SAFETY: wait for anything still pending, then the buffer goes with its pool.
@@ -116,6 +190,9 @@ impl Drop for CommandRecorder {
                     .device
                     .raw
                     .wait_for_fences(&[self.fence], true, timeout);
+            }
+            if let Some(queries) = self.timestamps {
+                self.device.raw.destroy_query_pool(queries, None);
             }
             self.device.raw.destroy_fence(self.fence, None);
             self.device.raw.destroy_command_pool(self.pool, None);

@@ -18,6 +18,8 @@ pub struct DeviceInfo {
     pub unsuitable: Option<String>,
     pub limits: vk::PhysicalDeviceLimits,
     graphics_family: Option<u32>,
+    /// Valid bits of the graphics queue's timestamps (0: the queue has none).
+    pub(crate) timestamp_bits: u32,
     rank: u32,
     handle: vk::PhysicalDevice,
 }
@@ -72,6 +74,7 @@ fn describe(instance: &Instance, handle: vk::PhysicalDevice) -> DeviceInfo {
         .iter()
         .position(|f| f.queue_flags.contains(vk::QueueFlags::GRAPHICS))
         .map(|i| i as u32);
+    let timestamp_bits = graphics_family.map_or(0, |i| families[i as usize].timestamp_valid_bits);
     let unsuitable = if props.api_version < vk::API_VERSION_1_3 {
         Some(format!(
             "it offers Vulkan {}, vkshade needs 1.3",
@@ -93,6 +96,7 @@ fn describe(instance: &Instance, handle: vk::PhysicalDevice) -> DeviceInfo {
         unsuitable,
         limits: props.limits,
         graphics_family,
+        timestamp_bits,
         rank,
         handle,
     }
