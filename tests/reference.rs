@@ -7,8 +7,9 @@ mod common;
 use common::{example_sphere, luminance, render_float};
 use glam::DVec3;
 use vkshade::image::FloatImage;
-use vkshade::scene::{MeshSource, Scene};
-use vkshade::shading::{ShadingMethod, ViewLight, reference};
+use vkshade::scene::Scene;
+use vkshade::shading::ShadingMethod;
+use vkshade::shading::analytic::AnalyticSphere;
 
 /// A background no lit pixel can have, so that coverage is known exactly.
 const BACKGROUND: DVec3 = DVec3::new(5.0, 0.0, 5.0);
@@ -17,36 +18,13 @@ fn covered(p: [f32; 4]) -> bool {
     p[0] != BACKGROUND.x as f32 || p[1] != 0.0 || p[2] != BACKGROUND.z as f32
 }
 
-/// The analytic image: per pixel centre, the exact ray–sphere hit, exact normal and the f64
-/// lighting equation; `None` where the ray misses the sphere.
+/// The analytic image (`shading::analytic`): per pixel centre, the exact ray–sphere hit, exact
+/// normal and the f64 lighting equation; `None` where the ray misses the sphere.
 fn analytic(scene: &Scene) -> Vec<Option<DVec3>> {
-    let MeshSource::Sphere { radius, .. } = scene.objects[0].mesh else {
-        panic!("the analytic image is for spheres")
-    };
-    let view = scene.camera.view();
-    let centre = view.transform_point3(DVec3::ZERO);
-    let lights: Vec<ViewLight> = scene.lights.iter().map(|l| l.to_view(&view)).collect();
-    let (w, h) = (scene.image.width, scene.image.height);
-    let mut out = Vec::with_capacity((w * h) as usize);
-    for py in 0..h {
-        for px in 0..w {
-            let d = scene.camera.pixel_ray(px, py, w, h);
-            let b = d.dot(centre);
-            let disc = b * b - centre.length_squared() + radius * radius;
-            out.push((disc >= 0.0).then(|| {
-                let p = d * (b - disc.sqrt());
-                let n = (p - centre) / radius;
-                reference::phong_illumination(
-                    &scene.objects[0].material,
-                    scene.ambient,
-                    &lights,
-                    p,
-                    n,
-                )
-            }));
-        }
-    }
-    out
+    AnalyticSphere::from_scene(scene)
+        .expect("a sphere scene")
+        .image(scene.image.width, scene.image.height)
+        .pixels
 }
 
 #[test]

@@ -3,6 +3,7 @@
 //! Everything here is plain data in f64 and knows nothing of Vulkan or TOML. The GPU uniforms
 //! ([`uniforms`]) and the CPU reference ([`reference`]) are both made from these types.
 
+pub mod analytic;
 pub mod feature_bits;
 pub mod features;
 pub mod reference;
