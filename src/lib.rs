@@ -6,3 +6,4 @@ pub mod mesh;
 pub mod render;
 pub mod scene;
 pub mod shading;
+pub mod study;

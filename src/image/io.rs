@@ -57,6 +57,13 @@ fn write_atomically(
     Ok(())
 }
 
+/// Writes `bytes` to `path` atomically (a text report, say).
+pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), ImageIoError> {
+    write_atomically(path, |file| {
+        file.write_all(bytes).map_err(|e| e.to_string())
+    })
+}
+
 /// Writes an 8-bit sRGB PNG (RGB, alpha dropped when it is opaque everywhere) with `text`
 /// key/value pairs as tEXt chunks.
 pub fn write_png(

@@ -4,7 +4,7 @@
 pub mod compare;
 mod io;
 
-pub use io::{ImageIoError, read_exr, read_png, write_exr, write_png};
+pub use io::{ImageIoError, read_exr, read_png, write_exr, write_file, write_png};
 
 /// A linear float RGBA image, as the lighting computed it (no tone mapping, no clamping).
 #[derive(Clone, Debug, PartialEq)]
