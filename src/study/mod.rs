@@ -202,6 +202,8 @@ pub struct Study {
     pub reference_ms: Vec<(u32, f64)>,
     /// The whole study's time.
     pub total: Duration,
+    /// Conditions that change the figures (Mesa's shader cache switched off, say).
+    pub notes: Vec<String>,
 }
 
 impl Study {
@@ -245,6 +247,23 @@ pub fn configure(scene: &Scene, method: ShadingMethod, segments: u32, size: u32)
         }
     }
     scene
+}
+
+/// What in the environment changes the figures: on lavapipe (Mesa 22.3) every draw of the
+/// vertex-lit and flat pipelines pays for a shader compilation, about 1 ms with Mesa's shader
+/// cache and 50 ms or more without it (measured at 16², where drawing costs nothing).
+fn conditions() -> Vec<String> {
+    let off = std::env::var("MESA_SHADER_CACHE_DISABLE")
+        .is_ok_and(|v| matches!(v.to_ascii_lowercase().as_str(), "1" | "true" | "yes"));
+    if off {
+        vec![
+            "Mesa's shader cache was off (MESA_SHADER_CACHE_DISABLE): on lavapipe every Gouraud \
+             and flat frame then pays for a shader compilation"
+                .to_string(),
+        ]
+    } else {
+        Vec::new()
+    }
 }
 
 /// Runs the study of `scene` (one sphere: see [`AnalyticSphere::from_scene`]). `progress` is
@@ -351,5 +370,6 @@ pub fn run(
         strip,
         reference_ms,
         total: started.elapsed(),
+        notes: conditions(),
     })
 }

@@ -134,6 +134,9 @@ pub fn markdown(study: &Study) -> String {
             .collect::<Vec<_>>()
             .join(", ")
     );
+    for note in &study.notes {
+        let _ = writeln!(out, "**Note:** {note}.\n");
+    }
     for &size in &plan.sizes {
         let _ = writeln!(out, "## {size} × {size}\n");
         let _ = writeln!(
