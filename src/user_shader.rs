@@ -237,9 +237,24 @@ const FRAGMENT_OUTPUT: (u32, &str, &str) = (0, "vec4", "out_color");
 /// (set, binding, block, std140 size) of the interface's uniform blocks: the sizes of the Rust
 /// mirrors, which `tests/interface.rs` checks against the shaders.
 const BLOCKS: &[(u32, u32, &str, u32)] = &[
-    (0, 0, "Frame", std::mem::size_of::<crate::shading::uniforms::FrameBlock>() as u32),
-    (1, 0, "Object", std::mem::size_of::<crate::shading::uniforms::ObjectBlock>() as u32),
-    (1, 1, "Material", std::mem::size_of::<crate::shading::uniforms::MaterialBlock>() as u32),
+    (
+        0,
+        0,
+        "Frame",
+        std::mem::size_of::<crate::shading::uniforms::FrameBlock>() as u32,
+    ),
+    (
+        1,
+        0,
+        "Object",
+        std::mem::size_of::<crate::shading::uniforms::ObjectBlock>() as u32,
+    ),
+    (
+        1,
+        1,
+        "Material",
+        std::mem::size_of::<crate::shading::uniforms::MaterialBlock>() as u32,
+    ),
 ];
 
 fn reference(method: ShadingMethod) -> Option<Reference> {
