@@ -86,21 +86,37 @@ impl CommandRecorder {
             let buffers = [vk::CommandBufferSubmitInfo::default().command_buffer(self.buffer)];
             let submit = [vk::SubmitInfo2::default().command_buffer_infos(&buffers)];
             d.reset_fences(&[self.fence]).vk("vkResetFences")?;
-            d.queue_submit2(self.device.queue, &submit, self.fence)
+            super::fault::check("vkQueueSubmit2")
+                .and_then(|()| d.queue_submit2(self.device.queue, &submit, self.fence))
                 .vk("vkQueueSubmit2")?;
             self.pending = true;
-            match d.wait_for_fences(&[self.fence], true, GPU_TIMEOUT.as_nanos() as u64) {
+            // An injected fault is reported after the real wait, so that the driver's state is
+            // what the fault says (a lost device's work is over; a hung one's is not, see below).
+            let waited = d
+                .wait_for_fences(&[self.fence], true, GPU_TIMEOUT.as_nanos() as u64)
+                .and_then(|()| super::fault::check("vkWaitForFences"));
+            match waited {
                 Ok(()) => {
                     self.pending = false;
                     Ok(())
                 }
                 Err(vk::Result::TIMEOUT) => {
+                    // The GPU may still use this frame's objects: destroying them would be
+                    // undefined behaviour, so from now on they are left to the process's end.
+                    self.device.mark_hung();
                     Err(GpuError::Timeout(GPU_TIMEOUT.as_secs(), "vkWaitForFences"))
                 }
-                Err(result) => Err(GpuError::Vk {
-                    call: "vkWaitForFences",
-                    result,
-                }),
+                Err(result) => {
+                    // After VK_ERROR_DEVICE_LOST objects may be destroyed; after anything else
+                    // the submission's state is unknown.
+                    if result != vk::Result::ERROR_DEVICE_LOST {
+                        self.device.mark_hung();
+                    }
+                    Err(GpuError::Vk {
+                        call: "vkWaitForFences",
+                        result,
+                    })
+                }
             }
         }
     }
@@ -108,6 +124,9 @@ impl CommandRecorder {
 
 impl Drop for CommandRecorder {
     fn drop(&mut self) {
+        if self.device.is_hung() {
+            return;
+        }
         // SAFETY: wait for anything still pending, then the buffer goes with its pool.
         unsafe {
             if self.pending {

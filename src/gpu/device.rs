@@ -162,6 +162,9 @@ pub struct Device {
     pub(crate) memory: vk::PhysicalDeviceMemoryProperties,
     pub info: DeviceInfo,
     pub instance: Arc<Instance>,
+    /// A submission did not finish in time: the GPU may still use what it refers to, so the
+    /// objects that a command buffer can use, and the device itself, are no longer destroyed.
+    hung: std::sync::atomic::AtomicBool,
 }
 
 impl Device {
@@ -202,6 +205,7 @@ impl Device {
             memory,
             info,
             instance,
+            hung: std::sync::atomic::AtomicBool::new(false),
         }))
     }
 
@@ -243,6 +247,17 @@ impl Device {
         unsafe { self.raw.device_wait_idle() }.vk("vkDeviceWaitIdle")
     }
 
+    /// Whether a submission timed out (see [`Device::mark_hung`]).
+    pub fn is_hung(&self) -> bool {
+        self.hung.load(std::sync::atomic::Ordering::SeqCst)
+    }
+
+    /// Records that the GPU did not finish a submission: from then on the objects it may use
+    /// are leaked rather than destroyed while in use.
+    pub(crate) fn mark_hung(&self) {
+        self.hung.store(true, std::sync::atomic::Ordering::SeqCst);
+    }
+
     /// The largest heap's size in bytes: an upper bound for what one render can allocate.
     pub fn largest_heap(&self) -> u64 {
         self.memory.memory_heaps[..self.memory.memory_heap_count as usize]
@@ -255,10 +270,52 @@ impl Device {
 
 impl Drop for Device {
     fn drop(&mut self) {
+        if self.is_hung() {
+            // Destroying a device that may be busy, or its instance, is undefined behaviour:
+            // leave both to the end of the process.
+            std::mem::forget(self.instance.clone());
+            return;
+        }
         // SAFETY: every resource holds an Arc<Device>, so none is left; wait for pending work.
         unsafe {
             let _ = self.raw.device_wait_idle();
             self.raw.destroy_device(None);
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The leak check of the suite (`tests/validation.rs`) relies on this: an object that is
+    /// never destroyed is reported by the layer when its device is destroyed, and the log says so
+    /// after the instance is gone.
+    #[test]
+    fn the_validation_layer_reports_a_leaked_object_at_device_destruction() {
+        let options = InstanceOptions {
+            validation: true,
+            echo_validation: false,
+        };
+        let device = Device::open(&options, Some("llvmpipe")).expect("lavapipe");
+        assert!(
+            device.instance.validating(),
+            "the validation layer is needed"
+        );
+        let log = device.instance.validation_log_handle();
+        // SAFETY: a valid device; the fence is leaked on purpose.
+        let fence = unsafe {
+            device
+                .raw
+                .create_fence(&vk::FenceCreateInfo::default(), None)
+        };
+        assert!(fence.is_ok());
+        assert_eq!(log.problem_count(), 0, "{:?}", log.messages());
+        drop(device);
+        let messages = log.messages().join("\n");
+        assert!(
+            messages.contains("VkFence") && messages.contains("not been destroyed"),
+            "expected a leak report, got: {messages:?}"
+        );
     }
 }

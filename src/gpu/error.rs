@@ -17,15 +17,17 @@ pub enum GpuError {
     NoMatchingDevice { wanted: String, available: String },
     #[error("device \"{0}\" cannot be used: {1}")]
     Unsuitable(String, String),
-    #[error("{call} failed: {result}")]
+    #[error("{call} failed: {}", explain(*result))]
     Vk {
         call: &'static str,
         result: vk::Result,
     },
     #[error("no memory type on this device is suitable for {0}")]
     NoMemoryType(&'static str),
-    #[error("the GPU did not finish within {0} s ({1})")]
+    #[error("the GPU did not finish within {0} s ({1}); the frame was abandoned")]
     Timeout(u64, &'static str),
+    #[error("{0}")]
+    Environment(String),
     #[error("shader module {0}: {1}")]
     BadSpirv(&'static str, String),
 }
@@ -40,6 +42,23 @@ impl GpuError {
                 ..
             }
         )
+    }
+}
+
+/// A `VkResult` in words, with its name: the two that end a render get a plain explanation.
+fn explain(result: vk::Result) -> String {
+    match result {
+        vk::Result::ERROR_DEVICE_LOST => {
+            "the device was lost (VK_ERROR_DEVICE_LOST: the driver or GPU crashed or was reset)"
+                .to_string()
+        }
+        vk::Result::ERROR_OUT_OF_DEVICE_MEMORY => {
+            "out of device memory (VK_ERROR_OUT_OF_DEVICE_MEMORY)".to_string()
+        }
+        vk::Result::ERROR_OUT_OF_HOST_MEMORY => {
+            "out of host memory (VK_ERROR_OUT_OF_HOST_MEMORY)".to_string()
+        }
+        result => format!("{result}"),
     }
 }
 

@@ -1,8 +1,8 @@
 //! The Vulkan instance: loader, headless instance, and the validation messenger.
 
 use std::ffi::{CStr, c_void};
-use std::sync::Mutex;
 use std::sync::atomic::{AtomicU32, Ordering};
+use std::sync::{Arc, Mutex};
 
 use ash::vk;
 
@@ -69,7 +69,7 @@ unsafe extern "system" fn debug_callback(
     if user.is_null() || data.is_null() || !types.intersects(counted) {
         return vk::FALSE;
     }
-    // SAFETY: `user` is the `ValidationLog` boxed in `Instance`, which outlives the messenger;
+    // SAFETY: `user` is the `ValidationLog` shared by `Instance`, which outlives the messenger;
     // `data` and its message are valid for the duration of the callback.
     let (log, message) = unsafe {
         let log = &*(user as *const ValidationLog);
@@ -111,14 +111,19 @@ pub struct Instance {
     _entry: ash::Entry,
     pub(crate) raw: ash::Instance,
     debug: Option<(ash::ext::debug_utils::Instance, vk::DebugUtilsMessengerEXT)>,
-    /// Boxed so that its address, handed to the messenger, never moves.
-    log: Box<ValidationLog>,
+    /// Shared so that its address, handed to the messenger, never moves, and so that a caller can
+    /// keep it past the instance's end (the layer reports leaked objects while the device and the
+    /// instance are destroyed): see [`Instance::validation_log_handle`].
+    log: Arc<ValidationLog>,
     /// A warning for the user (the validation layer was asked for but is missing).
     pub warning: Option<String>,
 }
 
 impl Instance {
     pub fn new(options: &InstanceOptions) -> Result<Instance, GpuError> {
+        if let Some(message) = super::fault::configuration_error() {
+            return Err(GpuError::Environment(message));
+        }
         // SAFETY: loading the system's Vulkan loader runs its initialisation code; that is the
         // documented way to use it. `VKSHADE_VULKAN_LIBRARY` names another loader file.
         let entry = unsafe {
@@ -152,7 +157,7 @@ impl Instance {
         }
         let validating = !layers.is_empty();
 
-        let log = Box::new(ValidationLog {
+        let log = Arc::new(ValidationLog {
             echo: options.echo_validation,
             ..Default::default()
         });
@@ -167,7 +172,7 @@ impl Instance {
                     | vk::DebugUtilsMessageTypeFlagsEXT::PERFORMANCE,
             )
             .pfn_user_callback(Some(debug_callback))
-            .user_data(&*log as *const ValidationLog as *mut c_void);
+            .user_data(Arc::as_ptr(&log) as *mut c_void);
         let enabled_features = [vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
         let mut validation_features =
             vk::ValidationFeaturesEXT::default().enabled_validation_features(&enabled_features);
@@ -232,6 +237,13 @@ impl Instance {
     /// What the validation layer reported so far.
     pub fn validation_log(&self) -> &ValidationLog {
         &self.log
+    }
+
+    /// The validation log, to read after the instance is gone: what the layer said while the
+    /// device and the instance were destroyed (objects that were never destroyed: leaks) is only
+    /// there then.
+    pub fn validation_log_handle(&self) -> Arc<ValidationLog> {
+        self.log.clone()
     }
 
     pub(crate) fn physical_devices(&self) -> Result<Vec<vk::PhysicalDevice>, GpuError> {

@@ -7,6 +7,7 @@
 mod commands;
 mod device;
 mod error;
+pub mod fault;
 mod instance;
 mod pipeline;
 mod resources;

@@ -105,6 +105,9 @@ impl PipelineLayout {
 
 impl Drop for PipelineLayout {
     fn drop(&mut self) {
+        if self.device.is_hung() {
+            return; // the GPU may still use it (see `Device::mark_hung`)
+        }
         // SAFETY: no pending command buffer uses it.
         unsafe { self.device.raw.destroy_pipeline_layout(self.raw, None) };
     }
@@ -230,6 +233,9 @@ impl Pipeline {
 
 impl Drop for Pipeline {
     fn drop(&mut self) {
+        if self.device.is_hung() {
+            return; // the GPU may still use it (see `Device::mark_hung`)
+        }
         // SAFETY: no pending command buffer uses it.
         unsafe { self.device.raw.destroy_pipeline(self.raw, None) };
     }
@@ -300,6 +306,9 @@ impl DescriptorPool {
 
 impl Drop for DescriptorPool {
     fn drop(&mut self) {
+        if self.device.is_hung() {
+            return; // the GPU may still use it (see `Device::mark_hung`)
+        }
         // SAFETY: no pending command buffer uses its sets; destroying the pool frees them.
         unsafe { self.device.raw.destroy_descriptor_pool(self.raw, None) };
     }

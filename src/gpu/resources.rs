@@ -50,7 +50,9 @@ impl Buffer {
                     let alloc = vk::MemoryAllocateInfo::default()
                         .allocation_size(requirements.size)
                         .memory_type_index(type_index);
-                    d.allocate_memory(&alloc, None).vk("vkAllocateMemory")
+                    super::fault::check("vkAllocateMemory")
+                        .and_then(|()| d.allocate_memory(&alloc, None))
+                        .vk("vkAllocateMemory")
                 });
             let memory = match memory {
                 Ok(m) => m,
@@ -119,6 +121,9 @@ impl Buffer {
 
 impl Drop for Buffer {
     fn drop(&mut self) {
+        if self.device.is_hung() {
+            return; // the GPU may still use it (see `Device::mark_hung`)
+        }
         // SAFETY: no command buffer that uses the buffer is pending (renders wait on their fence).
         unsafe {
             self.device.raw.unmap_memory(self.memory);
@@ -204,7 +209,9 @@ impl Image {
                     let alloc = vk::MemoryAllocateInfo::default()
                         .allocation_size(requirements.size)
                         .memory_type_index(type_index);
-                    d.allocate_memory(&alloc, None).vk("vkAllocateMemory")
+                    super::fault::check("vkAllocateMemory")
+                        .and_then(|()| d.allocate_memory(&alloc, None))
+                        .vk("vkAllocateMemory")
                 });
             let memory = match memory {
                 Ok(m) => m,
@@ -254,6 +261,9 @@ pub(crate) fn subresource_range(aspect: vk::ImageAspectFlags) -> vk::ImageSubres
 
 impl Drop for Image {
     fn drop(&mut self) {
+        if self.device.is_hung() {
+            return; // the GPU may still use it (see `Device::mark_hung`)
+        }
         // SAFETY: no pending command buffer uses the image (renders wait on their fence).
         unsafe {
             self.device.raw.destroy_image_view(self.view, None);
