@@ -48,6 +48,7 @@ pub mod render;
 pub mod scene;
 pub mod shader_compiler;
 pub mod shading;
+pub mod tiles;
 pub mod user_shader;
 
 use std::sync::Mutex;

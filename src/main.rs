@@ -113,6 +113,10 @@ struct RenderArgs {
     /// Print nothing but errors (no warnings, no progress).
     #[arg(short, long)]
     quiet: bool,
+    /// Render in tiles of at most N × N pixels and stitch them (automatic, in tiles of 4096,
+    /// for images larger than the device's largest 2D image).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(16..))]
+    tile: Option<u32>,
     #[command(flatten)]
     student: StudentShaderArgs,
 }
@@ -351,7 +355,8 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
 
     let device = open_device(args.device.as_deref())?;
     let mut renderer = Renderer::new(&device)?;
-    let frame = renderer.render_frame(&scene, options)?;
+    let frame = vkshade::tiles::render(&mut renderer, &scene, options, args.tile)
+        .with_context(|| scene_path.display().to_string())?;
     check_validation(&device)?;
     // Advice (the notes' parameter tips) once the picture exists; an error stays one line.
     if !args.quiet {
@@ -431,8 +436,9 @@ fn render_several(args: RenderArgs) -> anyhow::Result<()> {
         .map_or(PngCompression::Fast, Into::into);
     let stats = vkshade::batch::render_all(&mut renderer, &jobs, compression, |done, _| {
         bar.set_position(done as u64)
-    })?;
+    });
     bar.finish_and_clear();
+    let stats = stats?;
     check_validation(&device)?;
     if !args.quiet {
         for (scene, _) in &jobs {
@@ -472,8 +478,9 @@ fn turntable(args: TurntableArgs) -> anyhow::Result<()> {
         format,
         args.png_compression.into(),
         |done, _| bar.set_position(done as u64),
-    )?;
+    );
     bar.finish_and_clear();
+    let stats = stats.with_context(|| args.scene.display().to_string())?;
     check_validation(&device)?;
     if !args.quiet {
         eprintln!(

@@ -613,16 +613,28 @@ impl Renderer {
         scene: &Scene,
         options: RenderOptions,
     ) -> Result<PreparedFrame, RenderError> {
-        let (width, height) = (scene.image.width, scene.image.height);
+        self.prepare_region(scene, options, None)
+    }
+
+    /// Like [`prepare`](Self::prepare), for only `region` of the scene's image when it is given
+    /// (a tile: `crate::tiles`): the frame is the region's size, and its projection shows just
+    /// that part of the full image's view.
+    pub fn prepare_region(
+        &mut self,
+        scene: &Scene,
+        options: RenderOptions,
+        region: Option<crate::tiles::Region>,
+    ) -> Result<PreparedFrame, RenderError> {
+        let (width, height) = region.map_or((scene.image.width, scene.image.height), |r| {
+            (r.width, r.height)
+        });
         self.check_size(width, height, options, scene.image.msaa)?;
         let samples = self.sample_count(scene.image.msaa)?;
         let device = self.device.clone();
 
         // Uniforms of the frame: projection, ambient and the lights, in view space.
         let view = scene.camera.view();
-        let projection = scene
-            .camera
-            .projection(f64::from(width) / f64::from(height));
+        let projection = crate::tiles::projection(&scene.camera, width, height, region);
         let lights: Vec<ViewLight> = scene.lights.iter().map(|l| l.to_view(&view)).collect();
         let frame_block = FrameBlock::new(
             &projection,
@@ -781,6 +793,7 @@ impl Renderer {
                 .objects
                 .iter()
                 .any(|o| o.shading == ShadingMethod::VertexColors),
+            region,
             _pool: pool,
         })
     }
@@ -888,6 +901,8 @@ pub struct PreparedFrame {
     frame_buffer: Buffer,
     /// Vertex data depends on the camera (vertex colours are lit in view space on the CPU).
     view_dependent_vertices: bool,
+    /// The tile of the full image this frame renders, if it renders one.
+    region: Option<crate::tiles::Region>,
     _pool: DescriptorPool,
 }
 
@@ -901,7 +916,7 @@ impl PreparedFrame {
             return false;
         }
         let view = camera.view();
-        let projection = camera.projection(f64::from(self.width) / f64::from(self.height));
+        let projection = crate::tiles::projection(camera, self.width, self.height, self.region);
         let lights: Vec<ViewLight> = scene.lights.iter().map(|l| l.to_view(&view)).collect();
         let block = FrameBlock::new(
             &projection,

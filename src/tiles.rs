@@ -1,0 +1,253 @@
+//! Images larger than the device's largest 2D image, rendered in tiles and stitched.
+//!
+//! A tile is the same scene seen through an off-centre projection: the full image's projection
+//! followed by a scale and a translation of clip x and y that map the tile's rectangle of the
+//! full image's normalized device coordinates onto the whole viewport. The tile's pixel
+//! (i, j) then samples exactly where the full image's pixel (x₀ + i, y₀ + j) does (pixel centres
+//! at + 0.5 in both), so a stitched image equals the direct render up to the rounding of f32
+//! clip coordinates (in the tests: at most one 8-bit step, or 6e-6 in float, on a few pixels). One exception: the
+//! outline pass (`shaders/outline.vert`) takes its offset direction from the projected normal
+//! without the perspective divide, and a tile's projection adds its translation to that
+//! direction, so outlines can differ along their edges (about 0.3 % of the pixels of
+//! `scenes/toon.toml` in tiles of 64).
+
+use glam::{DMat4, DVec4};
+
+use crate::image::{FloatImage, Rendered, Srgb8Image};
+use crate::render::{AovImages, Frame, RenderError, RenderOptions, Renderer, TargetFormat};
+use crate::scene::{Camera, Scene};
+
+/// The tile size used when an image exceeds the device's limit and no `--tile` was given.
+pub const DEFAULT_TILE: u32 = 4096;
+
+/// A rectangle of a `full_width` × `full_height` image, in pixels (row 0 at the top).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Region {
+    pub x: u32,
+    pub y: u32,
+    pub width: u32,
+    pub height: u32,
+    pub full_width: u32,
+    pub full_height: u32,
+}
+
+/// The projection of a frame: `camera`'s for a `width` × `height` image, or with `region` the
+/// projection of the region's full image restricted to the region (`width` and `height` are
+/// then ignored).
+pub fn projection(camera: &Camera, width: u32, height: u32, region: Option<Region>) -> DMat4 {
+    let Some(r) = region else {
+        return camera.projection(f64::from(width) / f64::from(height));
+    };
+    let (fw, fh) = (f64::from(r.full_width), f64::from(r.full_height));
+    let (w, h) = (f64::from(r.width), f64::from(r.height));
+    // Framebuffer x of the full image: (ndc + 1) W / 2; of the tile: (ndc' + 1) w / 2 = that − x₀.
+    // So ndc' = ndc · W/w + (W − 2x₀ − w)/w, and the same in y; in clip space times w_clip.
+    let sx = fw / w;
+    let sy = fh / h;
+    let tx = (fw - 2.0 * f64::from(r.x) - w) / w;
+    let ty = (fh - 2.0 * f64::from(r.y) - h) / h;
+    let select = DMat4::from_cols(
+        DVec4::new(sx, 0.0, 0.0, 0.0),
+        DVec4::new(0.0, sy, 0.0, 0.0),
+        DVec4::new(0.0, 0.0, 1.0, 0.0),
+        DVec4::new(tx, ty, 0.0, 1.0),
+    );
+    select * camera.projection(fw / fh)
+}
+
+/// The tiles of a `width` × `height` image, `tile` × `tile` pixels at most, row by row.
+pub fn regions(width: u32, height: u32, tile: u32) -> Vec<Region> {
+    let (tw, th) = (tile.max(1), tile.max(1));
+    let mut out = Vec::new();
+    for y in (0..height).step_by(th as usize) {
+        for x in (0..width).step_by(tw as usize) {
+            out.push(Region {
+                x,
+                y,
+                width: tw.min(width - x),
+                height: th.min(height - y),
+                full_width: width,
+                full_height: height,
+            });
+        }
+    }
+    out
+}
+
+/// Why a tiled render could not be done.
+#[derive(Debug, thiserror::Error)]
+pub enum TileError {
+    #[error(transparent)]
+    Render(#[from] RenderError),
+    #[error(
+        "a {width}x{height} image needs about {needed_mib} MiB of host memory for the stitched result, more than the {available_mib} MiB available"
+    )]
+    HostMemory {
+        width: u32,
+        height: u32,
+        needed_mib: u64,
+        available_mib: u64,
+    },
+}
+
+/// The memory this process can still count on: Linux's `MemAvailable`, if it can be read.
+fn available_host_memory() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
+    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
+}
+
+/// Renders `scene` as [`Renderer::render_frame`] does, in tiles of at most `tile` pixels
+/// (`None`: directly, or in tiles of [`DEFAULT_TILE`] when the image exceeds the device's
+/// largest 2D image).
+pub fn render(
+    renderer: &mut Renderer,
+    scene: &Scene,
+    options: RenderOptions,
+    tile: Option<u32>,
+) -> Result<Frame, TileError> {
+    let (width, height) = (scene.image.width, scene.image.height);
+    let max = renderer.device().limits().max_image_dimension2_d;
+    let tile = match tile {
+        Some(tile) => tile.min(max),
+        None if width > max || height > max => DEFAULT_TILE.min(max),
+        None => return Ok(renderer.render_frame(scene, options)?),
+    };
+    render_tiled(renderer, scene, options, tile)
+}
+
+/// Renders `scene` tile by tile and stitches the tiles; refuses before allocating when the
+/// stitched image would not fit in host memory.
+pub fn render_tiled(
+    renderer: &mut Renderer,
+    scene: &Scene,
+    options: RenderOptions,
+    tile: u32,
+) -> Result<Frame, TileError> {
+    let (width, height) = (scene.image.width, scene.image.height);
+    let pixels = u64::from(width) * u64::from(height);
+    let color_bytes = match options.format {
+        TargetFormat::Srgb8 => 4,
+        TargetFormat::Float32 => 16,
+    };
+    let aov_bytes = if options.aovs { 7 * 16 } else { 0 };
+    // The stitched images, and as much again for encoding them.
+    let needed = pixels * (color_bytes + aov_bytes) * 2;
+    let available = available_host_memory().unwrap_or(renderer.device().largest_heap());
+    if needed > available {
+        return Err(TileError::HostMemory {
+            width,
+            height,
+            needed_mib: needed >> 20,
+            available_mib: available >> 20,
+        });
+    }
+    let regions = regions(width, height, tile);
+    // Every tile is checked against the device before the first is allocated.
+    for r in &regions {
+        renderer.check_size(r.width, r.height, options, scene.image.msaa)?;
+    }
+    let pixel_count = pixels as usize;
+    let float = || FloatImage {
+        width,
+        height,
+        pixels: vec![[0.0; 4]; pixel_count],
+    };
+    let mut color = match options.format {
+        TargetFormat::Srgb8 => Rendered::Srgb8(Srgb8Image {
+            width,
+            height,
+            pixels: vec![[0; 4]; pixel_count],
+        }),
+        TargetFormat::Float32 => Rendered::Float(float()),
+    };
+    let mut aovs = options.aovs.then(|| AovImages {
+        position: float(),
+        normal: float(),
+        emission: float(),
+        ambient: float(),
+        diffuse: float(),
+        specular: float(),
+        cosines: float(),
+    });
+    for region in regions {
+        let frame = renderer.prepare_region(scene, options, Some(region))?;
+        renderer.draw(&frame)?;
+        let part = frame.read();
+        match (&mut color, &part.color) {
+            (Rendered::Srgb8(full), Rendered::Srgb8(tile)) => {
+                paste(&mut full.pixels, width, &tile.pixels, region)
+            }
+            (Rendered::Float(full), Rendered::Float(tile)) => {
+                paste(&mut full.pixels, width, &tile.pixels, region)
+            }
+            _ => unreachable!("a tile has the format of its frame"),
+        }
+        if let (Some(full), Some(tile)) = (&mut aovs, &part.aovs) {
+            for (full, tile) in [
+                (&mut full.position, &tile.position),
+                (&mut full.normal, &tile.normal),
+                (&mut full.emission, &tile.emission),
+                (&mut full.ambient, &tile.ambient),
+                (&mut full.diffuse, &tile.diffuse),
+                (&mut full.specular, &tile.specular),
+                (&mut full.cosines, &tile.cosines),
+            ] {
+                paste(&mut full.pixels, width, &tile.pixels, region);
+            }
+        }
+    }
+    Ok(Frame { color, aovs })
+}
+
+/// Copies a tile's rows into the full image's.
+fn paste<T: Copy>(full: &mut [T], full_width: u32, tile: &[T], region: Region) {
+    let (w, fw) = (region.width as usize, full_width as usize);
+    for (row, src) in tile.chunks_exact(w).enumerate() {
+        let start = (region.y as usize + row) * fw + region.x as usize;
+        full[start..start + w].copy_from_slice(src);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_tiles_cover_the_image_once() {
+        let tiles = regions(131, 70, 64);
+        assert_eq!(tiles.len(), 3 * 2);
+        let area: u32 = tiles.iter().map(|r| r.width * r.height).sum();
+        assert_eq!(area, 131 * 70);
+        assert_eq!((tiles[2].x, tiles[2].width), (128, 3));
+        assert_eq!((tiles[5].y, tiles[5].height), (64, 6));
+    }
+
+    /// A point that lands on full-image pixel centre (px, py) lands on the tile's pixel centre
+    /// (px − x₀, py − y₀).
+    #[test]
+    fn a_tile_projection_selects_its_rectangle() {
+        let camera = Camera::default();
+        let (fw, fh) = (300u32, 200u32);
+        let full = projection(&camera, fw, fh, None);
+        let region = Region {
+            x: 128,
+            y: 64,
+            width: 64,
+            height: 50,
+            full_width: fw,
+            full_height: fh,
+        };
+        let tile = projection(&camera, 0, 0, Some(region));
+        let p = DVec4::new(0.3, -0.2, -2.0, 1.0);
+        let (a, b) = (full * p, tile * p);
+        let fx = (a.x / a.w + 1.0) * f64::from(fw) / 2.0;
+        let fy = (a.y / a.w + 1.0) * f64::from(fh) / 2.0;
+        let tx = (b.x / b.w + 1.0) * f64::from(region.width) / 2.0;
+        let ty = (b.y / b.w + 1.0) * f64::from(region.height) / 2.0;
+        assert!((fx - f64::from(region.x) - tx).abs() < 1e-9, "{fx} {tx}");
+        assert!((fy - f64::from(region.y) - ty).abs() < 1e-9, "{fy} {ty}");
+        assert!((a.z / a.w - b.z / b.w).abs() < 1e-12);
+    }
+}
