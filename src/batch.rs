@@ -21,6 +21,9 @@ pub enum BatchError {
     Write(#[from] ImageIoError),
     #[error("{0}: {1}")]
     Folder(PathBuf, std::io::Error),
+    /// Ctrl-C (`crate::interrupt`): the images before it were written completely.
+    #[error("interrupted: {written} of {total} image(s) written, each complete")]
+    Interrupted { written: usize, total: usize },
 }
 
 /// One image to write, and the text chunks of its PNG.
@@ -162,6 +165,13 @@ pub fn turntable(
         ..BatchStats::default()
     };
     for index in 0..frames {
+        if crate::interrupt::requested() {
+            encoder.finish()?;
+            return Err(BatchError::Interrupted {
+                written: index,
+                total: frames,
+            });
+        }
         let camera = orbit(&scene.camera, index, frames);
         let render_started = Instant::now();
         if !frame.set_camera(scene, &camera) {
@@ -201,6 +211,13 @@ pub fn render_all(
         ..BatchStats::default()
     };
     for (index, (scene, path)) in jobs.iter().enumerate() {
+        if crate::interrupt::requested() {
+            encoder.finish()?;
+            return Err(BatchError::Interrupted {
+                written: index,
+                total: jobs.len(),
+            });
+        }
         let format = if path
             .extension()
             .is_some_and(|e| e.eq_ignore_ascii_case("exr"))

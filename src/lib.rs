@@ -43,6 +43,7 @@ pub mod bench;
 pub mod gpu;
 pub mod grade;
 pub mod image;
+pub mod interrupt;
 pub mod mesh;
 pub mod render;
 pub mod scene;

@@ -268,6 +268,10 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        Err(error) if is_interrupted(&error) => {
+            eprintln!("vkshade: {error}");
+            ExitCode::from(vkshade::interrupt::EXIT_CODE)
+        }
         Err(error) => {
             // One line: the context chain, outermost first.
             let message: Vec<String> = error.chain().map(|e| e.to_string()).collect();
@@ -275,6 +279,14 @@ fn main() -> ExitCode {
             ExitCode::from(1)
         }
     }
+}
+
+/// Whether a batch stopped for Ctrl-C (exit code 130).
+fn is_interrupted(error: &anyhow::Error) -> bool {
+    matches!(
+        error.downcast_ref::<vkshade::batch::BatchError>(),
+        Some(vkshade::batch::BatchError::Interrupted { .. })
+    )
 }
 
 fn open_device(wanted: Option<&str>) -> anyhow::Result<std::sync::Arc<Device>> {
@@ -428,6 +440,7 @@ fn render_several(args: RenderArgs) -> anyhow::Result<()> {
     }
     std::fs::create_dir_all(&args.output)
         .with_context(|| format!("{}: cannot create the folder", args.output.display()))?;
+    vkshade::interrupt::install();
     let device = open_device(args.device.as_deref())?;
     let mut renderer = Renderer::new(&device)?;
     let bar = progress_bar(jobs.len(), "scenes", args.quiet);
@@ -461,6 +474,7 @@ fn render_several(args: RenderArgs) -> anyhow::Result<()> {
 fn turntable(args: TurntableArgs) -> anyhow::Result<()> {
     let mut scene = Scene::load(&args.scene)?;
     scene.override_with(args.shading.map(Into::into), args.width, args.height);
+    vkshade::interrupt::install();
     let device = open_device(args.device.as_deref())?;
     let mut renderer = Renderer::new(&device)?;
     let frames = args.frames as usize;
@@ -480,7 +494,10 @@ fn turntable(args: TurntableArgs) -> anyhow::Result<()> {
         |done, _| bar.set_position(done as u64),
     );
     bar.finish_and_clear();
-    let stats = stats.with_context(|| args.scene.display().to_string())?;
+    let stats = stats.map_err(|e| match e {
+        e @ vkshade::batch::BatchError::Interrupted { .. } => anyhow::Error::new(e),
+        e => anyhow::Error::new(e).context(args.scene.display().to_string()),
+    })?;
     check_validation(&device)?;
     if !args.quiet {
         eprintln!(
