@@ -405,12 +405,12 @@ fn check_obj(text: &str, path: &Path, warnings: &mut Vec<String>) -> Result<Chec
                         return Err(err(format!("bad face vertex {}", show(r))));
                     }
                     let kinds = [
-                        ("vertex", nv, true),
-                        ("texcoord", nvt, has_vt),
-                        ("normal", nvn, has_vn),
+                        ("vertex", "vertices", nv, true),
+                        ("texcoord", "texcoords", nvt, has_vt),
+                        ("normal", "normals", nvn, has_vn),
                     ];
                     let mut resolved = [None; 3];
-                    for (slot, (&part, &(what, count, present))) in
+                    for (slot, (&part, &(what, plural, count, present))) in
                         parts.iter().zip(kinds.iter()).enumerate()
                     {
                         if part.is_empty() {
@@ -430,7 +430,7 @@ fn check_obj(text: &str, path: &Path, warnings: &mut Vec<String>) -> Result<Chec
                         }
                         resolved[slot] = Some(resolve(x, count).ok_or_else(|| {
                             err(format!(
-                                "{what} index {x} out of range ({count} {what}s defined so far; \
+                                "{what} index {x} out of range ({count} {plural} defined so far; \
                                  OBJ indices start at 1, negative ones count back)"
                             ))
                         })?);
