@@ -308,7 +308,9 @@ fn bad_scenes_name_file_line_and_problem() {
 }
 
 #[test]
-fn an_image_larger_than_the_device_allows_is_refused() {
+fn an_image_beyond_the_device_limit_and_memory_is_refused() {
+    // Beyond the device's 16384 an image is tiled (tests/reliability.rs); this one's stitched
+    // result would need terabytes.
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("huge.png");
     let result = run(vkshade()
@@ -316,11 +318,11 @@ fn an_image_larger_than_the_device_allows_is_refused() {
         .arg(example())
         .arg("-o")
         .arg(&out)
-        .args(["--width", "20000"]));
+        .args(["--width", "1000000", "--height", "1000000"]));
     assert_fails(
         &result,
         &out,
-        &["20000x512", "larger than this device allows", "16384"],
+        &["sphere.toml", "1000000x1000000", "host memory"],
     );
 }
 
