@@ -43,12 +43,14 @@ pub mod bench;
 pub mod gpu;
 pub mod grade;
 pub mod image;
+pub mod interrupt;
 pub mod mesh;
 pub mod render;
 pub mod scene;
 pub mod shader_compiler;
 pub mod shading;
 pub mod study;
+pub mod tiles;
 pub mod user_shader;
 
 use std::sync::Mutex;

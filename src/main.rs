@@ -118,6 +118,10 @@ struct RenderArgs {
     /// Print nothing but errors (no warnings, no progress).
     #[arg(short, long)]
     quiet: bool,
+    /// Render in tiles of at most N × N pixels and stitch them (automatic, in tiles of 4096,
+    /// for images larger than the device's largest 2D image).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(16..))]
+    tile: Option<u32>,
     #[command(flatten)]
     student: StudentShaderArgs,
 }
@@ -270,6 +274,10 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        Err(error) if is_interrupted(&error) => {
+            eprintln!("vkshade: {error}");
+            ExitCode::from(vkshade::interrupt::EXIT_CODE)
+        }
         Err(error) => {
             // One line: the context chain, outermost first.
             let message: Vec<String> = error.chain().map(|e| e.to_string()).collect();
@@ -277,6 +285,14 @@ fn main() -> ExitCode {
             ExitCode::from(1)
         }
     }
+}
+
+/// Whether a batch stopped for Ctrl-C (exit code 130).
+fn is_interrupted(error: &anyhow::Error) -> bool {
+    matches!(
+        error.downcast_ref::<vkshade::batch::BatchError>(),
+        Some(vkshade::batch::BatchError::Interrupted { .. })
+    )
 }
 
 fn open_device(wanted: Option<&str>) -> anyhow::Result<std::sync::Arc<Device>> {
@@ -357,7 +373,8 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
 
     let device = open_device(args.device.as_deref())?;
     let mut renderer = Renderer::new(&device)?;
-    let frame = renderer.render_frame(&scene, options)?;
+    let frame = vkshade::tiles::render(&mut renderer, &scene, options, args.tile)
+        .with_context(|| scene_path.display().to_string())?;
     check_validation(&device)?;
     // Advice (the notes' parameter tips) once the picture exists; an error stays one line.
     if !args.quiet {
@@ -429,6 +446,7 @@ fn render_several(args: RenderArgs) -> anyhow::Result<()> {
     }
     std::fs::create_dir_all(&args.output)
         .with_context(|| format!("{}: cannot create the folder", args.output.display()))?;
+    vkshade::interrupt::install();
     let device = open_device(args.device.as_deref())?;
     let mut renderer = Renderer::new(&device)?;
     let bar = progress_bar(jobs.len(), "scenes", args.quiet);
@@ -437,8 +455,9 @@ fn render_several(args: RenderArgs) -> anyhow::Result<()> {
         .map_or(PngCompression::Fast, Into::into);
     let stats = vkshade::batch::render_all(&mut renderer, &jobs, compression, |done, _| {
         bar.set_position(done as u64)
-    })?;
+    });
     bar.finish_and_clear();
+    let stats = stats?;
     check_validation(&device)?;
     if !args.quiet {
         for (scene, _) in &jobs {
@@ -461,6 +480,7 @@ fn render_several(args: RenderArgs) -> anyhow::Result<()> {
 fn turntable(args: TurntableArgs) -> anyhow::Result<()> {
     let mut scene = Scene::load(&args.scene)?;
     scene.override_with(args.shading.map(Into::into), args.width, args.height);
+    vkshade::interrupt::install();
     let device = open_device(args.device.as_deref())?;
     let mut renderer = Renderer::new(&device)?;
     let frames = args.frames as usize;
@@ -478,8 +498,12 @@ fn turntable(args: TurntableArgs) -> anyhow::Result<()> {
         format,
         args.png_compression.into(),
         |done, _| bar.set_position(done as u64),
-    )?;
+    );
     bar.finish_and_clear();
+    let stats = stats.map_err(|e| match e {
+        e @ vkshade::batch::BatchError::Interrupted { .. } => anyhow::Error::new(e),
+        e => anyhow::Error::new(e).context(args.scene.display().to_string()),
+    })?;
     check_validation(&device)?;
     if !args.quiet {
         eprintln!(
