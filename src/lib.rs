@@ -40,6 +40,7 @@
 
 pub mod batch;
 pub mod bench;
+pub mod gallery;
 pub mod gpu;
 pub mod grade;
 pub mod image;

@@ -63,6 +63,10 @@ enum Command {
     /// and compare; exit 0 only when every scene passes.
     #[command(after_help = EXIT_CODES)]
     Grade(GradeArgs),
+    /// Render every picture of docs/ from its scene (src/gallery.rs lists them), with a progress
+    /// bar: `vkshade gallery -o docs/images` regenerates the committed pictures.
+    #[command(after_help = EXIT_CODES)]
+    Gallery(GalleryArgs),
     /// List the Vulkan devices, which one vkshade uses, and its key limits.
     #[command(after_help = EXIT_CODES)]
     Info {
@@ -260,6 +264,7 @@ fn main() -> ExitCode {
         Command::Turntable(args) => turntable(args),
         Command::Check(args) => check(args),
         Command::Grade(args) => grade(args),
+        Command::Gallery(args) => gallery(args),
         Command::Diff(args) => return diff(args),
     };
     match result {
@@ -1047,6 +1052,65 @@ fn grade(args: GradeArgs) -> anyhow::Result<()> {
     }
     if !args.json {
         println!("all {} scenes pass", results.len());
+    }
+    Ok(())
+}
+
+// ---- `vkshade gallery` -------------------------------------------------------------------
+
+#[derive(clap::Args)]
+struct GalleryArgs {
+    /// The folder (created if missing) that receives every picture, under the names docs/ links.
+    #[arg(short, long, value_name = "DIR")]
+    output: PathBuf,
+    /// The vkshade checkout whose scenes/ and tests/data/ the pictures are rendered from.
+    #[arg(long, value_name = "DIR", default_value = ".")]
+    root: PathBuf,
+    /// Pick the Vulkan device whose name contains this (case-insensitive).
+    #[arg(long, value_name = "NAME")]
+    device: Option<String>,
+    /// Print nothing but errors (no progress bar, no warnings).
+    #[arg(short, long)]
+    quiet: bool,
+}
+
+/// Every figure of `vkshade::gallery::FIGURES`, rendered one while the previous is encoded.
+fn gallery(args: GalleryArgs) -> anyhow::Result<()> {
+    use vkshade::gallery::{FIGURES, jobs};
+    let first = args.root.join(FIGURES[0].scene);
+    if !first.is_file() {
+        bail!(
+            "{}: not a vkshade checkout (no {}); run from one or pass --root",
+            args.root.display(),
+            FIGURES[0].scene
+        );
+    }
+    let jobs = jobs(&args.root, &args.output)?;
+    std::fs::create_dir_all(&args.output)
+        .with_context(|| format!("{}: cannot create the folder", args.output.display()))?;
+    let device = open_device(args.device.as_deref())?;
+    let mut renderer = Renderer::new(&device)?;
+    let bar = progress_bar(jobs.len(), "pictures", args.quiet);
+    // The pictures are committed: the smallest files, whatever the time.
+    let stats =
+        vkshade::batch::render_all(&mut renderer, &jobs, PngCompression::Best, |done, _| {
+            bar.set_position(done as u64)
+        })?;
+    bar.finish_and_clear();
+    check_validation(&device)?;
+    if !args.quiet {
+        for (scene, _) in &jobs {
+            for warning in &scene.warnings {
+                eprintln!("vkshade: warning: {warning}");
+            }
+        }
+        eprintln!(
+            "vkshade: wrote {} picture(s) to {} in {:.2} s on {}",
+            stats.frames,
+            args.output.display(),
+            stats.elapsed.as_secs_f64(),
+            device.info.name
+        );
     }
     Ok(())
 }
