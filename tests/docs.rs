@@ -1,0 +1,374 @@
+//! The teaching pages in `docs/` stay true to the code: every quoted block is still in its file,
+//! verbatim; every picture and relative link exists; every picture comes from `vkshade gallery`
+//! (`src/gallery.rs`); the warnings a page shows are the ones vkshade prints. No device needed
+//! (`tests/gallery.rs` renders the pictures).
+//!
+//! The quote scheme: a fenced block right after a line `<!-- quote PATH -->` (PATH relative to
+//! the repository root) must equal a run of consecutive lines of PATH, character for character,
+//! indentation included. Every ```glsl block of `docs/` must be such a quote.
+
+mod common;
+
+use std::collections::BTreeSet;
+use std::path::{Path, PathBuf};
+
+use common::repo_path;
+use vkshade::gallery::{FIGURES, IMAGES_DIR};
+
+/// The pages of the notes' topics: each quotes the code and shows pictures.
+const TOPIC_PAGES: &[&str] = &[
+    "docs/phong-model.md",
+    "docs/parameters.md",
+    "docs/triangle-normals.md",
+    "docs/flat-vs-smooth.md",
+    "docs/vertex-normals.md",
+    "docs/gouraud-vs-phong.md",
+    "docs/comparison.md",
+    "docs/toon.md",
+];
+
+/// `README.md` and every `docs/*.md`, as (path relative to the root, text).
+fn pages() -> Vec<(String, String)> {
+    let mut names = vec!["README.md".to_string()];
+    let mut docs: Vec<String> = std::fs::read_dir(repo_path("docs"))
+        .expect("docs/")
+        .map(|e| {
+            e.expect("docs/ entry")
+                .file_name()
+                .to_string_lossy()
+                .into_owned()
+        })
+        .filter(|n| n.ends_with(".md"))
+        .map(|n| format!("docs/{n}"))
+        .collect();
+    docs.sort();
+    names.extend(docs);
+    names
+        .into_iter()
+        .map(|name| {
+            let text = std::fs::read_to_string(repo_path(&name)).expect("read page");
+            (name, text.replace('\r', ""))
+        })
+        .collect()
+}
+
+/// A fenced code block of a page.
+struct Block {
+    /// 1-based line of the opening fence.
+    line: usize,
+    /// The info string (`glsl`, `rust`, …).
+    info: String,
+    /// What the block quotes, from the `<!-- quote PATH -->` line just above it.
+    quotes: Option<String>,
+    body: Vec<String>,
+}
+
+/// The `<!-- quote PATH -->` on this line, if it is one.
+fn quote_marker(line: &str) -> Option<&str> {
+    line.trim()
+        .strip_prefix("<!-- quote ")?
+        .strip_suffix("-->")
+        .map(str::trim)
+}
+
+/// Every fenced block (``` or ~~~); a marker that no block follows is an error.
+fn blocks(page: &str, text: &str) -> Result<Vec<Block>, String> {
+    let lines: Vec<&str> = text.lines().collect();
+    let mut blocks = Vec::new();
+    let mut i = 0;
+    while i < lines.len() {
+        let line = lines[i];
+        if let Some(path) = quote_marker(line) {
+            let next = lines.get(i + 1).map(|l| l.trim_start());
+            if !next.is_some_and(|l| l.starts_with("```") || l.starts_with("~~~")) {
+                return Err(format!(
+                    "{page}:{}: `<!-- quote {path} -->` must be followed at once by a fenced block",
+                    i + 1
+                ));
+            }
+        }
+        let trimmed = line.trim_start();
+        let fence = if trimmed.starts_with("```") {
+            "```"
+        } else if trimmed.starts_with("~~~") {
+            "~~~"
+        } else {
+            i += 1;
+            continue;
+        };
+        let indent = line.len() - trimmed.len();
+        let quotes = i
+            .checked_sub(1)
+            .and_then(|p| quote_marker(lines[p]))
+            .map(str::to_string);
+        let info = trimmed[fence.len()..].trim().to_string();
+        let start = i;
+        let mut body = Vec::new();
+        i += 1;
+        loop {
+            let Some(line) = lines.get(i) else {
+                return Err(format!(
+                    "{page}:{}: the fenced block is never closed",
+                    start + 1
+                ));
+            };
+            if line.trim() == fence {
+                break;
+            }
+            // Inside an indented fence (a list item), the indentation of the fence is not content.
+            let strip = line.len() - line.trim_start().len();
+            body.push(line[strip.min(indent)..].to_string());
+            i += 1;
+        }
+        blocks.push(Block {
+            line: start + 1,
+            info,
+            quotes,
+            body,
+        });
+        i += 1;
+    }
+    Ok(blocks)
+}
+
+/// Why `body` is not a run of consecutive lines of `file`, or `None` when it is.
+fn quote_drift(body: &[String], file: &[&str]) -> Option<String> {
+    if body.is_empty() {
+        return Some("the block is empty".to_string());
+    }
+    if file.len() >= body.len()
+        && (0..=file.len() - body.len()).any(|s| body.iter().zip(&file[s..]).all(|(b, f)| b == f))
+    {
+        return None;
+    }
+    // Name the first line where the best-matching run breaks off.
+    let mut best = (0, 0); // (lines matched, block line that broke)
+    for start in 0..file.len() {
+        let matched = body
+            .iter()
+            .zip(&file[start..])
+            .take_while(|(b, f)| b == f)
+            .count();
+        if matched > best.0 {
+            best = (matched, matched);
+        }
+    }
+    let (matched, at) = best;
+    Some(if matched == 0 {
+        format!("its first line is not in the file: {:?}", body[0])
+    } else {
+        format!(
+            "its first {matched} line(s) are in the file, but then line {} of the block, {:?}, is not what follows there",
+            at + 1,
+            body[at]
+        )
+    })
+}
+
+#[test]
+fn every_quote_is_verbatim_in_its_file() {
+    let mut problems = Vec::new();
+    let mut quotes = 0;
+    for (page, text) in pages() {
+        let blocks = match blocks(&page, &text) {
+            Ok(blocks) => blocks,
+            Err(e) => {
+                problems.push(e);
+                continue;
+            }
+        };
+        for (index, block) in blocks.iter().enumerate() {
+            let name = format!("{page}: block {} (line {})", index + 1, block.line);
+            let Some(path) = &block.quotes else {
+                if page.starts_with("docs/") && block.info == "glsl" {
+                    problems.push(format!(
+                        "{name}: a GLSL block must be a quote (`<!-- quote shaders/FILE -->` above it)"
+                    ));
+                }
+                continue;
+            };
+            quotes += 1;
+            let Ok(source) = std::fs::read_to_string(repo_path(path)) else {
+                problems.push(format!("{name}: quotes {path}, which does not exist"));
+                continue;
+            };
+            let source = source.replace('\r', "");
+            let file: Vec<&str> = source.lines().collect();
+            if let Some(why) = quote_drift(&block.body, &file) {
+                problems.push(format!(
+                    "{name}: the quote of {path} drifted from the file: {why}"
+                ));
+            }
+        }
+    }
+    assert!(problems.is_empty(), "{}", problems.join("\n"));
+    assert!(quotes >= TOPIC_PAGES.len(), "only {quotes} quotes found");
+}
+
+#[test]
+fn the_quote_check_catches_drift() {
+    let file = ["a", "    b", "c", "d"];
+    let body = |lines: &[&str]| lines.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+    assert_eq!(quote_drift(&body(&["    b", "c"]), &file), None);
+    assert!(
+        quote_drift(&body(&["b", "c"]), &file).is_some(),
+        "indentation"
+    );
+    assert!(
+        quote_drift(&body(&["a", "c"]), &file).is_some(),
+        "not contiguous"
+    );
+    assert!(
+        quote_drift(&body(&["c", "d", "e"]), &file).is_some(),
+        "past the end"
+    );
+    assert!(quote_drift(&body(&[]), &file).is_some(), "empty");
+    let text = "<!-- quote x -->\n```glsl\n    b\n```\n";
+    let parsed = blocks("p", text).unwrap();
+    assert_eq!(parsed.len(), 1);
+    assert_eq!(parsed[0].quotes.as_deref(), Some("x"));
+    assert_eq!(parsed[0].body, ["    b"]);
+    assert!(blocks("p", "<!-- quote x -->\n\n```\nb\n```\n").is_err());
+    assert!(blocks("p", "```\nb\n").is_err());
+}
+
+/// Every link target of a Markdown page: `[..](target)`, `![..](target)`, `<img src="target">`.
+fn link_targets(text: &str) -> Vec<String> {
+    let mut targets = Vec::new();
+    let mut in_fence = false;
+    for line in text.lines() {
+        if line.trim_start().starts_with("```") || line.trim_start().starts_with("~~~") {
+            in_fence = !in_fence;
+        }
+        if in_fence {
+            continue;
+        }
+        let mut rest = line;
+        while let Some(at) = rest.find("](") {
+            let after = &rest[at + 2..];
+            let Some(end) = after.find(')') else { break };
+            targets.push(after[..end].trim().to_string());
+            rest = &after[end..];
+        }
+        let mut rest = line;
+        while let Some(at) = rest.find("src=\"") {
+            let after = &rest[at + 5..];
+            let Some(end) = after.find('"') else { break };
+            targets.push(after[..end].to_string());
+            rest = &after[end..];
+        }
+    }
+    targets
+}
+
+/// A link target as a path relative to the root, or `None` for URLs and in-page anchors.
+fn local_target(page: &str, target: &str) -> Option<PathBuf> {
+    if target.contains("://") || target.starts_with('#') || target.starts_with("mailto:") {
+        return None;
+    }
+    let target = target.split('#').next().unwrap_or(target);
+    let dir = Path::new(page).parent().unwrap_or(Path::new(""));
+    Some(dir.join(target))
+}
+
+#[test]
+fn every_picture_and_link_exists() {
+    let mut missing = Vec::new();
+    for (page, text) in pages() {
+        for target in link_targets(&text) {
+            let Some(path) = local_target(&page, &target) else {
+                continue;
+            };
+            if !repo_path(&path.to_string_lossy()).exists() {
+                missing.push(format!("{page}: links {target}, which does not exist"));
+            }
+        }
+    }
+    assert!(missing.is_empty(), "{}", missing.join("\n"));
+}
+
+/// The file names under `docs/images/` that the pages show.
+fn shown_pictures() -> BTreeSet<String> {
+    let mut shown = BTreeSet::new();
+    for (page, text) in pages() {
+        for target in link_targets(&text) {
+            let Some(path) = local_target(&page, &target) else {
+                continue;
+            };
+            let path = path.to_string_lossy().replace("docs/../", "");
+            if let Some(name) = Path::new(&path)
+                .strip_prefix(IMAGES_DIR)
+                .ok()
+                .and_then(|p| p.to_str())
+            {
+                shown.insert(name.to_string());
+            }
+        }
+    }
+    shown
+}
+
+#[test]
+fn every_picture_comes_from_the_gallery_and_is_shown() {
+    let made: BTreeSet<String> = FIGURES.iter().map(|f| f.image.to_string()).collect();
+    let committed: BTreeSet<String> = std::fs::read_dir(repo_path(IMAGES_DIR))
+        .expect("docs/images")
+        .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
+        .collect();
+    let stray: Vec<_> = committed.difference(&made).collect();
+    assert!(
+        stray.is_empty(),
+        "in {IMAGES_DIR} but not made by `vkshade gallery` (src/gallery.rs): {stray:?}"
+    );
+    let uncommitted: Vec<_> = made.difference(&committed).collect();
+    assert!(
+        uncommitted.is_empty(),
+        "made by the gallery but not committed (run `vkshade gallery -o {IMAGES_DIR}`): {uncommitted:?}"
+    );
+    let shown = shown_pictures();
+    let unshown: Vec<_> = made.difference(&shown).collect();
+    assert!(unshown.is_empty(), "no page shows {unshown:?}");
+}
+
+#[test]
+fn each_topic_page_quotes_code_and_shows_pictures_and_is_indexed() {
+    let pages = pages();
+    let index = &pages
+        .iter()
+        .find(|(name, _)| name == "docs/README.md")
+        .expect("docs/README.md")
+        .1;
+    for topic in TOPIC_PAGES {
+        let (_, text) = pages
+            .iter()
+            .find(|(name, _)| name == topic)
+            .unwrap_or_else(|| panic!("{topic} is missing"));
+        let file = Path::new(topic).file_name().unwrap().to_string_lossy();
+        assert!(
+            index.contains(&format!("]({file})")),
+            "docs/README.md does not link {file}"
+        );
+        assert!(text.contains("<!-- quote "), "{topic} quotes no code");
+        assert!(text.contains("](images/"), "{topic} shows no picture");
+    }
+    let readme = &pages[0].1;
+    assert!(
+        readme.contains("](docs/README.md)"),
+        "README.md does not link the docs index"
+    );
+}
+
+#[test]
+fn the_warnings_a_page_shows_are_the_ones_vkshade_prints() {
+    // docs/parameters.md shows what `vkshade render scenes/sphere.toml` prints after the render.
+    let page = std::fs::read_to_string(repo_path("docs/parameters.md")).expect("parameters.md");
+    let scene = vkshade::scene::Scene::load("scenes/sphere.toml").expect("the example scene");
+    assert!(!scene.warnings.is_empty());
+    for warning in &scene.warnings {
+        let line = format!("vkshade: warning: {warning}");
+        assert!(
+            page.contains(&line),
+            "docs/parameters.md should show, verbatim:\n{line}"
+        );
+    }
+}
