@@ -16,11 +16,15 @@ void main() {
     vec4 P = object.model_view * vec4(in_position, 1.0);
     vec3 N = normalize(mat3(object.normal_matrix) * in_outline_normal);
     vec4 clip = frame.projection * P;
-    vec2 direction = (frame.projection * vec4(N, 0.0)).xy; // the normal's direction on screen
-    float length_on_screen = length(direction);
+    // The normal's direction on screen: how the projected point moves when P moves along N,
+    // d(clip.xy / clip.w), measured in pixels (so it is right for any image shape or tile).
+    vec4 moved = frame.projection * vec4(N, 0.0);
+    vec2 on_screen = (moved.xy * clip.w - clip.xy * moved.w) / (clip.w * clip.w) * frame.viewport;
+    float length_on_screen = length(on_screen);
     if (length_on_screen > 0.0) {
-        // One pixel is 2 / viewport in normalized device coordinates; times w for clip space.
-        vec2 pixels = direction / length_on_screen * object.outline_width;
+        // `outline_width` pixels along that direction; one pixel is 2 / viewport in normalized
+        // device coordinates, times w in clip space.
+        vec2 pixels = on_screen / length_on_screen * object.outline_width;
         clip.xy += pixels * 2.0 / frame.viewport * clip.w;
     }
     gl_Position = clip;

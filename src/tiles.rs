@@ -5,11 +5,9 @@
 //! full image's normalized device coordinates onto the whole viewport. The tile's pixel
 //! (i, j) then samples exactly where the full image's pixel (x₀ + i, y₀ + j) does (pixel centres
 //! at + 0.5 in both), so a stitched image equals the direct render up to the rounding of f32
-//! clip coordinates (in the tests: at most one 8-bit step, or 6e-6 in float, on a few pixels). One exception: the
-//! outline pass (`shaders/outline.vert`) takes its offset direction from the projected normal
-//! without the perspective divide, and a tile's projection adds its translation to that
-//! direction, so outlines can differ along their edges (about 0.3 % of the pixels of
-//! `scenes/toon.toml` in tiles of 64).
+//! clip coordinates (in the tests: at most one 8-bit step, or 6e-6 in float, on a few pixels).
+//! The outline pass (`shaders/outline.vert`) pushes along the screen-space derivative of the
+//! projected normal, which a tile's translation cancels out of, so outlines stitch too.
 
 use glam::{DMat4, DVec4};
 

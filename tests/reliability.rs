@@ -195,6 +195,7 @@ fn tiles_stitch_into_the_direct_render() {
         "scenes/sphere.toml",
         "scenes/spot.toml",
         "scenes/meshes.toml",
+        "scenes/toon.toml",
     ] {
         for (ext, tolerance) in [("png", Tolerance::SRGB8), ("exr", Tolerance::FLOAT)] {
             let direct = dir.path().join(format!("direct.{ext}"));
