@@ -64,7 +64,8 @@ float specular_cosine(vec3 N, vec3 L, vec3 V) {
     return dot(R, V);
 }
 
-// Specular: k_s I_l (R.V)^n. Zero where N.L <= 0: a surface lit from behind has no highlight.
+// Specular: k_s I_l (R.V)^n (or (N.H)^n for Blinn). Zero where N.L <= 0: a surface lit from
+// behind has no highlight.
 vec3 specular_term(vec3 I_l, vec3 N, vec3 L, vec3 V, float N_dot_L) {
     if (N_dot_L <= 0.0) {
         return vec3(0.0);

@@ -3,7 +3,7 @@
 // for Phong shading, then thresholded into hard steps instead of being used as a colour:
 //
 //   diffuse amount   d = sum_l f_rad f_ang lum(I_l) max(N.L, 0)
-//   highlight amount h = sum_l f_rad f_ang lum(I_l) (R.V)^n      (where N.L > 0)
+//   highlight amount h = sum_l f_rad f_ang lum(I_l) (R.V)^n      (N.H for Blinn; where N.L > 0)
 //   colour = toon_highlight        if h > highlight threshold
 //            toon_light            else if d > toon threshold
 //            toon_dark             otherwise

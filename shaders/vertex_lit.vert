@@ -36,7 +36,7 @@ vec3 vertex_shade(vec3 P, vec3 N) {
 
 void main() {
     vec4 P = object.model_view * vec4(in_position, 1.0);
-    vec3 N = normalize(mat3(object.normal_matrix) * in_normal);
+    vec3 N = normalize(mat3(object.normal_matrix) * in_normal); // the normal matrix may scale
     v_shade = vertex_shade(P.xyz, N);
     v_back_shade = vec3(0.0);
 #if WITH_TWO_SIDED
