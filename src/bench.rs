@@ -214,22 +214,21 @@ pub const FRAME_MODES: [&str; 5] = [
     "toon + outline",
 ];
 
-/// The example scene's lights, and with `lights = 4` two more (a point and a directional).
+/// The first `lights` of: the example scene's point and directional lights, then another point
+/// and another directional light.
 fn frame_scene(mesh: &MeshSource, size: u32, lights: usize, mode: &str) -> Scene {
     let mut text = String::from(
         "[[lights]]\nkind = \"point\"\nposition = [2.0, 2.0, 3.0]\n\
          [[lights]]\nkind = \"directional\"\ndirection = [1.0, 0.5, -1.0]\nintensity = [0.2, 0.2, 0.2]\n",
     );
-    if lights == 4 {
+    if lights > 2 {
         text += "[[lights]]\nkind = \"point\"\nposition = [-2.0, 1.0, 2.0]\nintensity = [0.3, 0.3, 0.4]\n\
                  [[lights]]\nkind = \"directional\"\ndirection = [-1.0, -1.0, -0.5]\nintensity = [0.2, 0.2, 0.2]\n";
     }
     text += "[materials.orange]\nka = [0.1, 0.05, 0.02]\nkd = [0.6, 0.3, 0.12]\nks = [0.5, 0.5, 0.5]\nshininess = 32.0\n\
              [[objects]]\nmesh = { sphere = {} }\nmaterial = \"orange\"\n";
     let mut scene = Scene::from_toml(&text, "bench.toml").expect("the benchmark scenes are valid");
-    if lights == 1 {
-        scene.lights.truncate(1);
-    }
+    scene.lights.truncate(lights);
     scene.override_with(None, Some(size), Some(size));
     let object = &mut scene.objects[0];
     object.mesh = mesh.clone();

@@ -206,6 +206,10 @@ struct BenchArgs {
     /// Print the results as JSON.
     #[arg(long)]
     json: bool,
+    /// frames: the light counts to measure (1: a point light; 2: the example scene's point and
+    /// directional lights; 4: two of each).
+    #[arg(long, value_delimiter = ',', default_value = "1,4", value_parser = clap::value_parser!(u32).range(1..=4))]
+    lights: Vec<u32>,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -590,7 +594,8 @@ fn bench(args: BenchArgs) -> anyhow::Result<()> {
         one => vec![one],
     };
     for suite in suites {
-        bench_suite(suite, &mut renderer, &settings, &device)?;
+        let lights: Vec<usize> = args.lights.iter().map(|&l| l as usize).collect();
+        bench_suite(suite, &mut renderer, &settings, &device, &lights)?;
         println!();
     }
     check_validation(&device)
@@ -601,6 +606,7 @@ fn bench_suite(
     renderer: &mut Renderer,
     settings: &vkshade::bench::BenchSettings,
     device: &Device,
+    lights: &[usize],
 ) -> anyhow::Result<()> {
     match suite {
         BenchSuite::All => {}
@@ -612,9 +618,9 @@ fn bench_suite(
                 settings.warmup,
                 device.description()
             );
-            let bar = progress_bar(8, "configurations", false);
+            let bar = progress_bar(4 * lights.len(), "configurations", false);
             let rows =
-                vkshade::bench::frames(renderer, settings, &[512, 1024], &[1, 4], |done, _| {
+                vkshade::bench::frames(renderer, settings, &[512, 1024], lights, |done, _| {
                     bar.set_position(done as u64)
                 })?;
             bar.finish_and_clear();
