@@ -325,6 +325,13 @@ fn check_validation(device: &Device) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// The scene's advice (the notes' parameter tips, lossy mesh decoding), one line each on stderr.
+fn print_warnings(scene: &Scene) {
+    for warning in &scene.warnings {
+        eprintln!("vkshade: warning: {warning}");
+    }
+}
+
 /// Exits with a usage error (code 2), as clap does for bad flags.
 fn usage_error(message: &str) -> ! {
     use clap::CommandFactory;
@@ -387,9 +394,7 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
     check_validation(&device)?;
     // Advice (the notes' parameter tips) once the picture exists; an error stays one line.
     if !args.quiet {
-        for warning in &scene.warnings {
-            eprintln!("vkshade: warning: {warning}");
-        }
+        print_warnings(&scene);
     }
 
     if let Some(images) = &frame.aovs {
@@ -470,9 +475,7 @@ fn render_several(args: RenderArgs) -> anyhow::Result<()> {
     check_validation(&device)?;
     if !args.quiet {
         for (scene, _) in &jobs {
-            for warning in &scene.warnings {
-                eprintln!("vkshade: warning: {warning}");
-            }
+            print_warnings(scene);
         }
         eprintln!(
             "vkshade: wrote {} image(s) to {} in {:.2} s ({:.1} images/s) on {}",
@@ -1136,9 +1139,7 @@ fn gallery(args: GalleryArgs) -> anyhow::Result<()> {
     check_validation(&device)?;
     if !args.quiet {
         for (scene, _) in &jobs {
-            for warning in &scene.warnings {
-                eprintln!("vkshade: warning: {warning}");
-            }
+            print_warnings(scene);
         }
         eprintln!(
             "vkshade: wrote {} picture(s) to {} in {:.2} s on {}",
