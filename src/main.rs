@@ -18,13 +18,15 @@ Exit codes:
   0  success
   1  a render or input error (bad scene, no Vulkan device, GPU failure)
   2  a usage error (unknown flag, missing argument, bad value)
+  130  interrupted (Ctrl-C) during a batch; images already written are complete
 
 Environment:
   VKSHADE_VALIDATION=1     enable VK_LAYER_KHRONOS_validation; any validation error or warning
                            then fails the command (exit 1)
   VK_ICD_FILENAMES=FILE    the Vulkan loader's choice of drivers, e.g. lavapipe's
                            /usr/share/vulkan/icd.d/lvp_icd.x86_64.json
-  VKSHADE_VULKAN_LIBRARY   load this Vulkan loader instead of the system's libvulkan.so.1";
+  VKSHADE_VULKAN_LIBRARY   load this Vulkan loader instead of the system's libvulkan.so.1
+  VKSHADE_FAULT=CALL:RESULT  inject a Vulkan failure, for testing error paths (README, Reliability)";
 
 #[derive(Parser)]
 #[command(
@@ -33,7 +35,9 @@ Environment:
     about = "Offscreen Vulkan renderer of classic shading (Phong's lighting model, Gouraud and Phong shading)",
     long_about = "vkshade renders scenes described in TOML files to PNG (8-bit sRGB) or EXR (linear float32), \
                   implementing the lighting model of the course notes \"Shading in OpenGL\": \
-                  I = k_a I_a + Σ_l k_d I_l (N·L) + k_s I_l (R·V)^n, per vertex (Gouraud) or per fragment (Phong).",
+                  I = I_emit + k_a I_a + Σ_l f_rad f_ang (k_d I_l (N·L) + k_s I_l (R·V)^n), \
+                  with flat, Gouraud (per vertex), Phong (per fragment) and toon shading. \
+                  Start with: vkshade render scenes/sphere.toml -o sphere.png",
     after_help = EXIT_CODES
 )]
 struct Cli {
