@@ -6,15 +6,7 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use common::{LAVAPIPE_ICD, repo_path};
-
-fn vkshade() -> Command {
-    let mut command = Command::new(env!("CARGO_BIN_EXE_vkshade"));
-    command
-        .env("VK_ICD_FILENAMES", LAVAPIPE_ICD)
-        .env("VKSHADE_VALIDATION", "1");
-    command
-}
+use common::{repo_path, vkshade};
 
 fn run(command: &mut Command) -> Output {
     command.output().expect("run vkshade")

@@ -7,17 +7,8 @@ mod common;
 use std::path::Path;
 use std::process::{Command, Output};
 
-use common::{LAVAPIPE_ICD, repo_path};
+use common::{repo_path, vkshade};
 use vkshade::image::compare::{self, Tolerance};
-
-fn vkshade() -> Command {
-    let mut command = Command::new(env!("CARGO_BIN_EXE_vkshade"));
-    command
-        .env("VK_ICD_FILENAMES", LAVAPIPE_ICD)
-        .env("VKSHADE_VALIDATION", "1")
-        .env_remove("VKSHADE_FAULT");
-    command
-}
 
 fn stderr(out: &Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()

@@ -5,7 +5,7 @@ mod common;
 
 use std::sync::OnceLock;
 
-use common::{renderer, repo_path};
+use common::{renderer, repo_path, vkshade};
 use vkshade::scene::Scene;
 use vkshade::shading::ShadingMethod;
 use vkshade::study::{self, Study, StudyPlan};
@@ -187,14 +187,6 @@ fn a_scene_that_is_not_one_sphere_is_refused() {
     )
     .expect_err("not a sphere");
     assert!(e.to_string().contains("sphere"), "{e}");
-}
-
-fn vkshade() -> std::process::Command {
-    let mut command = std::process::Command::new(env!("CARGO_BIN_EXE_vkshade"));
-    command
-        .env("VK_ICD_FILENAMES", common::LAVAPIPE_ICD)
-        .env("VKSHADE_VALIDATION", "1");
-    command
 }
 
 #[test]

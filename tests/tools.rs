@@ -6,16 +6,8 @@ mod common;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use common::{LAVAPIPE_ICD, repo_path};
+use common::{repo_path, vkshade};
 use vkshade::image::{FloatImage, Srgb8Image, write_exr, write_png};
-
-fn vkshade() -> Command {
-    let mut command = Command::new(env!("CARGO_BIN_EXE_vkshade"));
-    command
-        .env("VK_ICD_FILENAMES", LAVAPIPE_ICD)
-        .env("VKSHADE_VALIDATION", "1");
-    command
-}
 
 fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()

@@ -277,3 +277,14 @@ pub fn compare_with_reference(scene: &Scene, relative: f64) -> ReferenceReport {
     }
     report
 }
+
+/// The `vkshade` binary under test, on lavapipe with validation on (any validation message then
+/// fails the command), with no fault injected.
+pub fn vkshade() -> std::process::Command {
+    let mut command = std::process::Command::new(env!("CARGO_BIN_EXE_vkshade"));
+    command
+        .env("VK_ICD_FILENAMES", LAVAPIPE_ICD)
+        .env("VKSHADE_VALIDATION", "1")
+        .env_remove("VKSHADE_FAULT");
+    command
+}
