@@ -175,19 +175,8 @@ impl RenderOptions {
 
 /// Whether all of `mesh` lies beyond the near plane (its bounding sphere, in view space). Then
 /// the eye is outside it and no clipping opens it up: a closed mesh shows front faces only.
-fn beyond_near_plane(mesh: &crate::mesh::Mesh, model_view: &DMat4, near: f64) -> bool {
-    let Some(first) = mesh.positions.first() else {
-        return false;
-    };
-    let (mut lo, mut hi) = (
-        DVec3::from_array(first.map(f64::from)),
-        DVec3::from_array(first.map(f64::from)),
-    );
-    for p in &mesh.positions {
-        let p = DVec3::from_array(p.map(f64::from));
-        lo = lo.min(p);
-        hi = hi.max(p);
-    }
+fn beyond_near_plane(bounds: Bounds, model_view: &DMat4, near: f64) -> bool {
+    let (lo, hi) = bounds;
     let centre = model_view.transform_point3((lo + hi) / 2.0);
     let scale = [model_view.x_axis, model_view.y_axis, model_view.z_axis]
         .iter()
@@ -195,6 +184,17 @@ fn beyond_near_plane(mesh: &crate::mesh::Mesh, model_view: &DMat4, near: f64) ->
         .fold(0.0, f64::max);
     let radius = (hi - lo).length() / 2.0 * scale;
     centre.z + radius < -near
+}
+
+/// A mesh's axis-aligned bounding box in model space (lowest and highest corner).
+type Bounds = (DVec3, DVec3);
+
+fn bounds(mesh: &crate::mesh::Mesh) -> Option<Bounds> {
+    let first = DVec3::from_array(mesh.positions.first()?.map(f64::from));
+    Some(mesh.positions.iter().fold((first, first), |(lo, hi), p| {
+        let p = DVec3::from_array(p.map(f64::from));
+        (lo.min(p), hi.max(p))
+    }))
 }
 
 /// Which faces a draw may skip without changing the image. Back faces of a closed, one-sided
@@ -479,6 +479,9 @@ struct PartResources {
     /// The object's `Object` block and model matrix, to redo its model-view for a new camera.
     block: ObjectBlock,
     model: DMat4,
+    /// For a draw whose back faces are culled: the mesh's bounds, to check that a new camera
+    /// still sees it from outside.
+    culled_bounds: Option<Bounds>,
 }
 
 impl PartResources {
@@ -509,6 +512,7 @@ impl PartResources {
             pipeline,
             block: *object,
             model,
+            culled_bounds: None,
         })
     }
 }
@@ -664,8 +668,10 @@ impl Renderer {
             );
             let object_parts = object.parts();
             for part in &object_parts {
+                let part_bounds = bounds(&part.mesh);
                 let cullable = !object.two_sided
-                    && beyond_near_plane(&part.mesh, &model_view, scene.camera.near)
+                    && part_bounds
+                        .is_some_and(|b| beyond_near_plane(b, &model_view, scene.camera.near))
                     && part.mesh.is_closed();
                 let cull = cull_mode(cullable, false);
                 let pipeline = self.pipeline(key.with_cull(cull), &object.name)?;
@@ -691,14 +697,16 @@ impl Renderer {
                         part.mesh.indices.clone(),
                     ),
                 };
-                parts.push(PartResources::new(
+                let mut resources = PartResources::new(
                     &device,
                     &vertex_data,
                     &indices,
                     (&object_block, model),
                     &part.material,
                     pipeline,
-                )?);
+                )?;
+                resources.culled_bounds = part_bounds.filter(|_| cullable);
+                parts.push(resources);
             }
             // The outline pass, drawn after the object: the same triangles with normals averaged
             // over welded positions, so that hard edges (a cube's) leave no gaps in the hull.
@@ -917,12 +925,18 @@ impl PreparedFrame {
     /// Points the frame's camera at `camera` (same image size), rewriting only the uniforms:
     /// the projection, the lights in view space and each object's model-view and normal matrices.
     /// `scene` is the scene the frame was prepared from. Returns false, changing nothing, when the
-    /// frame must be prepared again instead (its vertex colours were lit for the old camera).
+    /// frame must be prepared again instead: its vertex colours were lit for the old camera, or the
+    /// new camera could see the inside of a mesh whose back faces were culled.
     pub fn set_camera(&mut self, scene: &Scene, camera: &crate::scene::Camera) -> bool {
-        if self.view_dependent_vertices {
+        let view = camera.view();
+        // Culling stays right only while every culled mesh is still wholly beyond the near plane.
+        let culling_holds = self.parts.iter().all(|part| {
+            part.culled_bounds
+                .is_none_or(|b| beyond_near_plane(b, &(view * part.model), camera.near))
+        });
+        if self.view_dependent_vertices || !culling_holds {
             return false;
         }
-        let view = camera.view();
         let projection = crate::tiles::projection(camera, self.width, self.height, self.region);
         let lights: Vec<ViewLight> = scene.lights.iter().map(|l| l.to_view(&view)).collect();
         let block = FrameBlock::new(

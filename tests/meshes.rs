@@ -367,3 +367,26 @@ fn back_face_culling_never_changes_an_image() {
         }
     }
 }
+
+#[test]
+fn moving_the_camera_inside_a_culled_mesh_asks_for_a_new_prepare() {
+    let text = format!(
+        "[image]\nwidth = 32\nheight = 32\n{LIGHTS}\n[[objects]]\nmesh = {{ sphere = {{ segments = 16 }} }}\n"
+    );
+    let scene = Scene::from_toml(&text, "inside.toml").unwrap();
+    let mut r = common::renderer();
+    let options = vkshade::render::RenderOptions::new(vkshade::render::TargetFormat::Float32);
+    let mut frame = r.prepare(&scene, options).unwrap();
+    let mut orbit = scene.camera;
+    orbit.eye = DVec3::new(3.0, 0.0, 0.0);
+    assert!(
+        frame.set_camera(&scene, &orbit),
+        "outside the sphere: the uniforms suffice"
+    );
+    let mut inside = scene.camera;
+    inside.eye = DVec3::new(0.0, 0.0, 0.2);
+    assert!(
+        !frame.set_camera(&scene, &inside),
+        "inside the culled sphere: prepare again"
+    );
+}
