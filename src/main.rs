@@ -98,15 +98,8 @@ struct RenderArgs {
     /// PNG compression: fast (default for several scenes), default, or best.
     #[arg(long, value_enum)]
     png_compression: Option<CompressionArg>,
-    /// Shading method for every object, overriding the scene.
-    #[arg(long, value_enum)]
-    shading: Option<ShadingArg>,
-    /// Image width in pixels, overriding the scene.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
-    width: Option<u32>,
-    /// Image height in pixels, overriding the scene.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
-    height: Option<u32>,
+    #[command(flatten)]
+    overrides: SceneOverrides,
     /// Pick the Vulkan device whose name contains this (case-insensitive); default: a GPU if
     /// there is one, else the CPU (lavapipe).
     #[arg(long, value_name = "NAME")]
@@ -134,6 +127,26 @@ struct RenderArgs {
     student: StudentShaderArgs,
 }
 
+/// What `render` and `turntable` may change in a scene from the command line.
+#[derive(clap::Args)]
+struct SceneOverrides {
+    /// Shading method for every object, overriding the scene.
+    #[arg(long, value_enum)]
+    shading: Option<ShadingArg>,
+    /// Image width in pixels, overriding the scene.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    width: Option<u32>,
+    /// Image height in pixels, overriding the scene.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    height: Option<u32>,
+}
+
+impl SceneOverrides {
+    fn apply(&self, scene: &mut Scene) {
+        scene.override_with(self.shading.map(Into::into), self.width, self.height);
+    }
+}
+
 #[derive(clap::Args)]
 struct TurntableArgs {
     /// The scene file (TOML).
@@ -150,15 +163,8 @@ struct TurntableArgs {
     /// PNG compression.
     #[arg(long, value_enum, default_value = "fast")]
     png_compression: CompressionArg,
-    /// Shading method for every object, overriding the scene.
-    #[arg(long, value_enum)]
-    shading: Option<ShadingArg>,
-    /// Image width in pixels, overriding the scene.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
-    width: Option<u32>,
-    /// Image height in pixels, overriding the scene.
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
-    height: Option<u32>,
+    #[command(flatten)]
+    overrides: SceneOverrides,
     /// Pick the Vulkan device whose name contains this (case-insensitive).
     #[arg(long, value_name = "NAME")]
     device: Option<String>,
@@ -366,7 +372,7 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
         usage_error("the output must end in .png or .exr (or be a folder, for several scenes)")
     };
     let mut scene = Scene::load(scene_path)?;
-    scene.override_with(args.shading.map(Into::into), args.width, args.height);
+    args.overrides.apply(&mut scene);
     if let Some(dir) = args.output.parent().filter(|d| !d.as_os_str().is_empty())
         && !dir.is_dir()
     {
@@ -444,7 +450,7 @@ fn render_several(args: RenderArgs) -> anyhow::Result<()> {
     let mut names = std::collections::BTreeSet::new();
     for path in &args.scenes {
         let mut scene = Scene::load(path)?;
-        scene.override_with(args.shading.map(Into::into), args.width, args.height);
+        args.overrides.apply(&mut scene);
         let stem = path
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
@@ -495,7 +501,7 @@ fn render_several(args: RenderArgs) -> anyhow::Result<()> {
 
 fn turntable(args: TurntableArgs) -> anyhow::Result<()> {
     let mut scene = Scene::load(&args.scene)?;
-    scene.override_with(args.shading.map(Into::into), args.width, args.height);
+    args.overrides.apply(&mut scene);
     vkshade::interrupt::install();
     let device = open_device(args.device.as_deref())?;
     let mut renderer = Renderer::new(&device)?;
