@@ -180,6 +180,11 @@ fn build_all(shader_dir: &Path, out_dir: &Path) -> Result<(), String> {
                 relevant |= bit;
             }
         }
+        // The light-count bits act together (with WITH_16_LIGHTS on, the other two change
+        // nothing): a stage with a light loop depends on all three.
+        if relevant & feature_bits::LIGHT_COUNT != 0 {
+            relevant |= feature_bits::LIGHT_COUNT;
+        }
         let base = &chunk[0];
         // Phase 2's jobs: the uber shader, every compiled combination of the relevant switches,
         // and the AOV variant.

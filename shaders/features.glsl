@@ -27,3 +27,25 @@
 #ifndef WITH_TWO_SIDED
 #define WITH_TWO_SIDED 1      // two-sided lighting
 #endif
+#ifndef WITH_2_LIGHTS
+#define WITH_2_LIGHTS 1       // room for a second light
+#endif
+#ifndef WITH_4_LIGHTS
+#define WITH_4_LIGHTS 1       // room for a third and fourth light
+#endif
+#ifndef WITH_16_LIGHTS
+#define WITH_16_LIGHTS 1      // room for any number of lights, up to MAX_LIGHTS
+#endif
+
+// How many times the light loops run: frame.light_count itself, or, for a scene of at most 1, 2 or
+// 4 lights, that number as a constant, so that the shader compiler can unroll the loop (much
+// faster on a CPU rasterizer such as lavapipe; the lights past frame.light_count are skipped).
+#if WITH_16_LIGHTS
+#define LIGHT_LOOP_BOUND frame.light_count
+#elif WITH_4_LIGHTS
+#define LIGHT_LOOP_BOUND 4
+#elif WITH_2_LIGHTS
+#define LIGHT_LOOP_BOUND 2
+#else
+#define LIGHT_LOOP_BOUND 1
+#endif

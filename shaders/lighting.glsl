@@ -167,6 +167,29 @@ vec3 surface_normal(vec3 interpolated, vec3 P) {
     return dot(geometric, view_vector(P)) < 0.0 ? -geometric : geometric;
 }
 
+// One light's share of the sum, f_rad_atten f_ang_atten (k_d I_l (N.L) + k_s I_l (R.V)^n), added to
+// the diffuse and specular terms. V is the unit vector to the eye.
+void add_light(inout PhongTerms terms, Light light, vec3 P, vec3 N, vec3 V) {
+    float d;
+    vec3 L = light_vector(light, P, d);
+    float N_dot_L = dot(N, L);
+    if (N_dot_L <= 0.0) {
+        return; // facing away (or the light sits on the surface): this light adds nothing
+    }
+    float attenuation = 1.0;
+#if WITH_ATTENUATION
+    attenuation *= radial_attenuation(light, d);
+#endif
+#if WITH_SPOT
+    attenuation *= angular_attenuation(light, L);
+#endif
+    vec3 I_l = light.intensity.rgb;
+    terms.diffuse += attenuation * diffuse_term(I_l, N_dot_L);
+#if WITH_PHONG_SPECULAR || WITH_BLINN_SPECULAR
+    terms.specular += attenuation * specular_term(I_l, N, L, V, N_dot_L);
+#endif
+}
+
 // Evaluates every term at the view-space point P with unit normal N.
 PhongTerms phong_terms(vec3 P, vec3 N) {
     vec3 V = view_vector(P);
@@ -178,28 +201,10 @@ PhongTerms phong_terms(vec3 P, vec3 N) {
     terms.ambient = ambient_term();
     terms.diffuse = vec3(0.0);
     terms.specular = vec3(0.0);
-    // (The loop has no `continue`: every pixel runs the same iterations, which lets the GPU treat
-    // the light index as the same for all pixels and load each light once.)
-    for (int l = 0; l < frame.light_count; l++) {
-        Light light = frame.lights[l];
-        float d;
-        vec3 L = light_vector(light, P, d);
-        float N_dot_L = dot(N, L);
-        // Facing away (or the light sits on the surface): this light adds nothing.
-        if (N_dot_L > 0.0) {
-            // f_rad_atten f_ang_atten, then k_d I_l (N.L) and k_s I_l (R.V)^n.
-            float attenuation = 1.0;
-#if WITH_ATTENUATION
-            attenuation *= radial_attenuation(light, d);
-#endif
-#if WITH_SPOT
-            attenuation *= angular_attenuation(light, L);
-#endif
-            vec3 I_l = light.intensity.rgb;
-            terms.diffuse += attenuation * diffuse_term(I_l, N_dot_L);
-#if WITH_PHONG_SPECULAR || WITH_BLINN_SPECULAR
-            terms.specular += attenuation * specular_term(I_l, N, L, V, N_dot_L);
-#endif
+    // The sum over the lights (LIGHT_LOOP_BOUND: features.glsl).
+    for (int l = 0; l < LIGHT_LOOP_BOUND; l++) {
+        if (l < frame.light_count) {
+            add_light(terms, frame.lights[l], P, N, V);
         }
     }
     return terms;

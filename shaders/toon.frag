@@ -27,29 +27,35 @@ float luminance(vec3 I) {
     return dot(I, vec3(0.2126, 0.7152, 0.0722));
 }
 
+// One light's share of the diffuse (x) and highlight (y) amounts.
+void add_toon_light(inout vec2 amounts, Light light, vec3 P, vec3 N, vec3 V) {
+    float d;
+    vec3 L = light_vector(light, P, d);
+    float N_dot_L = dot(N, L);
+    if (N_dot_L <= 0.0) {
+        return;
+    }
+    float attenuation = luminance(light.intensity.rgb);
+#if WITH_ATTENUATION
+    attenuation *= radial_attenuation(light, d);
+#endif
+#if WITH_SPOT
+    attenuation *= angular_attenuation(light, L);
+#endif
+    amounts.x += attenuation * N_dot_L;
+#if WITH_PHONG_SPECULAR || WITH_BLINN_SPECULAR
+    amounts.y += attenuation * specular_power(specular_cosine(N, L, V), material.shininess);
+#endif
+}
+
 // The diffuse (x) and highlight (y) amounts at P, summed over the lights.
 vec2 toon_amounts(vec3 P, vec3 N) {
     vec3 V = view_vector(P);
     vec2 amounts = vec2(0.0);
-    for (int l = 0; l < frame.light_count; l++) {
-        Light light = frame.lights[l];
-        float d;
-        vec3 L = light_vector(light, P, d);
-        float N_dot_L = dot(N, L);
-        if (N_dot_L <= 0.0) {
-            continue;
+    for (int l = 0; l < LIGHT_LOOP_BOUND; l++) {
+        if (l < frame.light_count) {
+            add_toon_light(amounts, frame.lights[l], P, N, V);
         }
-        float attenuation = luminance(light.intensity.rgb);
-#if WITH_ATTENUATION
-        attenuation *= radial_attenuation(light, d);
-#endif
-#if WITH_SPOT
-        attenuation *= angular_attenuation(light, L);
-#endif
-        amounts.x += attenuation * N_dot_L;
-#if WITH_PHONG_SPECULAR || WITH_BLINN_SPECULAR
-        amounts.y += attenuation * specular_power(specular_cosine(N, L, V), material.shininess);
-#endif
     }
     return amounts;
 }

@@ -18,11 +18,20 @@ pub const BLINN_SPECULAR: u32 = 1 << 5;
 pub const EMISSION: u32 = 1 << 6;
 /// Two-sided lighting (`WITH_TWO_SIDED`).
 pub const TWO_SIDED: u32 = 1 << 7;
+/// Room for a second light in the light loop (`WITH_2_LIGHTS`).
+pub const LIGHTS_2: u32 = 1 << 8;
+/// Room for a third and fourth light (`WITH_4_LIGHTS`).
+pub const LIGHTS_4: u32 = 1 << 9;
+/// Room for any number of lights, up to MAX_LIGHTS (`WITH_16_LIGHTS`).
+pub const LIGHTS_16: u32 = 1 << 10;
+/// The light-count bits, which go together: none (a loop of 1), `LIGHTS_2` (2), `LIGHTS_2 |
+/// LIGHTS_4` (4), all three (a loop of `frame.light_count`, any number).
+pub const LIGHT_COUNT: u32 = LIGHTS_2 | LIGHTS_4 | LIGHTS_16;
 /// Every feature: the uber shader.
-pub const ALL: u32 = (1 << 8) - 1;
+pub const ALL: u32 = (1 << 11) - 1;
 
 /// Each bit and the GLSL switch it sets.
-pub const DEFINES: [(u32, &str); 8] = [
+pub const DEFINES: [(u32, &str); 11] = [
     (DIRECTIONAL, "WITH_DIRECTIONAL"),
     (POSITIONAL, "WITH_POSITIONAL"),
     (SPOT, "WITH_SPOT"),
@@ -31,16 +40,36 @@ pub const DEFINES: [(u32, &str); 8] = [
     (BLINN_SPECULAR, "WITH_BLINN_SPECULAR"),
     (EMISSION, "WITH_EMISSION"),
     (TWO_SIDED, "WITH_TWO_SIDED"),
+    (LIGHTS_2, "WITH_2_LIGHTS"),
+    (LIGHTS_4, "WITH_4_LIGHTS"),
+    (LIGHTS_16, "WITH_16_LIGHTS"),
 ];
 
+/// The light-count bits for a scene of `count` lights: the smallest loop that holds them.
+pub const fn light_count_bits(count: usize) -> u32 {
+    match count {
+        0 | 1 => 0,
+        2 => LIGHTS_2,
+        3 | 4 => LIGHTS_2 | LIGHTS_4,
+        _ => LIGHT_COUNT,
+    }
+}
+
 /// The combinations build.rs compiles: every one that a single object can need (spot lights and
-/// attenuation come with positional lights; one material has one specular model), plus the uber
-/// shader with both specular models behind a run-time switch.
+/// attenuation come with positional lights; one material has one specular model; the light-count
+/// bits come as `light_count_bits` gives them), plus the uber shader with both specular models
+/// behind a run-time switch.
 pub const fn is_compiled(bits: u32) -> bool {
     if bits == ALL {
         return true;
     }
     let needs_positional = bits & (SPOT | ATTENUATION) != 0;
     let both_speculars = bits & PHONG_SPECULAR != 0 && bits & BLINN_SPECULAR != 0;
-    bits & !ALL == 0 && !(needs_positional && bits & POSITIONAL == 0) && !both_speculars
+    let count = bits & LIGHT_COUNT;
+    let count_is_a_loop =
+        count == 0 || count == LIGHTS_2 || count == LIGHTS_2 | LIGHTS_4 || count == LIGHT_COUNT;
+    bits & !ALL == 0
+        && !(needs_positional && bits & POSITIONAL == 0)
+        && !both_speculars
+        && count_is_a_loop
 }

@@ -42,6 +42,7 @@ impl Features {
         if two_sided {
             f |= bits::TWO_SIDED;
         }
+        f |= bits::light_count_bits(lights.len());
         Features(f)
     }
 
@@ -93,7 +94,25 @@ impl Features {
         );
         words.push(yes_no(bits::EMISSION, "emission", "no emission"));
         words.push(yes_no(bits::TWO_SIDED, "two-sided", "one-sided"));
+        if !lights.is_empty() {
+            words.push(match self.light_loop_bound() {
+                Some(1) => "light loop: 1 iteration, unrolled".into(),
+                Some(n) => format!("light loop: {n} iterations, unrolled"),
+                None => "light loop: light_count iterations".into(),
+            });
+        }
         words.join(", ")
+    }
+
+    /// How many times the shaders' light loops run: a constant (the loop is unrolled), or `None`
+    /// for `frame.light_count` times (`LIGHT_LOOP_BOUND` in shaders/features.glsl).
+    pub fn light_loop_bound(self) -> Option<usize> {
+        match self.0 & bits::LIGHT_COUNT {
+            0 => Some(1),
+            bits::LIGHTS_2 => Some(2),
+            b if b == bits::LIGHTS_2 | bits::LIGHTS_4 => Some(4),
+            _ => None,
+        }
     }
 }
 
@@ -126,7 +145,8 @@ mod tests {
             ..Material::default()
         };
         let f = Features::of(&[point, spot], &glowing, true);
-        let expected = bits::POSITIONAL
+        let expected = bits::LIGHTS_2
+            | bits::POSITIONAL
             | bits::SPOT
             | bits::ATTENUATION
             | bits::BLINN_SPECULAR
@@ -139,6 +159,29 @@ mod tests {
             Features::of(&[Light::new(LightKind::Point)], &Material::default(), false),
             Features(bits::POSITIONAL | bits::PHONG_SPECULAR)
         );
+    }
+
+    #[test]
+    fn the_light_loop_holds_every_light() {
+        let light = Light::new(LightKind::Directional);
+        for count in 0..=16 {
+            let f = Features::of(&vec![light; count], &Material::default(), false);
+            assert!(bits::is_compiled(f.0), "{count} lights");
+            match f.light_loop_bound() {
+                Some(bound) => {
+                    assert!(
+                        count <= bound && bound <= 4,
+                        "{count} lights, a loop of {bound}"
+                    );
+                    assert!(
+                        bound < 2 * count.max(1),
+                        "{count} lights, a loop of {bound}"
+                    );
+                }
+                None => assert!(count > 4, "{count} lights in a loop of light_count"),
+            }
+        }
+        assert_eq!(Features::ALL.light_loop_bound(), None);
     }
 
     #[test]
@@ -170,7 +213,8 @@ mod tests {
         let f = Features::of(&[light], &Material::default(), false);
         assert_eq!(
             f.describe(&[light]),
-            "1 directional light, no attenuation, no spot, specular: phong, no emission, one-sided"
+            "1 directional light, no attenuation, no spot, specular: phong, no emission, one-sided, \
+             light loop: 1 iteration, unrolled"
         );
     }
 }
