@@ -13,8 +13,9 @@ use crate::gpu::{
     Pipeline, PipelineDesc, PipelineLayout, shaders,
 };
 use crate::image::{FloatImage, Rendered, Srgb8Image};
+use crate::mesh::Mesh;
 use crate::mesh::NormalOptions;
-use crate::scene::{Object, Part, Scene};
+use crate::scene::{Object, Scene};
 use crate::shading::features::Features;
 use crate::shading::uniforms::{FrameBlock, MaterialBlock, ObjectBlock};
 use crate::shading::{Material, ShadingMethod, SpecularModel, ViewLight, feature_bits, reference};
@@ -675,12 +676,9 @@ impl Renderer {
                     && part.mesh.is_closed();
                 let cull = cull_mode(cullable, false);
                 let pipeline = self.pipeline(key.with_cull(cull), &object.name)?;
-                // Flat shading draws unshared triangles carrying their face normal and centroid.
+                // Flat shading draws unshared triangles carrying their face normal and centroid;
+                // the others draw shared vertices, in an order that shades each about once.
                 let (vertex_data, indices) = match object.shading {
-                    ShadingMethod::VertexColors => (
-                        vertex_colors(part, object, &model_view, scene.ambient, &lights),
-                        part.mesh.indices.clone(),
-                    ),
                     ShadingMethod::Flat => {
                         let flat = part.mesh.flat_shaded();
                         (
@@ -688,14 +686,29 @@ impl Renderer {
                             flat.mesh.indices,
                         )
                     }
-                    ShadingMethod::Unlit => (
-                        bytemuck::cast_slice(&part.mesh.positions).to_vec(),
-                        part.mesh.indices.clone(),
-                    ),
-                    _ => (
-                        bytemuck::cast_slice(&part.mesh.interleaved()).to_vec(),
-                        part.mesh.indices.clone(),
-                    ),
+                    ShadingMethod::VertexColors => {
+                        let mesh = part.mesh.in_draw_order();
+                        let data = vertex_colors(
+                            &mesh,
+                            &part.material,
+                            object,
+                            &model_view,
+                            scene.ambient,
+                            &lights,
+                        );
+                        (data, mesh.indices)
+                    }
+                    ShadingMethod::Unlit => {
+                        let mesh = part.mesh.in_draw_order();
+                        (bytemuck::cast_slice(&mesh.positions).to_vec(), mesh.indices)
+                    }
+                    _ => {
+                        let mesh = part.mesh.in_draw_order();
+                        (
+                            bytemuck::cast_slice(&mesh.interleaved()).to_vec(),
+                            mesh.indices,
+                        )
+                    }
                 };
                 let mut resources = PartResources::new(
                     &device,
@@ -715,7 +728,10 @@ impl Renderer {
                 let pipeline = self.pipeline(outline_key, &object.name)?;
                 let block = object_block.with_outline(outline.width_px, outline.color);
                 for part in &object_parts {
-                    let smooth = part.mesh.with_smooth_normals(&NormalOptions::default());
+                    let smooth = part
+                        .mesh
+                        .with_smooth_normals(&NormalOptions::default())
+                        .in_draw_order();
                     let vertex_data = bytemuck::cast_slice(&smooth.interleaved()).to_vec();
                     parts.push(PartResources::new(
                         &device,
@@ -1008,7 +1024,8 @@ fn float_image(width: u32, height: u32, bytes: &[u8]) -> FloatImage {
 /// The vertex buffer of a vertex-colors object: position and the front and back vertex shades
 /// computed by the f64 reference (`shading::reference`) in view space, interleaved.
 fn vertex_colors(
-    part: &Part,
+    mesh: &Mesh,
+    material: &Material,
     object: &Object,
     model_view: &DMat4,
     ambient: DVec3,
@@ -1016,7 +1033,7 @@ fn vertex_colors(
 ) -> Vec<u8> {
     let normal_matrix = model_view.inverse().transpose();
     let shade = |p: DVec3, n: DVec3| {
-        let s = reference::phong_illumination(&part.material, ambient, lights, p, n);
+        let s = reference::phong_illumination(material, ambient, lights, p, n);
         let s = if object.clamp_vertex_shades {
             s.clamp(DVec3::ZERO, DVec3::ONE)
         } else {
@@ -1024,11 +1041,10 @@ fn vertex_colors(
         };
         s.as_vec3().to_array()
     };
-    let vertices: Vec<[[f32; 3]; 3]> = part
-        .mesh
+    let vertices: Vec<[[f32; 3]; 3]> = mesh
         .positions
         .par_iter()
-        .zip(&part.mesh.normals)
+        .zip(&mesh.normals)
         .map(|(position, normal)| {
             let p = model_view.transform_point3(DVec3::from_array(position.map(f64::from)));
             let n = normal_matrix

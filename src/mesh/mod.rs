@@ -1,6 +1,7 @@
 //! Triangle meshes with per-vertex normals, the primitives vkshade generates, normals computed
 //! as the notes define them, and OBJ/MTL loading.
 
+mod draw_order;
 mod normals;
 mod obj;
 mod primitives;
