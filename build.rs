@@ -240,18 +240,20 @@ fn build_all(shader_dir: &Path, out_dir: &Path) -> Result<(), String> {
     writeln!(table, "pub const SHADERS: &[CompiledShader] = &[").unwrap();
     for ((job, relevant), result) in jobs.iter().zip(results) {
         let (words, module) = result?;
-        let file = format!("{}.{:02x}.spv", job.name, job.features);
+        // Deflated: the ~2000 modules are ~30 MB as they are, ~4 times less so.
+        let file = format!("{}.{:03x}.spv.deflate", job.name, job.features);
         let spv_path = spv_dir.join(&file);
         let bytes: Vec<u8> = words.iter().flat_map(|w| w.to_le_bytes()).collect();
-        std::fs::write(&spv_path, bytes).map_err(|e| format!("{}: {e}", spv_path.display()))?;
+        let deflated = miniz_oxide::deflate::compress_to_vec(&bytes, 6);
+        std::fs::write(&spv_path, deflated).map_err(|e| format!("{}: {e}", spv_path.display()))?;
         let stage_name = match job.stage {
             naga::ShaderStage::Vertex => "Vertex",
             _ => "Fragment",
         };
         writeln!(
             table,
-            "    CompiledShader {{ name: {:?}, stage: ShaderStage::{stage_name}, features: {:#04x}, \
-             relevant: {relevant:#04x}, spirv: include_bytes!(concat!(env!(\"OUT_DIR\"), \"/shaders/{file}\")) }},",
+            "    CompiledShader {{ name: {:?}, stage: ShaderStage::{stage_name}, features: {:#05x}, \
+             relevant: {relevant:#05x}, deflated_spirv: include_bytes!(concat!(env!(\"OUT_DIR\"), \"/shaders/{file}\")) }},",
             job.name, job.features
         )
         .unwrap();

@@ -151,7 +151,9 @@ impl UserShader {
             stage,
             features: feature_bits::ALL,
             relevant: feature_bits::ALL,
-            spirv: Box::leak(bytes.into_boxed_slice()),
+            deflated_spirv: Box::leak(
+                miniz_oxide::deflate::compress_to_vec(&bytes, 1).into_boxed_slice(),
+            ),
         }));
         Ok(UserShader {
             file: path.to_path_buf(),

@@ -23,7 +23,7 @@ fn every_module_passes_spirv_val() {
     let dir = tempfile::tempdir().unwrap();
     for shader in SHADERS {
         let path = dir.path().join(format!("{}.spv", shader.name));
-        std::fs::write(&path, shader.spirv).unwrap();
+        std::fs::write(&path, shader.spirv()).unwrap();
         let out = std::process::Command::new("spirv-val")
             .args(["--target-env", "vulkan1.3"])
             .arg(&path)

@@ -12,7 +12,7 @@ use vkshade::scene::Scene;
 fn has_function(module: &CompiledShader, name: &str) -> bool {
     let needle = format!("{name}\0");
     module
-        .spirv
+        .spirv()
         .windows(needle.len())
         .any(|w| w == needle.as_bytes())
 }

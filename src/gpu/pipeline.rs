@@ -18,7 +18,7 @@ pub struct ShaderModule {
 impl ShaderModule {
     pub fn new(device: &Arc<Device>, shader: &CompiledShader) -> Result<ShaderModule, GpuError> {
         // `include_bytes!` is not 4-byte aligned: read_spv copies into u32 words.
-        let words = ash::util::read_spv(&mut Cursor::new(shader.spirv))
+        let words = ash::util::read_spv(&mut Cursor::new(shader.spirv()))
             .map_err(|e| GpuError::BadSpirv(shader.name, e.to_string()))?;
         let info = vk::ShaderModuleCreateInfo::default().code(&words);
         // SAFETY: `words` is SPIR-V validated by naga at build time.

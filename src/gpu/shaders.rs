@@ -17,7 +17,18 @@ pub struct CompiledShader {
     pub features: u32,
     /// The switches that change this stage at all; the others make no difference to it.
     pub relevant: u32,
-    pub spirv: &'static [u8],
+    /// The SPIR-V, deflated (`spirv` inflates it).
+    pub deflated_spirv: &'static [u8],
+}
+
+impl CompiledShader {
+    /// The SPIR-V bytes (little-endian words).
+    pub fn spirv(&self) -> Vec<u8> {
+        // The bytes come from build.rs or `UserShader::compile`, which deflated them in-process:
+        // inflating cannot fail short of memory corruption, and an empty module fails loudly
+        // at `read_spv` / vkCreateShaderModule.
+        miniz_oxide::inflate::decompress_to_vec(self.deflated_spirv).unwrap_or_default()
+    }
 }
 
 include!(concat!(env!("OUT_DIR"), "/shaders.rs"));
