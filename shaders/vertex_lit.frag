@@ -5,7 +5,9 @@
 #include "features.glsl"
 
 layout(location = 0) in vec3 v_shade;
-layout(location = 1) in vec3 v_back_shade;
+#if WITH_TWO_SIDED
+layout(location = 1) in vec3 v_back_shade; // two-sided objects only
+#endif
 
 #ifdef VKSHADE_AOV
 layout(location = 2) in vec3 v_position;
@@ -26,14 +28,13 @@ layout(location = 0) out vec4 out_color;
 
 void main() {
     bool back_side = false;
+    out_color = vec4(v_shade, 1.0);
 #if WITH_TWO_SIDED
     back_side = object.two_sided != 0 && !gl_FrontFacing;
-#endif
     if (back_side) {
         out_color = vec4(v_back_shade, 1.0);
-    } else {
-        out_color = vec4(v_shade, 1.0);
     }
+#endif
 #ifdef VKSHADE_AOV
     vec3 N = surface_normal(v_normal, v_position);
     PhongTerms terms;

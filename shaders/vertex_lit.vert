@@ -9,7 +9,9 @@ layout(location = 0) in vec3 in_position; // model space
 layout(location = 1) in vec3 in_normal;   // model space
 
 layout(location = 0) out vec3 v_shade;      // the vertex shade, interpolated ("smooth shading")
+#if WITH_TWO_SIDED
 layout(location = 1) out vec3 v_back_shade; // two-sided objects: the shade of the back side
+#endif
 
 #ifdef VKSHADE_AOV
 // The per-term images (AOVs), interpolated like the shade itself.
@@ -38,8 +40,8 @@ void main() {
     vec4 P = object.model_view * vec4(in_position, 1.0);
     vec3 N = normalize(mat3(object.normal_matrix) * in_normal); // the normal matrix may scale
     v_shade = vertex_shade(P.xyz, N);
-    v_back_shade = vec3(0.0);
 #if WITH_TWO_SIDED
+    v_back_shade = vec3(0.0);
     if (object.two_sided != 0) {
         v_back_shade = vertex_shade(P.xyz, -N); // the back side faces the other way
     }

@@ -347,8 +347,13 @@ struct PipelineKey {
 impl PipelineKey {
     fn new(scene: &Scene, object: &Object, options: RenderOptions, samples: u32) -> PipelineKey {
         let needed = object_features(scene, object);
-        // The per-term images come from the uber shaders only.
-        let features = if options.all_effects || options.aovs {
+        let user = options
+            .user_stages
+            .filter(|stages| stages.method == object.shading);
+        // The per-term images come from the uber shaders only; a student's stage is compiled
+        // with every switch on, so vkshade's other stage is the uber one too (the interface of
+        // docs/shader-interface.md, every varying included).
+        let features = if options.all_effects || options.aovs || user.is_some() {
             Features::ALL
         } else {
             needed
@@ -362,9 +367,7 @@ impl PipelineKey {
             outline: false,
             cull: 0,
             mirrored: object.transform.matrix().determinant() < 0.0,
-            user: options
-                .user_stages
-                .filter(|stages| stages.method == object.shading),
+            user,
         }
     }
 
@@ -381,6 +384,11 @@ impl PipelineKey {
             outline: true,
             ..self
         }
+    }
+
+    /// Whether the variant is two-sided: vertex-lit pipelines then pass a back shade too.
+    fn has_back_shades(self) -> bool {
+        self.features & feature_bits::TWO_SIDED != 0
     }
 
     /// The compiled vertex and fragment modules of the pipeline: the smallest variants that
@@ -441,13 +449,15 @@ impl PipelineKey {
     }
 
     /// The vertex attributes (`docs/shader-interface.md`): position and normal at locations 0 and
-    /// 1; a vertex-colors object has its position and its front and back shades (0, 2, 3) instead.
+    /// 1; a vertex-colors object has its position and its front shade (0, 2) instead, and its back
+    /// shade (3) where the variant is two-sided.
     fn vertex_locations(self) -> &'static [u32] {
         if self.outline {
             return &[0, 5]; // position and the smoothed outline normal
         }
         match self.method {
-            ShadingMethod::VertexColors => &[0, 2, 3],
+            ShadingMethod::VertexColors if self.has_back_shades() => &[0, 2, 3],
+            ShadingMethod::VertexColors => &[0, 2],
             ShadingMethod::Flat => &[0, 1, 4],
             ShadingMethod::Unlit => &[0],
             _ => &[0, 1],
@@ -690,6 +700,7 @@ impl Renderer {
                         let mesh = part.mesh.in_draw_order();
                         let data = vertex_colors(
                             &mesh,
+                            key.has_back_shades(),
                             &part.material,
                             object,
                             &model_view,
@@ -1025,6 +1036,7 @@ fn float_image(width: u32, height: u32, bytes: &[u8]) -> FloatImage {
 /// computed by the f64 reference (`shading::reference`) in view space, interleaved.
 fn vertex_colors(
     mesh: &Mesh,
+    with_back_shades: bool,
     material: &Material,
     object: &Object,
     model_view: &DMat4,
@@ -1041,11 +1053,12 @@ fn vertex_colors(
         };
         s.as_vec3().to_array()
     };
-    let vertices: Vec<[[f32; 3]; 3]> = mesh
+    // Per vertex: position, front shade and (for a two-sided variant) back shade.
+    let vertices: Vec<f32> = mesh
         .positions
         .par_iter()
         .zip(&mesh.normals)
-        .map(|(position, normal)| {
+        .flat_map_iter(|(position, normal)| {
             let p = model_view.transform_point3(DVec3::from_array(position.map(f64::from)));
             let n = normal_matrix
                 .transform_vector3(DVec3::from_array(normal.map(f64::from)))
@@ -1055,7 +1068,9 @@ fn vertex_colors(
             } else {
                 [0.0; 3]
             };
-            [*position, shade(p, n), back]
+            let attributes = [*position, shade(p, n), back];
+            let used = if with_back_shades { 3 } else { 2 };
+            attributes.into_iter().take(used).flatten()
         })
         .collect();
     bytemuck::cast_slice(&vertices).to_vec()
