@@ -137,3 +137,47 @@ fn every_variant_renders_what_the_uber_shader_renders() {
         seen.len()
     );
 }
+
+/// Every light-loop bound (1, 2, 4, or `light_count` past 4 lights) in every lit pipeline, with
+/// each count a bound holds (3 lights in the loop of 4, 5 in the loop of `light_count`): the same
+/// image as the uber shader, to 1e-5, and each light counts (one light fewer changes the image).
+#[test]
+fn every_light_loop_bound_renders_what_the_uber_shader_renders() {
+    let lights = [
+        DIRECTIONAL,
+        POINT,
+        POINT_ATTENUATED,
+        SPOT,
+        DIRECTIONAL,
+        POINT,
+    ];
+    let material = "ks = [0.5, 0.4, 0.3]\nshininess = 20.0";
+    for method in ["phong", "gouraud", "flat", "toon"] {
+        let mut previous: Option<vkshade::image::FloatImage> = None;
+        for count in 0..=lights.len() {
+            let s = scene(&lights[..count].concat(), material, method, false);
+            let (_, frag) =
+                chosen_modules(&s, RenderOptions::new(TargetFormat::Float32)).unwrap()[0];
+            let specialized = render_float(&s);
+            let uber = render_float_all_effects(&s);
+            for (a, b) in specialized.pixels.iter().zip(&uber.pixels) {
+                for k in 0..4 {
+                    let (a, b) = (f64::from(a[k]), f64::from(b[k]));
+                    assert!(
+                        (a - b).abs() <= 1e-5 * b.abs().max(1.0),
+                        "{method}, {count} lights, {}[{:03x}]: {a} against {b}",
+                        frag.name,
+                        frag.features
+                    );
+                }
+            }
+            if let Some(previous) = &previous {
+                assert!(
+                    previous.pixels != specialized.pixels,
+                    "{method}: light {count} changed nothing"
+                );
+            }
+            previous = Some(specialized);
+        }
+    }
+}
