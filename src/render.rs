@@ -262,7 +262,7 @@ pub fn explain(scene: &Scene, options: RenderOptions) -> Vec<String> {
             };
             let modules = match key.modules(&object.name) {
                 Ok((v, f)) => format!(
-                    "modules {} [{:02x}] + {} [{:02x}]",
+                    "modules {} [{:03x}] + {} [{:03x}]",
                     v.name, v.features, f.name, f.features
                 ),
                 Err(e) => e.to_string(),
