@@ -928,13 +928,36 @@ fn info(wanted: Option<&str>) -> anyhow::Result<()> {
 #[derive(clap::Args)]
 struct StudentShaderArgs {
     /// Your fragment shader (GLSL), compiled at run time against docs/shader-interface.md. It
-    /// replaces fragment_lit.frag, and every object is drawn with Phong shading (fragment-lit).
+    /// replaces fragment_lit.frag, and every object is drawn with Phong shading (fragment-lit);
+    /// with --pipeline gouraud it replaces vertex_lit.frag instead.
     #[arg(long, value_name = "FILE", conflicts_with_all = ["shading", "aov"])]
     frag: Option<PathBuf>,
     /// Your vertex shader (GLSL). With --frag it replaces fragment_lit.vert (Phong shading);
     /// alone it replaces vertex_lit.vert and every object is drawn with Gouraud shading.
     #[arg(long, value_name = "FILE", conflicts_with_all = ["shading", "aov"])]
     vert: Option<PathBuf>,
+    /// Which pipeline --frag/--vert replace stages of: phong (fragment_lit.vert + .frag) or
+    /// gouraud (vertex_lit.vert + .frag). Default: phong with --frag, gouraud with --vert alone.
+    #[arg(long, value_enum, value_name = "PIPELINE")]
+    pipeline: Option<StudentPipeline>,
+}
+
+/// The pipelines whose stages students may replace.
+#[derive(Clone, Copy, ValueEnum)]
+enum StudentPipeline {
+    /// Phong shading: fragment_lit.vert + fragment_lit.frag.
+    Phong,
+    /// Gouraud shading: vertex_lit.vert + vertex_lit.frag.
+    Gouraud,
+}
+
+impl StudentPipeline {
+    fn method(self) -> ShadingMethod {
+        match self {
+            StudentPipeline::Phong => ShadingMethod::Phong,
+            StudentPipeline::Gouraud => ShadingMethod::Gouraud,
+        }
+    }
 }
 
 /// Compiles the student's stages, prints compiler errors as a compiler does (`file:line:col:
@@ -943,21 +966,27 @@ fn student_stages(
     args: &StudentShaderArgs,
     scene: &mut Scene,
 ) -> anyhow::Result<Option<vkshade::user_shader::StageOverrides>> {
-    let Some(stages) = compile_student(args.vert.as_deref(), args.frag.as_deref())? else {
+    let Some(stages) = compile_student(args.vert.as_deref(), args.frag.as_deref(), args.pipeline)?
+    else {
         return Ok(None);
     };
     scene.override_with(Some(stages.method), None, None);
     Ok(Some(stages))
 }
 
-/// `--frag` (and `--vert`): Phong shading; `--vert` alone: Gouraud shading.
+/// `--frag` (and `--vert`): Phong shading; `--vert` alone: Gouraud shading; `--pipeline` says
+/// which explicitly.
 fn compile_student(
     vert: Option<&Path>,
     frag: Option<&Path>,
+    pipeline: Option<StudentPipeline>,
 ) -> anyhow::Result<Option<vkshade::user_shader::StageOverrides>> {
     use vkshade::gpu::shaders::ShaderStage;
     use vkshade::user_shader::{StageOverrides, UserShader, UserShaderError};
     if vert.is_none() && frag.is_none() {
+        if pipeline.is_some() {
+            usage_error("--pipeline says which pipeline --frag/--vert replace: name a shader too");
+        }
         return Ok(None);
     }
     let compile = |path: &Path, stage| {
@@ -973,10 +1002,10 @@ fn compile_student(
     let fragment = frag
         .map(|p| compile(p, ShaderStage::Fragment))
         .transpose()?;
-    let method = if fragment.is_some() {
-        ShadingMethod::Phong
-    } else {
-        ShadingMethod::Gouraud
+    let method = match pipeline {
+        Some(pipeline) => pipeline.method(),
+        None if fragment.is_some() => ShadingMethod::Phong,
+        None => ShadingMethod::Gouraud,
     };
     // An interface error already names the file: no "vkshade: error: file: error:" twice.
     let stages = StageOverrides::new(method, vertex.as_ref(), fragment.as_ref())
@@ -987,13 +1016,18 @@ fn compile_student(
 #[derive(clap::Args)]
 #[command(group(clap::ArgGroup::new("stages").required(true).multiple(true).args(["frag", "vert"])))]
 struct GradeArgs {
-    /// Your fragment shader: graded against fragment_lit.frag (Phong shading).
+    /// Your fragment shader: graded against fragment_lit.frag (Phong shading), or with
+    /// --pipeline gouraud against vertex_lit.frag.
     #[arg(long, value_name = "FILE")]
     frag: Option<PathBuf>,
     /// Your vertex shader: with --frag against fragment_lit.vert; alone against vertex_lit.vert
     /// (Gouraud shading).
     #[arg(long, value_name = "FILE")]
     vert: Option<PathBuf>,
+    /// Which pipeline your stages replace stages of: phong or gouraud (default: phong with
+    /// --frag, gouraud with --vert alone).
+    #[arg(long, value_enum, value_name = "PIPELINE")]
+    pipeline: Option<StudentPipeline>,
     /// Grade on the *.toml scenes of this folder instead of the built-in ones (scenes/grade/).
     #[arg(long, value_name = "DIR")]
     scenes: Option<PathBuf>,
@@ -1010,7 +1044,7 @@ struct GradeArgs {
 
 fn grade(args: GradeArgs) -> anyhow::Result<()> {
     use vkshade::grade::{self as g, HEATMAP_SCALE, PASS_MAX_ABS, PASS_RMSE};
-    let stages = compile_student(args.vert.as_deref(), args.frag.as_deref())?
+    let stages = compile_student(args.vert.as_deref(), args.frag.as_deref(), args.pipeline)?
         .context("name a shader with --frag or --vert")?;
     let scenes = match &args.scenes {
         Some(dir) => g::scenes_in(dir)?,

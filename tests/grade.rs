@@ -340,6 +340,70 @@ fn a_gouraud_vertex_shader_is_graded_against_vertex_lit() {
     assert!(stderr.contains("vertex_lit.frag reads vec3 v_back_shade at location 1, but this shader does not write it"), "{stderr}");
 }
 
+/// `--pipeline gouraud --frag` replaces the fragment stage of the Gouraud pipeline: the vertex
+/// shade as the colour passes; the shade's channels swapped fail, with a heatmap.
+#[test]
+fn a_gouraud_fragment_shader_is_graded_against_vertex_lit() {
+    let dir = tempfile::tempdir().unwrap();
+    let frag = dir.path().join("gouraud.frag");
+    let source = "#include \"interface.glsl\"\nlayout(location = 0) in vec3 v_shade;\n\
+        layout(location = 0) out vec4 out_color;\nvoid main() {\n    out_color = vec4(v_shade, 1.0);\n}\n";
+    std::fs::write(&frag, source).unwrap();
+    let (out, out_dir) = grade(
+        dir.path(),
+        "--frag",
+        &frag,
+        &["--pipeline", "gouraud", "--json"],
+    );
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(report["method"], "gouraud");
+    assert_eq!(report["replaces"][0], "vertex_lit.frag");
+    assert!(!out_dir.exists(), "a passing shader writes no heatmap");
+    std::fs::write(
+        &frag,
+        source.replace("vec4(v_shade, 1.0)", "vec4(v_shade.bgr, 1.0)"),
+    )
+    .unwrap();
+    let (out, out_dir) = grade(dir.path(), "--frag", &frag, &["--pipeline", "gouraud"]);
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out.stderr));
+    assert!(out_dir.exists(), "a failing shader writes its heatmaps");
+    // Without --pipeline, --frag means Phong: location 0 is then v_position, and the shader
+    // shows positions, which fail.
+    let (out, _) = grade(dir.path(), "--frag", &frag, &[]);
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stderr).contains("failed"),
+        "{}",
+        text(&out.stderr)
+    );
+}
+
+/// `--pipeline` without a shader is a usage error.
+#[test]
+fn pipeline_without_a_shader_is_a_usage_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = vkshade()
+        .args([
+            "render",
+            "scenes/sphere.toml",
+            "--pipeline",
+            "gouraud",
+            "-o",
+        ])
+        .arg(dir.path().join("x.png"))
+        .current_dir(repo_path(""))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stderr).contains("--pipeline"),
+        "{}",
+        text(&out.stderr)
+    );
+    assert!(!dir.path().join("x.png").exists());
+}
+
 #[test]
 fn the_template_compiles_and_is_not_finished() {
     let dir = tempfile::tempdir().unwrap();
