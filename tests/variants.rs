@@ -5,6 +5,7 @@ mod common;
 
 use common::{render_float, render_float_all_effects};
 use vkshade::gpu::shaders::CompiledShader;
+use vkshade::image::FloatImage;
 use vkshade::render::{RenderOptions, TargetFormat, chosen_modules};
 use vkshade::scene::Scene;
 
@@ -32,6 +33,20 @@ const POINT: &str =
 const POINT_ATTENUATED: &str = "[[lights]]\nkind = \"point\"\nposition = [-2.0, 1.0, 2.0]\nintensity = [2.0, 2.0, 2.0]\nattenuation = [1.0, 0.3, 0.2]\n";
 const SPOT: &str = "[[lights]]\nkind = \"spot\"\nposition = [0.0, 3.0, 2.0]\ndirection = [0.0, -1.0, -0.7]\n\
                     intensity = [1.5, 1.5, 1.5]\ncutoff_deg = 30.0\ninner_deg = 20.0\nexponent = 2.0\n";
+
+/// A variant's image against the uber shader's: every channel of every pixel within 1e-5
+/// (relative above 1).
+fn assert_same_image(specialized: &FloatImage, uber: &FloatImage, what: &str) {
+    for (a, b) in specialized.pixels.iter().zip(&uber.pixels) {
+        for k in 0..4 {
+            let (a, b) = (f64::from(a[k]), f64::from(b[k]));
+            assert!(
+                (a - b).abs() <= 1e-5 * b.abs().max(1.0),
+                "{what}: {a} against {b}"
+            );
+        }
+    }
+}
 
 fn fragment_module(scene: &Scene) -> &'static CompiledShader {
     chosen_modules(scene, RenderOptions::new(TargetFormat::Float32)).unwrap()[0].1
@@ -114,18 +129,14 @@ fn every_variant_renders_what_the_uber_shader_renders() {
                             chosen_modules(&s, RenderOptions::new(TargetFormat::Float32)).unwrap()
                                 [0];
                         seen.insert((vert.name, vert.features, frag.name, frag.features));
-                        let specialized = render_float(&s);
-                        let uber = render_float_all_effects(&s);
-                        for (a, b) in specialized.pixels.iter().zip(&uber.pixels) {
-                            for k in 0..4 {
-                                let (a, b) = (f64::from(a[k]), f64::from(b[k]));
-                                assert!(
-                                    (a - b).abs() <= 1e-5 * b.abs().max(1.0),
-                                    "{method} [{:02x}] lights {mask:04b}, {material}{emission}, two-sided {two_sided}: {a} against {b}",
-                                    frag.features
-                                );
-                            }
-                        }
+                        assert_same_image(
+                            &render_float(&s),
+                            &render_float_all_effects(&s),
+                            &format!(
+                                "{method} [{:03x}] lights {mask:04b}, {material}{emission}, two-sided {two_sided}",
+                                frag.features
+                            ),
+                        );
                     }
                 }
             }
@@ -153,24 +164,20 @@ fn every_light_loop_bound_renders_what_the_uber_shader_renders() {
     ];
     let material = "ks = [0.5, 0.4, 0.3]\nshininess = 20.0";
     for method in ["phong", "gouraud", "flat", "toon"] {
-        let mut previous: Option<vkshade::image::FloatImage> = None;
+        let mut previous: Option<FloatImage> = None;
         for count in 0..=lights.len() {
             let s = scene(&lights[..count].concat(), material, method, false);
             let (_, frag) =
                 chosen_modules(&s, RenderOptions::new(TargetFormat::Float32)).unwrap()[0];
             let specialized = render_float(&s);
-            let uber = render_float_all_effects(&s);
-            for (a, b) in specialized.pixels.iter().zip(&uber.pixels) {
-                for k in 0..4 {
-                    let (a, b) = (f64::from(a[k]), f64::from(b[k]));
-                    assert!(
-                        (a - b).abs() <= 1e-5 * b.abs().max(1.0),
-                        "{method}, {count} lights, {}[{:03x}]: {a} against {b}",
-                        frag.name,
-                        frag.features
-                    );
-                }
-            }
+            assert_same_image(
+                &specialized,
+                &render_float_all_effects(&s),
+                &format!(
+                    "{method}, {count} lights, {}[{:03x}]",
+                    frag.name, frag.features
+                ),
+            );
             if let Some(previous) = &previous {
                 assert!(
                     previous.pixels != specialized.pixels,
