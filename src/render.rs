@@ -688,17 +688,16 @@ impl Renderer {
                 let pipeline = self.pipeline(key.with_cull(cull), &object.name)?;
                 // Flat shading draws unshared triangles carrying their face normal and centroid;
                 // the others draw shared vertices, in an order that shades each about once.
-                let (vertex_data, indices) = match object.shading {
-                    ShadingMethod::Flat => {
-                        let flat = part.mesh.flat_shaded();
-                        (
-                            bytemuck::cast_slice(&flat.interleaved()).to_vec(),
-                            flat.mesh.indices,
-                        )
-                    }
-                    ShadingMethod::VertexColors => {
-                        let mesh = part.mesh.in_draw_order();
-                        let data = vertex_colors(
+                let (vertex_data, indices) = if object.shading == ShadingMethod::Flat {
+                    let flat = part.mesh.flat_shaded();
+                    (
+                        bytemuck::cast_slice(&flat.interleaved()).to_vec(),
+                        flat.mesh.indices,
+                    )
+                } else {
+                    let mesh = part.mesh.in_draw_order();
+                    let data = match object.shading {
+                        ShadingMethod::VertexColors => vertex_colors(
                             &mesh,
                             key.has_back_shades(),
                             &part.material,
@@ -706,20 +705,11 @@ impl Renderer {
                             &model_view,
                             scene.ambient,
                             &lights,
-                        );
-                        (data, mesh.indices)
-                    }
-                    ShadingMethod::Unlit => {
-                        let mesh = part.mesh.in_draw_order();
-                        (bytemuck::cast_slice(&mesh.positions).to_vec(), mesh.indices)
-                    }
-                    _ => {
-                        let mesh = part.mesh.in_draw_order();
-                        (
-                            bytemuck::cast_slice(&mesh.interleaved()).to_vec(),
-                            mesh.indices,
-                        )
-                    }
+                        ),
+                        ShadingMethod::Unlit => bytemuck::cast_slice(&mesh.positions).to_vec(),
+                        _ => bytemuck::cast_slice(&mesh.interleaved()).to_vec(),
+                    };
+                    (data, mesh.indices)
                 };
                 let mut resources = PartResources::new(
                     &device,
@@ -1032,8 +1022,9 @@ fn float_image(width: u32, height: u32, bytes: &[u8]) -> FloatImage {
     }
 }
 
-/// The vertex buffer of a vertex-colors object: position and the front and back vertex shades
-/// computed by the f64 reference (`shading::reference`) in view space, interleaved.
+/// The vertex buffer of a vertex-colors object: position, the front vertex shade and (with
+/// `with_back_shades`, for a two-sided variant) the back one, computed by the f64 reference
+/// (`shading::reference`) in view space, interleaved.
 fn vertex_colors(
     mesh: &Mesh,
     with_back_shades: bool,
