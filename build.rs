@@ -240,7 +240,7 @@ fn build_all(shader_dir: &Path, out_dir: &Path) -> Result<(), String> {
     writeln!(table, "pub const SHADERS: &[CompiledShader] = &[").unwrap();
     for ((job, relevant), result) in jobs.iter().zip(results) {
         let (words, module) = result?;
-        // Deflated: the ~2000 modules are ~30 MB as they are, ~4 times less so.
+        // Deflated: the modules take ~30 MB as they are, about a third of that deflated.
         let file = format!("{}.{:03x}.spv.deflate", job.name, job.features);
         let spv_path = spv_dir.join(&file);
         let bytes: Vec<u8> = words.iter().flat_map(|w| w.to_le_bytes()).collect();
