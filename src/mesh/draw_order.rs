@@ -28,32 +28,33 @@ impl Mesh {
     /// The same triangles and vertices, reordered for drawing: triangles along a Morton curve
     /// through their centroids, vertices numbered in order of first use (unused ones dropped).
     pub fn in_draw_order(&self) -> Mesh {
-        let triangles = self.indices.len() / 3;
-        if triangles == 0 {
+        if self.indices.len() < 3 {
             return self.clone();
         }
-        let centroid = |t: usize| -> [f32; 3] {
-            let mut c = [0.0f32; 3];
-            for &i in &self.indices[3 * t..3 * t + 3] {
-                let p = self.positions[i as usize];
-                for k in 0..3 {
-                    c[k] += p[k] / 3.0;
+        let centroids: Vec<[f32; 3]> = self
+            .indices
+            .chunks_exact(3)
+            .map(|t| {
+                let mut c = [0.0f32; 3];
+                for &i in t {
+                    let p = self.positions[i as usize];
+                    for k in 0..3 {
+                        c[k] += p[k] / 3.0;
+                    }
                 }
-            }
-            c
-        };
+                c
+            })
+            .collect();
         let mut lo = [f32::INFINITY; 3];
         let mut hi = [f32::NEG_INFINITY; 3];
-        for t in 0..triangles {
-            let c = centroid(t);
+        for c in &centroids {
             for k in 0..3 {
                 lo[k] = lo[k].min(c[k]);
                 hi[k] = hi[k].max(c[k]);
             }
         }
         let scale = ((1u32 << BITS) - 1) as f32;
-        let key = |t: usize| -> u32 {
-            let c = centroid(t);
+        let key = |c: &[f32; 3]| -> u32 {
             let mut code = 0;
             for k in 0..3 {
                 let extent = hi[k] - lo[k];
@@ -67,7 +68,7 @@ impl Mesh {
             }
             code
         };
-        let mut order: Vec<(u32, usize)> = (0..triangles).map(|t| (key(t), t)).collect();
+        let mut order: Vec<(u32, usize)> = centroids.iter().map(key).zip(0..).collect();
         order.sort_unstable();
 
         let mut renumbered = vec![u32::MAX; self.positions.len()];
