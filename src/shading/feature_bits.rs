@@ -55,6 +55,17 @@ pub const fn light_count_bits(count: usize) -> u32 {
     }
 }
 
+/// How many times the light loops of a module with `bits` run: a constant (the loop is
+/// unrolled), or `None` for `frame.light_count` times (`LIGHT_LOOP_BOUND`, shaders/features.glsl).
+pub const fn light_loop_bound(bits: u32) -> Option<usize> {
+    match bits & LIGHT_COUNT {
+        0 => Some(1),
+        LIGHTS_2 => Some(2),
+        b if b == LIGHTS_2 | LIGHTS_4 => Some(4),
+        _ => None,
+    }
+}
+
 /// The combinations build.rs compiles: every one that a single object can need (spot lights and
 /// attenuation come with positional lights; one material has one specular model; the light-count
 /// bits come as `light_count_bits` gives them), plus the uber shader with both specular models

@@ -107,12 +107,7 @@ impl Features {
     /// How many times the shaders' light loops run: a constant (the loop is unrolled), or `None`
     /// for `frame.light_count` times (`LIGHT_LOOP_BOUND` in shaders/features.glsl).
     pub fn light_loop_bound(self) -> Option<usize> {
-        match self.0 & bits::LIGHT_COUNT {
-            0 => Some(1),
-            bits::LIGHTS_2 => Some(2),
-            b if b == bits::LIGHTS_2 | bits::LIGHTS_4 => Some(4),
-            _ => None,
-        }
+        bits::light_loop_bound(self.0)
     }
 }
 
