@@ -233,40 +233,56 @@ fn render_with_the_students_shader_writes_what_the_reference_writes() {
 #[test]
 fn usage_errors_exit_2() {
     let frag = student("correct.frag");
-    for args in [
-        vec!["grade"],
-        vec![
-            "render",
-            "scenes/sphere.toml",
-            "-o",
-            "x.png",
-            "--frag",
-            frag.to_str().unwrap(),
+    // (the arguments, a word the message must contain)
+    for (args, says) in [
+        (vec!["grade"], "--frag"),
+        (
+            vec![
+                "render",
+                "scenes/sphere.toml",
+                "-o",
+                "x.png",
+                "--frag",
+                frag.to_str().unwrap(),
+                "--aov",
+                "normal",
+            ],
             "--aov",
-            "normal",
-        ],
-        vec![
-            "render",
-            "scenes/sphere.toml",
-            "-o",
-            "x.png",
-            "--frag",
-            frag.to_str().unwrap(),
+        ),
+        (
+            vec![
+                "render",
+                "scenes/sphere.toml",
+                "-o",
+                "x.png",
+                "--frag",
+                frag.to_str().unwrap(),
+                "--shading",
+                "gouraud",
+            ],
             "--shading",
-            "gouraud",
-        ],
+        ),
+        // --pipeline names the pipeline of a student's stages: alone it is a mistake.
+        (
+            vec![
+                "render",
+                "scenes/sphere.toml",
+                "-o",
+                "x.png",
+                "--pipeline",
+                "gouraud",
+            ],
+            "--pipeline",
+        ),
     ] {
         let out = vkshade()
             .current_dir(repo_path(""))
             .args(&args)
             .output()
             .unwrap();
-        assert_eq!(
-            out.status.code(),
-            Some(2),
-            "{args:?}: {}",
-            text(&out.stderr)
-        );
+        let stderr = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {stderr}");
+        assert!(stderr.contains(says), "{args:?}: {stderr}");
         assert!(!repo_path("x.png").exists());
     }
 }
@@ -377,31 +393,6 @@ fn a_gouraud_fragment_shader_is_graded_against_vertex_lit() {
         "{}",
         text(&out.stderr)
     );
-}
-
-/// `--pipeline` without a shader is a usage error.
-#[test]
-fn pipeline_without_a_shader_is_a_usage_error() {
-    let dir = tempfile::tempdir().unwrap();
-    let out = vkshade()
-        .args([
-            "render",
-            "scenes/sphere.toml",
-            "--pipeline",
-            "gouraud",
-            "-o",
-        ])
-        .arg(dir.path().join("x.png"))
-        .current_dir(repo_path(""))
-        .output()
-        .unwrap();
-    assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
-    assert!(
-        text(&out.stderr).contains("--pipeline"),
-        "{}",
-        text(&out.stderr)
-    );
-    assert!(!dir.path().join("x.png").exists());
 }
 
 #[test]
