@@ -182,6 +182,13 @@ pub struct FrameRow {
     pub lights: usize,
     pub mode: &'static str,
     pub ms: f64,
+    /// Where the time goes, from one frame with the device's pipeline statistics on (`None`
+    /// where it has none).
+    pub invocations: Option<crate::gpu::PipelineStatistics>,
+    /// The mesh's vertices (each shared vertex once).
+    pub vertices: usize,
+    /// Pixels the object covers in the image.
+    pub covered_pixels: usize,
 }
 
 /// The frame benchmark's meshes: the example's UV sphere at S = 256 (rings S/2, as the peer
@@ -258,7 +265,8 @@ pub fn frames(
     let mut rows = Vec::new();
     let mut done = 0;
     for (mesh_name, mesh) in &FRAME_MESHES {
-        let triangles = mesh.build().triangle_count();
+        let built = mesh.build();
+        let (triangles, vertices) = (built.triangle_count(), built.positions.len());
         for &size in sizes {
             for &lights in light_counts {
                 // All modes of one configuration interleaved, so drift hits them alike.
@@ -282,7 +290,23 @@ pub fn frames(
                         t.push(renderer.draw(frame)?);
                     }
                 }
-                for (mode, t) in FRAME_MODES.iter().zip(&mut times) {
+                // One more frame of each, counted (not timed: counting may cost a little).
+                let counting = renderer.count_invocations(true);
+                let mut counts = Vec::new();
+                for frame in &prepared {
+                    renderer.draw(frame)?;
+                    counts.push(renderer.last_statistics().filter(|_| counting));
+                }
+                renderer.count_invocations(false);
+                // The sphere leaves the image's corners to the background.
+                let covered_pixels = match prepared[0].read().color {
+                    crate::image::Rendered::Srgb8(image) => {
+                        let clear = image.pixels.first().copied().unwrap_or_default();
+                        image.pixels.iter().filter(|&&p| p != clear).count()
+                    }
+                    crate::image::Rendered::Float(_) => 0,
+                };
+                for ((mode, t), invocations) in FRAME_MODES.iter().zip(&mut times).zip(counts) {
                     rows.push(FrameRow {
                         mesh: mesh_name,
                         triangles,
@@ -290,6 +314,9 @@ pub fn frames(
                         lights,
                         mode,
                         ms: median_ms(t),
+                        invocations,
+                        vertices,
+                        covered_pixels,
                     });
                 }
                 done += 1;

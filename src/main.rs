@@ -614,6 +614,54 @@ fn bench(args: BenchArgs) -> anyhow::Result<()> {
     check_validation(&device)
 }
 
+/// The frame benchmark's second table: what the device's own counters say the shaders did.
+fn print_invocations(rows: &[vkshade::bench::FrameRow]) {
+    let modes = vkshade::bench::FRAME_MODES.len();
+    if rows.iter().all(|r| r.invocations.is_none()) {
+        return; // the device has no pipeline statistics
+    }
+    println!();
+    println!(
+        "Where the time goes (the device's pipeline statistics, one frame each; the light count \
+         changes nothing here). Vertex shader runs against the mesh's vertices: how often the \
+         rasterizer shades a shared vertex again. Fragment shader runs against the covered \
+         pixels: lanes spent per pixel (lavapipe shades pixel groups per triangle, so small \
+         triangles waste lanes)."
+    );
+    println!();
+    println!(
+        "| mesh | size | vertices | vertex shader runs (gouraud) | runs / vertex | covered pixels | fragment shader runs (phong) | runs / pixel |"
+    );
+    println!("|---|---|---|---|---|---|---|---|");
+    let mut seen = std::collections::HashSet::new();
+    for chunk in rows.chunks(modes) {
+        let r = &chunk[0];
+        if !seen.insert((r.mesh, r.size)) {
+            continue;
+        }
+        let of = |mode: &str| {
+            chunk
+                .iter()
+                .find(|row| row.mode == mode)
+                .and_then(|row| row.invocations)
+        };
+        let (Some(gouraud), Some(phong)) = (of("gouraud"), of("phong")) else {
+            continue;
+        };
+        println!(
+            "| {} | {}² | {} | {} | {:.2} | {} | {} | {:.2} |",
+            r.mesh,
+            r.size,
+            r.vertices,
+            gouraud.vertex_invocations,
+            gouraud.vertex_invocations as f64 / r.vertices.max(1) as f64,
+            r.covered_pixels,
+            phong.fragment_invocations,
+            phong.fragment_invocations as f64 / r.covered_pixels.max(1) as f64,
+        );
+    }
+}
+
 fn bench_suite(
     suite: BenchSuite,
     renderer: &mut Renderer,
@@ -660,6 +708,7 @@ fn bench_suite(
                     ms[3] / ms[0]
                 );
             }
+            print_invocations(&rows);
         }
         BenchSuite::Startup => bench_startup(settings)?,
         BenchSuite::Loading => {

@@ -880,6 +880,17 @@ impl Renderer {
         self.recorder.last_gpu_time()
     }
 
+    /// Counts shader invocations in the following [`draw`](Self::draw)s (or stops counting);
+    /// false where the device cannot count them.
+    pub fn count_invocations(&mut self, on: bool) -> bool {
+        self.recorder.count_invocations(on)
+    }
+
+    /// The shader invocations of the last [`draw`](Self::draw), while they are counted.
+    pub fn last_statistics(&self) -> Option<gpu::PipelineStatistics> {
+        self.recorder.last_statistics()
+    }
+
     /// Renders `scene` at its image size and reads the pixels back.
     pub fn render_frame(
         &mut self,

@@ -390,3 +390,48 @@ fn moving_the_camera_inside_a_culled_mesh_asks_for_a_new_prepare() {
         "inside the culled sphere: prepare again"
     );
 }
+
+/// The pipeline statistics the benchmark reports: lavapipe counts them, and they add up. The
+/// sphere's shared vertices, drawn in `Mesh::in_draw_order`, are each shaded well under twice
+/// (an unordered triangle list would shade up to three times per triangle).
+#[test]
+fn pipeline_statistics_count_the_shaders_work() {
+    let scene = common::example_sphere(64, ShadingMethod::Gouraud, 128);
+    let mesh = scene.objects[0].mesh.build();
+    let mut r = common::renderer();
+    let options = vkshade::render::RenderOptions::new(vkshade::render::TargetFormat::Srgb8);
+    let (counted, uncounted, image) = common::validated(&mut r, |r| {
+        let frame = r.prepare(&scene, options).expect("prepare");
+        assert!(
+            r.count_invocations(true),
+            "lavapipe has pipeline statistics"
+        );
+        r.draw(&frame).expect("draw");
+        let counted = r.last_statistics().expect("counted");
+        r.count_invocations(false);
+        r.draw(&frame).expect("draw");
+        (counted, r.last_statistics(), frame.read().color)
+    });
+    assert_eq!(uncounted, None, "not counted once counting is off");
+    assert_eq!(counted.clipping_invocations, mesh.triangle_count() as u64);
+    let vertices = mesh.positions.len() as u64;
+    assert!(
+        (vertices..2 * vertices).contains(&counted.vertex_invocations),
+        "{} vertex shader runs for {vertices} vertices",
+        counted.vertex_invocations
+    );
+    let vkshade::image::Rendered::Srgb8(image) = image else {
+        panic!("an 8-bit target")
+    };
+    let covered = image
+        .pixels
+        .iter()
+        .filter(|&&p| p != image.pixels[0])
+        .count() as u64;
+    assert!(covered > 1000, "the sphere covers {covered} pixels");
+    assert!(
+        counted.fragment_invocations >= covered,
+        "{} fragment shader runs for {covered} covered pixels",
+        counted.fragment_invocations
+    );
+}

@@ -23,6 +23,9 @@ pub struct CommandRecorder {
     /// Two timestamp queries, if the queue has timestamps.
     timestamps: Option<vk::QueryPool>,
     last_gpu_time: Option<Duration>,
+    /// A pipeline statistics query, while [`count_invocations`](Self::count_invocations) is on.
+    statistics: Option<vk::QueryPool>,
+    last_statistics: Option<PipelineStatistics>,
     /// A submission whose fence has not been seen signalled (only after a failed wait).
     pending: bool,
     device: Arc<Device>,
@@ -59,6 +62,8 @@ impl CommandRecorder {
                     // Without a query pool, frames are simply not timed on the GPU.
                     timestamps: timestamp_pool(device),
                     last_gpu_time: None,
+                    statistics: None,
+                    last_statistics: None,
                     pending: false,
                     device: device.clone(),
                 }),
@@ -100,7 +105,14 @@ impl CommandRecorder {
                     0,
                 );
             }
+            if let Some(query) = self.statistics {
+                d.cmd_reset_query_pool(self.buffer, query, 0, 1);
+                d.cmd_begin_query(self.buffer, query, 0, vk::QueryControlFlags::empty());
+            }
             record(d, self.buffer);
+            if let Some(query) = self.statistics {
+                d.cmd_end_query(self.buffer, query, 0);
+            }
             if let Some(queries) = self.timestamps {
                 d.cmd_write_timestamp2(
                     self.buffer,
@@ -110,6 +122,7 @@ impl CommandRecorder {
                 );
             }
             self.last_gpu_time = None;
+            self.last_statistics = None;
             d.end_command_buffer(self.buffer).vk("vkEndCommandBuffer")?;
             let buffers = [vk::CommandBufferSubmitInfo::default().command_buffer(self.buffer)];
             let submit = [vk::SubmitInfo2::default().command_buffer_infos(&buffers)];
@@ -127,6 +140,7 @@ impl CommandRecorder {
                 Ok(()) => {
                     self.pending = false;
                     self.last_gpu_time = self.read_timestamps();
+                    self.last_statistics = self.read_statistics();
                     Ok(())
                 }
                 Err(vk::Result::TIMEOUT) => {
@@ -158,6 +172,61 @@ impl CommandRecorder {
         self.last_gpu_time
     }
 
+    /// Turns counting of shader invocations on or off for the following submissions (it may cost
+    /// a little time, so frames that are timed leave it off). Returns whether the device can
+    /// count them at all.
+    pub fn count_invocations(&mut self, on: bool) -> bool {
+        if !self.device.info.pipeline_statistics {
+            return false;
+        }
+        match (on, self.statistics) {
+            (true, None) => {
+                let info = vk::QueryPoolCreateInfo::default()
+                    .query_type(vk::QueryType::PIPELINE_STATISTICS)
+                    .query_count(1)
+                    .pipeline_statistics(STATISTICS);
+                // SAFETY: valid device and create info; the feature was enabled.
+                self.statistics = unsafe { self.device.raw.create_query_pool(&info, None) }.ok();
+            }
+            // SAFETY: no submission is pending between submit_and_wait calls, or the recorder
+            // refuses to record again (see `pending`), so the pool is idle.
+            (false, Some(pool)) if !self.pending => {
+                unsafe { self.device.raw.destroy_query_pool(pool, None) };
+                self.statistics = None;
+            }
+            _ => {}
+        }
+        self.last_statistics = None;
+        self.statistics.is_some() == on
+    }
+
+    /// What the last completed submission's shaders did, if invocations were being counted.
+    pub fn last_statistics(&self) -> Option<PipelineStatistics> {
+        self.last_statistics
+    }
+
+    fn read_statistics(&self) -> Option<PipelineStatistics> {
+        let query = self.statistics?;
+        let mut counts = [0u64; 4];
+        // SAFETY: the submission that wrote the query has completed (its fence signalled); the
+        // four counters come in the order of their bits in STATISTICS.
+        unsafe {
+            self.device.raw.get_query_pool_results(
+                query,
+                0,
+                std::slice::from_mut(&mut counts),
+                vk::QueryResultFlags::TYPE_64,
+            )
+        }
+        .ok()?;
+        Some(PipelineStatistics {
+            vertex_invocations: counts[0],
+            clipping_invocations: counts[1],
+            clipping_primitives: counts[2],
+            fragment_invocations: counts[3],
+        })
+    }
+
     fn read_timestamps(&self) -> Option<Duration> {
         let queries = self.timestamps?;
         let mut ticks = [0u64; 2];
@@ -181,6 +250,29 @@ impl CommandRecorder {
         let period = f64::from(self.device.limits().timestamp_period);
         Some(Duration::from_secs_f64(elapsed as f64 * period * 1e-9))
     }
+}
+
+/// The counters vkshade asks for, in the order the query returns them (the order of the bits).
+const STATISTICS: vk::QueryPipelineStatisticFlags = vk::QueryPipelineStatisticFlags::from_raw(
+    vk::QueryPipelineStatisticFlags::VERTEX_SHADER_INVOCATIONS.as_raw()
+        | vk::QueryPipelineStatisticFlags::CLIPPING_INVOCATIONS.as_raw()
+        | vk::QueryPipelineStatisticFlags::CLIPPING_PRIMITIVES.as_raw()
+        | vk::QueryPipelineStatisticFlags::FRAGMENT_SHADER_INVOCATIONS.as_raw(),
+);
+
+/// Shader work of one submission, as the driver counts it (a driver may count fragment shader
+/// invocations per pixel group rather than per pixel; lavapipe counts every lane it runs).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct PipelineStatistics {
+    /// Vertex shader runs: one per vertex the driver shades, so a vertex shared by triangles
+    /// counts once per time the driver shades it again.
+    pub vertex_invocations: u64,
+    /// Primitives that reached the clipping stage (after the vertex shader).
+    pub clipping_invocations: u64,
+    /// Primitives that left it (for the rasterizer; culled ones may be counted or not).
+    pub clipping_primitives: u64,
+    /// Fragment shader runs.
+    pub fragment_invocations: u64,
 }
 
 /// A pool of two timestamp queries, where the device times graphics work.
@@ -212,6 +304,9 @@ impl Drop for CommandRecorder {
             }
             if let Some(queries) = self.timestamps {
                 self.device.raw.destroy_query_pool(queries, None);
+            }
+            if let Some(query) = self.statistics {
+                self.device.raw.destroy_query_pool(query, None);
             }
             self.device.raw.destroy_fence(self.fence, None);
             self.device.raw.destroy_command_pool(self.pool, None);

@@ -20,6 +20,8 @@ pub struct DeviceInfo {
     graphics_family: Option<u32>,
     /// Valid bits of the graphics queue's timestamps (0: the queue has none).
     pub(crate) timestamp_bits: u32,
+    /// Whether the device counts shader invocations (pipeline statistics queries).
+    pub(crate) pipeline_statistics: bool,
     rank: u32,
     handle: vk::PhysicalDevice,
 }
@@ -56,6 +58,7 @@ fn describe(instance: &Instance, handle: vk::PhysicalDevice) -> DeviceInfo {
         raw.get_physical_device_queue_family_properties(handle)
     };
     let props = props2.properties;
+    let pipeline_statistics = features2.features.pipeline_statistics_query == vk::TRUE;
     let name = props
         .device_name_as_c_str()
         .unwrap_or(c"?")
@@ -97,6 +100,7 @@ fn describe(instance: &Instance, handle: vk::PhysicalDevice) -> DeviceInfo {
         limits: props.limits,
         graphics_family,
         timestamp_bits,
+        pipeline_statistics,
         rank,
         handle,
     }
@@ -191,8 +195,12 @@ impl Device {
             .dynamic_rendering(true)
             .synchronization2(true)
             .maintenance4(true);
+        // Pipeline statistics (optional) let the benchmark count shader invocations.
+        let features = vk::PhysicalDeviceFeatures::default()
+            .pipeline_statistics_query(info.pipeline_statistics);
         let create_info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queue_info)
+            .enabled_features(&features)
             .push_next(&mut features13);
         // SAFETY: the physical device belongs to `instance`; pointers outlive the call.
         let raw = unsafe { instance.raw.create_device(info.handle, &create_info, None) }

@@ -13,7 +13,7 @@ mod pipeline;
 mod resources;
 pub mod shaders;
 
-pub use commands::{CommandRecorder, GPU_TIMEOUT};
+pub use commands::{CommandRecorder, GPU_TIMEOUT, PipelineStatistics};
 pub use device::{Device, DeviceInfo, list_devices};
 pub use error::GpuError;
 pub use instance::{Instance, InstanceOptions, ValidationLog};

@@ -41,7 +41,7 @@ pub fn renderer() -> MutexGuard<'static, Renderer> {
 }
 
 /// Fails the calling test if the validation layer said anything during `work`.
-fn validated<T>(renderer: &mut Renderer, work: impl FnOnce(&mut Renderer) -> T) -> T {
+pub fn validated<T>(renderer: &mut Renderer, work: impl FnOnce(&mut Renderer) -> T) -> T {
     let before = renderer.device().instance.validation_log().messages().len();
     let result = work(renderer);
     let messages = renderer.device().instance.validation_log().messages();
