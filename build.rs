@@ -1,6 +1,6 @@
 //! Compiles every shader in `shaders/` to SPIR-V with naga, at build time.
 //!
-//! * `*.vert` and `*.frag` are pipeline stages; `*.glsl` files are only included.
+//! * `*.vert`, `*.frag` and `*.comp` are pipeline stages; `*.glsl` files are only included.
 //! * `#include "file.glsl"` is expanded, each module validated and written as SPIR-V 1.3 without
 //!   naga's Y flip by `src/shader_compiler.rs`, which the library shares to compile students'
 //!   shaders at run time. Errors name the original file and line:
@@ -137,6 +137,7 @@ fn build_all(shader_dir: &Path, out_dir: &Path) -> Result<(), String> {
         let stage = match path.extension().and_then(|e| e.to_str()) {
             Some("vert") => naga::ShaderStage::Vertex,
             Some("frag") => naga::ShaderStage::Fragment,
+            Some("comp") => naga::ShaderStage::Compute,
             _ => continue,
         };
         let name = path
@@ -248,6 +249,7 @@ fn build_all(shader_dir: &Path, out_dir: &Path) -> Result<(), String> {
         std::fs::write(&spv_path, deflated).map_err(|e| format!("{}: {e}", spv_path.display()))?;
         let stage_name = match job.stage {
             naga::ShaderStage::Vertex => "Vertex",
+            naga::ShaderStage::Compute => "Compute",
             _ => "Fragment",
         };
         writeln!(

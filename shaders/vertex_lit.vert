@@ -4,6 +4,7 @@
 //   3. the shade leaves as a varying, which the rasterizer interpolates linearly over the triangle.
 #include "interface.glsl"
 #include "lighting.glsl"
+#include "vertex_shade.glsl"
 
 layout(location = 0) in vec3 in_position; // model space
 layout(location = 1) in vec3 in_normal;   // model space
@@ -26,15 +27,6 @@ layout(location = 9) out vec3 v_back_diffuse;
 layout(location = 10) out vec3 v_back_specular;
 layout(location = 11) out vec2 v_back_cosines;
 #endif
-
-// OpenGL's fixed-function pipeline clamped each vertex shade to [0, 1]; vkshade does so on request.
-vec3 vertex_shade(vec3 P, vec3 N) {
-    vec3 shade = phong_illumination(P, N);
-    if (object.clamp_vertex_shades != 0) {
-        shade = clamp(shade, vec3(0.0), vec3(1.0));
-    }
-    return shade;
-}
 
 void main() {
     vec4 P = object.model_view * vec4(in_position, 1.0);

@@ -113,6 +113,11 @@ struct RenderArgs {
     /// variant that covers each object; the image is the same.
     #[arg(long)]
     all_effects: bool,
+    /// Light Gouraud objects in the vertex shader (shaders/vertex_lit.vert) instead of the compute
+    /// pass that lights each vertex once before the draw (shaders/vertex_lighting.comp); the
+    /// image is the same.
+    #[arg(long)]
+    vertex_shader_lighting: bool,
     /// Print, per object, what the scene uses and which shader variant it got.
     #[arg(long)]
     explain: bool,
@@ -390,6 +395,7 @@ fn render(args: RenderArgs) -> anyhow::Result<()> {
         aovs: !aovs.is_empty(),
         all_effects: args.all_effects,
         user_stages: student_stages(&args.student, &mut scene)?,
+        vertex_shader_lighting: args.vertex_shader_lighting,
     };
     if args.explain {
         for line in explain(&scene, options) {

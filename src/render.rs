@@ -160,6 +160,10 @@ pub struct RenderOptions {
     /// Students' stages in place of vkshade's, for the objects shaded with their method
     /// (`crate::user_shader`); `None`: vkshade's own shaders everywhere.
     pub user_stages: Option<StageOverrides>,
+    /// Light Gouraud objects in their vertex shader (`vertex_lit.vert`) instead of the compute
+    /// pass that lights each vertex once before the draw (`vertex_lighting.comp`); the image is
+    /// the same.
+    pub vertex_shader_lighting: bool,
 }
 
 impl RenderOptions {
@@ -170,6 +174,7 @@ impl RenderOptions {
             aovs: false,
             all_effects: false,
             user_stages: None,
+            vertex_shader_lighting: false,
         }
     }
 }
@@ -238,7 +243,8 @@ pub fn chosen_modules(
         .objects
         .iter()
         .map(|object| {
-            PipelineKey::new(scene, object, options, scene.image.msaa).modules(&object.name)
+            PipelineKey::new(scene, object, options, scene.image.msaa)
+                .lighting_modules(&object.name)
         })
         .collect()
 }
@@ -260,12 +266,16 @@ pub fn explain(scene: &Scene, options: RenderOptions) -> Vec<String> {
                 ShadingMethod::Toon => "toon (two tones and a highlight)",
                 ShadingMethod::Unlit => "unlit (k_d, no lighting)",
             };
-            let modules = match key.modules(&object.name) {
-                Ok((v, f)) => format!(
+            let modules = match (key.modules(&object.name), key.prelight_module()) {
+                (Ok((v, f)), Some(Ok(c))) => format!(
+                    "lit once per vertex by {} [{:03x}] before the draw, then modules {} [{:03x}] + {} [{:03x}]",
+                    c.name, c.features, v.name, v.features, f.name, f.features
+                ),
+                (Ok((v, f)), _) => format!(
                     "modules {} [{:03x}] + {} [{:03x}]",
                     v.name, v.features, f.name, f.features
                 ),
-                Err(e) => e.to_string(),
+                (Err(e), _) => e.to_string(),
             };
             let needed = object_features(scene, object);
             let why = if options.aovs {
@@ -333,6 +343,9 @@ struct PipelineKey {
     features: u32,
     /// Samples per pixel.
     samples: u32,
+    /// Gouraud shading lit before the draw, once per vertex, by `vertex_lighting.comp`; the
+    /// draw then interpolates the shades like the vertex-colors pipeline.
+    prelit: bool,
     /// The silhouette outline pass (inverted hull) instead of the object's own shading.
     outline: bool,
     /// Which faces are culled (`vk::CullModeFlags` as raw bits): see [`cull_mode`].
@@ -364,6 +377,10 @@ impl PipelineKey {
             aovs: options.aovs,
             features: features.0,
             samples,
+            prelit: object.shading == ShadingMethod::Gouraud
+                && !options.aovs
+                && !options.vertex_shader_lighting
+                && user.is_none(),
             outline: false,
             cull: 0,
             mirrored: object.transform.matrix().determinant() < 0.0,
@@ -382,7 +399,33 @@ impl PipelineKey {
     fn outline(self) -> PipelineKey {
         PipelineKey {
             outline: true,
+            prelit: false,
             ..self
+        }
+    }
+
+    /// The compute module that lights a prelit object's vertices.
+    fn prelight_module(self) -> Option<Result<&'static CompiledShader, RenderError>> {
+        self.prelit.then(|| {
+            shaders::select(PRELIGHT_SHADER, self.features).ok_or_else(|| {
+                RenderError::Gpu(GpuError::BadSpirv(
+                    PRELIGHT_SHADER,
+                    "not compiled by build.rs".into(),
+                ))
+            })
+        })
+    }
+
+    /// The module that lights the object (the compute pass's, for a prelit one) and the
+    /// fragment module.
+    fn lighting_modules(
+        self,
+        object: &str,
+    ) -> Result<(&'static CompiledShader, &'static CompiledShader), RenderError> {
+        let (vertex, fragment) = self.modules(object)?;
+        match self.prelight_module() {
+            Some(compute) => Ok((compute?, fragment)),
+            None => Ok((vertex, fragment)),
         }
     }
 
@@ -433,6 +476,9 @@ impl PipelineKey {
             ));
         }
         Some(match (self.method, self.aovs) {
+            (ShadingMethod::Gouraud, false) if self.prelit => {
+                ("vertex_colors.vert", "vertex_lit.frag")
+            }
             (ShadingMethod::Gouraud, false) => ("vertex_lit.vert", "vertex_lit.frag"),
             (ShadingMethod::Gouraud, true) => ("vertex_lit_aov.vert", "vertex_lit_aov.frag"),
             (ShadingMethod::Phong, false) => ("fragment_lit.vert", "fragment_lit.frag"),
@@ -455,9 +501,10 @@ impl PipelineKey {
         if self.outline {
             return &[0, 5]; // position and the smoothed outline normal
         }
+        let shades_in = self.method == ShadingMethod::VertexColors || self.prelit;
         match self.method {
-            ShadingMethod::VertexColors if self.has_back_shades() => &[0, 2, 3],
-            ShadingMethod::VertexColors => &[0, 2],
+            _ if shades_in && self.has_back_shades() => &[0, 2, 3],
+            _ if shades_in => &[0, 2],
             ShadingMethod::Flat => &[0, 1, 4],
             ShadingMethod::Unlit => &[0],
             _ => &[0, 1],
@@ -471,11 +518,30 @@ impl PipelineKey {
 /// device, which is destroyed last.
 pub struct Renderer {
     pipelines: HashMap<PipelineKey, Pipeline>,
+    /// The compute pipelines that light Gouraud objects' vertices, by module features.
+    prelight_pipelines: HashMap<u32, Pipeline>,
     recorder: CommandRecorder,
     pipeline_layout: PipelineLayout,
+    /// Sets 0 and 1 as for drawing, 2: the mesh and its shades; the vertex count pushed.
+    prelight_layout: PipelineLayout,
     frame_layout: DescriptorSetLayout,
     object_layout: DescriptorSetLayout,
+    storage_layout: DescriptorSetLayout,
     device: Arc<Device>,
+}
+
+/// The compute stage that lights Gouraud objects' vertices before the draw.
+const PRELIGHT_SHADER: &str = "vertex_lighting.comp";
+/// Its workgroup size (`local_size_x`).
+const PRELIGHT_GROUP: u32 = 64;
+
+/// A prelit Gouraud draw's compute pass: its output (the draw's vertex buffer) and its inputs.
+struct Prelight {
+    /// Position, front shade and (two-sided variants) back shade per vertex.
+    shaded: Buffer,
+    set: vk::DescriptorSet,
+    pipeline: vk::Pipeline,
+    vertex_count: u32,
 }
 
 /// What one object needs on the GPU during a frame.
@@ -487,6 +553,8 @@ struct PartResources {
     uniforms: [Buffer; 2],
     set: vk::DescriptorSet,
     pipeline: vk::Pipeline,
+    /// For a prelit Gouraud draw, the compute pass that lights its vertices.
+    prelight: Option<Prelight>,
     /// The object's `Object` block and model matrix, to redo its model-view for a new camera.
     block: ObjectBlock,
     model: DMat4,
@@ -508,7 +576,12 @@ impl PartResources {
         let uniform =
             |bytes: &[u8]| Buffer::with_data(device, bytes, vk::BufferUsageFlags::UNIFORM_BUFFER);
         Ok(PartResources {
-            vertices: Buffer::with_data(device, vertex_data, vk::BufferUsageFlags::VERTEX_BUFFER)?,
+            // A storage buffer too: a prelit object's compute pass reads it.
+            vertices: Buffer::with_data(
+                device,
+                vertex_data,
+                vk::BufferUsageFlags::VERTEX_BUFFER | vk::BufferUsageFlags::STORAGE_BUFFER,
+            )?,
             indices: Buffer::with_data(
                 device,
                 bytemuck::cast_slice(indices),
@@ -521,6 +594,7 @@ impl PartResources {
             ],
             set: vk::DescriptorSet::null(),
             pipeline,
+            prelight: None,
             block: *object,
             model,
             culled_bounds: None,
@@ -532,13 +606,19 @@ impl Renderer {
     pub fn new(device: &Arc<Device>) -> Result<Renderer, GpuError> {
         let frame_layout = DescriptorSetLayout::uniform_buffers(device, 1)?;
         let object_layout = DescriptorSetLayout::uniform_buffers(device, 2)?;
-        let pipeline_layout = PipelineLayout::new(device, &[&frame_layout, &object_layout])?;
+        let storage_layout = DescriptorSetLayout::storage_buffers(device, 2)?;
+        let pipeline_layout = PipelineLayout::new(device, &[&frame_layout, &object_layout], 0)?;
+        let prelight_layout =
+            PipelineLayout::new(device, &[&frame_layout, &object_layout, &storage_layout], 4)?;
         Ok(Renderer {
             pipelines: HashMap::new(),
+            prelight_pipelines: HashMap::new(),
             recorder: CommandRecorder::new(device)?,
             pipeline_layout,
+            prelight_layout,
             frame_layout,
             object_layout,
+            storage_layout,
             device: device.clone(),
         })
     }
@@ -574,6 +654,19 @@ impl Renderer {
         let pipeline = Pipeline::new_graphics(&self.device, &desc)?;
         let raw = pipeline.raw;
         self.pipelines.insert(key, pipeline);
+        Ok(raw)
+    }
+
+    fn prelight_pipeline(
+        &mut self,
+        shader: &'static CompiledShader,
+    ) -> Result<vk::Pipeline, RenderError> {
+        if let Some(p) = self.prelight_pipelines.get(&shader.features) {
+            return Ok(p.raw);
+        }
+        let pipeline = Pipeline::new_compute(&self.device, shader, &self.prelight_layout)?;
+        let raw = pipeline.raw;
+        self.prelight_pipelines.insert(shader.features, pipeline);
         Ok(raw)
     }
 
@@ -720,6 +813,21 @@ impl Renderer {
                     pipeline,
                 )?;
                 resources.culled_bounds = part_bounds.filter(|_| cullable);
+                if let Some(shader) = key.prelight_module() {
+                    let vertex_count = (vertex_data.len() / 24) as u32;
+                    let floats = if key.has_back_shades() { 9 } else { 6 };
+                    resources.prelight = Some(Prelight {
+                        shaded: Buffer::new_mapped(
+                            &device,
+                            vertex_count as usize * floats * 4,
+                            vk::BufferUsageFlags::VERTEX_BUFFER
+                                | vk::BufferUsageFlags::STORAGE_BUFFER,
+                        )?,
+                        set: vk::DescriptorSet::null(),
+                        pipeline: self.prelight_pipeline(shader?)?,
+                        vertex_count,
+                    });
+                }
                 parts.push(resources);
             }
             // The outline pass, drawn after the object: the same triangles with normals averaged
@@ -746,11 +854,21 @@ impl Renderer {
             }
         }
         let part_count = parts.len() as u32;
-        let pool = DescriptorPool::new(&device, 1 + part_count, 1 + 2 * part_count)?;
+        let prelit = parts.iter().filter(|p| p.prelight.is_some()).count() as u32;
+        let pool = DescriptorPool::new(
+            &device,
+            1 + part_count + prelit,
+            1 + 2 * part_count,
+            2 * prelit,
+        )?;
         let frame_set = pool.allocate(&self.frame_layout, &[&frame_buffer])?;
         for part in &mut parts {
             part.set =
                 pool.allocate(&self.object_layout, &[&part.uniforms[0], &part.uniforms[1]])?;
+            if let Some(prelight) = &mut part.prelight {
+                prelight.set = pool
+                    .allocate_storage(&self.storage_layout, &[&part.vertices, &prelight.shaded])?;
+            }
         }
 
         // The images read back, then (with MSAA) the multisampled images that resolve into them.
@@ -840,8 +958,11 @@ impl Renderer {
     /// submission (recording, drawing, the copy into the readback buffer).
     pub fn draw(&mut self, frame: &PreparedFrame) -> Result<std::time::Duration, RenderError> {
         let layout = self.pipeline_layout.raw;
+        let prelight_layout = self.prelight_layout.raw;
         let started = std::time::Instant::now();
         self.recorder.submit_and_wait(|d, cb| {
+            // SAFETY: every handle used below lives as long as `frame`, past the fence wait.
+            unsafe { record_prelights(d, cb, prelight_layout, frame) };
             let targets = FrameTargets {
                 colors: &frame.colors,
                 multisampled: &frame.multisampled,
@@ -863,7 +984,11 @@ impl Renderer {
                             &[frame.frame_set, object.set],
                             &[],
                         );
-                        d.cmd_bind_vertex_buffers(cb, 0, &[object.vertices.raw], &[0]);
+                        let vertices = object
+                            .prelight
+                            .as_ref()
+                            .map_or(&object.vertices, |p| &p.shaded);
+                        d.cmd_bind_vertex_buffers(cb, 0, &[vertices.raw], &[0]);
                         d.cmd_bind_index_buffer(cb, object.indices.raw, 0, vk::IndexType::UINT32);
                         d.cmd_draw_indexed(cb, object.index_count, 1, 0, 0, 0);
                     }
@@ -1076,6 +1201,59 @@ fn vertex_colors(
         })
         .collect();
     bytemuck::cast_slice(&vertices).to_vec()
+}
+
+/// Records the compute passes that light prelit Gouraud draws' vertices, then a barrier that
+/// makes their shades visible to the draws' vertex input.
+///
+/// # Safety
+/// `cb` must be recording outside a render pass, and `frame`'s handles must stay alive until
+/// the submission completes.
+unsafe fn record_prelights(
+    d: &ash::Device,
+    cb: vk::CommandBuffer,
+    layout: vk::PipelineLayout,
+    frame: &PreparedFrame,
+) {
+    use vk::{AccessFlags2 as A, PipelineStageFlags2 as S};
+    let mut any = false;
+    for part in &frame.parts {
+        let Some(prelight) = &part.prelight else {
+            continue;
+        };
+        any = true;
+        // SAFETY: guaranteed by the caller; the layout has 4 bytes of compute push constants.
+        unsafe {
+            d.cmd_bind_pipeline(cb, vk::PipelineBindPoint::COMPUTE, prelight.pipeline);
+            d.cmd_bind_descriptor_sets(
+                cb,
+                vk::PipelineBindPoint::COMPUTE,
+                layout,
+                0,
+                &[frame.frame_set, part.set, prelight.set],
+                &[],
+            );
+            d.cmd_push_constants(
+                cb,
+                layout,
+                vk::ShaderStageFlags::COMPUTE,
+                0,
+                &prelight.vertex_count.to_ne_bytes(),
+            );
+            d.cmd_dispatch(cb, prelight.vertex_count.div_ceil(PRELIGHT_GROUP), 1, 1);
+        }
+    }
+    if any {
+        let barrier = [vk::MemoryBarrier2::default()
+            .src_stage_mask(S::COMPUTE_SHADER)
+            .src_access_mask(A::SHADER_STORAGE_WRITE)
+            .dst_stage_mask(S::VERTEX_ATTRIBUTE_INPUT)
+            .dst_access_mask(A::VERTEX_ATTRIBUTE_READ)];
+        // SAFETY: guaranteed by the caller.
+        unsafe {
+            d.cmd_pipeline_barrier2(cb, &vk::DependencyInfo::default().memory_barriers(&barrier))
+        };
+    }
 }
 
 struct FrameTargets<'a> {

@@ -77,7 +77,7 @@ pub fn compile_with(
                 .join("\n")
         })?;
 
-    let info = Validator::new(ValidationFlags::all(), Capabilities::empty())
+    let info = Validator::new(ValidationFlags::all(), Capabilities::IMMEDIATES)
         .validate(&module)
         .map_err(|error| {
             let mut message = error.as_inner().to_string();

@@ -28,6 +28,10 @@ pub const BUILTIN_SOURCES: &[(&str, &str)] = &[
     ("lighting.glsl", include_str!("../shaders/lighting.glsl")),
     ("features.glsl", include_str!("../shaders/features.glsl")),
     (
+        "vertex_shade.glsl",
+        include_str!("../shaders/vertex_shade.glsl"),
+    ),
+    (
         "aov_outputs.glsl",
         include_str!("../shaders/aov_outputs.glsl"),
     ),
@@ -74,6 +78,7 @@ impl UserShader {
         let naga_stage = match stage {
             ShaderStage::Vertex => naga::ShaderStage::Vertex,
             ShaderStage::Fragment => naga::ShaderStage::Fragment,
+            ShaderStage::Compute => naga::ShaderStage::Compute,
         };
         let defines: Vec<(String, String)> = feature_bits::DEFINES
             .iter()

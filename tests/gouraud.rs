@@ -215,3 +215,51 @@ fn vertex_colors_match_the_vertex_lit_pipeline_on_every_pixel() {
                 < hdr.pixels.iter().filter(|p| p[0] > 1.0).count()
     );
 }
+
+/// The compute pass that lights Gouraud vertices before the draw (the default) and the vertex
+/// shader (`--vertex-shader-lighting`) run the same `vertex_shade` on the same inputs: the images
+/// agree on every pixel, one-sided and two-sided, mirrored, clamped, with every kind of light.
+#[test]
+fn the_compute_pass_lights_vertices_as_the_vertex_shader_does() {
+    use vkshade::render::{RenderOptions, TargetFormat};
+    let compute = RenderOptions::new(TargetFormat::Float32);
+    let vertex_shader = RenderOptions {
+        vertex_shader_lighting: true,
+        ..compute
+    };
+    let mut sphere = common::example_sphere(48, ShadingMethod::Gouraud, SIZE);
+    let mut spot = Light::new(LightKind::Spot);
+    spot.position = DVec3::new(0.0, 0.0, 3.0);
+    spot.direction = DVec3::new(0.0, 0.0, -1.0);
+    spot.attenuation = DVec3::new(1.0, 0.1, 0.05);
+    sphere.lights.push(spot);
+    let mut mirrored = sphere.clone();
+    mirrored.objects[0].transform.scale = DVec3::new(-1.0, 1.0, 1.0);
+    mirrored.objects[0].clamp_vertex_shades = true;
+    // An open, two-sided sheet seen from both sides (it is tilted past edge-on at one end).
+    let mut sheet = sphere.clone();
+    let (mesh, _) = pixel_grid_mesh(&sheet);
+    let mut two_sided = object(MeshSource::Inline(Arc::new(mesh)), ShadingMethod::Gouraud);
+    two_sided.two_sided = true;
+    two_sided.transform.rotate_deg = DVec3::new(0.0, 100.0, 0.0);
+    sheet.objects = vec![two_sided];
+    for (name, scene) in [
+        ("sphere", &sphere),
+        ("mirrored, clamped", &mirrored),
+        ("two-sided sheet", &sheet),
+    ] {
+        let explained = vkshade::render::explain(scene, compute).join("\n");
+        assert!(explained.contains("vertex_lighting.comp"), "{explained}");
+        let a = common::render_float_with(scene, compute);
+        let b = common::render_float_with(scene, vertex_shader);
+        let lit = b.pixels.iter().filter(|p| p[0] > 0.0).count();
+        assert!(lit > 500, "{name}: {lit} lit pixels");
+        let worst = a
+            .pixels
+            .iter()
+            .zip(&b.pixels)
+            .flat_map(|(p, q)| (0..4).map(move |k| (p[k] - q[k]).abs()))
+            .fold(0.0f32, f32::max);
+        assert!(worst <= 1e-5, "{name}: the two paths differ by {worst:.2e}");
+    }
+}

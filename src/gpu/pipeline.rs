@@ -38,7 +38,8 @@ impl Drop for ShaderModule {
     }
 }
 
-/// A `VkDescriptorSetLayout` of uniform buffers at bindings 0..n, visible to both stages.
+/// A `VkDescriptorSetLayout`: uniform buffers at bindings 0..n, visible to every stage, or the
+/// storage buffers of a compute pass.
 pub struct DescriptorSetLayout {
     pub(crate) raw: vk::DescriptorSetLayout,
     device: Arc<Device>,
@@ -49,13 +50,32 @@ impl DescriptorSetLayout {
         device: &Arc<Device>,
         count: u32,
     ) -> Result<DescriptorSetLayout, GpuError> {
+        DescriptorSetLayout::of(device, count, vk::DescriptorType::UNIFORM_BUFFER)
+    }
+
+    /// Storage buffers at bindings 0..count.
+    pub fn storage_buffers(
+        device: &Arc<Device>,
+        count: u32,
+    ) -> Result<DescriptorSetLayout, GpuError> {
+        DescriptorSetLayout::of(device, count, vk::DescriptorType::STORAGE_BUFFER)
+    }
+
+    fn of(
+        device: &Arc<Device>,
+        count: u32,
+        kind: vk::DescriptorType,
+    ) -> Result<DescriptorSetLayout, GpuError> {
+        let stages = vk::ShaderStageFlags::VERTEX
+            | vk::ShaderStageFlags::FRAGMENT
+            | vk::ShaderStageFlags::COMPUTE;
         let bindings: Vec<_> = (0..count)
             .map(|binding| {
                 vk::DescriptorSetLayoutBinding::default()
                     .binding(binding)
-                    .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER)
+                    .descriptor_type(kind)
                     .descriptor_count(1)
-                    .stage_flags(vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT)
+                    .stage_flags(stages)
             })
             .collect();
         let info = vk::DescriptorSetLayoutCreateInfo::default().bindings(&bindings);
@@ -80,7 +100,8 @@ impl Drop for DescriptorSetLayout {
     }
 }
 
-/// A `VkPipelineLayout`.
+/// A `VkPipelineLayout`: its sets, and `push_constant_bytes` of push constants for compute
+/// shaders (0: none).
 pub struct PipelineLayout {
     pub(crate) raw: vk::PipelineLayout,
     device: Arc<Device>,
@@ -90,9 +111,16 @@ impl PipelineLayout {
     pub fn new(
         device: &Arc<Device>,
         sets: &[&DescriptorSetLayout],
+        push_constant_bytes: u32,
     ) -> Result<PipelineLayout, GpuError> {
         let raw_sets: Vec<_> = sets.iter().map(|s| s.raw).collect();
-        let info = vk::PipelineLayoutCreateInfo::default().set_layouts(&raw_sets);
+        let ranges = [vk::PushConstantRange::default()
+            .stage_flags(vk::ShaderStageFlags::COMPUTE)
+            .size(push_constant_bytes)];
+        let used = usize::from(push_constant_bytes > 0);
+        let info = vk::PipelineLayoutCreateInfo::default()
+            .set_layouts(&raw_sets)
+            .push_constant_ranges(&ranges[..used]);
         // SAFETY: valid device and create info.
         let raw = unsafe { device.raw.create_pipeline_layout(&info, None) }
             .vk("vkCreatePipelineLayout")?;
@@ -231,6 +259,38 @@ impl Pipeline {
     }
 }
 
+impl Pipeline {
+    /// A compute `VkPipeline` running `shader`'s `main`.
+    pub fn new_compute(
+        device: &Arc<Device>,
+        shader: &CompiledShader,
+        layout: &PipelineLayout,
+    ) -> Result<Pipeline, GpuError> {
+        let module = ShaderModule::new(device, shader)?;
+        let stage = vk::PipelineShaderStageCreateInfo::default()
+            .stage(vk::ShaderStageFlags::COMPUTE)
+            .module(module.raw)
+            .name(c"main");
+        let info = vk::ComputePipelineCreateInfo::default()
+            .stage(stage)
+            .layout(layout.raw);
+        // SAFETY: every pointer in `info` outlives the call.
+        let raw = unsafe {
+            device
+                .raw
+                .create_compute_pipelines(vk::PipelineCache::null(), &[info], None)
+        }
+        .map_err(|(_, result)| GpuError::Vk {
+            call: "vkCreateComputePipelines",
+            result,
+        })?;
+        Ok(Pipeline {
+            raw: raw[0],
+            device: device.clone(),
+        })
+    }
+}
+
 impl Drop for Pipeline {
     fn drop(&mut self) {
         if self.device.is_hung() {
@@ -241,18 +301,28 @@ impl Drop for Pipeline {
     }
 }
 
-/// A descriptor pool for uniform-buffer sets, and the sets allocated from it.
+/// A descriptor pool for uniform- and storage-buffer sets, and the sets allocated from it.
 pub struct DescriptorPool {
     raw: vk::DescriptorPool,
     device: Arc<Device>,
 }
 
 impl DescriptorPool {
-    /// Room for `sets` sets holding `buffers` uniform buffers in all.
-    pub fn new(device: &Arc<Device>, sets: u32, buffers: u32) -> Result<DescriptorPool, GpuError> {
-        let sizes = [vk::DescriptorPoolSize::default()
-            .ty(vk::DescriptorType::UNIFORM_BUFFER)
-            .descriptor_count(buffers.max(1))];
+    /// Room for `sets` sets holding `buffers` uniform buffers and `storage` storage buffers.
+    pub fn new(
+        device: &Arc<Device>,
+        sets: u32,
+        buffers: u32,
+        storage: u32,
+    ) -> Result<DescriptorPool, GpuError> {
+        let sizes = [
+            vk::DescriptorPoolSize::default()
+                .ty(vk::DescriptorType::UNIFORM_BUFFER)
+                .descriptor_count(buffers.max(1)),
+            vk::DescriptorPoolSize::default()
+                .ty(vk::DescriptorType::STORAGE_BUFFER)
+                .descriptor_count(storage.max(1)),
+        ];
         let info = vk::DescriptorPoolCreateInfo::default()
             .max_sets(sets.max(1))
             .pool_sizes(&sizes);
@@ -265,11 +335,29 @@ impl DescriptorPool {
         })
     }
 
-    /// A set of `layout` whose binding i is the whole of `buffers[i]`.
+    /// A set of `layout` whose binding i is the whole of `buffers[i]`, uniform buffers.
     pub fn allocate(
         &self,
         layout: &DescriptorSetLayout,
         buffers: &[&super::resources::Buffer],
+    ) -> Result<vk::DescriptorSet, GpuError> {
+        self.allocate_of(layout, buffers, vk::DescriptorType::UNIFORM_BUFFER)
+    }
+
+    /// Like [`allocate`](Self::allocate), for storage buffers.
+    pub fn allocate_storage(
+        &self,
+        layout: &DescriptorSetLayout,
+        buffers: &[&super::resources::Buffer],
+    ) -> Result<vk::DescriptorSet, GpuError> {
+        self.allocate_of(layout, buffers, vk::DescriptorType::STORAGE_BUFFER)
+    }
+
+    fn allocate_of(
+        &self,
+        layout: &DescriptorSetLayout,
+        buffers: &[&super::resources::Buffer],
+        kind: vk::DescriptorType,
     ) -> Result<vk::DescriptorSet, GpuError> {
         let layouts = [layout.raw];
         let info = vk::DescriptorSetAllocateInfo::default()
@@ -294,7 +382,7 @@ impl DescriptorPool {
                 vk::WriteDescriptorSet::default()
                     .dst_set(set)
                     .dst_binding(binding as u32)
-                    .descriptor_type(vk::DescriptorType::UNIFORM_BUFFER)
+                    .descriptor_type(kind)
                     .buffer_info(info)
             })
             .collect();

@@ -5,6 +5,7 @@
 pub enum ShaderStage {
     Vertex,
     Fragment,
+    Compute,
 }
 
 /// One compiled module: the stage file in `shaders/` it comes from (or its AOV variant's name),

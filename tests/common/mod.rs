@@ -55,6 +55,16 @@ pub fn render_float(scene: &Scene) -> FloatImage {
     validated(&mut r, |r| r.render_float(scene).expect("render"))
 }
 
+/// A float render with `options` (its format must be `Float32`).
+pub fn render_float_with(scene: &Scene, options: vkshade::render::RenderOptions) -> FloatImage {
+    let mut r = renderer();
+    let frame = validated(&mut r, |r| r.render_frame(scene, options).expect("render"));
+    match frame.color {
+        vkshade::image::Rendered::Float(image) => image,
+        other => panic!("expected a float image, got {other:?}"),
+    }
+}
+
 /// A float render with the uber shaders (`--all-effects`).
 pub fn render_float_all_effects(scene: &Scene) -> FloatImage {
     let mut r = renderer();
