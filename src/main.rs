@@ -630,13 +630,14 @@ fn print_invocations(rows: &[vkshade::bench::FrameRow]) {
     println!(
         "Where the time goes (the device's pipeline statistics, one frame each; the light count \
          changes nothing here). Vertex shader runs against the mesh's vertices: how often the \
-         rasterizer shades a shared vertex again. Fragment shader runs against the covered \
+         rasterizer shades a shared vertex again (why Gouraud lights its vertices once each, in \
+         a compute pass before the draw). Fragment shader runs against the covered \
          pixels: lanes spent per pixel (lavapipe shades pixel groups per triangle, so small \
          triangles waste lanes)."
     );
     println!();
     println!(
-        "| mesh | size | vertices | vertex shader runs (gouraud) | runs / vertex | covered pixels | fragment shader runs (phong) | runs / pixel |"
+        "| mesh | size | vertices | vertex shader runs | runs / vertex | covered pixels | fragment shader runs (phong) | runs / pixel |"
     );
     println!("|---|---|---|---|---|---|---|---|");
     let mut seen = std::collections::HashSet::new();
@@ -651,7 +652,7 @@ fn print_invocations(rows: &[vkshade::bench::FrameRow]) {
                 .find(|row| row.mode == mode)
                 .and_then(|row| row.invocations)
         };
-        let (Some(gouraud), Some(phong)) = (of("gouraud"), of("phong")) else {
+        let (Some(floor), Some(phong)) = (of("unlit (floor)"), of("phong")) else {
             continue;
         };
         println!(
@@ -659,8 +660,8 @@ fn print_invocations(rows: &[vkshade::bench::FrameRow]) {
             r.mesh,
             r.size,
             r.vertices,
-            gouraud.vertex_invocations,
-            gouraud.vertex_invocations as f64 / r.vertices.max(1) as f64,
+            floor.vertex_invocations,
+            floor.vertex_invocations as f64 / r.vertices.max(1) as f64,
             r.covered_pixels,
             phong.fragment_invocations,
             phong.fragment_invocations as f64 / r.covered_pixels.max(1) as f64,

@@ -119,6 +119,24 @@ fn renders_a_linear_float_exr_with_gouraud_and_the_size_given() {
         centre[0] > 0.1 && centre[0] < 2.0 && centre[3] == 1.0,
         "{centre:?}"
     );
+    // The vertex shader lights the vertices as the default compute pass does.
+    let in_vertex_shader = dir.path().join("vertex_shader.exr");
+    let result = run(vkshade()
+        .arg("render")
+        .arg(example())
+        .arg("-o")
+        .arg(&in_vertex_shader)
+        .args(["--shading", "gouraud", "--width", "80", "--height", "60"])
+        .args(["--quiet", "--vertex-shader-lighting"]));
+    assert!(result.status.success(), "{}", stderr(&result));
+    let other = vkshade::image::read_exr(&in_vertex_shader).unwrap();
+    let worst = image
+        .pixels
+        .iter()
+        .zip(&other.pixels)
+        .flat_map(|(p, q)| (0..4).map(move |k| (p[k] - q[k]).abs()))
+        .fold(0.0f32, f32::max);
+    assert!(worst <= 1e-5, "the two paths differ by {worst:.2e}");
 }
 
 #[test]
