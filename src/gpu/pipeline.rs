@@ -243,19 +243,12 @@ impl Pipeline {
             .layout(desc.layout.raw)
             .push_next(&mut rendering);
         // SAFETY: every pointer in `info` outlives the call.
-        let raw = unsafe {
+        let made = unsafe {
             device
                 .raw
                 .create_graphics_pipelines(vk::PipelineCache::null(), &[info], None)
-        }
-        .map_err(|(_, result)| GpuError::Vk {
-            call: "vkCreateGraphicsPipelines",
-            result,
-        })?;
-        Ok(Pipeline {
-            raw: raw[0],
-            device: device.clone(),
-        })
+        };
+        Pipeline::from_created(device, made, "vkCreateGraphicsPipelines")
     }
 }
 
@@ -275,15 +268,23 @@ impl Pipeline {
             .stage(stage)
             .layout(layout.raw);
         // SAFETY: every pointer in `info` outlives the call.
-        let raw = unsafe {
+        let made = unsafe {
             device
                 .raw
                 .create_compute_pipelines(vk::PipelineCache::null(), &[info], None)
-        }
-        .map_err(|(_, result)| GpuError::Vk {
-            call: "vkCreateComputePipelines",
-            result,
-        })?;
+        };
+        Pipeline::from_created(device, made, "vkCreateComputePipelines")
+    }
+}
+
+impl Pipeline {
+    /// The one pipeline a `vkCreate*Pipelines` call made, or its error.
+    fn from_created(
+        device: &Arc<Device>,
+        made: Result<Vec<vk::Pipeline>, (Vec<vk::Pipeline>, vk::Result)>,
+        call: &'static str,
+    ) -> Result<Pipeline, GpuError> {
+        let raw = made.map_err(|(_, result)| GpuError::Vk { call, result })?;
         Ok(Pipeline {
             raw: raw[0],
             device: device.clone(),
