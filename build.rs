@@ -186,6 +186,10 @@ fn build_all(shader_dir: &Path, out_dir: &Path) -> Result<(), String> {
         if relevant & feature_bits::LIGHT_COUNT != 0 {
             relevant |= feature_bits::LIGHT_COUNT;
         }
+        // So do the two kind-check bits (one number, DIRECTIONAL_SLOTS).
+        if relevant & feature_bits::KIND_CHECK != 0 {
+            relevant |= feature_bits::KIND_CHECK;
+        }
         let base = &chunk[0];
         // Phase 2's jobs: the uber shader, every compiled combination of the relevant switches,
         // and the AOV variant.
@@ -196,8 +200,18 @@ fn build_all(shader_dir: &Path, out_dir: &Path) -> Result<(), String> {
             },
             relevant,
         ));
+        // A stage without the kind-check bits tests no light's kind: to `is_compiled` it is a
+        // stage that tests at run time (the bits' default, both on).
+        let unsplit = if relevant & feature_bits::KIND_CHECK == 0 {
+            feature_bits::KIND_CHECK
+        } else {
+            0
+        };
         for bits in 0..=all {
-            if bits & !relevant == 0 && bits != relevant && feature_bits::is_compiled(bits) {
+            if bits & !relevant == 0
+                && bits != relevant
+                && feature_bits::is_compiled(bits | unsplit)
+            {
                 jobs.push((
                     Job {
                         features: bits,

@@ -36,6 +36,12 @@
 #ifndef WITH_16_LIGHTS
 #define WITH_16_LIGHTS 1      // room for any number of lights, up to MAX_LIGHTS
 #endif
+#ifndef WITH_KIND_CHECK_LO
+#define WITH_KIND_CHECK_LO 1  // with WITH_KIND_CHECK_HI: test each light's kind at run time
+#endif
+#ifndef WITH_KIND_CHECK_HI
+#define WITH_KIND_CHECK_HI 1
+#endif
 
 // How many times the light loops run: frame.light_count itself, or, for a scene of at most 1, 2 or
 // 4 lights, that number as a constant, so that the shader compiler can unroll the loop (much
@@ -48,4 +54,14 @@
 #define LIGHT_LOOP_BOUND 2
 #else
 #define LIGHT_LOOP_BOUND 1
+#endif
+
+// Which lights are directional. vkshade puts a scene's directional lights first; a variant for a
+// scene with both kinds and an unrolled light loop knows how many lead (1 to 3), so that no light's
+// kind is tested at run time (a CPU rasterizer runs both sides of such a test). 0: the shader
+// tests light.kind.
+#if WITH_KIND_CHECK_LO && WITH_KIND_CHECK_HI
+#define DIRECTIONAL_SLOTS 0
+#else
+#define DIRECTIONAL_SLOTS (3 - 2 * WITH_KIND_CHECK_HI - WITH_KIND_CHECK_LO)
 #endif

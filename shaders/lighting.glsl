@@ -74,10 +74,20 @@ vec3 specular_term(vec3 I_l, vec3 N, vec3 L, vec3 V, float N_dot_L) {
 }
 #endif
 
+// Whether frame.lights[l] is directional: known when the variant is compiled
+// (DIRECTIONAL_SLOTS, features.glsl: the scene's directional lights come first), else light.kind.
+bool is_directional(Light light, int l) {
+#if DIRECTIONAL_SLOTS > 0
+    return l < DIRECTIONAL_SLOTS;
+#else
+    return light.kind == LIGHT_DIRECTIONAL;
+#endif
+}
+
 #if WITH_ATTENUATION
 // Radial (distance) attenuation: f_rad_atten = 1 / (c + l d + q d^2). Directional lights have none.
-float radial_attenuation(Light light, float d) {
-    if (light.kind == LIGHT_DIRECTIONAL) {
+float radial_attenuation(Light light, bool directional, float d) {
+    if (directional) {
         return 1.0;
     }
     vec3 clq = light.attenuation.xyz;
@@ -107,10 +117,11 @@ float angular_attenuation(Light light, vec3 L) {
 }
 #endif
 
-// Unit vector from the surface point P to the light, and the distance d to it.
-vec3 light_vector(Light light, vec3 P, out float d) {
+// Unit vector from the surface point P to the light, and the distance d to it (`directional`:
+// is_directional).
+vec3 light_vector(Light light, bool directional, vec3 P, out float d) {
 #if WITH_DIRECTIONAL && WITH_POSITIONAL
-    if (light.kind == LIGHT_DIRECTIONAL) {
+    if (directional) {
         d = 0.0;
         return -light.direction.xyz;
     }
@@ -168,17 +179,18 @@ vec3 surface_normal(vec3 interpolated, vec3 P) {
 }
 
 // One light's share of the sum, f_rad_atten f_ang_atten (k_d I_l (N.L) + k_s I_l (R.V)^n), added to
-// the diffuse and specular terms. V is the unit vector to the eye.
-void add_light(inout PhongTerms terms, Light light, vec3 P, vec3 N, vec3 V) {
+// the diffuse and specular terms. The light is frame.lights[l]; V is the unit vector to the eye.
+void add_light(inout PhongTerms terms, Light light, int l, vec3 P, vec3 N, vec3 V) {
+    bool directional = is_directional(light, l);
     float d;
-    vec3 L = light_vector(light, P, d);
+    vec3 L = light_vector(light, directional, P, d);
     float N_dot_L = dot(N, L);
     if (N_dot_L <= 0.0) {
         return; // facing away (or the light sits on the surface): this light adds nothing
     }
     float attenuation = 1.0;
 #if WITH_ATTENUATION
-    attenuation *= radial_attenuation(light, d);
+    attenuation *= radial_attenuation(light, directional, d);
 #endif
 #if WITH_SPOT
     attenuation *= angular_attenuation(light, L);
@@ -204,7 +216,7 @@ PhongTerms phong_terms(vec3 P, vec3 N) {
     // The sum over the lights (LIGHT_LOOP_BOUND: features.glsl).
     for (int l = 0; l < LIGHT_LOOP_BOUND; l++) {
         if (l < frame.light_count) {
-            add_light(terms, frame.lights[l], P, N, V);
+            add_light(terms, frame.lights[l], l, P, N, V);
         }
     }
     return terms;
@@ -216,6 +228,18 @@ vec3 phong_illumination(vec3 P, vec3 N) {
     return terms.emission + terms.ambient + terms.diffuse + terms.specular;
 }
 
+// For students' shaders, which loop over the lights themselves: the same helpers with the
+// light's kind tested at run time.
+vec3 light_vector(Light light, vec3 P, out float d) {
+    return light_vector(light, light.kind == LIGHT_DIRECTIONAL, P, d);
+}
+
+#if WITH_ATTENUATION
+float radial_attenuation(Light light, float d) {
+    return radial_attenuation(light, light.kind == LIGHT_DIRECTIONAL, d);
+}
+#endif
+
 #ifdef VKSHADE_AOV
 // For the per-term images (AOVs): N.L and the specular cosine of the first light, 0 without lights.
 vec2 first_light_cosines(vec3 P, vec3 N) {
@@ -223,7 +247,7 @@ vec2 first_light_cosines(vec3 P, vec3 N) {
         return vec2(0.0);
     }
     float d;
-    vec3 L = light_vector(frame.lights[0], P, d);
+    vec3 L = light_vector(frame.lights[0], is_directional(frame.lights[0], 0), P, d);
     return vec2(dot(N, L), specular_cosine(N, L, view_vector(P)));
 }
 #endif

@@ -27,17 +27,18 @@ float luminance(vec3 I) {
     return dot(I, vec3(0.2126, 0.7152, 0.0722));
 }
 
-// One light's share of the diffuse (x) and highlight (y) amounts.
-void add_toon_light(inout vec2 amounts, Light light, vec3 P, vec3 N, vec3 V) {
+// One light's share (frame.lights[l]) of the diffuse (x) and highlight (y) amounts.
+void add_toon_light(inout vec2 amounts, Light light, int l, vec3 P, vec3 N, vec3 V) {
+    bool directional = is_directional(light, l);
     float d;
-    vec3 L = light_vector(light, P, d);
+    vec3 L = light_vector(light, directional, P, d);
     float N_dot_L = dot(N, L);
     if (N_dot_L <= 0.0) {
         return;
     }
     float attenuation = luminance(light.intensity.rgb);
 #if WITH_ATTENUATION
-    attenuation *= radial_attenuation(light, d);
+    attenuation *= radial_attenuation(light, directional, d);
 #endif
 #if WITH_SPOT
     attenuation *= angular_attenuation(light, L);
@@ -54,7 +55,7 @@ vec2 toon_amounts(vec3 P, vec3 N) {
     vec2 amounts = vec2(0.0);
     for (int l = 0; l < LIGHT_LOOP_BOUND; l++) {
         if (l < frame.light_count) {
-            add_toon_light(amounts, frame.lights[l], P, N, V);
+            add_toon_light(amounts, frame.lights[l], l, P, N, V);
         }
     }
     return amounts;

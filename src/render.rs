@@ -179,6 +179,19 @@ impl RenderOptions {
     }
 }
 
+/// The scene's lights in view space, in the order of the frame's uniform buffer: directional
+/// lights first (otherwise in the scene's order), so that a shader variant can know which lights
+/// are directional (`DIRECTIONAL_SLOTS`, shaders/features.glsl); in the scene's order for the
+/// per-term images, whose N·L image is of the scene's first light.
+fn frame_lights(scene: &Scene, view: &DMat4, options: RenderOptions) -> Vec<ViewLight> {
+    let mut lights: Vec<ViewLight> = scene.lights.iter().map(|l| l.to_view(view)).collect();
+    if !options.aovs {
+        // A stable sort: each kind keeps its order.
+        lights.sort_by_key(|l| l.kind != crate::shading::LightKind::Directional);
+    }
+    lights
+}
+
 /// Whether all of `mesh` lies beyond the near plane (its bounding sphere, in view space). Then
 /// the eye is outside it and no clipping opens it up: a closed mesh shows front faces only.
 fn beyond_near_plane(bounds: Bounds, model_view: &DMat4, near: f64) -> bool {
@@ -743,7 +756,7 @@ impl Renderer {
         // Uniforms of the frame: projection, ambient and the lights, in view space.
         let view = scene.camera.view();
         let projection = crate::tiles::projection(&scene.camera, width, height, region);
-        let lights: Vec<ViewLight> = scene.lights.iter().map(|l| l.to_view(&view)).collect();
+        let lights = frame_lights(scene, &view, options);
         let frame_block = FrameBlock::new(
             &projection,
             scene.ambient,
@@ -1091,7 +1104,7 @@ impl PreparedFrame {
             return false;
         }
         let projection = crate::tiles::projection(camera, self.width, self.height, self.region);
-        let lights: Vec<ViewLight> = scene.lights.iter().map(|l| l.to_view(&view)).collect();
+        let lights = frame_lights(scene, &view, self.options);
         let block = FrameBlock::new(
             &projection,
             scene.ambient,

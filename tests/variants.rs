@@ -188,3 +188,55 @@ fn every_light_loop_bound_renders_what_the_uber_shader_renders() {
         }
     }
 }
+
+/// Scenes with both kinds of lights, in any order: vkshade puts the directional ones first and
+/// the variant knows how many lead (1, 2 or 3), so that no light's kind is tested in the shader;
+/// the image is the uber shader's (which tests each kind), in every lit pipeline.
+#[test]
+fn variants_that_know_which_lights_are_directional_render_what_the_uber_shader_renders() {
+    use vkshade::shading::feature_bits::directional_slots;
+    let material = "ks = [0.5, 0.4, 0.3]\nshininess = 20.0";
+    let cases = [
+        (vec![SPOT, DIRECTIONAL], 1),
+        (vec![POINT, DIRECTIONAL, POINT_ATTENUATED], 1),
+        (vec![POINT, DIRECTIONAL, DIRECTIONAL], 2),
+        (
+            vec![DIRECTIONAL, POINT_ATTENUATED, DIRECTIONAL, DIRECTIONAL],
+            3,
+        ),
+        // Past 4 lights the loop is not unrolled: the kinds are tested at run time.
+        (vec![POINT, DIRECTIONAL, POINT, DIRECTIONAL, SPOT], 0),
+    ];
+    for method in ["phong", "gouraud", "flat", "toon"] {
+        for (lights, slots) in &cases {
+            let s = scene(&lights.concat(), material, method, false);
+            let (lighting, _) =
+                chosen_modules(&s, RenderOptions::new(TargetFormat::Float32)).unwrap()[0];
+            let (_, frag) =
+                chosen_modules(&s, RenderOptions::new(TargetFormat::Float32)).unwrap()[0];
+            let module = if method == "phong" || method == "toon" {
+                frag
+            } else {
+                lighting
+            };
+            assert_eq!(
+                directional_slots(module.features),
+                *slots,
+                "{method}, {} lights: {}[{:04x}]",
+                lights.len(),
+                module.name,
+                module.features
+            );
+            assert_same_image(
+                &render_float(&s),
+                &render_float_all_effects(&s),
+                &format!(
+                    "{method}, {} lights, {}[{:04x}]",
+                    lights.len(),
+                    module.name,
+                    module.features
+                ),
+            );
+        }
+    }
+}

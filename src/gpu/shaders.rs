@@ -41,10 +41,17 @@ pub fn find(name: &str) -> Option<&'static CompiledShader> {
 
 /// The smallest module of `shaders/<name>` whose features cover `wanted` (a superset, on the
 /// switches that matter to it). Every useful combination is compiled, so this is normally an
-/// exact match; the uber module covers everything.
+/// exact match; the uber module covers everything. The kind-check bits are a number, not a set
+/// (`feature_bits::directional_slots`): a module covers only that number, or, with both bits,
+/// any.
 pub fn select(name: &str, wanted: u32) -> Option<&'static CompiledShader> {
+    use crate::shading::feature_bits::KIND_CHECK;
     SHADERS
         .iter()
         .filter(|s| s.name == name && (wanted & s.relevant) & !s.features == 0)
+        .filter(|s| {
+            let split = s.features & KIND_CHECK;
+            s.relevant & KIND_CHECK == 0 || split == KIND_CHECK || split == wanted & KIND_CHECK
+        })
         .min_by_key(|s| s.features.count_ones())
 }

@@ -24,14 +24,23 @@ pub const LIGHTS_2: u32 = 1 << 8;
 pub const LIGHTS_4: u32 = 1 << 9;
 /// Room for any number of lights, up to MAX_LIGHTS (`WITH_16_LIGHTS`).
 pub const LIGHTS_16: u32 = 1 << 10;
+/// With `KIND_CHECK_HI`: the shaders test each light's kind at run time (`WITH_KIND_CHECK_LO`).
+/// Without both, the variant knows which lights are directional: vkshade puts a scene's
+/// directional lights first, and the two bits say how many lead (`DIRECTIONAL_SLOTS` in
+/// shaders/features.glsl: `kind_split_bits`).
+pub const KIND_CHECK_LO: u32 = 1 << 11;
+/// See `KIND_CHECK_LO` (`WITH_KIND_CHECK_HI`).
+pub const KIND_CHECK_HI: u32 = 1 << 12;
+/// Both: each light's kind tested at run time, any lights in any order.
+pub const KIND_CHECK: u32 = KIND_CHECK_LO | KIND_CHECK_HI;
 /// The light-count bits, which go together: none (a loop of 1), `LIGHTS_2` (2), `LIGHTS_2 |
 /// LIGHTS_4` (4), all three (a loop of `frame.light_count`, any number).
 pub const LIGHT_COUNT: u32 = LIGHTS_2 | LIGHTS_4 | LIGHTS_16;
 /// Every feature: the uber shader.
-pub const ALL: u32 = (1 << 11) - 1;
+pub const ALL: u32 = (1 << 13) - 1;
 
 /// Each bit and the GLSL switch it sets.
-pub const DEFINES: [(u32, &str); 11] = [
+pub const DEFINES: [(u32, &str); 13] = [
     (DIRECTIONAL, "WITH_DIRECTIONAL"),
     (POSITIONAL, "WITH_POSITIONAL"),
     (SPOT, "WITH_SPOT"),
@@ -43,6 +52,8 @@ pub const DEFINES: [(u32, &str); 11] = [
     (LIGHTS_2, "WITH_2_LIGHTS"),
     (LIGHTS_4, "WITH_4_LIGHTS"),
     (LIGHTS_16, "WITH_16_LIGHTS"),
+    (KIND_CHECK_LO, "WITH_KIND_CHECK_LO"),
+    (KIND_CHECK_HI, "WITH_KIND_CHECK_HI"),
 ];
 
 /// The light-count bits for a scene of `count` lights: the smallest loop that holds them.
@@ -52,6 +63,33 @@ pub const fn light_count_bits(count: usize) -> u32 {
         2 => LIGHTS_2,
         3 | 4 => LIGHTS_2 | LIGHTS_4,
         _ => LIGHT_COUNT,
+    }
+}
+
+/// The kind-check bits for a scene of `directional` directional and `positional` point or spot
+/// lights, sorted directional first, under the light-count bits `count_bits`: where the scene
+/// has both kinds and the loop is unrolled (a constant bound), the number of leading directional
+/// lights (1, 2 or 3) so that no light's kind is tested at run time; else `KIND_CHECK`.
+pub const fn kind_split_bits(directional: usize, positional: usize, count_bits: u32) -> u32 {
+    let unrolled = light_loop_bound(count_bits).is_some();
+    if directional == 0 || positional == 0 || !unrolled {
+        return KIND_CHECK;
+    }
+    match directional {
+        1 => KIND_CHECK_HI,
+        2 => KIND_CHECK_LO,
+        _ => 0,
+    }
+}
+
+/// How many leading lights a module with `bits` knows are directional; 0: it tests each light's
+/// kind at run time (`DIRECTIONAL_SLOTS`, shaders/features.glsl).
+pub const fn directional_slots(bits: u32) -> usize {
+    match bits & KIND_CHECK {
+        KIND_CHECK => 0,
+        KIND_CHECK_HI => 1,
+        KIND_CHECK_LO => 2,
+        _ => 3,
     }
 }
 
@@ -79,8 +117,19 @@ pub const fn is_compiled(bits: u32) -> bool {
     let count = bits & LIGHT_COUNT;
     let count_is_a_loop =
         count == 0 || count == LIGHTS_2 || count == LIGHTS_2 | LIGHTS_4 || count == LIGHT_COUNT;
+    // A known split needs both kinds, an unrolled loop, and a positional light after the
+    // directional ones.
+    let slots = directional_slots(bits);
+    let split_fits = slots == 0
+        || (bits & DIRECTIONAL != 0
+            && bits & POSITIONAL != 0
+            && match light_loop_bound(bits) {
+                Some(bound) => slots < bound,
+                None => false,
+            });
     bits & !ALL == 0
         && !(needs_positional && bits & POSITIONAL == 0)
         && !both_speculars
         && count_is_a_loop
+        && split_fits
 }

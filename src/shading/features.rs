@@ -42,7 +42,13 @@ impl Features {
         if two_sided {
             f |= bits::TWO_SIDED;
         }
-        f |= bits::light_count_bits(lights.len());
+        let count_bits = bits::light_count_bits(lights.len());
+        let directional = lights
+            .iter()
+            .filter(|l| l.kind == LightKind::Directional)
+            .count();
+        f |=
+            count_bits | bits::kind_split_bits(directional, lights.len() - directional, count_bits);
         Features(f)
     }
 
@@ -101,6 +107,13 @@ impl Features {
                 None => "light loop: light_count iterations".into(),
             });
         }
+        match bits::directional_slots(self.0) {
+            0 => {}
+            1 => words.push("the directional light first, its kind known to the shader".into()),
+            n => words.push(format!(
+                "the {n} directional lights first, their kind known to the shader"
+            )),
+        }
         words.join(", ")
     }
 
@@ -125,7 +138,30 @@ mod tests {
         };
         assert_eq!(
             Features::of(&[light], &matte, false),
-            Features(bits::DIRECTIONAL)
+            Features(bits::DIRECTIONAL | bits::KIND_CHECK) // (one kind: nothing to split)
+        );
+    }
+
+    #[test]
+    fn with_both_kinds_the_variant_knows_how_many_directional_lights_lead() {
+        let d = Light::new(LightKind::Directional);
+        let p = Light::new(LightKind::Point);
+        let m = Material::default();
+        let slots = |lights: &[Light]| {
+            let f = Features::of(lights, &m, false);
+            assert!(bits::is_compiled(f.0), "{lights:?}");
+            bits::directional_slots(f.0)
+        };
+        assert_eq!(slots(&[p, d]), 1);
+        assert_eq!(slots(&[p, d, p]), 1);
+        assert_eq!(slots(&[d, p, d]), 2);
+        assert_eq!(slots(&[d, d, p, d]), 3);
+        assert_eq!(slots(&[d, d]), 0, "one kind");
+        assert_eq!(slots(&[p, d, p, d, p]), 0, "a loop of light_count");
+        assert_eq!(
+            bits::directional_slots(bits::ALL),
+            0,
+            "the uber shader tests kinds"
         );
     }
 
@@ -146,13 +182,14 @@ mod tests {
             | bits::ATTENUATION
             | bits::BLINN_SPECULAR
             | bits::EMISSION
-            | bits::TWO_SIDED;
+            | bits::TWO_SIDED
+            | bits::KIND_CHECK;
         assert_eq!(f, Features(expected));
         assert!(bits::is_compiled(f.0));
         // A point light with the default attenuation needs no attenuation code.
         assert_eq!(
             Features::of(&[Light::new(LightKind::Point)], &Material::default(), false),
-            Features(bits::POSITIONAL | bits::PHONG_SPECULAR)
+            Features(bits::POSITIONAL | bits::PHONG_SPECULAR | bits::KIND_CHECK)
         );
     }
 
