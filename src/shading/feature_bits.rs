@@ -117,16 +117,15 @@ pub const fn is_compiled(bits: u32) -> bool {
     let count = bits & LIGHT_COUNT;
     let count_is_a_loop =
         count == 0 || count == LIGHTS_2 || count == LIGHTS_2 | LIGHTS_4 || count == LIGHT_COUNT;
-    // A known split needs both kinds, an unrolled loop, and a positional light after the
-    // directional ones.
+    // With both kinds and an unrolled loop the split is always known (`kind_split_bits`), and a
+    // positional light follows the directional ones; otherwise kinds are tested at run time.
     let slots = directional_slots(bits);
-    let split_fits = slots == 0
-        || (bits & DIRECTIONAL != 0
-            && bits & POSITIONAL != 0
-            && match light_loop_bound(bits) {
-                Some(bound) => slots < bound,
-                None => false,
-            });
+    let split_fits = match light_loop_bound(bits) {
+        Some(bound) if bits & DIRECTIONAL != 0 && bits & POSITIONAL != 0 => {
+            slots > 0 && slots < bound
+        }
+        _ => slots == 0,
+    };
     bits & !ALL == 0
         && !(needs_positional && bits & POSITIONAL == 0)
         && !both_speculars
