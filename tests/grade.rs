@@ -324,6 +324,46 @@ fn includes_resolve_beside_the_file_then_from_vkshade() {
     );
 }
 
+/// A student's own light loop built from lighting.glsl's helpers as the template names them
+/// (`light_vector(light, P, d)`, `radial_attenuation(light, d)`: the kind tested at run time,
+/// whatever order vkshade stores the lights in) passes every grading scene.
+#[test]
+fn a_loop_over_the_lights_with_the_helpers_passes() {
+    let dir = tempfile::tempdir().unwrap();
+    let frag = dir.path().join("helpers.frag");
+    std::fs::write(
+        &frag,
+        "#include \"interface.glsl\"\n#include \"lighting.glsl\"\n\
+         layout(location = 0) in vec3 v_position;\nlayout(location = 1) in vec3 v_normal;\n\
+         layout(location = 0) out vec4 out_color;\n\
+         void main() {\n\
+             vec3 P = v_position;\n\
+             vec3 N = surface_normal(v_normal, P);\n\
+             vec3 V = view_vector(P);\n\
+             vec3 I = emission_term() + ambient_term();\n\
+             for (int l = 0; l < frame.light_count; l++) {\n\
+                 Light light = frame.lights[l];\n\
+                 float d;\n\
+                 vec3 L = light_vector(light, P, d);\n\
+                 float N_dot_L = dot(N, L);\n\
+                 float f = radial_attenuation(light, d) * angular_attenuation(light, L);\n\
+                 I += f * (diffuse_term(light.intensity.rgb, N_dot_L)\n\
+                       + specular_term(light.intensity.rgb, N, L, V, N_dot_L));\n\
+             }\n\
+             out_color = vec4(I, 1.0);\n\
+         }\n",
+    )
+    .unwrap();
+    let (out, _) = grade(dir.path(), "--frag", &frag, &[]);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}{}",
+        text(&out.stdout),
+        text(&out.stderr)
+    );
+}
+
 /// `--vert` alone replaces the vertex stage of the Gouraud pipeline.
 #[test]
 fn a_gouraud_vertex_shader_is_graded_against_vertex_lit() {
