@@ -206,36 +206,25 @@ pub fn ssim(a: &FloatImage, b: &FloatImage) -> Result<f64, SizeMismatch> {
         let sum: f64 = k.iter().sum();
         k.iter().map(|v| v / sum).collect()
     };
-    // Separable Gaussian blur with clamped edges.
-    let blur = |values: &[f64]| -> Vec<f64> {
-        let mut rows = vec![0.0; w * h];
-        for y in 0..h {
-            for x in 0..w {
-                rows[y * w + x] = kernel
-                    .iter()
-                    .enumerate()
-                    .map(|(i, k)| {
-                        let xi = (x as i64 + i as i64 - 5).clamp(0, w as i64 - 1) as usize;
-                        k * values[y * w + xi]
-                    })
-                    .sum();
-            }
-        }
+    // Separable Gaussian blur with clamped edges: a pass along x, then one along y.
+    let pass = |values: &[f64], along_x: bool| -> Vec<f64> {
         let mut out = vec![0.0; w * h];
         for y in 0..h {
             for x in 0..w {
+                let (at, len) = if along_x { (x, w) } else { (y, h) };
                 out[y * w + x] = kernel
                     .iter()
                     .enumerate()
                     .map(|(i, k)| {
-                        let yi = (y as i64 + i as i64 - 5).clamp(0, h as i64 - 1) as usize;
-                        k * rows[yi * w + x]
+                        let j = (at as i64 + i as i64 - 5).clamp(0, len as i64 - 1) as usize;
+                        k * values[if along_x { y * w + j } else { j * w + x }]
                     })
                     .sum();
             }
         }
         out
     };
+    let blur = |values: &[f64]| pass(&pass(values, true), false);
     let product =
         |p: &[f64], q: &[f64]| -> Vec<f64> { p.iter().zip(q).map(|(x, y)| x * y).collect() };
     let (mu_a, mu_b) = (blur(&la), blur(&lb));
