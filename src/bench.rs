@@ -291,11 +291,12 @@ pub fn frames(
                     }
                 }
                 // One more frame of each, counted (not timed: counting may cost a little).
-                let counting = renderer.count_invocations(true);
+                // (Where the device cannot count, `last_statistics` stays `None`.)
+                renderer.count_invocations(true);
                 let mut counts = Vec::new();
                 for frame in &prepared {
                     renderer.draw(frame)?;
-                    counts.push(renderer.last_statistics().filter(|_| counting));
+                    counts.push(renderer.last_statistics());
                 }
                 renderer.count_invocations(false);
                 // The sphere leaves the image's corners to the background.

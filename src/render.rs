@@ -827,12 +827,14 @@ impl Renderer {
                 )?;
                 resources.culled_bounds = part_bounds.filter(|_| cullable);
                 if let Some(shader) = key.prelight_module() {
+                    // In: position and normal (6 floats); out: the draw's vertices (a vec3 per
+                    // vertex attribute of the pipeline).
                     let vertex_count = (vertex_data.len() / 24) as u32;
-                    let floats = if key.has_back_shades() { 9 } else { 6 };
+                    let out_bytes = 12 * key.vertex_locations().len();
                     resources.prelight = Some(Prelight {
                         shaded: Buffer::new_mapped(
                             &device,
-                            vertex_count as usize * floats * 4,
+                            vertex_count as usize * out_bytes,
                             vk::BufferUsageFlags::VERTEX_BUFFER
                                 | vk::BufferUsageFlags::STORAGE_BUFFER,
                         )?,

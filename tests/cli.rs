@@ -130,12 +130,7 @@ fn renders_a_linear_float_exr_with_gouraud_and_the_size_given() {
         .args(["--quiet", "--vertex-shader-lighting"]));
     assert!(result.status.success(), "{}", stderr(&result));
     let other = vkshade::image::read_exr(&in_vertex_shader).unwrap();
-    let worst = image
-        .pixels
-        .iter()
-        .zip(&other.pixels)
-        .flat_map(|(p, q)| (0..4).map(move |k| (p[k] - q[k]).abs()))
-        .fold(0.0f32, f32::max);
+    let worst = common::max_channel_difference(&image, &other);
     assert!(worst <= 1e-5, "the two paths differ by {worst:.2e}");
 }
 

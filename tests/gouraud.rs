@@ -254,12 +254,7 @@ fn the_compute_pass_lights_vertices_as_the_vertex_shader_does() {
         let b = common::render_float_with(scene, vertex_shader);
         let lit = b.pixels.iter().filter(|p| p[0] > 0.0).count();
         assert!(lit > 500, "{name}: {lit} lit pixels");
-        let worst = a
-            .pixels
-            .iter()
-            .zip(&b.pixels)
-            .flat_map(|(p, q)| (0..4).map(move |k| (p[k] - q[k]).abs()))
-            .fold(0.0f32, f32::max);
+        let worst = common::max_channel_difference(&a, &b);
         assert!(worst <= 1e-5, "{name}: the two paths differ by {worst:.2e}");
     }
 }

@@ -250,9 +250,7 @@ impl Pipeline {
         };
         Pipeline::from_created(device, made, "vkCreateGraphicsPipelines")
     }
-}
 
-impl Pipeline {
     /// A compute `VkPipeline` running `shader`'s `main`.
     pub fn new_compute(
         device: &Arc<Device>,
@@ -275,9 +273,7 @@ impl Pipeline {
         };
         Pipeline::from_created(device, made, "vkCreateComputePipelines")
     }
-}
 
-impl Pipeline {
     /// The one pipeline a `vkCreate*Pipelines` call made, or its error.
     fn from_created(
         device: &Arc<Device>,

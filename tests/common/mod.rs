@@ -55,6 +55,15 @@ pub fn render_float(scene: &Scene) -> FloatImage {
     validated(&mut r, |r| r.render_float(scene).expect("render"))
 }
 
+/// The largest difference of any channel (alpha included) of any pixel of two images.
+pub fn max_channel_difference(a: &FloatImage, b: &FloatImage) -> f32 {
+    a.pixels
+        .iter()
+        .zip(&b.pixels)
+        .flat_map(|(p, q)| (0..4).map(move |k| (p[k] - q[k]).abs()))
+        .fold(0.0f32, f32::max)
+}
+
 /// A float render with `options` (its format must be `Float32`).
 pub fn render_float_with(scene: &Scene, options: vkshade::render::RenderOptions) -> FloatImage {
     let mut r = renderer();
