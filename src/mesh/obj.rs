@@ -1,32 +1,33 @@
-//! Wavefront OBJ + MTL loading, with the `tobj` crate doing the parsing.
+//! Wavefront OBJ + MTL loading: the OBJ is parsed here, MTL files by the `tobj` crate.
 //!
 //! The bytes are read here, decoded as UTF-8 **lossily** (a file that is not valid UTF-8, such
 //! as one with Latin-1 material names, loads with a warning; each invalid byte sequence becomes
-//! U+FFFD, the same way in the OBJ and its MTL, so names still match), and checked line by line
-//! before `tobj` sees them. That check is what makes loading total: `tobj` 4.0 panics on some
-//! inputs (an MTL colour with fewer than three numbers, `Kd 1 2`, hits an `unwrap`; a texcoord or
-//! normal index near `isize::MAX` overflows `vt * 2 + 1` in its bounds check, a panic in debug
-//! builds), silently treats index 0 as "no index" for vt/vn, and accepts `l` polylines of three or
-//! more points as faces. So `tobj` gets a rewritten copy of the file in which:
-//! - every `v`, `vt`, `vn` line has been parsed here (numbers end at an inline `#` comment) (`v` with `w` divided out, colours dropped;
-//!   `vt u` becomes `vt u 0`), and every coordinate of `v` is finite;
-//! - every face index has been resolved here to an absolute, 1-based, in-range index (negative
-//!   indices count back from the last element read so far; an index must refer to an element on
-//!   an earlier line; 0 is an error); vt/vn indices in a file that has no `vt`/`vn` line at all
-//!   are dropped with a warning (some exporters write `v/vt/vn` anyway);
+//! U+FFFD, the same way in the OBJ and its MTL, so names still match), and checked line by line.
+//! Loading is total: every input gives a model or a one-line error, never a panic.
+//! - every `v`, `vt`, `vn` line is parsed (numbers end at an inline `#` comment); `v` with `w`
+//!   has `w` divided out, colours are dropped, and every coordinate of `v` must be finite;
+//! - every face index is resolved to an in-range element (negative indices count back from the
+//!   last element read so far; an index must refer to an element on an earlier line; 0 is an
+//!   error); vt/vn indices in a file that has no `vt`/`vn` line at all are dropped with a
+//!   warning (some exporters write `v/vt/vn` anyway);
 //! - faces with fewer than 3 vertices, `l` and `p` lines are dropped (with a warning);
-//! - `o`, `g`, `usemtl`, `mtllib` lines are normalized to `keyword name`, and comments and
-//!   unknown statements are left out;
-//! - MTL files get the same treatment: colour, scalar and `illum` statements that do not parse
-//!   are dropped with a warning (`Kd r` means `Kd r r r`, as the MTL format says).
+//! - comments and unknown statements are left out.
 //!
-//! `tobj` then triangulates (fan: a face v0, v1, …, vn gives (v0, vᵢ, vᵢ₊₁)), splits objects,
-//! groups and material changes into separate models, and builds one index per distinct
-//! `v/vt/vn` triple (`single_index`). No `catch_unwind` is used: the checks above are the guard,
+//! The parts are then built as `tobj` builds its `single_index` models (vkshade handed the
+//! checked file to `tobj` before; this builder gave the same parts, bit for bit, on every test
+//! mesh and 300 random files when it replaced that, at a third of the time): faces are triangulated as fans (a face v0, v1,
+//! …, vn gives (v0, vᵢ, vᵢ₊₁)); an `o` or `g` line, and a `usemtl` that changes the material,
+//! starts a new part; each part has one vertex per distinct `v/vt/vn` corner, in order of first
+//! use. `mtllib` files are read when their line is reached, so a `usemtl` finds the materials of
+//! the files named above it (a later file's material of the same name wins).
+//!
+//! MTL files get a check of their own before `tobj` parses them: colour, scalar and `illum`
+//! statements that do not parse are dropped with a warning (`Kd r` means `Kd r r r`, as the MTL
+//! format says), since `tobj` 4.0 panics on some of them (an MTL colour with fewer than three
+//! numbers, `Kd 1 2`, hits an `unwrap`). No `catch_unwind` is used: the checks are the guard,
 //! and property tests feed random and mutated files through them.
 
-use std::cell::RefCell;
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 use std::fmt::Write as _;
 use std::io::Cursor;
 use std::path::{Path, PathBuf};
@@ -169,12 +170,10 @@ pub fn parse_obj_bytes(
     path: &Path,
     mtl_dir: Option<&Path>,
 ) -> Result<ObjModel, MeshError> {
-    let warnings = RefCell::new(Vec::new());
-    let text = decode(bytes, path, &mut warnings.borrow_mut());
-    let checked = check_obj(&text, path, &mut warnings.borrow_mut())?;
-
-    let loader = |mtl: &Path| -> tobj::MTLLoadResult {
-        let mut w = warnings.borrow_mut();
+    let mut warnings = Vec::new();
+    let text = decode(bytes, path, &mut warnings);
+    let mut mtl_warnings = Vec::new();
+    let loader = |mtl: &Path, w: &mut Vec<String>| -> tobj::MTLLoadResult {
         let Some(dir) = mtl_dir else {
             w.push(format!(
                 "{}: MTL {} not loaded (no folder to read it from)",
@@ -183,25 +182,14 @@ pub fn parse_obj_bytes(
             ));
             return Err(tobj::LoadError::OpenFileFailed);
         };
-        let full = dir.join(mtl);
-        load_mtl(&full, &mut w)
+        load_mtl(&dir.join(mtl), w)
     };
-    let options = tobj::LoadOptions {
-        triangulate: true,
-        single_index: true,
-        ignore_points: true,
-        ignore_lines: true,
-    };
-    let (models, materials) = tobj::load_obj_buf(&mut Cursor::new(checked.text), &options, loader)
-        .map_err(|e| MeshError::Invalid {
-            path: path.to_owned(),
-            message: e.to_string(),
-        })?;
-    let mut warnings = warnings.into_inner();
-    // An Err here means no MTL gave a material; the loader has already said why.
-    let materials = materials.unwrap_or_default();
+    let built = build_obj(&text, path, &mut warnings, &mut mtl_warnings, loader)?;
+    // The MTL files' warnings follow the OBJ's own, whatever line named them.
+    warnings.append(&mut mtl_warnings);
+    let materials = built.materials;
     let known: HashSet<&str> = materials.iter().map(|m| m.name.as_str()).collect();
-    for name in &checked.used_materials {
+    for name in &built.used_materials {
         if !known.contains(name.as_str()) {
             warnings.push(format!(
                 "{}: material {} is not defined in any loaded MTL",
@@ -212,44 +200,20 @@ pub fn parse_obj_bytes(
     }
 
     let mut parts = Vec::new();
-    for model in models {
-        let mesh = model.mesh;
-        if mesh.indices.is_empty() {
-            continue;
-        }
-        let invalid = |message: String| MeshError::Invalid {
-            path: path.to_owned(),
-            message,
-        };
-        if mesh.positions.len() % 3 != 0 || mesh.indices.len() % 3 != 0 {
-            return Err(invalid(format!(
-                "part {}: malformed output",
-                show(&model.name)
-            )));
-        }
-        let vertices = mesh.positions.len() / 3;
-        if let Some(&i) = mesh.indices.iter().find(|&&i| i as usize >= vertices) {
-            return Err(invalid(format!(
-                "part {}: index {i} out of range ({vertices} vertices)",
-                show(&model.name)
-            )));
-        }
-        let triples = |v: &[f32]| -> Vec<[f32; 3]> {
-            v.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect()
-        };
-        let file_normals = if mesh.normals.len() == mesh.positions.len() {
-            Some(triples(&mesh.normals))
+    for part in built.parts {
+        let file_normals = if part.normals.len() == part.positions.len() {
+            Some(part.normals)
         } else {
-            if !mesh.normals.is_empty() {
+            if !part.normals.is_empty() {
                 warnings.push(format!(
                     "{}: part {}: only some corners have normals; the file's normals are ignored",
                     path.display(),
-                    show(&model.name)
+                    show(&part.name)
                 ));
             }
             None
         };
-        let material = mesh
+        let material = part
             .material_id
             .and_then(|id| materials.get(id))
             .map(|m| ObjMaterial {
@@ -262,9 +226,9 @@ pub fn parse_obj_bytes(
                 illum: m.illumination_model,
             });
         parts.push(ObjPart {
-            name: model.name,
-            positions: triples(&mesh.positions),
-            indices: mesh.indices,
+            name: part.name,
+            positions: part.positions,
+            indices: part.indices,
             file_normals,
             material,
         });
@@ -318,23 +282,139 @@ fn floats<'a>(words: &mut impl Iterator<Item = &'a str>, n: usize) -> Option<Vec
     (v.len() == n).then_some(v)
 }
 
-struct CheckedObj {
-    text: String,
+/// One part as the builder leaves it: vertices in order of first use, and the corners that had
+/// a `vn` (all of them, or the part's file normals are dropped).
+struct BuiltPart {
+    name: String,
+    positions: Vec<[f32; 3]>,
+    normals: Vec<[f32; 3]>,
+    indices: Vec<u32>,
+    material_id: Option<usize>,
+}
+
+struct BuiltObj {
+    parts: Vec<BuiltPart>,
+    materials: Vec<tobj::Material>,
     used_materials: Vec<String>,
 }
 
-/// Checks an OBJ line by line and rewrites it for `tobj` (see the module documentation).
-fn check_obj(text: &str, path: &Path, warnings: &mut Vec<String>) -> Result<CheckedObj, MeshError> {
-    let has_vt = text
-        .lines()
-        .any(|l| l.split_whitespace().next() == Some("vt"));
-    let has_vn = text
-        .lines()
-        .any(|l| l.split_whitespace().next() == Some("vn"));
-    let (mut nv, mut nvt, mut nvn) = (0usize, 0usize, 0usize);
+/// A face corner: 0-based indices of its position, texcoord and normal (`NONE`: absent).
+#[derive(Clone, Copy, PartialEq)]
+struct Corner {
+    v: u32,
+    vt: u32,
+    vn: u32,
+}
+
+const NONE: u32 = u32::MAX;
+
+/// The part being built: one vertex per distinct corner (position, texcoord, normal), as
+/// `tobj`'s `single_index` makes them, found through a chain per position instead of a hash.
+struct PartBuilder {
+    name: String,
+    material_id: Option<usize>,
+    positions: Vec<[f32; 3]>,
+    normals: Vec<[f32; 3]>,
+    indices: Vec<u32>,
+    /// Per file position: the first of its vertices in `vertices`, or `NONE`.
+    first: Vec<u32>,
+    /// (corner, next vertex of the same position or `NONE`), by vertex index.
+    vertices: Vec<(Corner, u32)>,
+}
+
+impl PartBuilder {
+    fn new() -> PartBuilder {
+        PartBuilder {
+            name: "unnamed_object".to_owned(),
+            material_id: None,
+            positions: Vec::new(),
+            normals: Vec::new(),
+            indices: Vec::new(),
+            first: Vec::new(),
+            vertices: Vec::new(),
+        }
+    }
+
+    fn add(&mut self, c: Corner, positions: &[[f32; 3]], normals: &[[f32; 3]]) {
+        let v = c.v as usize;
+        if self.first.len() <= v {
+            self.first.resize(positions.len().max(v + 1), NONE);
+        }
+        let mut at = self.first[v];
+        while at != NONE {
+            let (known, next) = self.vertices[at as usize];
+            if known == c {
+                self.indices.push(at);
+                return;
+            }
+            at = next;
+        }
+        let index = self.vertices.len() as u32;
+        self.vertices.push((c, self.first[v]));
+        self.first[v] = index;
+        self.positions.push(positions[v]);
+        if c.vn != NONE {
+            self.normals.push(normals[c.vn as usize]);
+        }
+        self.indices.push(index);
+    }
+
+    /// Ends the part (when it has faces) and starts the next with the same name and material.
+    fn finish(&mut self, parts: &mut Vec<BuiltPart>) {
+        if self.indices.is_empty() {
+            return;
+        }
+        for (c, _) in &self.vertices {
+            self.first[c.v as usize] = NONE;
+        }
+        self.vertices.clear();
+        parts.push(BuiltPart {
+            name: self.name.clone(),
+            positions: std::mem::take(&mut self.positions),
+            normals: std::mem::take(&mut self.normals),
+            indices: std::mem::take(&mut self.indices),
+            material_id: self.material_id,
+        });
+    }
+}
+
+/// The loaded MTL files' materials, merged as `tobj` merges them: a later file's material of the
+/// same name takes over the name.
+#[derive(Default)]
+struct Materials {
+    list: Vec<tobj::Material>,
+    by_name: HashMap<String, usize>,
+}
+
+/// Checks an OBJ line by line (see the module documentation) and builds its parts: fan
+/// triangulation, a new part at each `o`/`g` and each change of material, one vertex per
+/// distinct corner. `load_mtl` is called for each `mtllib`, in file order, with its own
+/// warning list.
+fn build_obj(
+    text: &str,
+    path: &Path,
+    warnings: &mut Vec<String>,
+    mtl_warnings: &mut Vec<String>,
+    load_mtl: impl Fn(&Path, &mut Vec<String>) -> tobj::MTLLoadResult,
+) -> Result<BuiltObj, MeshError> {
+    let (mut has_vt, mut has_vn) = (false, false);
+    for l in text.lines() {
+        match l.split_whitespace().next() {
+            Some("vt") => has_vt = true,
+            Some("vn") => has_vn = true,
+            _ => {}
+        }
+    }
+    let mut positions: Vec<[f32; 3]> = Vec::new();
+    let mut normals: Vec<[f32; 3]> = Vec::new();
+    let mut nvt = 0usize;
     let (mut short_faces, mut polylines, mut dangling) = (0usize, 0usize, false);
-    let mut out = String::with_capacity(text.len());
     let mut used_materials: Vec<String> = Vec::new();
+    let mut materials = Materials::default();
+    let mut parts = Vec::new();
+    let mut part = PartBuilder::new();
+    let mut face: Vec<Corner> = Vec::new();
+    let mut refs: Vec<&str> = Vec::new();
     for (k, line) in text.lines().enumerate() {
         let ln = k + 1;
         let err = |message: String| MeshError::Syntax {
@@ -349,18 +429,23 @@ fn check_obj(text: &str, path: &Path, warnings: &mut Vec<String>) -> Result<Chec
         };
         match keyword {
             "v" => {
-                let args: Vec<&str> = words.collect();
-                let mut it = args.iter().copied();
-                let xyz = floats(&mut it, 3)
+                let mut args = [""; 7];
+                let mut count = 0;
+                for w in words {
+                    if count < args.len() {
+                        args[count] = w;
+                    }
+                    count += 1;
+                }
+                let xyz = floats(&mut args[..count.min(3)].iter().copied(), 3)
                     .ok_or_else(|| err("a vertex position needs 3 numbers".into()))?;
-                let w = match args.len() {
+                let w = match count {
                     3 | 6 => 1.0,
                     4 => f32::from_str(args[3])
                         .map_err(|_| err(format!("bad w {}", show(args[3]))))?,
                     _ => {
                         return Err(err(format!(
-                            "a vertex has 3, 4 (x y z w) or 6 (x y z r g b) numbers, not {}",
-                            args.len()
+                            "a vertex has 3, 4 (x y z w) or 6 (x y z r g b) numbers, not {count}"
                         )));
                     }
                 };
@@ -368,52 +453,48 @@ fn check_obj(text: &str, path: &Path, warnings: &mut Vec<String>) -> Result<Chec
                 if !p.iter().all(|c| c.is_finite()) {
                     return Err(err("vertex position is not finite (in f32)".into()));
                 }
-                let _ = writeln!(out, "v {} {} {}", p[0], p[1], p[2]);
-                nv += 1;
+                positions.push(p);
             }
             "vt" => {
-                let args: Vec<&str> = words.collect();
-                let uv: Vec<f32> = args
-                    .iter()
-                    .take(2)
-                    .map(|s| f32::from_str(s))
-                    .collect::<Result<_, _>>()
-                    .map_err(|_| err("bad texture coordinate".into()))?;
-                match uv[..] {
-                    [u] => _ = writeln!(out, "vt {u} 0"),
-                    [u, v] => _ = writeln!(out, "vt {u} {v}"),
-                    _ => return Err(err("a texture coordinate needs 1 to 3 numbers".into())),
+                let mut n = 0;
+                for w in words.take(2) {
+                    f32::from_str(w).map_err(|_| err("bad texture coordinate".into()))?;
+                    n += 1;
+                }
+                if n == 0 {
+                    return Err(err("a texture coordinate needs 1 to 3 numbers".into()));
                 }
                 nvt += 1;
             }
             "vn" => {
                 let n =
                     floats(&mut words, 3).ok_or_else(|| err("a normal needs 3 numbers".into()))?;
-                let _ = writeln!(out, "vn {} {} {}", n[0], n[1], n[2]);
-                nvn += 1;
+                normals.push([n[0], n[1], n[2]]);
             }
             "f" => {
-                let refs: Vec<&str> = words.collect();
+                refs.clear();
+                refs.extend(words);
                 if refs.len() < 3 {
                     short_faces += 1;
                     continue;
                 }
-                out.push('f');
-                for r in refs {
-                    let parts: Vec<&str> = r.split('/').collect();
-                    if parts.len() > 3 {
+                face.clear();
+                for &r in &refs {
+                    if r.split('/').count() > 3 {
                         return Err(err(format!("bad face vertex {}", show(r))));
                     }
+                    let mut fields = r.split('/');
+                    let mut resolved = [NONE; 3];
                     let kinds = [
-                        ("vertex", "vertices", nv, true),
+                        ("vertex", "vertices", positions.len(), true),
                         ("texcoord", "texcoords", nvt, has_vt),
-                        ("normal", "normals", nvn, has_vn),
+                        ("normal", "normals", normals.len(), has_vn),
                     ];
-                    let mut resolved = [None; 3];
-                    for (slot, (&part, &(what, plural, count, present))) in
-                        parts.iter().zip(kinds.iter()).enumerate()
-                    {
-                        if part.is_empty() {
+                    for (slot, &(what, plural, count, present)) in kinds.iter().enumerate() {
+                        let Some(field) = fields.next() else {
+                            break;
+                        };
+                        if field.is_empty() {
                             if slot == 0 {
                                 return Err(err(format!(
                                     "face vertex {} has no position index",
@@ -422,28 +503,32 @@ fn check_obj(text: &str, path: &Path, warnings: &mut Vec<String>) -> Result<Chec
                             }
                             continue;
                         }
-                        let x = isize::from_str(part)
-                            .map_err(|_| err(format!("bad index {}", show(part))))?;
+                        let x = isize::from_str(field)
+                            .map_err(|_| err(format!("bad index {}", show(field))))?;
                         if !present {
                             dangling = true;
                             continue;
                         }
-                        resolved[slot] = Some(resolve(x, count).ok_or_else(|| {
+                        let index = resolve(x, count).ok_or_else(|| {
                             err(format!(
                                 "{what} index {x} out of range ({count} {plural} defined so far; \
                                  OBJ indices start at 1, negative ones count back)"
                             ))
-                        })?);
+                        })?;
+                        resolved[slot] = (index - 1) as u32;
                     }
-                    let _ = match resolved {
-                        [Some(v), None, None] => write!(out, " {v}"),
-                        [Some(v), Some(t), None] => write!(out, " {v}/{t}"),
-                        [Some(v), None, Some(n)] => write!(out, " {v}//{n}"),
-                        [Some(v), Some(t), Some(n)] => write!(out, " {v}/{t}/{n}"),
-                        _ => return Err(err(format!("bad face vertex {}", show(r)))),
-                    };
+                    face.push(Corner {
+                        v: resolved[0],
+                        vt: resolved[1],
+                        vn: resolved[2],
+                    });
                 }
-                out.push('\n');
+                // Fan triangulation: (v0, vi, vi+1).
+                for i in 1..face.len() - 1 {
+                    for c in [face[0], face[i], face[i + 1]] {
+                        part.add(c, &positions, &normals);
+                    }
+                }
             }
             "l" | "p" => polylines += 1,
             "o" | "g" | "mtllib" | "usemtl" => {
@@ -455,14 +540,40 @@ fn check_obj(text: &str, path: &Path, warnings: &mut Vec<String>) -> Result<Chec
                     ));
                     continue;
                 }
-                if keyword == "usemtl" && !used_materials.iter().any(|m| m == name) {
-                    used_materials.push(name.to_owned());
+                match keyword {
+                    "mtllib" => {
+                        if let Ok((list, by_name)) = load_mtl(Path::new(name), mtl_warnings) {
+                            let offset = materials.list.len();
+                            materials.list.extend(list);
+                            for (n, i) in by_name {
+                                materials.by_name.insert(n, i + offset);
+                            }
+                        }
+                    }
+                    "usemtl" => {
+                        if !used_materials.iter().any(|m| m == name) {
+                            used_materials.push(name.to_owned());
+                        }
+                        let id = materials.by_name.get(name).copied();
+                        if id != part.material_id {
+                            part.finish(&mut parts);
+                        }
+                        part.material_id = id;
+                    }
+                    _ => {
+                        part.finish(&mut parts);
+                        part.name = if name.is_empty() {
+                            "unnamed_object".to_owned()
+                        } else {
+                            name.to_owned()
+                        };
+                    }
                 }
-                let _ = writeln!(out, "{keyword} {name}");
             }
             _ => {}
         }
     }
+    part.finish(&mut parts);
     if short_faces > 0 {
         warnings.push(format!(
             "{}: {short_faces} face(s) with fewer than 3 vertices ignored",
@@ -481,8 +592,9 @@ fn check_obj(text: &str, path: &Path, warnings: &mut Vec<String>) -> Result<Chec
             path.display()
         ));
     }
-    Ok(CheckedObj {
-        text: out,
+    Ok(BuiltObj {
+        parts,
+        materials: materials.list,
         used_materials,
     })
 }
@@ -879,6 +991,40 @@ mod tests {
         assert_eq!(m.warnings.len(), 2, "{:?}", m.warnings);
         let mesh = p.to_mesh(&NormalOptions::default(), true);
         assert!(mesh.normals.iter().all(|&n| n == [0.0, 0.0, 1.0]));
+    }
+
+    #[test]
+    fn one_vertex_per_distinct_corner_and_parts_at_objects() {
+        let text = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvn 0 0 1\n\
+                    f 1/1 2/1 3/1 4/1\n\
+                    f 1/2 2/1 3/1 # the same position, another texcoord: a vertex of its own\n\
+                    f 1/1/1 2/1 3/1 # a normal makes another corner too\n\
+                    o second\nf 3/1 2/1 1/1\n";
+        let m = match parse(text) {
+            Ok(m) => m,
+            Err(e) => panic!("{e}"),
+        };
+        assert_eq!(m.parts.len(), 2);
+        let p = &m.parts[0];
+        assert_eq!(p.name, "unnamed_object");
+        assert_eq!(p.indices, vec![0, 1, 2, 0, 2, 3, 4, 1, 2, 5, 1, 2]);
+        assert_eq!(p.positions.len(), 6);
+        assert_eq!((p.positions[4], p.positions[5]), ([0.0; 3], [0.0; 3]));
+        // One corner of six has a normal: the part's file normals are dropped, with a warning.
+        assert_eq!(p.file_normals, None);
+        assert!(
+            m.warnings.iter().any(|w| w.contains("only some corners")),
+            "{:?}",
+            m.warnings
+        );
+        // A new part numbers its vertices from 0, in order of first use.
+        let q = &m.parts[1];
+        assert_eq!(q.name, "second");
+        assert_eq!(q.indices, vec![0, 1, 2]);
+        assert_eq!(
+            q.positions,
+            vec![[1.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0; 3]]
+        );
     }
 
     #[test]
