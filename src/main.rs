@@ -225,6 +225,10 @@ struct BenchArgs {
     /// directional lights; 4: two of each).
     #[arg(long, value_delimiter = ',', default_value = "1,4", value_parser = clap::value_parser!(u32).range(1..=4))]
     lights: Vec<u32>,
+    /// loading: time these OBJ files (load + averaged vertex normals) instead of the generated
+    /// icospheres; repeat for several files.
+    #[arg(long = "obj", value_name = "FILE")]
+    obj: Vec<PathBuf>,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -303,9 +307,7 @@ fn main() -> ExitCode {
             ExitCode::from(vkshade::interrupt::EXIT_CODE)
         }
         Err(error) => {
-            // One line: the context chain, outermost first.
-            let message: Vec<String> = error.chain().map(|e| e.to_string()).collect();
-            eprintln!("vkshade: error: {}", message.join(": "));
+            eprintln!("vkshade: error: {}", one_line(&error));
             ExitCode::from(1)
         }
     }
@@ -348,6 +350,23 @@ fn print_warnings(scene: &Scene) {
 }
 
 /// Exits with a usage error (code 2), as clap does for bad flags.
+/// An error and its causes in one line, outermost first; a cause its error already quotes
+/// (`file: cannot read: No such file …` over the I/O error) is not repeated.
+fn one_line(error: &anyhow::Error) -> String {
+    let mut line = String::new();
+    for cause in error.chain() {
+        let text = cause.to_string();
+        if line.contains(&text) {
+            continue;
+        }
+        if !line.is_empty() {
+            line.push_str(": ");
+        }
+        line.push_str(&text);
+    }
+    line
+}
+
 fn usage_error(message: &str) -> ! {
     use clap::CommandFactory;
     Cli::command()
@@ -594,6 +613,9 @@ fn bench(args: BenchArgs) -> anyhow::Result<()> {
         warmup: args.warmup,
         frames: args.frames,
     };
+    if !args.obj.is_empty() && !matches!(args.suite, BenchSuite::Loading | BenchSuite::All) {
+        usage_error("--obj is for `bench loading` (or `bench all`)");
+    }
     if args.json {
         if !matches!(args.suite, BenchSuite::Variants) {
             usage_error("--json is available for `bench variants`");
@@ -614,7 +636,7 @@ fn bench(args: BenchArgs) -> anyhow::Result<()> {
     };
     for suite in suites {
         let lights: Vec<usize> = args.lights.iter().map(|&l| l as usize).collect();
-        bench_suite(suite, &mut renderer, &settings, &device, &lights)?;
+        bench_suite(suite, &mut renderer, &settings, &device, &lights, &args.obj)?;
         println!();
     }
     check_validation(&device)
@@ -675,6 +697,7 @@ fn bench_suite(
     settings: &vkshade::bench::BenchSettings,
     device: &Device,
     lights: &[usize],
+    obj_files: &[PathBuf],
 ) -> anyhow::Result<()> {
     match suite {
         BenchSuite::All => {}
@@ -719,18 +742,31 @@ fn bench_suite(
         }
         BenchSuite::Startup => bench_startup(settings)?,
         BenchSuite::Loading => {
-            let dir = tempfile::tempdir()?;
+            let (rows, what) = if obj_files.is_empty() {
+                let dir = tempfile::tempdir()?;
+                (
+                    vkshade::bench::loading(dir.path(), 3)?,
+                    " (generated icospheres)",
+                )
+            } else {
+                let rows = obj_files
+                    .iter()
+                    .map(|path| vkshade::bench::load_timing(path, 3))
+                    .collect::<Result<Vec<_>, _>>()?;
+                (rows, "")
+            };
             println!(
-                "Loading OBJ files (generated icospheres) and computing averaged vertex normals, median of 3 runs:"
+                "Loading OBJ files{what} and computing averaged vertex normals, median of 3 runs:"
             );
             println!();
             println!(
-                "| triangles | file MiB | load ms | normals ms | total ms per 100k triangles |"
+                "| mesh | triangles | file MiB | load ms | normals ms | total ms per 100k triangles |"
             );
-            println!("|---|---|---|---|---|");
-            for row in vkshade::bench::loading(dir.path(), 3)? {
+            println!("|---|---|---|---|---|---|");
+            for row in rows {
                 println!(
-                    "| {} | {:.1} | {:.1} | {:.1} | {:.1} |",
+                    "| {} | {} | {:.1} | {:.1} | {:.1} | {:.1} |",
+                    row.mesh,
                     row.triangles,
                     row.bytes as f64 / (1 << 20) as f64,
                     row.load_ms,

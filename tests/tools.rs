@@ -256,3 +256,48 @@ fn bench_json_is_machine_readable() {
         assert!(row["ratio"].as_f64().unwrap() > 0.0, "{row}");
     }
 }
+
+#[test]
+fn bench_loading_times_the_users_obj_files() {
+    let mesh = repo_path("tests/data/spot/spot_triangulated.obj");
+    let out = vkshade()
+        .args(["bench", "loading", "--obj"])
+        .arg(&mesh)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+    let stdout = text(&out.stdout);
+    let row = stdout
+        .lines()
+        .find(|l| l.starts_with("| spot_triangulated.obj |"))
+        .unwrap_or_else(|| panic!("no row for the file:\n{stdout}"));
+    let cells: Vec<&str> = row.split('|').map(str::trim).collect();
+    assert_eq!(cells[2], "5856", "{row}"); // its triangles, as the models README counts them
+    let load_ms: f64 = cells[4].parse().unwrap();
+    assert!(load_ms > 0.0, "{row}");
+    assert!(
+        !stdout.contains("icosphere"),
+        "only the given file is timed:\n{stdout}"
+    );
+
+    // A file that is not there: one line naming it (its cause not repeated), exit 1, no table.
+    let out = vkshade()
+        .args(["bench", "loading", "--obj", "no-such-mesh.obj"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let stderr = text(&out.stderr);
+    assert_eq!(stderr.lines().count(), 1, "{stderr}");
+    assert!(stderr.contains("no-such-mesh.obj: cannot read"), "{stderr}");
+    assert_eq!(stderr.matches("os error").count(), 1, "{stderr}");
+    assert!(out.stdout.is_empty(), "{}", text(&out.stdout));
+
+    // --obj belongs to the loading suite.
+    let out = vkshade()
+        .args(["bench", "frames", "--obj"])
+        .arg(&mesh)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    assert!(text(&out.stderr).contains("--obj is for `bench loading`"));
+}
