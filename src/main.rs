@@ -240,7 +240,7 @@ enum BenchSuite {
     Frames,
     /// Process start to PNG written, with Mesa's shader cache cold and warm.
     Startup,
-    /// OBJ loading and vertex normals at 4 mesh sizes.
+    /// OBJ loading and vertex normals at 4 mesh sizes (or of the `--obj` files).
     Loading,
     /// A 60-frame turntable: render only, encode only, and the two overlapped.
     Batch,
