@@ -136,18 +136,20 @@ pub(crate) fn weld_groups(positions: &[[f32; 3]], weld: bool) -> Vec<u32> {
         .collect()
 }
 
-/// Per-triangle data: the unit normal (`None` when degenerate), the area and the corner angles.
+/// Per-triangle data: the unit normal (`None` when degenerate), the area and the corner angles
+/// (computed only for [`NormalMode::Angle`], which alone weighs by them; 0 otherwise).
 struct Face {
     normal: Option<DVec3>,
     area: f64,
     angles: [f64; 3],
 }
 
-fn face_data(p: [DVec3; 3]) -> Face {
+fn face_data(p: [DVec3; 3], mode: NormalMode) -> Face {
     let cross = (p[1] - p[0]).cross(p[2] - p[0]);
     let normal = robust_normalize(cross);
     let mut angles = [0.0; 3];
-    for (k, angle) in angles.iter_mut().enumerate() {
+    let corners = if mode == NormalMode::Angle { 3 } else { 0 };
+    for (k, angle) in angles.iter_mut().enumerate().take(corners) {
         let e1 = p[(k + 1) % 3] - p[k];
         let e2 = p[(k + 2) % 3] - p[k];
         *angle = e1.cross(e2).length().atan2(e1.dot(e2));
@@ -214,7 +216,7 @@ pub fn smooth_normals(positions: &[[f32; 3]], indices: &[u32], options: &NormalO
         .collect();
     let faces: Vec<Face> = triangles
         .iter()
-        .map(|t| face_data(t.map(|i| to_d(positions[i as usize]))))
+        .map(|t| face_data(t.map(|i| to_d(positions[i as usize])), options.mode))
         .collect();
     let group = weld_groups(positions, options.weld);
 
