@@ -32,6 +32,17 @@ fn grade(dir: &Path, stage: &str, file: &Path, extra: &[&str]) -> (Output, PathB
     (out, out_dir)
 }
 
+/// Asserts that `vkshade grade` passed (exit 0), showing what it printed otherwise.
+fn assert_passed(out: &Output) {
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}{}",
+        text(&out.stdout),
+        text(&out.stderr)
+    );
+}
+
 #[test]
 fn the_correct_shader_passes_every_scene_and_writes_nothing() {
     let dir = tempfile::tempdir().unwrap();
@@ -306,13 +317,7 @@ fn includes_resolve_beside_the_file_then_from_vkshade() {
     )
     .unwrap();
     let (out, _) = grade(dir.path(), "--frag", &frag, &[]);
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}{}",
-        text(&out.stdout),
-        text(&out.stderr)
-    );
+    assert_passed(&out);
     // An include found nowhere names the including line.
     std::fs::write(&frag, "#include \"lightning.glsl\"\nvoid main() {}\n").unwrap();
     let (out, _) = grade(dir.path(), "--frag", &frag, &[]);
@@ -355,13 +360,7 @@ fn a_loop_over_the_lights_with_the_helpers_passes() {
     )
     .unwrap();
     let (out, _) = grade(dir.path(), "--frag", &frag, &[]);
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}{}",
-        text(&out.stdout),
-        text(&out.stderr)
-    );
+    assert_passed(&out);
 }
 
 /// `--vert` alone replaces the vertex stage of the Gouraud pipeline.
