@@ -349,7 +349,6 @@ fn print_warnings(scene: &Scene) {
     }
 }
 
-/// Exits with a usage error (code 2), as clap does for bad flags.
 /// An error and its causes in one line, outermost first; a cause its error already quotes
 /// (`file: cannot read: No such file …` over the I/O error) is not repeated.
 fn one_line(error: &anyhow::Error) -> String {
@@ -367,6 +366,7 @@ fn one_line(error: &anyhow::Error) -> String {
     line
 }
 
+/// Exits with a usage error (code 2), as clap does for bad flags.
 fn usage_error(message: &str) -> ! {
     use clap::CommandFactory;
     Cli::command()
