@@ -14,7 +14,7 @@
 use std::path::Path;
 
 use crate::image::FloatImage;
-use crate::image::compare::{self, Stats};
+use crate::image::compare::{self, Comparison, Tolerance, Units};
 use crate::render::{RenderError, RenderOptions, Renderer, TargetFormat};
 use crate::scene::{Scene, SceneError};
 use crate::user_shader::StageOverrides;
@@ -127,7 +127,7 @@ pub fn scenes_in(dir: &Path) -> Result<Vec<GradeScene>, GradeError> {
 pub struct SceneGrade {
     pub name: String,
     pub description: String,
-    pub stats: Stats,
+    pub stats: Comparison,
     pub passed: bool,
     /// The reference's and the student's pixel at the worst place.
     pub expected_at_worst: [f32; 3],
@@ -136,9 +136,9 @@ pub struct SceneGrade {
     pub actual: FloatImage,
 }
 
-/// Whether `stats` pass the grading tolerance.
-pub fn passes(stats: &Stats) -> bool {
-    stats.max_abs <= PASS_MAX_ABS && stats.rmse <= PASS_RMSE
+/// The grading tolerance: no pixel over [`PASS_MAX_ABS`] and an RMSE of at most [`PASS_RMSE`].
+pub fn tolerance() -> Tolerance {
+    Tolerance::exact(PASS_MAX_ABS, PASS_RMSE)
 }
 
 /// Renders `scene` with vkshade's reference stages and with `stages`, every object shaded with
@@ -164,15 +164,15 @@ pub fn grade(
     };
     let expected = float(renderer.render_frame(&forced, reference)?);
     let actual = float(renderer.render_frame(&forced, student)?);
-    let stats = compare::compare(&expected, &actual, PASS_MAX_ABS, |_, _| true)
+    let stats = compare::compare(&expected, &actual, Units::Linear, &tolerance())
         .expect("both renders have the scene's size");
     let rgb = |p: [f32; 4]| [p[0], p[1], p[2]];
     Ok(SceneGrade {
         name: scene.name.clone(),
         description: scene.description.clone(),
-        passed: passes(&stats),
-        expected_at_worst: rgb(expected.at(stats.worst.0, stats.worst.1)),
-        actual_at_worst: rgb(actual.at(stats.worst.0, stats.worst.1)),
+        passed: stats.passed(),
+        expected_at_worst: rgb(expected.at(stats.worst[0], stats.worst[1])),
+        actual_at_worst: rgb(actual.at(stats.worst[0], stats.worst[1])),
         stats,
         expected,
         actual,

@@ -8,7 +8,7 @@
 //! own golden tests use. Load a scene with [`scene::Scene::load`], or write one in code:
 //!
 //! ```
-//! use vkshade::image::compare::{Tolerance, compare};
+//! use vkshade::image::compare::{Tolerance, Units, compare};
 //! use vkshade::scene::Scene;
 //!
 //! let scene = Scene::from_toml(
@@ -30,8 +30,8 @@
 //!
 //! // A golden would come from a file: vkshade::image::read_exr("tests/golden/x.exr")?
 //! let golden = vkshade::render_scene(&scene)?;
-//! let stats = compare(&golden, &image, Tolerance::FLOAT.threshold, |_, _| true)?;
-//! assert!(Tolerance::FLOAT.accepts(&stats), "{stats}");
+//! let comparison = compare(&golden, &image, Units::Linear, &Tolerance::FLOAT)?;
+//! assert!(comparison.passed(), "{}", comparison.verdict());
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 //!
@@ -43,6 +43,7 @@ pub mod bench;
 pub mod gallery;
 pub mod gpu;
 pub mod grade;
+pub mod host;
 pub mod image;
 pub mod interrupt;
 pub mod mesh;

@@ -8,6 +8,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 
 use vkshade::batch::png_text;
 use vkshade::gpu::{Device, Instance, InstanceOptions, list_devices, vk};
+use vkshade::image::compare::{Comparison, Tolerance, Units};
 use vkshade::image::{PngCompression, Rendered, write_exr, write_png, write_png_with};
 use vkshade::render::{Aov, RenderOptions, Renderer, TargetFormat, explain};
 use vkshade::scene::Scene;
@@ -61,7 +62,7 @@ enum Command {
     Check(CheckArgs),
     /// Compare two images (PNG or EXR) with the golden-test metrics; exit 0 match, 1 mismatch,
     /// 2 could not compare.
-    #[command(after_help = DIFF_EXIT_CODES)]
+    #[command(after_help = DIFF_HELP)]
     Diff(DiffArgs),
     /// Grade a student's shader: render the grading scenes with it and with vkshade's reference,
     /// and compare; exit 0 only when every scene passes.
@@ -1154,8 +1155,12 @@ fn grade(args: GradeArgs) -> anyhow::Result<()> {
             std::fs::create_dir_all(&args.out)
                 .with_context(|| format!("{}: cannot create the folder", args.out.display()))?;
             let path = args.out.join(format!("{}-difference.png", result.name));
-            let image =
-                vkshade::image::compare::heatmap(&result.expected, &result.actual, HEATMAP_SCALE)?;
+            let image = vkshade::image::compare::triptych(
+                &result.expected,
+                &result.actual,
+                &result.stats,
+                HEATMAP_SCALE,
+            )?;
             write_png(&path, &image, &[])?;
             Some(path)
         };
@@ -1175,7 +1180,7 @@ fn grade(args: GradeArgs) -> anyhow::Result<()> {
                     "rmse": r.stats.rmse,
                     "max_abs": r.stats.max_abs,
                     "mean_abs": r.stats.mean_abs,
-                    "worst": [r.stats.worst.0, r.stats.worst.1],
+                    "worst": [r.stats.worst[0], r.stats.worst[1]],
                     "expected_at_worst": r.expected_at_worst,
                     "actual_at_worst": r.actual_at_worst,
                     "heatmap": heatmap.as_ref().map(|p| p.display().to_string()),
@@ -1198,7 +1203,7 @@ fn grade(args: GradeArgs) -> anyhow::Result<()> {
         for (r, heatmap) in &results {
             let figures = format!(
                 "RMSE {:.2e}, max |Δ| {:.2e} at ({}, {})",
-                r.stats.rmse, r.stats.max_abs, r.stats.worst.0, r.stats.worst.1
+                r.stats.rmse, r.stats.max_abs, r.stats.worst[0], r.stats.worst[1]
             );
             if r.passed {
                 println!("PASS {}: {figures}", r.name);
@@ -1215,7 +1220,7 @@ fn grade(args: GradeArgs) -> anyhow::Result<()> {
                 }
                 if let Some(path) = heatmap {
                     println!(
-                        "     difference: {} (white = {HEATMAP_SCALE} off)",
+                        "     reference | yours | difference: {} (pale yellow = {HEATMAP_SCALE} off)",
                         path.display()
                     );
                 }
@@ -1346,35 +1351,80 @@ fn check(args: CheckArgs) -> anyhow::Result<()> {
 
 // ---- `vkshade diff` ---------------------------------------------------------------------
 
-const DIFF_EXIT_CODES: &str = "\
+const DIFF_HELP: &str = "\
+How images are judged (src/image/compare/, README \"Comparing images\"):
+  Each pixel's difference is its largest channel difference (R, G, B and A). A pixel is over when
+  that exceeds the threshold. The expected image's edges are the pixels within two pixels of a jump
+  of more than the threshold between neighbours: only there can a coverage flip (a sample on the
+  other side of an edge) move a pixel by more than the threshold.
+  - Over pixels on an edge whose value the expected image holds within one pixel (a flip, or a
+    multisampled blend) are edge differences: at most --max-edge-share of the edge pixels
+    (default 5 %: sub-pixel moves flip 0.4-2.4 % of them, a silhouette shifted by one pixel
+    15-40 %).
+  - Every other over pixel is a defect: at most --max-over of all pixels (default 0.1 %), and no
+    8-connected blob of more than --max-blob pixels (default 8: a 9-pixel blob or a 12-pixel line
+    fails anywhere).
+  - Below the threshold, the mean signed difference of a channel over the non-edge pixels of any
+    8 x 8 window is the drift: at most --max-drift, so one step of rounding everywhere passes and
+    the two-step shift of a wrong colour fails.
+  - The mean |diff| off the edges at most --max-mean; optionally --max-rmse, --min-ssim, and FLIP's
+    mean and 95th percentile (--max-flip-mean, --max-flip-p95; 8-bit images).
+  - NaN or infinite values, different sizes: never a match.
+Defaults for 8-bit images (units of the encoded value): threshold 2.5/255, drift and mean
+1.5/255. For float images (OpenEXR, Radiance HDR, float TIFF; linear units): threshold 0.01,
+drift and mean 1e-3. An 8-bit image against a float one compares the float one sRGB-encoded.
+
+Formats: PNG (every bit depth and colour type), JPEG, TIFF, WebP, Radiance HDR, OpenEXR, told
+apart by content; at most 268 M pixels (16384 x 16384), and only as much as the host's available
+memory allows (both checked in the header before decoding).
+
 Exit codes:
   0  the images match (within the tolerance)
   1  they do not
-  2  they could not be compared (unreadable file, different sizes) or a usage error
-
-PNGs are compared in units of the 8-bit sRGB-encoded value, EXRs in linear units; a PNG against
-an EXR compares the EXR sRGB-encoded (clamped to [0, 1]). RGB channels only.";
+  2  they could not be compared (unreadable file, not an image, different sizes) or a usage error";
 
 #[derive(clap::Args)]
 struct DiffArgs {
-    /// The expected image (.png or .exr).
+    /// The expected image (PNG, JPEG, TIFF, WebP, HDR or EXR).
     expected: PathBuf,
-    /// The actual image (.png or .exr).
+    /// The actual image.
     actual: PathBuf,
-    /// A pixel differs when its largest channel difference exceeds this (default: 2.5/255 for
-    /// PNGs, 0.01 for EXRs, as the golden tests).
+    /// A pixel is over when its largest channel difference exceeds this, and the expected image's
+    /// edges are its jumps of more than this (default: 2.5/255 for 8-bit images, 0.01 for float).
     #[arg(long, value_name = "T")]
     threshold: Option<f64>,
-    /// At most this share of the pixels may differ (default 0.005).
+    /// At most this share of all pixels may be over the threshold off the edges (default 0.001).
     #[arg(long, value_name = "FRACTION")]
     max_over: Option<f64>,
-    /// The mean channel difference may be at most this (default: 0.5/255 for PNGs, 1e-3 for EXRs).
+    /// No 8-connected blob of differing pixels off the edges may be larger (default 8).
+    #[arg(long, value_name = "PIXELS")]
+    max_blob: Option<usize>,
+    /// At most this share of the edge pixels may be over the threshold (default 0.05).
+    #[arg(long, value_name = "FRACTION")]
+    max_edge_share: Option<f64>,
+    /// The largest mean signed difference of a channel over an 8 x 8 window off the edges
+    /// (default: 1.5/255 for 8-bit images, 1e-3 for float).
+    #[arg(long, value_name = "D")]
+    max_drift: Option<f64>,
+    /// The mean channel difference off the edges may be at most this (default: 1.5/255 for 8-bit
+    /// images, 1e-3 for float).
     #[arg(long, value_name = "M")]
     max_mean: Option<f64>,
+    /// Also fail when the RMSE over all pixels is above this.
+    #[arg(long, value_name = "R")]
+    max_rmse: Option<f64>,
     /// Also fail when the SSIM of the luminances is below this (1 = identical).
     #[arg(long, value_name = "S")]
     min_ssim: Option<f64>,
-    /// Write a heatmap of the differences (black = equal, white = 10 × the threshold).
+    /// Also fail when FLIP's mean is above this (0 = identical, 1 = white against black; 8-bit
+    /// images).
+    #[arg(long, value_name = "F")]
+    max_flip_mean: Option<f64>,
+    /// Also fail when FLIP's 95th percentile is above this (8-bit images).
+    #[arg(long, value_name = "F")]
+    max_flip_p95: Option<f64>,
+    /// Write expected | actual | difference side by side (difference in the magma colour map,
+    /// black = equal, pale yellow = 10 x the threshold; failing blobs framed in cyan, NaN green).
     #[arg(long, value_name = "FILE.png")]
     heatmap: Option<PathBuf>,
     /// Print the figures as JSON.
@@ -1382,27 +1432,61 @@ struct DiffArgs {
     json: bool,
 }
 
-/// Reads a PNG (as encoded units in [0, 1]) or an EXR (linear); `true` for a PNG.
-fn read_image(path: &Path) -> anyhow::Result<(vkshade::image::FloatImage, bool)> {
-    match output_format(path) {
-        Some(TargetFormat::Srgb8) => Ok((vkshade::image::read_png(path)?.to_unit_float(), true)),
-        Some(TargetFormat::Float32) => Ok((vkshade::image::read_exr(path)?, false)),
-        None => bail!("{}: not a .png or .exr file", path.display()),
+impl DiffArgs {
+    /// The defaults for `units`, with the limits the flags give.
+    fn tolerance(&self, units: Units) -> anyhow::Result<Tolerance> {
+        let base = Tolerance::for_units(units);
+        let tolerance = Tolerance {
+            threshold: self.threshold.unwrap_or(base.threshold),
+            max_over_fraction: self.max_over.unwrap_or(base.max_over_fraction),
+            max_blob: self.max_blob.unwrap_or(base.max_blob),
+            max_edge_fraction: self.max_edge_share.unwrap_or(base.max_edge_fraction),
+            max_drift: self.max_drift.unwrap_or(base.max_drift),
+            max_mean_abs: self.max_mean.unwrap_or(base.max_mean_abs),
+            max_rmse: self.max_rmse,
+            min_ssim: self.min_ssim,
+            max_flip_mean: self.max_flip_mean,
+            max_flip_p95: self.max_flip_p95,
+        };
+        let flag = |name: &str| match name {
+            "threshold" => "--threshold",
+            "max_over_fraction" => "--max-over",
+            "max_edge_fraction" => "--max-edge-share",
+            "max_drift" => "--max-drift",
+            "max_mean_abs" => "--max-mean",
+            "max_rmse" => "--max-rmse",
+            "min_ssim" => "--min-ssim",
+            "max_flip_mean" => "--max-flip-mean",
+            _ => "--max-flip-p95",
+        };
+        match tolerance.invalid() {
+            Some((
+                name @ ("max_over_fraction" | "max_edge_fraction" | "min_ssim" | "max_flip_mean"
+                | "max_flip_p95"),
+                value,
+            )) => bail!("{} must be a number from 0 to 1, not {value}", flag(name)),
+            Some((name, value)) => bail!("{} must be a finite number ≥ 0, not {value}", flag(name)),
+            None => Ok(tolerance),
+        }
     }
 }
 
-fn srgb_encoded(image: &vkshade::image::FloatImage) -> vkshade::image::FloatImage {
-    let encode = |c: f32| vkshade::image::srgb_encode(f64::from(c)) as f32;
-    vkshade::image::FloatImage {
-        width: image.width,
-        height: image.height,
-        pixels: image
-            .pixels
-            .iter()
-            .map(|p| [encode(p[0]), encode(p[1]), encode(p[2]), p[3]])
-            .collect(),
-    }
+/// What `vkshade diff --json` prints.
+#[derive(serde::Serialize)]
+struct DiffReport<'a> {
+    /// The version of this layout: 2 since the edge-aware comparison.
+    schema: u32,
+    verdict: &'static str,
+    expected: String,
+    actual: String,
+    expected_format: &'static str,
+    actual_format: &'static str,
+    heatmap: Option<String>,
+    #[serde(flatten)]
+    comparison: &'a Comparison,
 }
+
+const DIFF_SCHEMA: u32 = 2;
 
 fn diff(args: DiffArgs) -> ExitCode {
     match diff_images(&args) {
@@ -1414,7 +1498,7 @@ fn diff(args: DiffArgs) -> ExitCode {
             if args.json {
                 println!(
                     "{}",
-                    serde_json::json!({ "verdict": "error", "error": message })
+                    serde_json::json!({ "schema": DIFF_SCHEMA, "verdict": "error", "error": message })
                 );
             }
             eprintln!("vkshade: error: {message}");
@@ -1423,75 +1507,89 @@ fn diff(args: DiffArgs) -> ExitCode {
     }
 }
 
-/// Whether the images match; an error when they cannot be compared.
-fn diff_images(args: &DiffArgs) -> anyhow::Result<bool> {
-    use vkshade::image::compare::{self, Tolerance};
-    let (expected, expected_png) = read_image(&args.expected)?;
-    let (actual, actual_png) = read_image(&args.actual)?;
-    let png = expected_png || actual_png;
-    let (expected, actual) = match (expected_png, actual_png) {
-        (true, false) => (expected, srgb_encoded(&actual)),
-        (false, true) => (srgb_encoded(&expected), actual),
-        _ => (expected, actual),
+/// An error when `output` is the same file as one of `inputs` (it would be overwritten).
+fn refuse_overwriting_inputs(output: &Path, inputs: &[&Path]) -> anyhow::Result<()> {
+    let Ok(written) = std::fs::canonicalize(output) else {
+        return Ok(()); // Not there yet: it cannot be an input.
     };
-    let base = if png {
-        Tolerance::SRGB8
-    } else {
-        Tolerance::FLOAT
-    };
-    let tolerance = Tolerance {
-        threshold: args.threshold.unwrap_or(base.threshold),
-        max_over_fraction: args.max_over.unwrap_or(base.max_over_fraction),
-        max_mean_abs: args.max_mean.unwrap_or(base.max_mean_abs),
-    };
-    for (name, value) in [
-        ("--threshold", tolerance.threshold),
-        ("--max-over", tolerance.max_over_fraction),
-        ("--max-mean", tolerance.max_mean_abs),
-    ] {
-        if !(value.is_finite() && value >= 0.0) {
-            bail!("{name} must be a finite number ≥ 0, not {value}");
+    for input in inputs {
+        if std::fs::canonicalize(input).is_ok_and(|read| read == written) {
+            bail!(
+                "{}: the output would overwrite the input {}",
+                output.display(),
+                input.display()
+            );
         }
     }
-    let stats = compare::compare(&expected, &actual, tolerance.threshold, |_, _| true)?;
-    let ssim = compare::ssim(&expected, &actual)?;
-    let matches = tolerance.accepts(&stats) && args.min_ssim.is_none_or(|min| ssim >= min);
+    Ok(())
+}
+
+/// Whether the images match; an error when they cannot be compared.
+fn diff_images(args: &DiffArgs) -> anyhow::Result<bool> {
+    use vkshade::image::compare;
+    if let Some(heatmap) = &args.heatmap {
+        refuse_overwriting_inputs(heatmap, &[&args.expected, &args.actual])?;
+    }
+    // Limits are checked before reading, so that a bad flag is not hidden by a bad file.
+    args.tolerance(Units::SrgbEncoded)?;
+    let expected = vkshade::image::read_any(&args.expected)?;
+    let actual = vkshade::image::read_any(&args.actual)?;
+    let (units, expected_image, actual_image) = match (expected.units, actual.units) {
+        (Units::Linear, Units::SrgbEncoded) => (
+            Units::SrgbEncoded,
+            expected.image.srgb_encoded(),
+            actual.image,
+        ),
+        (Units::SrgbEncoded, Units::Linear) => (
+            Units::SrgbEncoded,
+            expected.image,
+            actual.image.srgb_encoded(),
+        ),
+        (units, _) => (units, expected.image, actual.image),
+    };
+    let tolerance = args.tolerance(units)?;
+    let needed = u64::from(expected_image.width)
+        * u64::from(expected_image.height)
+        * compare::BYTES_PER_PIXEL;
+    if let Some(available) = vkshade::host::available_memory().filter(|&a| needed > a) {
+        bail!(
+            "comparing {}x{} images needs {} MiB more, and the host has {} MiB available",
+            expected_image.width,
+            expected_image.height,
+            vkshade::host::mib(needed),
+            vkshade::host::mib(available)
+        );
+    }
+    let comparison = compare::compare(&expected_image, &actual_image, units, &tolerance)?;
     if let Some(path) = &args.heatmap {
         let scale = if tolerance.threshold > 0.0 {
             10.0 * tolerance.threshold
         } else {
             0.1
         };
-        write_png(path, &compare::heatmap(&expected, &actual, scale)?, &[])?;
+        let picture = compare::triptych(&expected_image, &actual_image, &comparison, scale)?;
+        write_png(path, &picture, &[])?;
     }
-    let verdict = if matches { "match" } else { "mismatch" };
     if args.json {
-        let report = serde_json::json!({
-            "verdict": verdict,
-            "expected": args.expected.display().to_string(),
-            "actual": args.actual.display().to_string(),
-            "units": if png { "srgb-encoded" } else { "linear" },
-            "pixels": stats.pixels,
-            "mean_abs": stats.mean_abs,
-            "rmse": stats.rmse,
-            "max_abs": stats.max_abs,
-            "worst": [stats.worst.0, stats.worst.1],
-            "over_threshold": stats.over_threshold,
-            "over_fraction": stats.over_fraction(),
-            "ssim": ssim,
-            "tolerance": {
-                "threshold": tolerance.threshold,
-                "max_over_fraction": tolerance.max_over_fraction,
-                "max_mean_abs": tolerance.max_mean_abs,
-                "min_ssim": args.min_ssim,
+        let report = DiffReport {
+            schema: DIFF_SCHEMA,
+            verdict: if comparison.passed() {
+                "match"
+            } else {
+                "mismatch"
             },
-            "heatmap": args.heatmap.as_ref().map(|p| p.display().to_string()),
-        });
+            expected: args.expected.display().to_string(),
+            actual: args.actual.display().to_string(),
+            expected_format: expected.format,
+            actual_format: actual.format,
+            heatmap: args.heatmap.as_ref().map(|p| p.display().to_string()),
+            comparison: &comparison,
+        };
         println!("{}", serde_json::to_string_pretty(&report)?);
     } else {
-        println!("{verdict}: {stats}, SSIM {ssim:.5}");
+        println!("{}", comparison.verdict());
     }
-    Ok(matches)
+    Ok(comparison.passed())
 }
 
 // ---- `vkshade bench --json` -------------------------------------------------------------

@@ -88,14 +88,6 @@ pub enum TileError {
     },
 }
 
-/// The memory this process can still count on: Linux's `MemAvailable`, if it can be read.
-fn available_host_memory() -> Option<u64> {
-    let text = std::fs::read_to_string("/proc/meminfo").ok()?;
-    let line = text.lines().find(|l| l.starts_with("MemAvailable:"))?;
-    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
-    Some(kib * 1024)
-}
-
 /// Renders `scene` as [`Renderer::render_frame`] does, in tiles of at most `tile` pixels
 /// (`None`: directly, or in tiles of [`DEFAULT_TILE`] when the image exceeds the device's
 /// largest 2D image).
@@ -132,7 +124,7 @@ pub fn render_tiled(
     let aov_bytes = if options.aovs { 7 * 16 } else { 0 };
     // The stitched images, and as much again for encoding them.
     let needed = pixels * (color_bytes + aov_bytes) * 2;
-    let available = available_host_memory().unwrap_or(renderer.device().largest_heap());
+    let available = crate::host::available_memory().unwrap_or(renderer.device().largest_heap());
     if needed > available {
         return Err(TileError::HostMemory {
             width,

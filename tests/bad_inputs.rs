@@ -7,9 +7,8 @@
 mod common;
 
 use std::path::Path;
-use std::process::Command;
 
-use common::{LAVAPIPE_ICD, repo_path};
+use common::{repo_path, vkshade};
 
 struct Case {
     scene: std::path::PathBuf,
@@ -51,9 +50,7 @@ fn cases() -> Vec<Case> {
 }
 
 fn run(case: &Case, output: &Path) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_vkshade"))
-        .env("VK_ICD_FILENAMES", LAVAPIPE_ICD)
-        .env("VKSHADE_VALIDATION", "1")
+    vkshade()
         .current_dir(repo_path(""))
         .arg("render")
         .arg(

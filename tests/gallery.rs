@@ -1,23 +1,19 @@
 //! `vkshade gallery` regenerates every picture of `docs/`: run it (the binary, on lavapipe with
 //! validation on) into a temporary folder and compare each picture with the committed one in
-//! `docs/images/` within the golden tolerance for 8-bit images (`Tolerance::SRGB8`).
+//! `docs/images/` as the 8-bit goldens are compared (`Tolerance::SRGB8`, the golden harness).
 
 mod common;
 
-use std::process::Command;
-
-use common::{LAVAPIPE_ICD, repo_path};
+use common::{judge_srgb8, repo_path, vkshade};
 use vkshade::gallery::{FIGURES, IMAGES_DIR};
-use vkshade::image::compare::{self, Tolerance};
-use vkshade::image::{read_png, write_png};
+use vkshade::image::compare::Tolerance;
+use vkshade::image::read_png;
 
 #[test]
 fn the_gallery_remakes_every_committed_picture() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("images");
-    let result = Command::new(env!("CARGO_BIN_EXE_vkshade"))
-        .env("VK_ICD_FILENAMES", LAVAPIPE_ICD)
-        .env("VKSHADE_VALIDATION", "1")
+    let result = vkshade()
         .args(["gallery", "--quiet", "--root"])
         .arg(repo_path(""))
         .arg("-o")
@@ -31,7 +27,6 @@ fn the_gallery_remakes_every_committed_picture() {
     );
     assert!(result.stderr.is_empty(), "--quiet printed something");
 
-    let failures_dir = repo_path("target/golden-failures");
     let mut failures = Vec::new();
     for figure in FIGURES {
         let name = figure.image;
@@ -44,26 +39,9 @@ fn the_gallery_remakes_every_committed_picture() {
             continue;
         };
         let actual = read_png(&out.join(name)).expect("the gallery wrote it");
-        let (expected, actual_unit) = (expected.to_unit_float(), actual.to_unit_float());
-        let tolerance = Tolerance::SRGB8;
-        match compare::compare(&expected, &actual_unit, tolerance.threshold, |_, _| true) {
-            Ok(stats) if tolerance.accepts(&stats) => {}
-            Ok(stats) => {
-                std::fs::create_dir_all(&failures_dir).unwrap();
-                let stem = name.trim_end_matches(".png");
-                let actual_path = failures_dir.join(format!("gallery-{stem}-actual.png"));
-                let diff_path = failures_dir.join(format!("gallery-{stem}-difference.png"));
-                write_png(&actual_path, &actual, &[]).unwrap();
-                let heatmap = compare::heatmap(&expected, &actual_unit, 0.1).unwrap();
-                write_png(&diff_path, &heatmap, &[]).unwrap();
-                failures.push(format!(
-                    "{name} ({}): differs from the committed picture: {stats}\n  actual: {}\n  difference: {}",
-                    figure.scene,
-                    actual_path.display(),
-                    diff_path.display()
-                ));
-            }
-            Err(mismatch) => failures.push(format!("{name} ({}): {mismatch}", figure.scene)),
+        let stem = format!("gallery-{}", name.trim_end_matches(".png"));
+        if let Err(message) = judge_srgb8(&stem, &expected, &actual) {
+            failures.push(format!("{name} ({}): {message}", figure.scene));
         }
     }
     assert!(
@@ -80,8 +58,8 @@ fn the_gallery_remakes_every_committed_picture() {
 fn outside_a_checkout_the_gallery_fails_in_one_line() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("images");
-    let result = Command::new(env!("CARGO_BIN_EXE_vkshade"))
-        .env("VK_ICD_FILENAMES", LAVAPIPE_ICD)
+    let result = vkshade()
+        .env_remove("VKSHADE_VALIDATION")
         .args(["gallery", "--root"])
         .arg(dir.path())
         .arg("-o")

@@ -100,3 +100,16 @@ fn several_objects_materials_and_methods_with_and_without_msaa() {
     scene.image.msaa = 1;
     check_golden_srgb8("meshes", &render_srgb8(&scene));
 }
+
+#[test]
+fn the_device_is_the_driver_ci_asked_for() {
+    // CI runs the goldens once more on a second Mesa; this makes sure that run really used it.
+    let Ok(expected) = std::env::var("VKSHADE_EXPECT_DRIVER") else {
+        return;
+    };
+    let description = common::renderer().device().description();
+    assert!(
+        description.contains(&expected),
+        "VKSHADE_EXPECT_DRIVER={expected}, but the device is {description}"
+    );
+}

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use std::process::Output;
 
 use common::{repo_path, vkshade};
+use vkshade::image::compare::Units;
 
 fn student(name: &str) -> PathBuf {
     repo_path(&format!("tests/data/student/{name}"))
@@ -231,13 +232,17 @@ fn render_with_the_students_shader_writes_what_the_reference_writes() {
     let mine = render("mine.exr", &["--frag", correct.to_str().unwrap()]);
     // --frag draws every object with Phong shading.
     let reference = render("reference.exr", &["--shading", "phong"]);
-    let stats = vkshade::image::compare::compare(&reference, &mine, 1e-3, |_, _| true).unwrap();
+    let compare = |a, b| {
+        let tolerance = vkshade::grade::tolerance();
+        vkshade::image::compare::compare(a, b, Units::Linear, &tolerance).unwrap()
+    };
+    let stats = compare(&reference, &mine);
     assert!(stats.max_abs <= 1e-3, "{stats}");
     let wrong = render(
         "wrong.exr",
         &["--frag", student("no_ambient.frag").to_str().unwrap()],
     );
-    let stats = vkshade::image::compare::compare(&reference, &wrong, 1e-3, |_, _| true).unwrap();
+    let stats = compare(&reference, &wrong);
     assert!(stats.max_abs > 1e-2, "{stats}");
 }
 

@@ -9,7 +9,7 @@ use std::sync::Arc;
 use common::{compare_with_reference, render_float, render_srgb8, render_with_aovs};
 use glam::DVec3;
 use vkshade::image::FloatImage;
-use vkshade::image::compare::{self, Tolerance};
+use vkshade::image::compare::{self, Tolerance, Units};
 use vkshade::mesh::Mesh;
 use vkshade::scene::{MeshSource, Object, Scene, Transform};
 
@@ -286,10 +286,13 @@ fn far_from_the_origin_the_highlight_stays_where_it_is() {
     let home = render_float(&moved(DVec3::ZERO));
     for offset in [1e6, 1e7] {
         let away = render_float(&moved(DVec3::splat(offset)));
-        let stats =
-            compare::compare(&home, &away, Tolerance::FLOAT.threshold, |_, _| true).unwrap();
-        assert!(Tolerance::FLOAT.accepts(&stats), "at {offset:e}: {stats}");
-        assert!(stats.max_abs < 1e-3, "at {offset:e}: {stats}");
+        let comparison = compare::compare(&home, &away, Units::Linear, &Tolerance::FLOAT).unwrap();
+        assert!(
+            comparison.passed(),
+            "at {offset:e}: {}",
+            comparison.verdict()
+        );
+        assert!(comparison.max_abs < 1e-3, "at {offset:e}: {comparison}");
     }
 }
 

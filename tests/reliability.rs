@@ -8,7 +8,7 @@ use std::path::Path;
 use std::process::{Command, Output};
 
 use common::{repo_path, vkshade};
-use vkshade::image::compare::{self, Tolerance};
+use vkshade::image::compare::{self, Tolerance, Units};
 
 fn stderr(out: &Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()
@@ -188,7 +188,7 @@ fn tiles_stitch_into_the_direct_render() {
         "scenes/meshes.toml",
         "scenes/toon.toml",
     ] {
-        for (ext, tolerance) in [("png", Tolerance::SRGB8), ("exr", Tolerance::FLOAT)] {
+        for (ext, units) in [("png", Units::SrgbEncoded), ("exr", Units::Linear)] {
             let direct = dir.path().join(format!("direct.{ext}"));
             let tiled = dir.path().join(format!("tiled.{ext}"));
             let size = ["--width", "203", "--height", "150"];
@@ -208,8 +208,9 @@ fn tiles_stitch_into_the_direct_render() {
                 )
             };
             assert_eq!((b.width, b.height), (203, 150));
-            let stats = compare::compare(&a, &b, tolerance.threshold, |_, _| true).unwrap();
-            assert!(tolerance.accepts(&stats), "{scene} {ext}: {stats}");
+            let tolerance = Tolerance::for_units(units);
+            let stats = compare::compare(&a, &b, units, &tolerance).unwrap();
+            assert!(stats.passed(), "{scene} {ext}: {}", stats.verdict());
             assert_eq!(stats.over_threshold, 0, "{scene} {ext}: a seam? {stats}");
         }
     }

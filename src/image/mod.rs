@@ -5,8 +5,8 @@ pub mod compare;
 mod io;
 
 pub use io::{
-    ImageIoError, PngCompression, read_exr, read_png, write_exr, write_file, write_png,
-    write_png_with,
+    AnyImage, ImageIoError, MAX_DECODE_PIXELS, PngCompression, read_any, read_exr, read_png,
+    write_exr, write_file, write_png, write_png_with,
 };
 
 /// A linear float RGBA image, as the lighting computed it (no tone mapping, no clamping).
@@ -29,6 +29,27 @@ pub struct Srgb8Image {
 impl FloatImage {
     pub fn at(&self, x: u32, y: u32) -> [f32; 4] {
         self.pixels[(y * self.width + x) as usize]
+    }
+
+    /// The image with its RGB sRGB-encoded (clamped to [0, 1]; alpha, NaN and infinities as they
+    /// are), to compare a linear image with an 8-bit one.
+    pub fn srgb_encoded(&self) -> FloatImage {
+        let encode = |c: f32| {
+            if c.is_finite() {
+                srgb_encode(f64::from(c)) as f32
+            } else {
+                c
+            }
+        };
+        FloatImage {
+            width: self.width,
+            height: self.height,
+            pixels: self
+                .pixels
+                .iter()
+                .map(|p| [encode(p[0]), encode(p[1]), encode(p[2]), p[3]])
+                .collect(),
+        }
     }
 
     /// Whether any channel of any pixel is NaN or infinite.
@@ -63,6 +84,16 @@ pub fn srgb_encode(linear: f64) -> f64 {
         12.92 * c
     } else {
         1.055 * c.powf(1.0 / 2.4) - 0.055
+    }
+}
+
+/// The inverse of [`srgb_encode`] (encoded → linear), both in [0, 1].
+pub fn srgb_decode(encoded: f64) -> f64 {
+    let c = encoded.clamp(0.0, 1.0);
+    if c <= 0.040_45 {
+        c / 12.92
+    } else {
+        ((c + 0.055) / 1.055).powf(2.4)
     }
 }
 

@@ -17,7 +17,8 @@ use crate::shading::ShadingMethod;
 static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
 const FONT_NAME: &str = "vkshade-sans";
 
-/// Error heatmaps of the strip go from black (no error) to white at this linear error.
+/// Error heatmaps of the strip go from black (no error) through the magma colour map to pale yellow
+/// at this linear error.
 pub const HEATMAP_FULL_SCALE: f64 = 0.1;
 
 fn register_font() {
@@ -470,7 +471,7 @@ fn tile_of_render(image: &FloatImage) -> FloatImage {
 }
 
 /// Each method (rows) at the coarsest and the finest tessellation (columns), each beside its
-/// error heatmap against the analytic sphere (black 0 → white ≥ [`HEATMAP_FULL_SCALE`]; where
+/// error heatmap against the analytic sphere (black 0 → pale yellow ≥ [`HEATMAP_FULL_SCALE`]; where
 /// coverage differs the whole pixel value is the error).
 pub fn strip_png(study: &Study) -> Result<Srgb8Image, String> {
     register_font();
@@ -522,7 +523,7 @@ pub fn strip_png(study: &Study) -> Result<Srgb8Image, String> {
             };
             let render = tile_of_render(&t.render);
             let reference = t.reference.to_float(glam::DVec3::ZERO);
-            let heat = compare::heatmap(&render, &reference, HEATMAP_FULL_SCALE)
+            let heat = compare::difference_map(&render, &reference, HEATMAP_FULL_SCALE)
                 .map_err(|e| e.to_string())?;
             let y = top + row as u32 * (tile + gap);
             let x = left + 2 * col as u32 * (tile + gap);
@@ -550,7 +551,7 @@ pub fn strip_png(study: &Study) -> Result<Srgb8Image, String> {
         }
         root.draw(&Text::new(
             format!(
-                "error: largest channel |render − analytic sphere|, black 0 → white ≥ {HEATMAP_FULL_SCALE} (linear); {tile} × {tile}"
+                "error: largest channel |render − analytic sphere|, black 0 → pale yellow ≥ {HEATMAP_FULL_SCALE} (linear, magma); {tile} × {tile}"
             ),
             (8, height as i32 - 22),
             (FONT_NAME, 13).into_font(),

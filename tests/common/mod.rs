@@ -6,14 +6,41 @@ use std::path::{Path, PathBuf};
 use std::sync::{Mutex, MutexGuard, OnceLock};
 
 use vkshade::gpu::{Device, InstanceOptions};
-use vkshade::image::compare::{self, Stats, Tolerance};
+use vkshade::image::compare::{self, Tolerance, Units};
 use vkshade::image::{FloatImage, Srgb8Image, read_exr, read_png, write_exr, write_png};
 use vkshade::render::Renderer;
 use vkshade::scene::Scene;
 use vkshade::shading::ShadingMethod;
 
-/// lavapipe's ICD manifest on Debian/Ubuntu.
-pub const LAVAPIPE_ICD: &str = "/usr/share/vulkan/icd.d/lvp_icd.x86_64.json";
+/// The Vulkan driver manifest the subprocess tests hand to `vkshade`: the caller's
+/// `VK_ICD_FILENAMES` when it is set (CI runs the tests once more on a second Mesa that way),
+/// else the system's lavapipe (`/usr/share/vulkan/icd.d/lvp_icd.<arch>.json`), whatever else
+/// the machine has.
+pub fn vulkan_icd() -> std::ffi::OsString {
+    if let Some(chosen) = std::env::var_os("VK_ICD_FILENAMES").filter(|v| !v.is_empty()) {
+        return chosen;
+    }
+    let dir = Path::new("/usr/share/vulkan/icd.d");
+    let mut manifests: Vec<PathBuf> = std::fs::read_dir(dir)
+        .into_iter()
+        .flatten()
+        .flatten()
+        .map(|entry| entry.path())
+        .filter(|p| {
+            p.file_name()
+                .and_then(|n| n.to_str())
+                .is_some_and(|n| n.starts_with("lvp_icd") && n.ends_with(".json"))
+        })
+        .collect();
+    manifests.sort();
+    manifests
+        .into_iter()
+        .next()
+        .expect(
+            "lavapipe's manifest in /usr/share/vulkan/icd.d (apt-get install mesa-vulkan-drivers)",
+        )
+        .into_os_string()
+}
 
 pub fn repo_path(relative: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(relative)
@@ -55,12 +82,13 @@ pub fn render_float(scene: &Scene) -> FloatImage {
     validated(&mut r, |r| r.render_float(scene).expect("render"))
 }
 
-/// The largest difference of any channel (alpha included) of any pixel of two images.
+/// The largest difference of any channel (alpha included) of any pixel of two images, as the
+/// comparison measures it per pixel; infinite where a value is NaN or infinite.
 pub fn max_channel_difference(a: &FloatImage, b: &FloatImage) -> f32 {
     a.pixels
         .iter()
         .zip(&b.pixels)
-        .flat_map(|(p, q)| (0..4).map(move |k| (p[k] - q[k]).abs()))
+        .map(|(&p, &q)| compare::pixel_difference(p, q).unwrap_or(f64::INFINITY) as f32)
         .fold(0.0f32, f32::max)
 }
 
@@ -124,8 +152,8 @@ fn blessing() -> bool {
 }
 
 /// Compares `actual` with `tests/golden/<name>.exr` (a missing golden fails; `VKSHADE_BLESS=1`
-/// writes it). On a mismatch, writes `<name>-actual.exr` and `<name>-difference.png` under
-/// `target/golden-failures/` and fails with the figures.
+/// writes it). On a mismatch, writes `<name>-actual.exr` and `<name>-difference.png` (expected |
+/// actual | difference) under `target/golden-failures/` and fails with the figures.
 pub fn check_golden_float(name: &str, actual: &FloatImage) {
     let golden = repo_path(&format!("tests/golden/{name}.exr"));
     if blessing() {
@@ -138,11 +166,12 @@ pub fn check_golden_float(name: &str, actual: &FloatImage) {
         golden.display()
     );
     let expected = read_exr(&golden).expect("read golden");
-    judge(name, &expected, actual, Tolerance::FLOAT, 0.1, || {
+    judge(name, &expected, actual, Units::Linear, || {
         let path = failure_dir().join(format!("{name}-actual.exr"));
         write_exr(&path, actual).expect("write actual");
         path
-    });
+    })
+    .unwrap_or_else(|message| panic!("{message}"));
 }
 
 /// Like [`check_golden_float`] for 8-bit sRGB images and `tests/golden/<name>.png`, compared in
@@ -159,52 +188,60 @@ pub fn check_golden_srgb8(name: &str, actual: &Srgb8Image) {
         golden.display()
     );
     let expected = read_png(&golden).expect("read golden");
+    judge_srgb8(name, &expected, actual).unwrap_or_else(|message| panic!("{message}"));
+}
+
+/// Compares two 8-bit images as the goldens are compared; on a mismatch writes
+/// `<name>-actual.png` and `<name>-difference.png` under `target/golden-failures/` and returns
+/// the message.
+pub fn judge_srgb8(name: &str, expected: &Srgb8Image, actual: &Srgb8Image) -> Result<(), String> {
     judge(
         name,
         &expected.to_unit_float(),
         &actual.to_unit_float(),
-        Tolerance::SRGB8,
-        0.1,
+        Units::SrgbEncoded,
         || {
             let path = failure_dir().join(format!("{name}-actual.png"));
             write_png(&path, actual, &[]).expect("write actual");
             path
         },
-    );
+    )
 }
 
+/// The golden comparison: `vkshade::image::compare` with the default tolerance of `units`.
 fn judge(
     name: &str,
     expected: &FloatImage,
     actual: &FloatImage,
-    tolerance: Tolerance,
-    heatmap_scale: f64,
+    units: Units,
     write_actual: impl FnOnce() -> PathBuf,
-) {
-    let stats: Result<Stats, _> =
-        compare::compare(expected, actual, tolerance.threshold, |_, _| true);
-    let ok = stats.as_ref().is_ok_and(|s| tolerance.accepts(s));
-    if ok {
-        return;
+) -> Result<(), String> {
+    let tolerance = Tolerance::for_units(units);
+    let comparison = compare::compare(expected, actual, units, &tolerance);
+    if comparison.as_ref().is_ok_and(|c| c.passed()) {
+        return Ok(());
     }
     let actual_path = write_actual();
     let mut message = format!(
         "{name}: the image differs from its golden\n  actual: {}",
         actual_path.display()
     );
-    match stats {
-        Ok(stats) => {
+    match comparison {
+        Ok(comparison) => {
             let diff_path = failure_dir().join(format!("{name}-difference.png"));
-            let heatmap = compare::heatmap(expected, actual, heatmap_scale).expect("same size");
-            write_png(&diff_path, &heatmap, &[]).expect("write heatmap");
+            let picture =
+                compare::triptych(expected, actual, &comparison, 10.0 * tolerance.threshold)
+                    .expect("same size");
+            write_png(&diff_path, &picture, &[]).expect("write the difference");
             message += &format!(
-                "\n  difference: {}\n  {stats}\n  tolerance: {tolerance:?}",
-                diff_path.display()
+                "\n  expected | actual | difference: {}\n  {}",
+                diff_path.display(),
+                comparison.verdict()
             );
         }
         Err(mismatch) => message += &format!("\n  {mismatch}"),
     }
-    panic!("{message}");
+    Err(message)
 }
 
 /// Renders `scene` (float colour and per-term images) with validation checked.
@@ -302,7 +339,7 @@ pub fn compare_with_reference(scene: &Scene, relative: f64) -> ReferenceReport {
 pub fn vkshade() -> std::process::Command {
     let mut command = std::process::Command::new(env!("CARGO_BIN_EXE_vkshade"));
     command
-        .env("VK_ICD_FILENAMES", LAVAPIPE_ICD)
+        .env("VK_ICD_FILENAMES", vulkan_icd())
         .env("VKSHADE_VALIDATION", "1")
         .env_remove("VKSHADE_FAULT");
     command

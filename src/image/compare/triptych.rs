@@ -1,0 +1,115 @@
+//! The picture a person reads a comparison from: expected | actual | difference, side by side.
+
+use super::{Comparison, Units, pixel_difference};
+use crate::image::{FloatImage, Srgb8Image, srgb_encode};
+
+/// Columns of mid grey between the panels.
+const GUTTER: u32 = 2;
+const GUTTER_COLOUR: [u8; 4] = [96, 96, 96, 255];
+/// Pixels that are NaN or infinite in either image, in the difference panel (a colour the
+/// difference's colour map never uses).
+pub const NON_FINITE_COLOUR: [u8; 4] = [0, 255, 0, 255];
+/// The frame drawn around each blob that fails the comparison, in every panel.
+pub const BLOB_COLOUR: [u8; 4] = [0, 255, 255, 255];
+
+/// Where the difference panel starts in a triptych of images `width` wide.
+pub fn difference_panel_x(width: u32) -> u32 {
+    2 * (width + GUTTER)
+}
+
+/// Each pixel's largest channel difference in the magma colour map: black where equal, then
+/// purple for the smallest differences to pale yellow at `full_scale` or more; pixels with a
+/// NaN or infinite channel in either image are green.
+pub fn difference_map(
+    expected: &FloatImage,
+    actual: &FloatImage,
+    full_scale: f64,
+) -> Result<Srgb8Image, super::SizeMismatch> {
+    if (expected.width, expected.height) != (actual.width, actual.height) {
+        return Err(super::SizeMismatch(
+            expected.width,
+            expected.height,
+            actual.width,
+            actual.height,
+        ));
+    }
+    let scale = if full_scale > 0.0 { full_scale } else { 1.0 };
+    let pixels = expected
+        .pixels
+        .iter()
+        .zip(&actual.pixels)
+        .map(|(&e, &a)| match pixel_difference(e, a) {
+            Some(0.0) => [0, 0, 0, 255],
+            Some(d) => {
+                let c = colorous::MAGMA.eval_continuous((d / scale).clamp(0.0, 1.0));
+                [c.r, c.g, c.b, 255]
+            }
+            None => NON_FINITE_COLOUR,
+        })
+        .collect();
+    Ok(Srgb8Image {
+        width: expected.width,
+        height: expected.height,
+        pixels,
+    })
+}
+
+/// Expected, actual and their [`difference_map`] side by side: the images as a viewer sees them
+/// (linear ones sRGB-encoded), then the difference; the blobs that fail the comparison are
+/// framed in cyan in all three panels.
+pub fn triptych(
+    expected: &FloatImage,
+    actual: &FloatImage,
+    comparison: &Comparison,
+    full_scale: f64,
+) -> Result<Srgb8Image, super::SizeMismatch> {
+    let difference = difference_map(expected, actual, full_scale)?;
+    let (w, h) = (expected.width, expected.height);
+    let width = 3 * w + 2 * GUTTER;
+    let mut out = Srgb8Image {
+        width,
+        height: h,
+        pixels: vec![GUTTER_COLOUR; (width * h) as usize],
+    };
+    let shown = |p: [f32; 4]| -> [u8; 4] {
+        let encode = |c: f32| {
+            let c = f64::from(c);
+            let c = if c.is_finite() { c } else { 0.0 };
+            let v = match comparison.units {
+                Units::Linear => srgb_encode(c),
+                Units::SrgbEncoded => c.clamp(0.0, 1.0),
+            };
+            (255.0 * v).round() as u8
+        };
+        [encode(p[0]), encode(p[1]), encode(p[2]), 255]
+    };
+    for y in 0..h {
+        for x in 0..w {
+            let i = (y * w + x) as usize;
+            let row = (y * width) as usize;
+            out.pixels[row + x as usize] = shown(expected.pixels[i]);
+            out.pixels[row + (w + GUTTER + x) as usize] = shown(actual.pixels[i]);
+            out.pixels[row + (difference_panel_x(w) + x) as usize] = difference.pixels[i];
+        }
+    }
+    for blob in &comparison.failing_blobs {
+        // One pixel outside the blob, clipped to the panel.
+        let x0 = blob.x0.saturating_sub(1);
+        let y0 = blob.y0.saturating_sub(1);
+        let x1 = (blob.x1 + 1).min(w - 1);
+        let y1 = (blob.y1 + 1).min(h - 1);
+        for panel in [0, w + GUTTER, difference_panel_x(w)] {
+            let mut set =
+                |x: u32, y: u32| out.pixels[(y * width + panel + x) as usize] = BLOB_COLOUR;
+            for x in x0..=x1 {
+                set(x, y0);
+                set(x, y1);
+            }
+            for y in y0..=y1 {
+                set(x0, y);
+                set(x1, y);
+            }
+        }
+    }
+    Ok(out)
+}
