@@ -1355,12 +1355,14 @@ const DIFF_HELP: &str = "\
 How images are judged (src/image/compare/, README \"Comparing images\"):
   Each pixel's difference is its largest channel difference (R, G, B and A). A pixel is over when
   that exceeds the threshold. The expected image's edges are the pixels within two pixels of a jump
-  of more than the threshold between neighbours: only there can a coverage flip (a sample on the
-  other side of an edge) move a pixel by more than the threshold.
+  of more than the threshold between neighbours (a kink filter: how far a pixel departs from the
+  line through its two neighbours, in four directions, over half the threshold; smooth shading of
+  any slope is no edge): only there can a coverage flip (a sample on the other side of an edge)
+  move a pixel by more than the threshold.
   - Over pixels on an edge whose value the expected image holds within one pixel (a flip, or a
     multisampled blend) are edge differences: at most --max-edge-share of the edge pixels
-    (default 5 %: sub-pixel moves flip 0.4-2.4 % of them, a silhouette shifted by one pixel
-    15-40 %).
+    (default 5 %: sub-pixel moves flip 0.8-4.9 % of them, a silhouette shifted by one pixel
+    14-44 %).
   - Every other over pixel is a defect: at most --max-over of all pixels (default 0.1 %), and no
     8-connected blob of more than --max-blob pixels (default 8: a 9-pixel blob or a 12-pixel line
     fails anywhere).

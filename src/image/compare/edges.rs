@@ -5,8 +5,10 @@
 //! different rounding of a vertex) can decide differently for a sample that lies almost on an
 //! edge, and that pixel then takes the colour of the surface on the other side of the edge. Such a
 //! flip changes a pixel by at most the jump across the edge next to it, so it can exceed a
-//! comparison threshold T only where the expected image has a neighbour more than T away: that is
-//! the edge mask's rule, with the edge threshold equal to the comparison threshold.
+//! comparison threshold T only where the expected image jumps by more than T between neighbours.
+//! A jump shows as a kink (a pixel off the line through its two neighbours by half the jump),
+//! while smooth shading, however steep, is a line to first order: so the mask marks kinks of more
+//! than T / 2, and a defect painted on steep smooth shading is never excused as an edge.
 
 use crate::image::FloatImage;
 

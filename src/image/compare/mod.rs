@@ -5,14 +5,15 @@
 //! # The rules
 //! Each pixel's difference is the largest |expected − actual| of its four channels (RGBA). A
 //! pixel is *over* when that exceeds the tolerance's threshold T. The expected image's **edge
-//! mask** holds the pixels within two pixels of a jump of more than T between neighbours (a
-//! max-neighbour-difference filter with threshold T, dilated by one pixel; see `edges.rs` for
-//! why the edge threshold is T itself: a coverage flip can move a pixel by more than T only next
-//! to such a jump). Then:
+//! mask** holds the pixels within two pixels of a jump of more than T between neighbours: a kink
+//! filter (how far a pixel departs from the line through its two neighbours, in four directions)
+//! with threshold T / 2, dilated by one pixel. See `edges.rs` for why: a coverage flip can move a
+//! pixel by more than T only next to such a jump, and smooth shading of any slope is no edge.
+//! Then:
 //! - an over pixel on an edge whose value the expected image holds within a pixel of it (each
 //!   channel within the 3 × 3 neighbourhood's range ± T: a coverage flip, or a multisampled
 //!   blend) is an **edge difference**; at most [`Tolerance::max_edge_fraction`] of the edge
-//!   pixels may be one (a silhouette shifted by a pixel along its length makes a quarter of them
+//!   pixels may be one (a silhouette shifted by a pixel along its length makes 14–44 % of them
 //!   differ, real flips a few in a hundred);
 //! - every other over pixel is a **defect**: at most [`Tolerance::max_over_fraction`] of the
 //!   pixels, and no 8-connected region of defects larger than [`Tolerance::max_blob`] pixels (a
@@ -85,8 +86,8 @@ impl Tolerance {
     /// 8-bit sRGB images, in units of the encoded value (1/255 a step). The threshold is 2.5
     /// steps (rounding moves a pixel by one); 0.1 % of the pixels may be scattered defects (no
     /// blob over 8 pixels: 9 is the smallest a person picks out); 5 % of the edge pixels may flip
-    /// (measured: sub-pixel moves of the geometry flip 0.4–2.4 %, a one-pixel shift of the
-    /// silhouette 15–40 %); drift and mean off the edges 1.5 steps (one step everywhere
+    /// (measured: sub-pixel moves of the geometry flip 0.8–4.9 %, a one-pixel shift of the
+    /// silhouette 14–44 %); drift and mean off the edges 1.5 steps (one step everywhere
     /// passes, the two-step shift of a wrong colour fails).
     pub const SRGB8: Tolerance = Tolerance {
         threshold: 2.5 / 255.0,
