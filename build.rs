@@ -14,6 +14,13 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
+/// What `shader_compiler` reads files and escapes messages with (shared with the library too).
+#[allow(dead_code)]
+#[path = "src/escape.rs"]
+mod escape;
+#[allow(dead_code)]
+#[path = "src/files.rs"]
+mod files;
 /// Include expansion, compilation and error messages: shared with the library, which compiles
 /// students' shaders with it at run time.
 #[allow(dead_code)]
@@ -42,6 +49,8 @@ fn main() {
     println!("cargo:rerun-if-env-changed=VKSHADE_SHADER_DIR");
     println!("cargo:rerun-if-changed=src/shading/feature_bits.rs");
     println!("cargo:rerun-if-changed=src/shader_compiler.rs");
+    println!("cargo:rerun-if-changed=src/escape.rs");
+    println!("cargo:rerun-if-changed=src/files.rs");
     let shader_dir =
         PathBuf::from(std::env::var_os("VKSHADE_SHADER_DIR").unwrap_or_else(|| "shaders".into()));
     println!("cargo:rerun-if-changed={}", shader_dir.display());

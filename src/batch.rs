@@ -19,7 +19,7 @@ pub enum BatchError {
     Render(#[from] RenderError),
     #[error(transparent)]
     Write(#[from] ImageIoError),
-    #[error("{0}: {1}")]
+    #[error("{}: {}", crate::escape::path(.0), .1)]
     Folder(PathBuf, std::io::Error),
     /// Ctrl-C (`crate::interrupt`): the images before it were written completely.
     #[error("interrupted: {written} of {total} image(s) written, each complete")]

@@ -40,6 +40,8 @@
 
 pub mod batch;
 pub mod bench;
+pub mod escape;
+pub mod files;
 pub mod gallery;
 pub mod gpu;
 pub mod grade;

@@ -7,6 +7,7 @@ use anyhow::{Context as _, bail};
 use clap::{Parser, Subcommand, ValueEnum};
 
 use vkshade::batch::png_text;
+use vkshade::escape::escaped;
 use vkshade::gpu::{Device, Instance, InstanceOptions, list_devices, vk};
 use vkshade::image::compare::{Comparison, Tolerance, Units};
 use vkshade::image::{PngCompression, Rendered, write_exr, write_png, write_png_with};
@@ -308,7 +309,7 @@ fn main() -> ExitCode {
             ExitCode::from(vkshade::interrupt::EXIT_CODE)
         }
         Err(error) => {
-            eprintln!("vkshade: error: {}", one_line(&error));
+            eprintln!("vkshade: error: {}", escaped(&one_line(&error)));
             ExitCode::from(1)
         }
     }
@@ -325,7 +326,7 @@ fn is_interrupted(error: &anyhow::Error) -> bool {
 fn open_device(wanted: Option<&str>) -> anyhow::Result<std::sync::Arc<Device>> {
     let instance = Instance::new(&InstanceOptions::from_env())?;
     if let Some(warning) = &instance.warning {
-        eprintln!("vkshade: warning: {warning}");
+        eprintln!("vkshade: warning: {}", escaped(warning));
     }
     Ok(Device::new(std::sync::Arc::new(instance), wanted)?)
 }
@@ -346,7 +347,7 @@ fn check_validation(device: &Device) -> anyhow::Result<()> {
 /// The scene's advice (the notes' parameter tips, lossy mesh decoding), one line each on stderr.
 fn print_warnings(scene: &Scene) {
     for warning in &scene.warnings {
-        eprintln!("vkshade: warning: {warning}");
+        eprintln!("vkshade: warning: {}", escaped(warning));
     }
 }
 
@@ -945,7 +946,7 @@ fn sample_counts(flags: vk::SampleCountFlags) -> String {
 fn info(wanted: Option<&str>) -> anyhow::Result<()> {
     let instance = Instance::new(&InstanceOptions::from_env())?;
     if let Some(warning) = &instance.warning {
-        eprintln!("vkshade: warning: {warning}");
+        eprintln!("vkshade: warning: {}", escaped(warning));
     }
     let (devices, chosen) = list_devices(&instance, wanted)?;
     println!("Vulkan devices:");
@@ -1503,7 +1504,7 @@ fn diff(args: DiffArgs) -> ExitCode {
                     serde_json::json!({ "schema": DIFF_SCHEMA, "verdict": "error", "error": message })
                 );
             }
-            eprintln!("vkshade: error: {message}");
+            eprintln!("vkshade: error: {}", escaped(&message));
             ExitCode::from(2)
         }
     }

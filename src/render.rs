@@ -335,13 +335,15 @@ pub enum RenderError {
         heap_mib: u64,
     },
     #[error(
-        "{0}: per-term images (--aov) come from the phong and gouraud pipelines only (flat and vertex-colors shading have none)"
+        "{}: per-term images (--aov) come from the phong and gouraud pipelines only (flat and vertex-colors shading have none)",
+        crate::escape::text(.0)
     )]
     AovUnsupported(String),
     #[error("{0}x multisampling is not supported by this device")]
     SamplesUnsupported(u32),
     #[error(
-        "{0}: per-term images (--aov) need vkshade's own shaders, not a student's (--frag/--vert)"
+        "{}: per-term images (--aov) need vkshade's own shaders, not a student's (--frag/--vert)",
+        crate::escape::text(.0)
     )]
     AovWithUserShader(String),
 }

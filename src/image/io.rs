@@ -10,7 +10,7 @@ use super::{FloatImage, Srgb8Image};
 
 #[derive(Debug, thiserror::Error)]
 pub enum ImageIoError {
-    #[error("{}: {message}", path.display())]
+    #[error("{}: {}", crate::escape::path(path), crate::escape::text(message))]
     Io { path: PathBuf, message: String },
 }
 

@@ -65,7 +65,7 @@ impl Mesh {
                 normals: self.normals.len(),
             });
         }
-        if self.indices.len() % 3 != 0 {
+        if !self.indices.len().is_multiple_of(3) {
             return Err(InvalidMesh::PartialTriangle(self.indices.len()));
         }
         let vertices = self.positions.len();
@@ -86,7 +86,7 @@ impl Mesh {
     /// A closed mesh can have its back faces culled.
     pub fn is_closed(&self) -> bool {
         if self.indices.is_empty()
-            || self.indices.len() % 3 != 0
+            || !self.indices.len().is_multiple_of(3)
             || self
                 .indices
                 .iter()
