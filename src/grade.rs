@@ -82,15 +82,23 @@ pub fn builtin_scenes() -> Vec<GradeScene> {
 /// Why the scenes of a folder cannot be read.
 #[derive(Debug, thiserror::Error)]
 pub enum GradeError {
-    #[error("{}: cannot read the folder: {message}", dir.display())]
+    #[error("{}: cannot read the folder: {message}", crate::escape::path(dir))]
     Folder {
         dir: std::path::PathBuf,
         message: String,
     },
-    #[error("{}: no .toml scenes in the folder", .0.display())]
+    #[error("{}: no .toml scenes in the folder", crate::escape::path(.0))]
     NoScenes(std::path::PathBuf),
     #[error(transparent)]
     Scene(#[from] SceneError),
+    /// A grading scene in which no object covers a pixel: any shader would pass it.
+    #[error(
+        "{}: no object of the scene covers a pixel ({why}): it grades nothing, and any shader would pass it",
+        crate::escape::text(scene)
+    )]
+    NothingCovered { scene: String, why: &'static str },
+    #[error(transparent)]
+    Render(#[from] RenderError),
 }
 
 /// Every `*.toml` in `dir`, in name order.
@@ -112,7 +120,13 @@ pub fn scenes_in(dir: &Path) -> Result<Vec<GradeScene>, GradeError> {
         .iter()
         .map(|path| {
             let scene = Scene::load(path)?;
-            let text = std::fs::read_to_string(path).unwrap_or_default();
+            if scene.objects.is_empty() {
+                return Err(GradeError::NothingCovered {
+                    scene: path.display().to_string(),
+                    why: "it has no objects",
+                });
+            }
+            let text = crate::files::read_to_string(path, crate::files::SCENE).unwrap_or_default();
             let file = path
                 .file_name()
                 .map(|n| n.to_string_lossy().into_owned())
@@ -142,12 +156,14 @@ pub fn tolerance() -> Tolerance {
 }
 
 /// Renders `scene` with vkshade's reference stages and with `stages`, every object shaded with
-/// `stages.method`, and compares the two float images.
+/// `stages.method`, and compares the two float images. A scene in which no object covers a pixel
+/// is an error ([`GradeError::NothingCovered`]): the reference is rendered a second time over
+/// another background, and a pixel is covered where the two renders agree.
 pub fn grade(
     renderer: &mut Renderer,
     scene: &GradeScene,
     stages: StageOverrides,
-) -> Result<SceneGrade, RenderError> {
+) -> Result<SceneGrade, GradeError> {
     let mut forced = scene.scene.clone();
     forced.override_with(Some(stages.method), None, None);
     let reference = RenderOptions {
@@ -163,6 +179,23 @@ pub fn grade(
         crate::image::Rendered::Srgb8(_) => unreachable!("a float target reads back floats"),
     };
     let expected = float(renderer.render_frame(&forced, reference)?);
+    let mut probe = forced.clone();
+    probe.image.background = forced
+        .image
+        .background
+        .map(|c| if c < 0.5 { 1.0 } else { 0.0 });
+    let other_background = float(renderer.render_frame(&probe, reference)?);
+    let covered = expected
+        .pixels
+        .iter()
+        .zip(&other_background.pixels)
+        .any(|(a, b)| a[..3] == b[..3]);
+    if !covered {
+        return Err(GradeError::NothingCovered {
+            scene: scene.name.clone(),
+            why: "the reference shows the background everywhere",
+        });
+    }
     let actual = float(renderer.render_frame(&forced, student)?);
     let stats = compare::compare(&expected, &actual, Units::Linear, &tolerance())
         .expect("both renders have the scene's size");

@@ -9,6 +9,11 @@
 //!   included once per stage. An include is looked for beside the including file first, then
 //!   among the *built-in* sources given to [`compile_with`] (vkshade's headers, embedded into the
 //!   binary); a built-in file's own includes are built-ins.
+//! * Includes stay inside the folder of the stage being compiled (the *root*): a relative name
+//!   whose `..` would climb above it, an absolute name, or a symbolic link that leads out of it
+//!   is refused, and every file is read through [`crate::files`] (regular files only, at most
+//!   [`crate::files::GLSL`]). Messages quote lines of the root's files and of the built-ins only,
+//!   with control characters escaped ([`crate::escape`]).
 //! * A line map remembers where every expanded line came from, so that errors name the original
 //!   file and line: `shaders/lighting.glsl:42:9: error: …`, then the source line and a caret.
 //! * Each module is validated with all of naga's validation flags, then written as SPIR-V 1.3
@@ -58,9 +63,10 @@ pub fn compile_with(
         origins: Vec::new(),
     };
     let mut included = Vec::new();
-    let text =
-        std::fs::read_to_string(path).map_err(|e| format!("{}: error: {e}", path.display()))?;
-    expand(path, &text, &mut expanded, &mut included, builtins)?;
+    let text = crate::files::read_to_string(path, crate::files::GLSL)
+        .map_err(|e| format!("{}: error: {e}", shown(path)))?;
+    let root = Root::of(path);
+    expand(path, &text, &root, &mut expanded, &mut included, builtins)?;
 
     let mut options = glsl::Options::from(stage);
     for (key, value) in defines {
@@ -109,7 +115,7 @@ pub fn compile_with(
         .flags
         .insert(naga::back::spv::WriterFlags::DEBUG);
     let words = naga::back::spv::write_vec(&module, &info, &spv_options, None)
-        .map_err(|e| format!("{}: error: SPIR-V output: {e}", path.display()))?;
+        .map_err(|e| format!("{}: error: SPIR-V output: {e}", shown(path)))?;
     Ok((words, module))
 }
 
@@ -122,11 +128,72 @@ fn is_builtin(path: &Path) -> bool {
     path.starts_with(BUILTIN_ROOT)
 }
 
+/// `path` for a message, control characters escaped.
+fn shown(path: &Path) -> crate::escape::Shown<'_> {
+    crate::escape::path(path)
+}
+
+/// The folder includes may not leave: the top-level stage's, as written and canonical.
+struct Root {
+    dir: PathBuf,
+    canonical: Option<PathBuf>,
+}
+
+impl Root {
+    fn of(stage: &Path) -> Root {
+        let dir = stage.parent().unwrap_or(Path::new("")).to_path_buf();
+        let canonical = if dir.as_os_str().is_empty() {
+            Path::new(".").canonicalize().ok()
+        } else {
+            dir.canonicalize().ok()
+        };
+        Root { dir, canonical }
+    }
+
+    /// Where `name`, included from a file in folder `from` (inside the root), is: `Err` with the
+    /// reason when the name may not be included (absolute, or it climbs above the root).
+    fn resolve(&self, from: &Path, name: &str) -> Result<PathBuf, &'static str> {
+        use std::path::Component;
+        let relative = from.strip_prefix(&self.dir).unwrap_or(Path::new(""));
+        let mut inside: Vec<std::ffi::OsString> = relative
+            .components()
+            .filter_map(|c| match c {
+                Component::Normal(n) => Some(n.to_os_string()),
+                _ => None,
+            })
+            .collect();
+        for component in Path::new(name).components() {
+            match component {
+                Component::Normal(n) => inside.push(n.to_os_string()),
+                Component::CurDir => {}
+                Component::ParentDir => {
+                    if inside.pop().is_none() {
+                        return Err("it leads out of the shader's folder");
+                    }
+                }
+                Component::RootDir | Component::Prefix(_) => {
+                    return Err("an include is a path relative to the including file");
+                }
+            }
+        }
+        Ok(inside.iter().fold(self.dir.clone(), |p, c| p.join(c)))
+    }
+
+    /// Whether the existing file `path` really is inside the root (no symbolic link out of it).
+    fn contains(&self, path: &Path) -> bool {
+        match (&self.canonical, path.canonicalize()) {
+            (Some(root), Ok(file)) => file.starts_with(root),
+            _ => false,
+        }
+    }
+}
+
 /// Appends `text` (the contents of `path`) to `out`, replacing each `#include "x"` line with the
 /// file `x`. A file already included in this stage is skipped, so headers need no guards.
 fn expand(
     path: &Path,
     text: &str,
+    root: &Root,
     out: &mut Expanded,
     included: &mut Vec<PathBuf>,
     builtins: &[(&str, &str)],
@@ -151,33 +218,72 @@ fn expand(
             out.origins.push(origin);
             continue;
         };
+        let shown_line = crate::escape::text(line);
         let name = rest.trim().trim_matches('"');
         if name.is_empty() || !rest.trim().starts_with('"') {
             return Err(format!(
-                "{}:{}:1: error: expected #include \"file.glsl\"\n{line}",
-                path.display(),
+                "{}:{}:1: error: expected #include \"file.glsl\"\n{shown_line}",
+                shown(path),
                 index + 1
             ));
         }
-        let cannot = |target: &Path, why: &dyn std::fmt::Display| {
+        let cannot = |why: &dyn std::fmt::Display| {
             format!(
-                "{}:{}:1: error: cannot include {}: {why}\n{:>5} | {line}",
-                path.display(),
+                "{}:{}:1: error: cannot include \"{}\": {why}\n{:>5} | {shown_line}",
+                shown(path),
                 index + 1,
-                target.display(),
+                crate::escape::text(name),
                 index + 1
             )
         };
-        let beside = path.parent().unwrap_or(Path::new(".")).join(name);
-        let as_builtin = Path::new(BUILTIN_ROOT).join(name);
-        if !is_builtin(path) && (beside.exists() || builtin(builtins, name).is_none()) {
-            let text = std::fs::read_to_string(&beside).map_err(|e| cannot(&beside, &e))?;
-            expand(&beside, &text, out, included, builtins)?;
-        } else {
-            let text = builtin(builtins, name).ok_or_else(|| {
-                cannot(&as_builtin, &"no such file among vkshade's shader sources")
-            })?;
-            expand(&as_builtin, text, out, included, builtins)?;
+        let as_builtin = builtin(builtins, name);
+        if is_builtin(path) {
+            let text =
+                as_builtin.ok_or_else(|| cannot(&"no such file among vkshade's shader sources"))?;
+            expand(
+                &Path::new(BUILTIN_ROOT).join(name),
+                text,
+                root,
+                out,
+                included,
+                builtins,
+            )?;
+            continue;
+        }
+        let from = path.parent().unwrap_or(Path::new(""));
+        let beside = root.resolve(from, name).map_err(|why| {
+            cannot(&format_args!(
+                "{why} (includes are looked for beside the shader, inside its folder, and \
+                 among vkshade's shader sources)"
+            ))
+        })?;
+        let exists = std::fs::symlink_metadata(&beside).is_ok();
+        match as_builtin {
+            Some(text) if !exists => {
+                expand(
+                    &Path::new(BUILTIN_ROOT).join(name),
+                    text,
+                    root,
+                    out,
+                    included,
+                    builtins,
+                )?;
+            }
+            _ => {
+                if exists && !root.contains(&beside) {
+                    return Err(cannot(
+                        &"it is a link that leads out of the shader's folder",
+                    ));
+                }
+                let text = crate::files::read_to_string(&beside, crate::files::GLSL).map_err(|e| {
+                    if matches!(&e, crate::files::ReadError::Io(io) if io.kind() == std::io::ErrorKind::NotFound) {
+                        cannot(&"no such file beside the shader or among vkshade's shader sources")
+                    } else {
+                        cannot(&e)
+                    }
+                })?;
+                expand(&beside, &text, root, out, included, builtins)?;
+            }
         }
     }
     Ok(())
@@ -185,14 +291,12 @@ fn expand(
 
 /// `file:line:col: error: message`, then the original source line and a caret under the column.
 fn format_error(expanded: &Expanded, span: naga::Span, message: &str) -> String {
+    let message = crate::escape::text(message);
     let in_range = span
         .to_range()
         .is_some_and(|r| r.end <= expanded.text.len());
     if !in_range {
-        let file = expanded
-            .origins
-            .first()
-            .map(|o| o.file.display().to_string());
+        let file = expanded.origins.first().map(|o| shown(&o.file).to_string());
         return format!(
             "{}: error: {message}",
             file.unwrap_or_else(|| "shader".into())
@@ -204,11 +308,12 @@ fn format_error(expanded: &Expanded, span: naga::Span, message: &str) -> String 
         return format!("shader: error: {message}");
     };
     let source_line = expanded.text.lines().nth(line_index).unwrap_or_default();
+    let source_line = crate::escape::text(source_line);
     let column = location.line_position as usize;
     let caret = " ".repeat(column.saturating_sub(1));
     format!(
         "{}:{}:{}: error: {message}\n{:>5} | {source_line}\n      | {caret}^",
-        origin.file.display(),
+        shown(&origin.file),
         origin.line,
         column,
         origin.line

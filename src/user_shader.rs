@@ -44,7 +44,11 @@ pub enum UserShaderError {
     #[error("{0}")]
     Compile(String),
     /// The shader compiled but does not fit the interface of the pipeline it is put into.
-    #[error("{}: error: {message}", file.display())]
+    #[error(
+        "{}: error: {}",
+        crate::escape::path(file),
+        crate::escape::text(message)
+    )]
     Interface { file: PathBuf, message: String },
 }
 

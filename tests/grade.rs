@@ -483,3 +483,133 @@ fn grade_on_a_folder_of_scenes() {
     assert_eq!(out.status.code(), Some(1));
     assert!(text(&out.stderr).contains("cannot read the folder"));
 }
+
+/// A `--scenes` folder whose scene has no objects, or whose objects cover no pixel, is an error:
+/// any shader would pass it.
+#[test]
+fn a_grading_scene_without_a_covered_pixel_is_an_error() {
+    let dir = tempfile::tempdir().unwrap();
+    let cases = [
+        (
+            "empty.toml",
+            "",
+            "empty.toml: no object of the scene covers a pixel (it has no objects)",
+        ),
+        (
+            "no_objects.toml",
+            "[image]\nwidth = 16\nheight = 16\n[[lights]]\nkind = \"directional\"\ndirection = [0, 0, -1]\n",
+            "no_objects.toml: no object of the scene covers a pixel (it has no objects)",
+        ),
+        (
+            "out_of_view.toml",
+            "[image]\nwidth = 16\nheight = 16\n[[objects]]\nmesh = { sphere = { segments = 8 } }\n\
+             transform = { translate = [0, 0, 10] }\n",
+            "out_of_view: no object of the scene covers a pixel (the reference shows the background everywhere)",
+        ),
+    ];
+    for (file, scene, says) in cases {
+        let scenes = dir.path().join(file.replace('.', "_"));
+        std::fs::create_dir(&scenes).unwrap();
+        std::fs::write(scenes.join(file), scene).unwrap();
+        let (out, out_dir) = grade(
+            dir.path(),
+            "--frag",
+            &student("correct.frag"),
+            &["--scenes", scenes.to_str().unwrap()],
+        );
+        let stderr = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{file}: {stderr}");
+        assert!(stderr.contains(says), "{file}: {stderr}");
+        assert!(!text(&out.stdout).contains("PASS"), "{file}");
+        assert!(!out_dir.exists());
+    }
+}
+
+/// `#include` stays inside the shader's folder: no absolute path, no `..` above it, no link out
+/// of it, no FIFO or device; and no message quotes a line of a file outside it.
+#[cfg(unix)]
+#[test]
+fn includes_cannot_leave_the_shaders_folder_or_echo_other_files() {
+    let dir = tempfile::tempdir().unwrap();
+    let secret = dir.path().join("secret.txt");
+    std::fs::write(&secret, "the secret first line\nvoid main() {}\n").unwrap();
+    let folder = dir.path().join("student");
+    std::fs::create_dir_all(folder.join("sub")).unwrap();
+    std::os::unix::fs::symlink(&secret, folder.join("link.glsl")).unwrap();
+    let fifo = folder.join("fifo.glsl");
+    let c = std::ffi::CString::new(fifo.as_os_str().as_encoded_bytes()).unwrap();
+    // SAFETY: a valid NUL-terminated path.
+    assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+    std::fs::write(
+        folder.join("sub/inner.glsl"),
+        "#include \"../../secret.txt\"\n",
+    )
+    .unwrap();
+    let frag = folder.join("my.frag");
+    let cases = [
+        ("../secret.txt", "it leads out of the shader's folder"),
+        (
+            "sub/../../secret.txt",
+            "it leads out of the shader's folder",
+        ),
+        (
+            secret.to_str().unwrap(),
+            "an include is a path relative to the including file",
+        ),
+        (
+            "/etc/passwd",
+            "an include is a path relative to the including file",
+        ),
+        (
+            "link.glsl",
+            "it is a link that leads out of the shader's folder",
+        ),
+        ("fifo.glsl", "is a FIFO (named pipe), not a regular file"),
+        (
+            "/dev/zero",
+            "an include is a path relative to the including file",
+        ),
+        (
+            "sub/inner.glsl",
+            "inner.glsl:1:1: error: cannot include \"../../secret.txt\"",
+        ),
+    ];
+    for (name, says) in cases {
+        std::fs::write(&frag, format!("#include \"{name}\"\nvoid main() {{}}\n")).unwrap();
+        let started = std::time::Instant::now();
+        let (out, _) = grade(dir.path(), "--frag", &frag, &[]);
+        let stderr = text(&out.stderr);
+        assert_eq!(out.status.code(), Some(1), "{name}: {stderr}");
+        assert!(stderr.contains(says), "{name}: {stderr}");
+        assert!(!stderr.contains("secret first line"), "{name}: {stderr}");
+        // Generous: a FIFO must not block (it would hang forever).
+        assert!(started.elapsed().as_secs() < 60, "{name}");
+    }
+    // A file in a subfolder, reached through `..` that stays inside, is fine.
+    std::fs::write(
+        folder.join("sub/inner.glsl"),
+        "#include \"../helpers.glsl\"\n",
+    )
+    .unwrap();
+    std::fs::write(
+        folder.join("helpers.glsl"),
+        "vec3 helper() { return vec3(1.0); }\n",
+    )
+    .unwrap();
+    std::fs::write(
+        &frag,
+        "#include \"sub/inner.glsl\"\nlayout(location = 0) out vec4 out_color;\n\
+         void main() { out_color = vec4(helper(), 1.0); }\n",
+    )
+    .unwrap();
+    let out = vkshade()
+        .args(["render", "scenes/sphere.toml", "-o"])
+        .arg(dir.path().join("x.png"))
+        .arg("--frag")
+        .arg(&frag)
+        .args(["--width", "16", "--height", "16"])
+        .current_dir(repo_path(""))
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(0), "{}", text(&out.stderr));
+}
