@@ -354,9 +354,9 @@ pub fn loading(dir: &std::path::Path, runs: usize) -> Result<Vec<LoadRow>, crate
             let _ = writeln!(text, "f {} {} {}", t[0] + 1, t[1] + 1, t[2] + 1);
         }
         let path = dir.join(format!("icosphere{subdivisions}.obj"));
-        std::fs::write(&path, &text).map_err(|source| crate::mesh::MeshError::Read {
+        std::fs::write(&path, &text).map_err(|e| crate::mesh::MeshError::Read {
             path: path.clone(),
-            source,
+            source: crate::files::ReadError::Io(e),
         })?;
         rows.push(load_timing(&path, runs)?);
     }

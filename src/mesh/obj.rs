@@ -1,63 +1,73 @@
-//! Wavefront OBJ + MTL loading: the OBJ is parsed here, MTL files by the `tobj` crate.
+//! Wavefront OBJ + MTL loading, both parsed here.
 //!
-//! The bytes are read here, decoded as UTF-8 **lossily** (a file that is not valid UTF-8, such
-//! as one with Latin-1 material names, loads with a warning; each invalid byte sequence becomes
-//! U+FFFD, the same way in the OBJ and its MTL, so names still match), and checked line by line.
-//! Loading is total: every input gives a model or a one-line error, never a panic.
+//! The OBJ is read **line by line** from the file (through [`crate::files`]: a regular file of
+//! at most [`crate::files::OBJ`], lines of at most [`MAX_LINE_BYTES`]), so memory follows the
+//! mesh data, not the file's size. Each line is decoded as UTF-8 **lossily** (a file that is not
+//! valid UTF-8, such as one with Latin-1 material names, loads with a warning; each invalid byte
+//! sequence becomes U+FFFD, the same way in the OBJ and its MTL, so names still match), and
+//! checked. Loading is total: every input gives a model or a one-line error, never a panic.
 //! - every `v`, `vt`, `vn` line is parsed (numbers end at an inline `#` comment); `v` with `w`
-//!   has `w` divided out, colours are dropped, and every coordinate of `v` must be finite;
+//!   has `w` divided out, colours are dropped, and every coordinate of `v` must be finite in f32;
+//!   `vn` has exactly 3 numbers and `vt` 1 to 3 (more is an error, as fewer is);
 //! - every face index is resolved to an in-range element (negative indices count back from the
 //!   last element read so far; an index must refer to an element on an earlier line; 0 is an
 //!   error); vt/vn indices in a file that has no `vt`/`vn` line at all are dropped with a
-//!   warning (some exporters write `v/vt/vn` anyway);
+//!   warning (some exporters write `v/vt/vn` anyway). (A first pass over the file, which keeps
+//!   nothing, finds whether it has `vt` and `vn` lines.)
 //! - faces with fewer than 3 vertices, `l` and `p` lines are dropped (with a warning);
 //! - comments and unknown statements are left out.
 //!
-//! The parts are then built as `tobj` builds its `single_index` models (vkshade handed the
-//! checked file to `tobj` before; this builder gave the same parts, bit for bit, on every test
-//! mesh and 300 random files when it replaced that, at a third of the time): faces are triangulated as fans (a face v0, v1,
-//! …, vn gives (v0, vᵢ, vᵢ₊₁)); an `o` or `g` line, and a `usemtl` that changes the material,
-//! starts a new part; each part has one vertex per distinct `v/vt/vn` corner, in order of first
-//! use. `mtllib` files are read when their line is reached, so a `usemtl` finds the materials of
-//! the files named above it (a later file's material of the same name wins).
+//! The parts are built as `tobj` builds its `single_index` models (vkshade handed the checked
+//! file to `tobj` before; this builder gave the same parts, bit for bit, on every test mesh and
+//! 300 random files when it replaced that, at a third of the time): faces are triangulated as
+//! fans (a face v0, v1, …, vn gives (v0, vᵢ, vᵢ₊₁)); an `o` or `g` line, and a `usemtl` that
+//! changes the material, starts a new part; each part has one vertex per distinct `v/vt/vn`
+//! corner, in order of first use. `mtllib` files are read when their line is reached, so a
+//! `usemtl` finds the materials of the files named above it (a later file's material of the
+//! same name wins). Each MTL file is read and parsed once, however many `mtllib` lines name it.
 //!
-//! MTL files get a check of their own before `tobj` parses them: colour, scalar and `illum`
-//! statements that do not parse are dropped with a warning (`Kd r` means `Kd r r r`, as the MTL
-//! format says), since `tobj` 4.0 panics on some of them (an MTL colour with fewer than three
-//! numbers, `Kd 1 2`, hits an `unwrap`). No `catch_unwind` is used: the checks are the guard,
-//! and property tests feed random and mutated files through them.
+//! MTL files are checked as strictly as scenes: `Ka`, `Kd`, `Ks`, `Ke` take 1 or 3 numbers
+//! (`Kd r` means `Kd r r r`, as the MTL format says), each a colour as the scene format accepts
+//! it (finite in f32, 0 to 1e30, see [`crate::scene::limits`]), `Ns` a number ≥ 0, `illum` a
+//! whole number 0 to 10; anything else there is an error naming the MTL file and line. The
+//! spectral and CIE XYZ colour forms, and statements vkshade does not use (`Ni`, `d`, texture
+//! maps, …), are ignored (with a warning for the colour forms).
 
+use std::borrow::Cow;
 use std::collections::{HashMap, HashSet};
-use std::fmt::Write as _;
-use std::io::Cursor;
+use std::io::{BufRead, BufReader, Cursor, Read, Seek};
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
+
+use crate::escape;
+use crate::files::{self, ReadError};
 
 use super::Mesh;
 use super::normals::{NormalOptions, smooth_normals};
 
-/// A failure to load an OBJ. `Display` is one line that starts with the file's path, followed by
-/// `:line` where the line is known.
+/// The longest line an OBJ may have: 16 MiB (a face of about a million corners).
+pub const MAX_LINE_BYTES: usize = 16 << 20;
+
+/// A failure to load an OBJ. `Display` is one line that starts with the file's path (the OBJ's,
+/// or an MTL's it names), followed by `:line` where the line is known; control characters in
+/// paths are escaped.
 #[derive(Debug, thiserror::Error)]
 pub enum MeshError {
-    #[error("{}: cannot read: {source}", path.display())]
-    Read {
-        path: PathBuf,
-        source: std::io::Error,
-    },
-    #[error("{}: is a directory, not an OBJ file", path.display())]
+    #[error("{}: {source}", escape::path(path))]
+    Read { path: PathBuf, source: ReadError },
+    #[error("{}: is a directory, not an OBJ file", escape::path(path))]
     Directory { path: PathBuf },
-    #[error("{}: has no faces (an OBJ needs at least one face of 3 or more vertices)", path.display())]
+    #[error(
+        "{}: has no faces (an OBJ needs at least one face of 3 or more vertices)",
+        escape::path(path)
+    )]
     NoFaces { path: PathBuf },
-    #[error("{}:{line}: {message}", path.display())]
+    #[error("{}:{line}: {}", escape::path(path), escape::text(message))]
     Syntax {
         path: PathBuf,
         line: usize,
         message: String,
     },
-    /// An error reported by `tobj` itself, which gives no line number.
-    #[error("{}: {message}", path.display())]
-    Invalid { path: PathBuf, message: String },
 }
 
 /// A material from an MTL file, as the Phong model of the notes uses it.
@@ -141,26 +151,37 @@ impl ObjModel {
     pub fn triangle_count(&self) -> usize {
         self.parts.iter().map(ObjPart::triangle_count).sum()
     }
+
+    /// How far from the origin the model reaches (the longest position vector).
+    pub fn radius(&self) -> f64 {
+        self.parts
+            .iter()
+            .flat_map(|p| &p.positions)
+            .map(|p| glam::DVec3::from_array(p.map(f64::from)).length())
+            .fold(0.0, f64::max)
+    }
 }
 
 /// Loads an OBJ file and the MTL files it names (relative to the OBJ's folder).
 ///
-/// Errors: the path is a directory or cannot be read, the file has no face, a face index is 0,
-/// out of range or not a number, or a `v`/`vt`/`vn` statement is malformed (see the module
-/// documentation for exactly what is checked). A missing or malformed MTL, or an unknown
-/// material, is only a warning.
+/// Errors: the path is not a regular file (a directory, a FIFO, a device), is larger than
+/// [`files::OBJ`] or cannot be read, a line is longer than [`MAX_LINE_BYTES`], the file has no
+/// face, a face index is 0, out of range or not a number, a `v`/`vt`/`vn` statement is
+/// malformed, or an MTL it names has a malformed or out-of-range value (see the module
+/// documentation for exactly what is checked). A missing MTL, or an unknown material, is only a
+/// warning.
 pub fn load_obj(path: &Path) -> Result<ObjModel, MeshError> {
-    if path.is_dir() {
-        return Err(MeshError::Directory {
+    let (file, _) = files::open(path, files::OBJ).map_err(|source| match source {
+        ReadError::NotRegular("a directory") => MeshError::Directory {
             path: path.to_owned(),
-        });
-    }
-    let bytes = std::fs::read(path).map_err(|source| MeshError::Read {
-        path: path.to_owned(),
-        source,
+        },
+        source => MeshError::Read {
+            path: path.to_owned(),
+            source,
+        },
     })?;
     let dir = path.parent().unwrap_or(Path::new(""));
-    parse_obj_bytes(&bytes, path, Some(dir))
+    parse_obj_reader(BufReader::with_capacity(1 << 16, file), path, Some(dir))
 }
 
 /// Parses OBJ bytes as [`load_obj`] does; `path` is only used in messages. MTL files are read
@@ -170,30 +191,44 @@ pub fn parse_obj_bytes(
     path: &Path,
     mtl_dir: Option<&Path>,
 ) -> Result<ObjModel, MeshError> {
+    parse_obj_reader(Cursor::new(bytes), path, mtl_dir)
+}
+
+/// [`parse_obj_bytes`] from a reader, which is read twice (see the module documentation).
+fn parse_obj_reader(
+    mut reader: impl BufRead + Seek,
+    path: &Path,
+    mtl_dir: Option<&Path>,
+) -> Result<ObjModel, MeshError> {
     let mut warnings = Vec::new();
-    let text = decode(bytes, path, &mut warnings);
     let mut mtl_warnings = Vec::new();
-    let loader = |mtl: &Path, w: &mut Vec<String>| -> tobj::MTLLoadResult {
+    let loader = |mtl: &Path, w: &mut Vec<String>| -> Result<Option<Vec<ObjMaterial>>, MeshError> {
         let Some(dir) = mtl_dir else {
             w.push(format!(
                 "{}: MTL {} not loaded (no folder to read it from)",
-                path.display(),
-                mtl.display()
+                escape::path(path),
+                escape::path(mtl)
             ));
-            return Err(tobj::LoadError::OpenFileFailed);
+            return Ok(None);
         };
         load_mtl(&dir.join(mtl), w)
     };
-    let built = build_obj(&text, path, &mut warnings, &mut mtl_warnings, loader)?;
+    let built = build_obj(
+        &mut reader,
+        path,
+        mtl_dir,
+        &mut warnings,
+        &mut mtl_warnings,
+        loader,
+    )?;
     // The MTL files' warnings follow the OBJ's own, whatever line named them.
     warnings.append(&mut mtl_warnings);
     let materials = built.materials;
-    let known: HashSet<&str> = materials.iter().map(|m| m.name.as_str()).collect();
     for name in &built.used_materials {
-        if !known.contains(name.as_str()) {
+        if !materials.by_name.contains_key(name.as_str()) {
             warnings.push(format!(
                 "{}: material {} is not defined in any loaded MTL",
-                path.display(),
+                escape::path(path),
                 show(name)
             ));
         }
@@ -207,7 +242,7 @@ pub fn parse_obj_bytes(
             if !part.normals.is_empty() {
                 warnings.push(format!(
                     "{}: part {}: only some corners have normals; the file's normals are ignored",
-                    path.display(),
+                    escape::path(path),
                     show(&part.name)
                 ));
             }
@@ -215,16 +250,8 @@ pub fn parse_obj_bytes(
         };
         let material = part
             .material_id
-            .and_then(|id| materials.get(id))
-            .map(|m| ObjMaterial {
-                name: m.name.clone(),
-                ka: m.ambient.unwrap_or_default(),
-                kd: m.diffuse.unwrap_or_default(),
-                ks: m.specular.unwrap_or_default(),
-                shininess: m.shininess,
-                emission: m.emissive,
-                illum: m.illumination_model,
-            });
+            .and_then(|id| materials.list.get(id))
+            .cloned();
         parts.push(ObjPart {
             name: part.name,
             positions: part.positions,
@@ -250,21 +277,75 @@ fn show(s: &str) -> String {
     format!("{t:?}")
 }
 
-/// Lossy UTF-8 decoding, with a warning naming the first line that is not valid UTF-8, and
-/// without a leading byte-order mark.
-fn decode(bytes: &[u8], path: &Path, warnings: &mut Vec<String>) -> String {
-    if let Err(e) = std::str::from_utf8(bytes) {
-        let line = 1 + bytes[..e.valid_up_to()]
-            .iter()
-            .filter(|&&b| b == b'\n')
-            .count();
-        warnings.push(format!(
-            "{}:{line}: not valid UTF-8; decoded lossily (invalid bytes became U+FFFD)",
-            path.display()
-        ));
+/// An OBJ or MTL read a line at a time: each line lossily decoded (with a warning at the first
+/// line that is not valid UTF-8), without its line ending and, on the first line, without a
+/// byte-order mark.
+struct Lines<'p, R> {
+    reader: R,
+    path: &'p Path,
+    buffer: Vec<u8>,
+    /// The 1-based number of the line last read.
+    number: usize,
+    warned: bool,
+}
+
+impl<'p, R: BufRead> Lines<'p, R> {
+    fn new(reader: R, path: &'p Path) -> Self {
+        Lines {
+            reader,
+            path,
+            buffer: Vec::new(),
+            number: 0,
+            warned: false,
+        }
     }
-    let text = String::from_utf8_lossy(bytes);
-    text.strip_prefix('\u{feff}').unwrap_or(&text).to_owned()
+
+    /// The next line (`None` at the end of the file); an error for a line longer than
+    /// [`MAX_LINE_BYTES`] or a read error. `warnings` gets the UTF-8 warning, if any.
+    fn next(
+        &mut self,
+        warnings: Option<&mut Vec<String>>,
+    ) -> Result<Option<(usize, Cow<'_, str>)>, MeshError> {
+        self.buffer.clear();
+        let read = (&mut self.reader)
+            .take(MAX_LINE_BYTES as u64 + 1)
+            .read_until(b'\n', &mut self.buffer)
+            .map_err(|e| MeshError::Read {
+                path: self.path.to_owned(),
+                source: ReadError::Io(e),
+            })?;
+        if read == 0 {
+            return Ok(None);
+        }
+        self.number += 1;
+        if self.buffer.len() > MAX_LINE_BYTES {
+            return Err(MeshError::Syntax {
+                path: self.path.to_owned(),
+                line: self.number,
+                message: format!(
+                    "the line is longer than {}, the longest vkshade reads",
+                    files::bytes(MAX_LINE_BYTES as u64)
+                ),
+            });
+        }
+        let mut bytes = &self.buffer[..];
+        if let Some(b) = bytes.strip_suffix(b"\n") {
+            bytes = b.strip_suffix(b"\r").unwrap_or(b);
+        }
+        if self.number == 1 {
+            bytes = bytes.strip_prefix("\u{feff}".as_bytes()).unwrap_or(bytes);
+        }
+        let text = String::from_utf8_lossy(bytes);
+        if let (Cow::Owned(_), false, Some(warnings)) = (&text, self.warned, warnings) {
+            self.warned = true;
+            warnings.push(format!(
+                "{}:{}: not valid UTF-8; decoded lossily (invalid bytes became U+FFFD)",
+                escape::path(self.path),
+                self.number
+            ));
+        }
+        Ok(Some((self.number, text)))
+    }
 }
 
 /// The rest of a line after its first word, trimmed.
@@ -294,7 +375,8 @@ struct BuiltPart {
 
 struct BuiltObj {
     parts: Vec<BuiltPart>,
-    materials: Vec<tobj::Material>,
+    materials: Materials,
+    /// Each `usemtl` name once, in order of first use.
     used_materials: Vec<String>,
 }
 
@@ -382,41 +464,90 @@ impl PartBuilder {
 /// same name takes over the name.
 #[derive(Default)]
 struct Materials {
-    list: Vec<tobj::Material>,
+    list: Vec<ObjMaterial>,
     by_name: HashMap<String, usize>,
+    /// Each MTL file read so far (by canonical path): the index of its first material in
+    /// `list`, and how many it has (`None`: it could not be read).
+    files: HashMap<PathBuf, Option<(usize, usize)>>,
+}
+
+impl Materials {
+    /// Makes the materials of the MTL `name` known (reading it the first time it is named; a file
+    /// named again only takes its names back).
+    fn library(
+        &mut self,
+        name: &Path,
+        dir: Option<&Path>,
+        warnings: &mut Vec<String>,
+        load: &mut impl FnMut(&Path, &mut Vec<String>) -> Result<Option<Vec<ObjMaterial>>, MeshError>,
+    ) -> Result<(), MeshError> {
+        let at = dir.map_or_else(|| name.to_path_buf(), |d| d.join(name));
+        let key = at.canonicalize().unwrap_or(at);
+        let range = match self.files.get(&key) {
+            Some(known) => *known,
+            None => {
+                let range = load(name, warnings)?.map(|list| {
+                    let start = self.list.len();
+                    let count = list.len();
+                    self.list.extend(list);
+                    (start, count)
+                });
+                self.files.insert(key, range);
+                range
+            }
+        };
+        if let Some((start, count)) = range {
+            for i in start..start + count {
+                self.by_name.insert(self.list[i].name.clone(), i);
+            }
+        }
+        Ok(())
+    }
 }
 
 /// Checks an OBJ line by line (see the module documentation) and builds its parts: fan
 /// triangulation, a new part at each `o`/`g` and each change of material, one vertex per
-/// distinct corner. `load_mtl` is called for each `mtllib`, in file order, with its own
-/// warning list.
-fn build_obj(
-    text: &str,
+/// distinct corner. `load_mtl` is called for each MTL file the first time a `mtllib` names it,
+/// with its own warning list; its errors end the load.
+fn build_obj<R: BufRead + Seek>(
+    reader: &mut R,
     path: &Path,
+    mtl_dir: Option<&Path>,
     warnings: &mut Vec<String>,
     mtl_warnings: &mut Vec<String>,
-    load_mtl: impl Fn(&Path, &mut Vec<String>) -> tobj::MTLLoadResult,
+    mut load_mtl: impl FnMut(&Path, &mut Vec<String>) -> Result<Option<Vec<ObjMaterial>>, MeshError>,
 ) -> Result<BuiltObj, MeshError> {
     let (mut has_vt, mut has_vn) = (false, false);
-    for l in text.lines() {
-        match l.split_whitespace().next() {
-            Some("vt") => has_vt = true,
-            Some("vn") => has_vn = true,
-            _ => {}
+    {
+        let mut lines = Lines::new(&mut *reader, path);
+        while let Some((_, line)) = lines.next(None)? {
+            match line.split_whitespace().next() {
+                Some("vt") => has_vt = true,
+                Some("vn") => has_vn = true,
+                _ => {}
+            }
+            if has_vt && has_vn {
+                break;
+            }
         }
     }
+    reader.rewind().map_err(|e| MeshError::Read {
+        path: path.to_owned(),
+        source: ReadError::Io(e),
+    })?;
+    let mut lines = Lines::new(reader, path);
     let mut positions: Vec<[f32; 3]> = Vec::new();
     let mut normals: Vec<[f32; 3]> = Vec::new();
     let mut nvt = 0usize;
     let (mut short_faces, mut polylines, mut dangling) = (0usize, 0usize, false);
     let mut used_materials: Vec<String> = Vec::new();
+    let mut used: HashSet<String> = HashSet::new();
     let mut materials = Materials::default();
     let mut parts = Vec::new();
     let mut part = PartBuilder::new();
     let mut face: Vec<Corner> = Vec::new();
-    let mut refs: Vec<&str> = Vec::new();
-    for (k, line) in text.lines().enumerate() {
-        let ln = k + 1;
+    while let Some((ln, line)) = lines.next(Some(warnings))? {
+        let line = line.as_ref();
         let err = |message: String| MeshError::Syntax {
             path: path.to_owned(),
             line: ln,
@@ -457,29 +588,37 @@ fn build_obj(
             }
             "vt" => {
                 let mut n = 0;
-                for w in words.take(2) {
+                for w in words {
                     f32::from_str(w).map_err(|_| err("bad texture coordinate".into()))?;
                     n += 1;
                 }
-                if n == 0 {
-                    return Err(err("a texture coordinate needs 1 to 3 numbers".into()));
+                if !(1..=3).contains(&n) {
+                    return Err(err(format!(
+                        "a texture coordinate needs 1 to 3 numbers, not {n}"
+                    )));
                 }
                 nvt += 1;
             }
             "vn" => {
-                let n =
-                    floats(&mut words, 3).ok_or_else(|| err("a normal needs 3 numbers".into()))?;
+                let count = words.clone().count();
+                let n = floats(&mut words, 3)
+                    .filter(|_| count == 3)
+                    .ok_or_else(|| {
+                        err(if count == 3 {
+                            "a normal needs 3 numbers".into()
+                        } else {
+                            format!("a normal needs 3 numbers, not {count}")
+                        })
+                    })?;
                 normals.push([n[0], n[1], n[2]]);
             }
             "f" => {
-                refs.clear();
-                refs.extend(words);
-                if refs.len() < 3 {
+                if words.clone().count() < 3 {
                     short_faces += 1;
                     continue;
                 }
                 face.clear();
-                for &r in &refs {
+                for r in words {
                     if r.split('/').count() > 3 {
                         return Err(err(format!("bad face vertex {}", show(r))));
                     }
@@ -536,22 +675,17 @@ fn build_obj(
                 if name.is_empty() && matches!(keyword, "mtllib" | "usemtl") {
                     warnings.push(format!(
                         "{}:{ln}: {keyword} without a name ignored",
-                        path.display()
+                        escape::path(path)
                     ));
                     continue;
                 }
                 match keyword {
                     "mtllib" => {
-                        if let Ok((list, by_name)) = load_mtl(Path::new(name), mtl_warnings) {
-                            let offset = materials.list.len();
-                            materials.list.extend(list);
-                            for (n, i) in by_name {
-                                materials.by_name.insert(n, i + offset);
-                            }
-                        }
+                        materials.library(Path::new(name), mtl_dir, mtl_warnings, &mut load_mtl)?;
                     }
                     "usemtl" => {
-                        if !used_materials.iter().any(|m| m == name) {
+                        if !used.contains(name) {
+                            used.insert(name.to_owned());
                             used_materials.push(name.to_owned());
                         }
                         let id = materials.by_name.get(name).copied();
@@ -577,24 +711,24 @@ fn build_obj(
     if short_faces > 0 {
         warnings.push(format!(
             "{}: {short_faces} face(s) with fewer than 3 vertices ignored",
-            path.display()
+            escape::path(path)
         ));
     }
     if polylines > 0 {
         warnings.push(format!(
             "{}: {polylines} line/point element(s) (l, p) ignored",
-            path.display()
+            escape::path(path)
         ));
     }
     if dangling {
         warnings.push(format!(
             "{}: faces give texcoord or normal indices but the file has no vt or vn lines; ignored",
-            path.display()
+            escape::path(path)
         ));
     }
     Ok(BuiltObj {
         parts,
-        materials: materials.list,
+        materials,
         used_materials,
     })
 }
@@ -607,84 +741,149 @@ fn resolve(x: isize, count: usize) -> Option<usize> {
     (1..=count).contains(&abs).then_some(abs as usize)
 }
 
-/// Reads one MTL file, lossily decoded and checked; an error (with a warning) when it cannot be
-/// read or `tobj` rejects it.
-fn load_mtl(path: &Path, warnings: &mut Vec<String>) -> tobj::MTLLoadResult {
-    if !path.is_file() {
-        warnings.push(format!(
-            "{}: MTL not found (or not a file); its materials are missing",
-            path.display()
-        ));
-        return Err(tobj::LoadError::OpenFileFailed);
-    }
-    let bytes = match std::fs::read(path) {
-        Ok(b) => b,
-        Err(e) => {
-            warnings.push(format!("{}: cannot read MTL: {e}", path.display()));
-            return Err(tobj::LoadError::ReadError);
+/// Reads one MTL file (through [`crate::files`], at most [`files::MTL`]) and parses it
+/// ([`parse_mtl`]): `Ok(None)`, with a warning, when it cannot be read (a missing MTL only loses
+/// its materials); an error for a malformed or out-of-range value.
+fn load_mtl(
+    path: &Path,
+    warnings: &mut Vec<String>,
+) -> Result<Option<Vec<ObjMaterial>>, MeshError> {
+    match files::read(path, files::MTL) {
+        Ok(bytes) => parse_mtl(Cursor::new(bytes), path, warnings).map(Some),
+        Err(ReadError::Io(e)) if e.kind() == std::io::ErrorKind::NotFound => {
+            warnings.push(format!(
+                "{}: MTL not found; its materials are missing",
+                escape::path(path)
+            ));
+            Ok(None)
         }
-    };
-    let text = decode(&bytes, path, warnings);
-    parse_mtl_text(&text, path, warnings)
+        Err(e) => {
+            warnings.push(format!(
+                "{}: MTL not read: it {e}; its materials are missing",
+                escape::path(path)
+            ));
+            Ok(None)
+        }
+    }
 }
 
-/// Checks an MTL line by line, rewrites it for `tobj` (see the module documentation) and parses
-/// it; a `tobj` error is also pushed as a warning. Never panics.
-fn parse_mtl_text(text: &str, path: &Path, warnings: &mut Vec<String>) -> tobj::MTLLoadResult {
-    let mut out = String::with_capacity(text.len());
-    for (k, line) in text.lines().enumerate() {
-        let ln = k + 1;
+/// Parses an MTL file (see the module documentation for what is checked): its materials in file
+/// order. `path` only names it in messages. Never panics.
+pub fn parse_mtl(
+    reader: impl BufRead,
+    path: &Path,
+    warnings: &mut Vec<String>,
+) -> Result<Vec<ObjMaterial>, MeshError> {
+    use crate::scene::limits;
+    let mut lines = Lines::new(reader, path);
+    let mut list = Vec::new();
+    // Statements before the first `newmtl` are checked, then dropped (as tobj did).
+    let mut current: Option<ObjMaterial> = None;
+    while let Some((ln, line)) = lines.next(Some(warnings))? {
+        let line = line.as_ref();
+        let err = |message: String| MeshError::Syntax {
+            path: path.to_owned(),
+            line: ln,
+            message,
+        };
         let mut words = line.split_whitespace().take_while(|w| !w.starts_with('#'));
         let Some(keyword) = words.next() else {
             continue;
         };
-        let mut dropped = |what: &str| {
-            warnings.push(format!(
-                "{}:{ln}: {keyword} {what}; statement ignored",
-                path.display()
-            ));
+        let number = |word: &str, check: fn(f64) -> Result<(), String>| {
+            let v = f64::from_str(word)
+                .map_err(|_| err(format!("{keyword}: {} is not a number", show(word))))?;
+            check(v).map_err(|m| err(format!("{keyword}: {m}")))?;
+            Ok::<f32, MeshError>(v as f32)
         };
         match keyword {
-            "newmtl" => match rest_of(line, keyword) {
-                "" => {
-                    dropped("without a name");
-                    let _ = writeln!(out, "newmtl (unnamed, line {ln})");
-                }
-                name => _ = writeln!(out, "newmtl {name}"),
-            },
+            "newmtl" => {
+                let name = match rest_of(line, keyword) {
+                    "" => {
+                        warnings.push(format!(
+                            "{}:{ln}: newmtl without a name; named \"(unnamed, line {ln})\"",
+                            escape::path(path)
+                        ));
+                        format!("(unnamed, line {ln})")
+                    }
+                    name => name.to_owned(),
+                };
+                list.extend(current.take());
+                current = Some(ObjMaterial {
+                    name,
+                    ka: [0.0; 3],
+                    kd: [0.0; 3],
+                    ks: [0.0; 3],
+                    shininess: None,
+                    emission: None,
+                    illum: None,
+                });
+            }
             "Ka" | "Kd" | "Ks" | "Ke" => {
-                let args: Vec<&str> = words.take(3).collect();
-                let rgb: Option<Vec<f32>> = args.iter().map(|s| f32::from_str(s).ok()).collect();
-                match rgb.as_deref() {
-                    Some(&[r]) => _ = writeln!(out, "{keyword} {r} {r} {r}"),
-                    Some(&[r, g, b]) => _ = writeln!(out, "{keyword} {r} {g} {b}"),
-                    _ => dropped("needs 1 or 3 numbers (spectral and xyz forms are not read)"),
+                let args: Vec<&str> = words.collect();
+                if let Some(form @ ("spectral" | "xyz")) = args.first().copied() {
+                    warnings.push(format!(
+                        "{}:{ln}: {keyword} {form}: spectral and CIE XYZ colours are not read; statement ignored",
+                        escape::path(path)
+                    ));
+                    continue;
+                }
+                let rgb = match args[..] {
+                    [r] => [number(r, limits::colour)?; 3],
+                    [r, g, b] => [
+                        number(r, limits::colour)?,
+                        number(g, limits::colour)?,
+                        number(b, limits::colour)?,
+                    ],
+                    _ => {
+                        return Err(err(format!(
+                            "{keyword} needs 3 numbers (r g b) or 1 (for all three), not {}",
+                            args.len()
+                        )));
+                    }
+                };
+                if let Some(m) = &mut current {
+                    match keyword {
+                        "Ka" => m.ka = rgb,
+                        "Kd" => m.kd = rgb,
+                        "Ks" => m.ks = rgb,
+                        _ => m.emission = Some(rgb),
+                    }
                 }
             }
-            "Ns" | "Ni" | "d" => match words.next().map(f32::from_str) {
-                Some(Ok(x)) => _ = writeln!(out, "{keyword} {x}"),
-                _ => dropped("needs a number"),
-            },
-            "illum" => match words.next().map(u8::from_str) {
-                Some(Ok(x)) => _ = writeln!(out, "illum {x}"),
-                _ => dropped("needs a number 0 to 255"),
-            },
-            "map_Ka" | "map_Kd" | "map_Ks" | "map_Bump" | "map_bump" | "map_Ns" | "map_ns"
-            | "map_NS" | "bump" | "map_d" => match rest_of(line, keyword) {
-                "" => dropped("without a file name"),
-                name => _ = writeln!(out, "{keyword} {name}"),
-            },
+            "Ns" | "illum" => {
+                let args: Vec<&str> = words.collect();
+                let [word] = args[..] else {
+                    return Err(err(format!(
+                        "{keyword} needs one number, not {}",
+                        args.len()
+                    )));
+                };
+                if keyword == "Ns" {
+                    let n = number(word, limits::non_negative)?;
+                    if let Some(m) = &mut current {
+                        m.shininess = Some(n);
+                    }
+                } else {
+                    let illum = u8::from_str(word)
+                        .ok()
+                        .filter(|i| *i <= 10)
+                        .ok_or_else(|| {
+                            err(format!(
+                                "illum must be a whole number from 0 to 10 (got {})",
+                                show(word)
+                            ))
+                        })?;
+                    if let Some(m) = &mut current {
+                        m.illum = Some(illum);
+                    }
+                }
+            }
             _ => {}
         }
     }
-    let result = tobj::load_mtl_buf(&mut Cursor::new(out));
-    if let Err(e) = &result {
-        warnings.push(format!(
-            "{}: MTL rejected by tobj ({e}); its materials are missing",
-            path.display()
-        ));
-    }
-    result
+    list.extend(current);
+    Ok(list)
 }
 
 #[cfg(test)]
@@ -838,8 +1037,10 @@ mod tests {
         // Blue is only on the front wall, whose face is commented out.
         assert!(m.parts.iter().all(|p| p.name != "front_wall"));
         let mut w = Vec::new();
-        let mtl2 = load_mtl(&data("cornell_tobj/cornell_box2.mtl"), &mut w).ok();
-        let blue = mtl2.and_then(|(mats, _)| mats.into_iter().find(|m| m.name == "blue"));
+        let mtl2 = load_mtl(&data("cornell_tobj/cornell_box2.mtl"), &mut w)
+            .ok()
+            .flatten();
+        let blue = mtl2.and_then(|mats| mats.into_iter().find(|m| m.name == "blue"));
         assert_eq!(blue.and_then(|b| b.shininess), Some(10.0));
         assert!(w.is_empty(), "{w:?}");
         assert_eq!(material(&m, "red").illum, Some(2));
@@ -1036,7 +1237,7 @@ mod tests {
         let text = "mtllib missing.mtl\nmtllib real.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\n\
                     o first\nusemtl nowhere\nf 1 2 3\ng   second part  \nusemtl shiny\nf 3 2 1\n\
                     usemtl dull\nf 1 3 2\n";
-        let mtl = "newmtl shiny\nKd 0.5\nKs 1 1 1\nNs 64\nKe 1 2\nillum 300\n\
+        let mtl = "newmtl shiny\nKd 0.5\nKs 1 1 1\nNs 64\nKe xyz 1 2 3\nd 0.5\n\
                    newmtl dull\nKa 0.1 0.2 0.3\n";
         assert!(std::fs::write(dir.path().join("real.mtl"), mtl).is_ok());
         let m = match parse_obj_bytes(text.as_bytes(), Path::new("x.obj"), Some(dir.path())) {
@@ -1059,29 +1260,137 @@ mod tests {
         let w = m.warnings.join("\n");
         assert!(w.contains("missing.mtl: MTL not found"), "{w}");
         assert!(w.contains("material \"nowhere\" is not defined"), "{w}");
-        assert!(w.contains("real.mtl:5: Ke needs 1 or 3 numbers"), "{w}");
-        assert!(w.contains("real.mtl:6: illum needs a number"), "{w}");
-        assert_eq!(m.warnings.len(), 4, "{w}");
+        assert!(
+            w.contains("real.mtl:5: Ke xyz: spectral and CIE XYZ colours are not read"),
+            "{w}"
+        );
+        assert_eq!(m.warnings.len(), 3, "{w}");
+    }
+
+    fn mtl(text: &str) -> Result<Vec<ObjMaterial>, MeshError> {
+        parse_mtl(
+            Cursor::new(text.as_bytes()),
+            Path::new("a.mtl"),
+            &mut Vec::new(),
+        )
     }
 
     #[test]
-    fn tobj_panics_on_a_short_colour_and_our_check_does_not() {
-        // The reason for checking MTL lines before tobj sees them (tobj 4.0.5, parse_float3).
-        let raw = std::panic::catch_unwind(|| {
-            tobj::load_mtl_buf(&mut Cursor::new("newmtl a\nKd 1 2\n")).map(|_| ())
-        });
-        assert!(raw.is_err(), "tobj no longer panics here: {raw:?}");
-        let mut warnings = Vec::new();
-        let ours = parse_mtl_text(
-            "newmtl a\nKd 1 2\nKs 1\n",
-            Path::new("a.mtl"),
-            &mut warnings,
+    fn mtl_values_are_checked_as_the_scene_format_checks_them() {
+        let cases = [
+            (
+                "Kd nan 0 0",
+                "a.mtl:2: Kd: NaN is not allowed here: numbers must be finite",
+            ),
+            ("Ka nan 1 1", "a.mtl:2: Ka: NaN is not allowed"),
+            ("Ke inf 0 0", "a.mtl:2: Ke: inf is not allowed"),
+            ("Kd 1e39 0 0", "a.mtl:2: Kd: 1e39 is beyond f32"),
+            ("Kd 1e31", "a.mtl:2: Kd: 1e31 is too large"),
+            ("Kd 1e-40 0 0", "a.mtl:2: Kd: 1e-40 is too small for f32"),
+            ("Kd -1 0 0", "a.mtl:2: Kd: must not be negative (got -1)"),
+            ("Ns -5", "a.mtl:2: Ns: must not be negative (got -5)"),
+            ("Ns nan", "a.mtl:2: Ns: NaN is not allowed"),
+            ("Ns 10 20", "a.mtl:2: Ns needs one number, not 2"),
+            ("Ns", "a.mtl:2: Ns needs one number, not 0"),
+            (
+                "Kd 1 0 0 1",
+                "a.mtl:2: Kd needs 3 numbers (r g b) or 1 (for all three), not 4",
+            ),
+            (
+                "Kd 1 2",
+                "a.mtl:2: Kd needs 3 numbers (r g b) or 1 (for all three), not 2",
+            ),
+            ("Ks", "a.mtl:2: Ks needs 3 numbers"),
+            ("Kd 1 x 0", "a.mtl:2: Kd: \"x\" is not a number"),
+            (
+                "illum 300",
+                "a.mtl:2: illum must be a whole number from 0 to 10 (got \"300\")",
+            ),
+            (
+                "illum 11",
+                "a.mtl:2: illum must be a whole number from 0 to 10",
+            ),
+            (
+                "illum -1",
+                "a.mtl:2: illum must be a whole number from 0 to 10",
+            ),
+        ];
+        for (line, want) in cases {
+            match mtl(&format!("newmtl m\n{line}\n")) {
+                Ok(m) => panic!("{line:?} was accepted: {m:?}"),
+                Err(e) => assert!(e.to_string().starts_with(want), "{line:?}: {e}"),
+            }
+        }
+        // A statement before any newmtl is checked too.
+        assert!(mtl("Kd nan 0 0\nnewmtl m\n").is_err());
+        let ok = mtl(
+            "newmtl m\nKd 0.5\nKs 1 1 1 # white\nNs 0\nillum 10\nKe 0 0 0\nKd -0 1e30 1.2e-38\n",
         );
-        let ks = ours
-            .ok()
-            .and_then(|(m, _)| m.first().and_then(|m| m.specular));
-        assert_eq!(ks, Some([1.0; 3]));
-        assert_eq!(warnings.len(), 1);
+        let m = match ok {
+            Ok(mut list) => list.remove(0),
+            Err(e) => panic!("{e}"),
+        };
+        assert_eq!(m.kd, [0.0, 1e30, 1.2e-38]);
+        assert_eq!(
+            (m.ks, m.shininess, m.illum),
+            ([1.0; 3], Some(0.0), Some(10))
+        );
+        assert_eq!(m.emission, Some([0.0; 3]));
+    }
+
+    #[test]
+    fn an_mtl_named_a_thousand_times_is_read_once() {
+        let dir = match tempfile::tempdir() {
+            Ok(d) => d,
+            Err(e) => panic!("{e}"),
+        };
+        assert!(std::fs::write(dir.path().join("a.mtl"), "newmtl red\nKd 1 0 0\n").is_ok());
+        let mut text = "mtllib a.mtl\nmtllib ./a.mtl\n".repeat(500);
+        text.push_str("v 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl red\nf 1 2 3\n");
+        let reads = std::cell::Cell::new(0);
+        let loader = |p: &Path, w: &mut Vec<String>| {
+            reads.set(reads.get() + 1);
+            load_mtl(&dir.path().join(p), w)
+        };
+        let (mut warnings, mut mtl_warnings) = (Vec::new(), Vec::new());
+        let built = build_obj(
+            &mut Cursor::new(text.as_bytes()),
+            Path::new("x.obj"),
+            Some(dir.path()),
+            &mut warnings,
+            &mut mtl_warnings,
+            loader,
+        );
+        let built = match built {
+            Ok(b) => b,
+            Err(e) => panic!("{e}"),
+        };
+        assert_eq!(reads.get(), 1);
+        assert_eq!(built.materials.list.len(), 1);
+        assert_eq!(built.parts[0].material_id, Some(0));
+    }
+
+    #[test]
+    fn a_later_mtl_takes_a_name_back_when_named_again() {
+        let dir = match tempfile::tempdir() {
+            Ok(d) => d,
+            Err(e) => panic!("{e}"),
+        };
+        let write = |name: &str, kd: &str| {
+            assert!(std::fs::write(dir.path().join(name), format!("newmtl m\nKd {kd}\n")).is_ok())
+        };
+        write("a.mtl", "1 0 0");
+        write("b.mtl", "0 1 0");
+        let text = "mtllib a.mtl\nmtllib b.mtl\nmtllib a.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\n\
+                    usemtl m\nf 1 2 3\n";
+        let m = match parse_obj_bytes(text.as_bytes(), Path::new("x.obj"), Some(dir.path())) {
+            Ok(m) => m,
+            Err(e) => panic!("{e}"),
+        };
+        assert_eq!(
+            m.parts[0].material.as_ref().map(|m| m.kd),
+            Some([1.0, 0.0, 0.0])
+        );
     }
 
     const SMALL_OBJ: &str = "mtllib a.mtl\n# comment\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0 1\n\
@@ -1161,6 +1470,30 @@ mod tests {
         Ok(())
     }
 
+    /// An MTL parses, or fails with one line naming the file; every accepted value is one the
+    /// scene format accepts.
+    fn check_mtl(bytes: &[u8]) -> Result<(), TestCaseError> {
+        let mut w = Vec::new();
+        match parse_mtl(Cursor::new(bytes), Path::new("r.mtl"), &mut w) {
+            Ok(list) => {
+                for m in list {
+                    let colours = [m.ka, m.kd, m.ks, m.emission.unwrap_or_default()];
+                    for c in colours.iter().flatten() {
+                        prop_assert!(crate::scene::limits::colour(f64::from(*c)).is_ok(), "{c}");
+                    }
+                    prop_assert!(m.shininess.is_none_or(|n| n.is_finite() && n >= 0.0));
+                    prop_assert!(m.illum.is_none_or(|i| i <= 10));
+                }
+            }
+            Err(e) => {
+                let e = e.to_string();
+                prop_assert!(e.starts_with("r.mtl:") && !e.contains('\n'), "{e}");
+            }
+        }
+        prop_assert!(w.iter().all(|w| !w.contains('\n')));
+        Ok(())
+    }
+
     proptest! {
         // PROPTEST_CASES=N runs N cases instead (a long fuzzing run; see the README).
         #![proptest_config(ProptestConfig::with_cases(
@@ -1170,8 +1503,7 @@ mod tests {
         #[test]
         fn random_bytes_never_panic(bytes in prop::collection::vec(any::<u8>(), 0..400)) {
             check_ok(parse_obj_bytes(&bytes, Path::new("r.obj"), None))?;
-            let mut w = Vec::new();
-            let _ = parse_mtl_text(&String::from_utf8_lossy(&bytes), Path::new("r.mtl"), &mut w);
+            check_mtl(&bytes)?;
         }
 
         #[test]
@@ -1194,8 +1526,7 @@ mod tests {
         #[test]
         fn token_soup_never_panics(text in token_soup()) {
             check_ok(parse(&text))?;
-            let mut w = Vec::new();
-            let _ = parse_mtl_text(&text, Path::new("s.mtl"), &mut w);
+            check_mtl(text.as_bytes())?;
         }
     }
 

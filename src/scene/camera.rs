@@ -41,7 +41,9 @@ impl Default for Camera {
 impl Camera {
     /// World → view: the eye at the origin looking down −z, `up` towards +y (right-handed).
     pub fn view(&self) -> DMat4 {
-        glam::dcamera::rh::view::look_at_mat4(self.eye, self.target, self.up.normalize())
+        // `up` normalized without overflow: its length does not matter.
+        let up = super::limits::unit(self.up).unwrap_or(DVec3::Y);
+        glam::dcamera::rh::view::look_at_mat4(self.eye, self.target, up)
     }
 
     /// View → clip for Vulkan: y flipped (row 0 of the image is the top), depth reversed

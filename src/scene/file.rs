@@ -15,72 +15,109 @@ use toml::Spanned;
 
 use super::{
     Camera, ImageSettings, MeshSource, Normals, Object, Outline, Projection, Scene, SceneError,
-    Transform,
+    Transform, limits,
 };
 use crate::mesh::{NormalMode, NormalOptions};
 use crate::shading::{
     Light, LightKind, MAX_LIGHTS, Material, Preset, ShadingMethod, SpecularModel, Toon,
 };
 
-/// A finite number; TOML integers are accepted where a float is expected.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Num(f64);
+/// A number checked by `check` as it is read; TOML integers are accepted where a float is
+/// expected. The checks are [`limits`]'s, so a bad value's error carries its line and column.
+fn checked_number<'de, D: Deserializer<'de>>(
+    deserializer: D,
+    check: fn(f64) -> Result<(), String>,
+) -> Result<f64, D::Error> {
+    // The check runs inside the visitor, so that the error gets the value's own span.
+    struct NumVisitor(fn(f64) -> Result<(), String>);
+    impl NumVisitor {
+        fn checked<E: de::Error>(&self, v: f64) -> Result<f64, E> {
+            (self.0)(v).map(|()| v).map_err(E::custom)
+        }
+    }
+    impl Visitor<'_> for NumVisitor {
+        type Value = f64;
+        fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+            f.write_str("a number")
+        }
+        fn visit_f64<E: de::Error>(self, v: f64) -> Result<f64, E> {
+            self.checked(v)
+        }
+        fn visit_i64<E: de::Error>(self, v: i64) -> Result<f64, E> {
+            self.checked(v as f64)
+        }
+        fn visit_u64<E: de::Error>(self, v: u64) -> Result<f64, E> {
+            self.checked(v as f64)
+        }
+    }
+    deserializer.deserialize_any(NumVisitor(check))
+}
 
-impl<'de> Deserialize<'de> for Num {
+/// Number types, each with the check of [`limits`] it is read with.
+macro_rules! number_type {
+    ($(#[$doc:meta] $name:ident => $check:path;)*) => {$(
+        #[$doc]
+        #[derive(Clone, Copy, Debug, PartialEq)]
+        struct $name(f64);
+
+        impl<'de> Deserialize<'de> for $name {
+            fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
+                checked_number(deserializer, $check).map($name)
+            }
+        }
+    )*};
+}
+
+number_type! {
+    /// A number that f32 represents (angles, thresholds, rotations, scales).
+    Num => limits::number;
+    /// Any finite number: the components of a direction, normalized in f64 before the GPU sees it.
+    AnyNum => limits::finite;
+    /// A number ≥ 0 (attenuation, shininess, the spot exponent).
+    NonNeg => limits::non_negative;
+    /// A number > 0 (the far plane).
+    Positive => limits::positive;
+    /// A colour channel, coefficient or intensity: 0 to 1e30.
+    Colour => limits::colour;
+    /// A coordinate: within ±1e15.
+    Coord => limits::coordinate;
+    /// A length: above 0, at most 1e15 (radius, size, near plane, ortho height).
+    Length => limits::length;
+}
+
+/// An array of exactly `N` elements: too many is refused like too few.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct List<T, const N: usize>([T; N]);
+
+impl<'de, T: Deserialize<'de>, const N: usize> Deserialize<'de> for List<T, N> {
     fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        struct NumVisitor;
-        impl Visitor<'_> for NumVisitor {
-            type Value = Num;
+        struct ListVisitor<T, const N: usize>(std::marker::PhantomData<T>);
+        impl<'de, T: Deserialize<'de>, const N: usize> Visitor<'de> for ListVisitor<T, N> {
+            type Value = List<T, N>;
             fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("a number")
+                write!(f, "an array of exactly {N} elements")
             }
-            fn visit_f64<E: de::Error>(self, v: f64) -> Result<Num, E> {
-                if v.is_finite() {
-                    Ok(Num(v))
-                } else {
-                    Err(E::custom(format!(
-                        "{v} is not allowed here: numbers must be finite"
-                    )))
+            fn visit_seq<A: de::SeqAccess<'de>>(self, mut seq: A) -> Result<List<T, N>, A::Error> {
+                let mut items = Vec::with_capacity(N);
+                while items.len() < N {
+                    match seq.next_element::<T>()? {
+                        Some(item) => items.push(item),
+                        None => return Err(de::Error::invalid_length(items.len(), &self)),
+                    }
                 }
-            }
-            fn visit_i64<E: de::Error>(self, v: i64) -> Result<Num, E> {
-                Ok(Num(v as f64))
-            }
-            fn visit_u64<E: de::Error>(self, v: u64) -> Result<Num, E> {
-                Ok(Num(v as f64))
+                let mut count = N;
+                while seq.next_element::<de::IgnoredAny>()?.is_some() {
+                    count += 1;
+                }
+                if count > N {
+                    return Err(de::Error::invalid_length(count, &self));
+                }
+                <[T; N]>::try_from(items)
+                    .map(List)
+                    .map_err(|items| de::Error::invalid_length(items.len(), &self))
             }
         }
-        deserializer.deserialize_any(NumVisitor)
-    }
-}
-
-/// A number ≥ 0 (colours, coefficients, intensities, shininess).
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct NonNeg(f64);
-
-impl<'de> Deserialize<'de> for NonNeg {
-    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        let Num(v) = Num::deserialize(deserializer)?;
-        if v < 0.0 {
-            return Err(de::Error::custom(format!("must not be negative (got {v})")));
-        }
-        Ok(NonNeg(v))
-    }
-}
-
-/// A number > 0 (radius, near plane).
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct Positive(f64);
-
-impl<'de> Deserialize<'de> for Positive {
-    fn deserialize<D: Deserializer<'de>>(deserializer: D) -> Result<Self, D::Error> {
-        let Num(v) = Num::deserialize(deserializer)?;
-        if v <= 0.0 {
-            return Err(de::Error::custom(format!(
-                "must be greater than 0 (got {v})"
-            )));
-        }
-        Ok(Positive(v))
+        deserializer.deserialize_seq(ListVisitor(std::marker::PhantomData))
     }
 }
 
@@ -102,12 +139,26 @@ impl<'de, const MIN: u32> Deserialize<'de> for Count<MIN> {
     }
 }
 
-fn vec3(v: [Num; 3]) -> DVec3 {
-    DVec3::new(v[0].0, v[1].0, v[2].0)
+/// Three coordinates, or any three numbers of one kind.
+type Vec3<T> = List<T, 3>;
+
+fn vec3<T: Copy + Into<f64>>(v: Vec3<T>) -> DVec3 {
+    DVec3::new(v.0[0].into(), v.0[1].into(), v.0[2].into())
 }
 
-fn color(v: [NonNeg; 3]) -> DVec3 {
-    DVec3::new(v[0].0, v[1].0, v[2].0)
+macro_rules! into_f64 {
+    ($($name:ident),*) => {$(
+        impl From<$name> for f64 {
+            fn from(v: $name) -> f64 {
+                v.0
+            }
+        }
+    )*};
+}
+into_f64!(Num, AnyNum, NonNeg, Positive, Colour, Coord, Length);
+
+fn color(v: Vec3<Colour>) -> DVec3 {
+    vec3(v)
 }
 
 #[derive(Deserialize)]
@@ -132,21 +183,21 @@ struct SceneFile {
 struct ImageFile {
     width: Option<Count<1>>,
     height: Option<Count<1>>,
-    background: Option<[NonNeg; 3]>,
+    background: Option<Vec3<Colour>>,
     msaa: Option<Spanned<u32>>,
 }
 
 #[derive(Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 struct CameraFile {
-    eye: Option<[Num; 3]>,
-    target: Option<[Num; 3]>,
-    up: Option<[Num; 3]>,
+    eye: Option<Vec3<Coord>>,
+    target: Option<Vec3<Coord>>,
+    up: Option<Vec3<AnyNum>>,
     fov_y_deg: Option<Spanned<Num>>,
-    near: Option<Positive>,
+    near: Option<Spanned<Length>>,
     far: Option<Spanned<Positive>>,
     projection: Option<ProjectionFile>,
-    ortho_height: Option<Spanned<Positive>>,
+    ortho_height: Option<Spanned<Length>>,
 }
 
 #[derive(Deserialize, Clone, Copy)]
@@ -169,7 +220,7 @@ enum NormalsFile {
 #[derive(Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 struct AmbientFile {
-    intensity: Option<[NonNeg; 3]>,
+    intensity: Option<Vec3<Colour>>,
 }
 
 #[derive(Deserialize, Clone, Copy)]
@@ -184,10 +235,10 @@ enum LightKindFile {
 #[serde(deny_unknown_fields)]
 struct LightFile {
     kind: Spanned<LightKindFile>,
-    position: Option<Spanned<[Num; 3]>>,
-    direction: Option<Spanned<[Num; 3]>>,
-    intensity: Option<[NonNeg; 3]>,
-    attenuation: Option<Spanned<[NonNeg; 3]>>,
+    position: Option<Spanned<Vec3<Coord>>>,
+    direction: Option<Spanned<Vec3<AnyNum>>>,
+    intensity: Option<Vec3<Colour>>,
+    attenuation: Option<Spanned<Vec3<NonNeg>>>,
     cutoff_deg: Option<Spanned<Num>>,
     inner_deg: Option<Spanned<Num>>,
     exponent: Option<NonNeg>,
@@ -204,16 +255,16 @@ enum SpecularFile {
 #[serde(deny_unknown_fields)]
 struct MaterialFile {
     preset: Option<PresetFile>,
-    color: Option<[NonNeg; 3]>,
-    ka: Option<[NonNeg; 3]>,
-    kd: Option<[NonNeg; 3]>,
-    ks: Option<[NonNeg; 3]>,
-    emission: Option<[NonNeg; 3]>,
+    color: Option<Vec3<Colour>>,
+    ka: Option<Vec3<Colour>>,
+    kd: Option<Vec3<Colour>>,
+    ks: Option<Vec3<Colour>>,
+    emission: Option<Vec3<Colour>>,
     shininess: Option<NonNeg>,
     specular: Option<SpecularFile>,
-    toon_colors: Option<[[NonNeg; 3]; 2]>,
+    toon_colors: Option<List<Vec3<Colour>, 2>>,
     toon_threshold: Option<Num>,
-    highlight_color: Option<[NonNeg; 3]>,
+    highlight_color: Option<Vec3<Colour>>,
     highlight_threshold: Option<Num>,
 }
 
@@ -221,7 +272,7 @@ struct MaterialFile {
 #[serde(deny_unknown_fields)]
 struct OutlineFile {
     width_px: Option<Spanned<Num>>,
-    color: Option<[NonNeg; 3]>,
+    color: Option<Vec3<Colour>>,
 }
 
 #[derive(Deserialize, Clone, Copy)]
@@ -247,9 +298,9 @@ enum ShadingFile {
 #[derive(Deserialize, Default)]
 #[serde(deny_unknown_fields)]
 struct TransformFile {
-    translate: Option<[Num; 3]>,
-    rotate_deg: Option<[Num; 3]>,
-    scale: Option<Spanned<[Num; 3]>>,
+    translate: Option<Vec3<Coord>>,
+    rotate_deg: Option<Vec3<Num>>,
+    scale: Option<Spanned<Vec3<Num>>>,
 }
 
 #[derive(Deserialize)]
@@ -284,14 +335,14 @@ enum MeshFile {
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct CubeFile {
-    size: Option<Positive>,
+    size: Option<Length>,
 }
 
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct TorusFile {
-    major: Option<Positive>,
-    minor: Option<Positive>,
+    major: Option<Length>,
+    minor: Option<Length>,
     segments: Option<Count<3>>,
     sides: Option<Count<3>>,
 }
@@ -300,7 +351,7 @@ struct TorusFile {
 #[serde(deny_unknown_fields)]
 struct IcosphereFile {
     subdivisions: Option<Spanned<Count<0>>>,
-    radius: Option<Positive>,
+    radius: Option<Length>,
 }
 
 #[derive(Deserialize)]
@@ -308,7 +359,7 @@ struct IcosphereFile {
 struct SphereFile {
     segments: Option<Count<3>>,
     rings: Option<Count<2>>,
-    radius: Option<Positive>,
+    radius: Option<Length>,
 }
 
 /// Converts byte offsets in the text to 1-based (line, column) for error messages.
@@ -440,7 +491,7 @@ pub(super) fn parse(text: &str, file: &Path) -> Result<Scene, SceneError> {
         });
     }
 
-    Ok(Scene {
+    let scene = Scene {
         path: None,
         image,
         camera,
@@ -448,7 +499,61 @@ pub(super) fn parse(text: &str, file: &Path) -> Result<Scene, SceneError> {
         lights,
         objects,
         warnings,
-    })
+    };
+    // What involves several values (the lighting equation's bound, how far objects reach, the
+    // projection), and everything a scene built in code could get wrong: located at the key's
+    // value or table where the file has it.
+    limits::check(&scene).map_err(|e| {
+        at.error(
+            key_span(&parsed, &e.key),
+            format!("{}: {}", e.key, e.message),
+        )
+    })?;
+    Ok(scene)
+}
+
+/// Where the file gives `key` (`camera.near`, `lights[2].intensity`, `objects[0].transform`), or
+/// the closest table above it that it gives.
+fn key_span(parsed: &SceneFile, key: &str) -> Option<Range<usize>> {
+    let camera = &parsed.camera;
+    let index = |prefix: &str| -> Option<usize> {
+        key.strip_prefix(prefix)?.split(']').next()?.parse().ok()
+    };
+    match key {
+        "camera.near" => return camera.near.as_ref().map(|n| n.span()),
+        "camera.far" => return camera.far.as_ref().map(|f| f.span()),
+        "camera.fov_y_deg" => return camera.fov_y_deg.as_ref().map(|f| f.span()),
+        "camera.ortho_height" => return camera.ortho_height.as_ref().map(|h| h.span()),
+        _ => {}
+    }
+    if let Some(light) = index("lights[").and_then(|i| parsed.lights.get(i)) {
+        let field = |f: &str| key.ends_with(f);
+        return if field(".position") {
+            light.position.as_ref().map(|p| p.span())
+        } else if field(".direction") {
+            light.direction.as_ref().map(|d| d.span())
+        } else if field(".attenuation") {
+            light.attenuation.as_ref().map(|a| a.span())
+        } else {
+            None
+        }
+        .or(Some(light.kind.span()));
+    }
+    if let Some(object) = index("objects[").and_then(|i| parsed.objects.get(i)) {
+        let scale = object.transform.as_ref().and_then(|t| t.scale.as_ref());
+        if key.contains(".transform")
+            && let Some(scale) = scale
+        {
+            return Some(scale.span());
+        }
+        if key.contains(".material")
+            && let Some(name) = &object.material
+        {
+            return Some(name.span());
+        }
+        return Some(object.mesh.span());
+    }
+    None
 }
 
 fn parse_camera(file: &CameraFile, at: &Locator) -> Result<Camera, SceneError> {
@@ -461,7 +566,7 @@ fn parse_camera(file: &CameraFile, at: &Locator) -> Result<Camera, SceneError> {
             .fov_y_deg
             .as_ref()
             .map_or(defaults.fov_y_deg, |f| f.get_ref().0),
-        near: file.near.map_or(defaults.near, |n| n.0),
+        near: file.near.as_ref().map_or(defaults.near, |n| n.get_ref().0),
         far: file.far.as_ref().map_or(defaults.far, |f| f.get_ref().0),
         projection: match file.projection {
             Some(ProjectionFile::Orthographic) => Projection::Orthographic {
@@ -486,29 +591,7 @@ fn parse_camera(file: &CameraFile, at: &Locator) -> Result<Camera, SceneError> {
             "fov_y_deg must be between 0 and 180 degrees",
         ));
     }
-    if camera.far <= camera.near {
-        let span = file.far.as_ref().map(|f| f.span());
-        return Err(at.error(
-            span,
-            format!(
-                "camera: far ({}) must be greater than near ({})",
-                camera.far, camera.near
-            ),
-        ));
-    }
-    let forward = camera.target - camera.eye;
-    if forward.length() == 0.0 {
-        return Err(at.error(
-            None,
-            "camera: eye and target are the same point, so there is no view direction",
-        ));
-    }
-    if forward.normalize().cross(camera.up).length() < 1e-9 {
-        return Err(at.error(
-            None,
-            "camera: up is zero or parallel to the view direction (target − eye)",
-        ));
-    }
+    // far > near, eye ≠ target, up, near / far and the magnification: `limits::check`.
     Ok(camera)
 }
 
@@ -544,11 +627,11 @@ fn parse_light(file: &LightFile, at: &Locator) -> Result<Light, SceneError> {
     }
     match &file.direction {
         Some(d) if needs_direction => {
-            let v = vec3(*d.get_ref());
-            if v.length() == 0.0 {
+            // Normalized in f64, scaled first: a direction of length 1e300 is a direction.
+            let Some(v) = limits::unit(vec3(*d.get_ref())) else {
                 return Err(at.error(Some(d.span()), "direction must not be the zero vector"));
-            }
-            light.direction = v.normalize();
+            };
+            light.direction = v;
         }
         Some(d) => refuse(true, Some(d.span()), "direction")?,
         None if needs_direction => {
@@ -562,7 +645,7 @@ fn parse_light(file: &LightFile, at: &Locator) -> Result<Light, SceneError> {
             Some(a.span()),
             "attenuation",
         )?;
-        light.attenuation = color(*a.get_ref());
+        light.attenuation = vec3(*a.get_ref());
         if light.attenuation == DVec3::ZERO {
             return Err(at.error(Some(a.span()), "attenuation [c, l, q] must not be all zero"));
         }
@@ -746,8 +829,8 @@ fn parse_material(file: &MaterialFile) -> Material {
             Some(SpecularFile::Phong) | None => SpecularModel::Phong,
         },
         toon: Toon {
-            dark: file.toon_colors.map_or(toon.dark, |c| color(c[0])),
-            light: file.toon_colors.map_or(toon.light, |c| color(c[1])),
+            dark: file.toon_colors.map_or(toon.dark, |c| color(c.0[0])),
+            light: file.toon_colors.map_or(toon.light, |c| color(c.0[1])),
             highlight: file.highlight_color.map_or(toon.highlight, color),
             threshold: file.toon_threshold.map_or(toon.threshold, |t| t.0),
             highlight_threshold: file

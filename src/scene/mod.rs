@@ -5,7 +5,9 @@
 
 mod camera;
 mod file;
+pub mod limits;
 
+use std::collections::HashMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -16,9 +18,10 @@ pub use camera::{Camera, Projection};
 use crate::mesh::{self, Mesh, NormalOptions, ObjMaterial, ObjModel, ObjPart};
 use crate::shading::{Light, Material, ShadingMethod};
 
-/// A scene that could not be read, with the place in the file where that is known.
+/// A scene that could not be read, with the place in the file where that is known. `Display` is
+/// one line: control characters of the path and the message are escaped ([`crate::escape`]).
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
-#[error("{}{}: {message}", file.display(), location.map(|(l, c)| format!(":{l}:{c}")).unwrap_or_default())]
+#[error("{}{}: {}", crate::escape::path(file), location.map(|(l, c)| format!(":{l}:{c}")).unwrap_or_default(), crate::escape::text(message))]
 pub struct SceneError {
     pub file: PathBuf,
     /// 1-based line and column.
@@ -273,25 +276,79 @@ impl Object {
     }
 
     /// What gets drawn: the mesh's parts with the normals the object asks for, each with its
-    /// material.
+    /// material; the parts of one material merged into one (one draw each).
+    ///
+    /// An OBJ's parts are its `o`/`g` names and material runs, and an OBJ with one `o` per
+    /// triangle has as many parts as triangles: drawn one by one, each with its own buffers and
+    /// uniforms, 100 000 of them took 12 times the memory and 5 times the time of the same
+    /// triangles in one part. Normals are computed per part before the merge, so merging
+    /// changes no vertex; only the order of triangles of one material relative to another's
+    /// changes, which shows only where two coincide exactly.
     pub fn parts(&self) -> Vec<Part> {
-        self.mesh
-            .raw_parts()
-            .into_iter()
-            .map(|(mesh, obj_part)| {
-                let mesh = match self.normals {
-                    Normals::File => mesh,
-                    Normals::Face => mesh.flat_shaded().mesh,
-                    Normals::Computed(options) => mesh.with_smooth_normals(&options),
-                };
-                let material = match obj_part.and_then(|p| p.material.as_ref()) {
-                    Some(mtl) if self.file_materials => material_from_mtl(mtl),
-                    _ => self.material,
-                };
-                Part { mesh, material }
-            })
-            .collect()
+        let mut merged: Vec<Part> = Vec::new();
+        let mut by_material: HashMap<MaterialKey, usize> = HashMap::new();
+        for (mesh, obj_part) in self.mesh.raw_parts() {
+            let mesh = match self.normals {
+                Normals::File => mesh,
+                Normals::Face => mesh.flat_shaded().mesh,
+                Normals::Computed(options) => mesh.with_smooth_normals(&options),
+            };
+            let material = match obj_part.and_then(|p| p.material.as_ref()) {
+                Some(mtl) if self.file_materials => material_from_mtl(mtl),
+                _ => self.material,
+            };
+            let key = material_key(&material);
+            let fits = |into: &Part| {
+                (into.mesh.positions.len() as u64 + mesh.positions.len() as u64)
+                    < u64::from(u32::MAX)
+            };
+            match by_material.get(&key) {
+                Some(&i) if fits(&merged[i]) => {
+                    let into = &mut merged[i].mesh;
+                    let base = into.positions.len() as u32;
+                    into.positions.extend_from_slice(&mesh.positions);
+                    into.normals.extend_from_slice(&mesh.normals);
+                    into.indices.extend(mesh.indices.iter().map(|i| i + base));
+                }
+                _ => {
+                    by_material.insert(key, merged.len());
+                    merged.push(Part { mesh, material });
+                }
+            }
+        }
+        merged
     }
+}
+
+/// A material's bits, to find equal materials with a hash.
+type MaterialKey = [u64; 25];
+
+fn material_key(m: &Material) -> MaterialKey {
+    let mut key = [0u64; 25];
+    let values = [
+        m.ka,
+        m.kd,
+        m.ks,
+        m.emission,
+        m.toon.dark,
+        m.toon.light,
+        m.toon.highlight,
+    ]
+    .into_iter()
+    .flat_map(|v| v.to_array())
+    .chain([
+        m.shininess,
+        m.toon.threshold,
+        m.toon.highlight_threshold,
+        match m.specular {
+            crate::shading::SpecularModel::Phong => 0.0,
+            crate::shading::SpecularModel::Blinn => 1.0,
+        },
+    ]);
+    for (k, v) in key.iter_mut().zip(values) {
+        *k = v.to_bits();
+    }
+    key
 }
 
 /// A validated scene.
@@ -313,10 +370,13 @@ impl Scene {
     /// Reads and validates a scene file.
     pub fn load(path: impl AsRef<Path>) -> Result<Scene, SceneError> {
         let path = path.as_ref();
-        let text = std::fs::read(path).map_err(|e| SceneError {
+        let text = crate::files::read(path, crate::files::SCENE).map_err(|e| SceneError {
             file: path.to_path_buf(),
             location: None,
-            message: format!("cannot read the scene: {e}"),
+            message: match e {
+                crate::files::ReadError::Io(e) => format!("cannot read the scene: {e}"),
+                other => format!("cannot read the scene: it {other}"),
+            },
         })?;
         let text = String::from_utf8(text).map_err(|e| SceneError {
             file: path.to_path_buf(),
@@ -334,6 +394,23 @@ impl Scene {
     /// Parses and validates scene text; `file` only names it in errors.
     pub fn from_toml(text: &str, file: impl AsRef<Path>) -> Result<Scene, SceneError> {
         file::parse(text, file.as_ref())
+    }
+
+    /// Checks everything the renderer relies on, however the scene was made (a file, or code):
+    /// every number representable in f32 and within its range, and what several numbers make
+    /// together (the lighting equation's largest value, how far objects reach, the projection)
+    /// within what f32 can hold. The limits and the reasons for them: [`limits`]. A scene read by
+    /// [`Scene::load`] or [`Scene::from_toml`] has passed this already (its errors then name the
+    /// line); call it again after changing a scene (`override_with` changes the aspect).
+    pub fn validate(&self) -> Result<(), SceneError> {
+        limits::check(self).map_err(|e| SceneError {
+            file: self
+                .path
+                .clone()
+                .unwrap_or_else(|| PathBuf::from("<scene built in code>")),
+            location: None,
+            message: format!("{}: {}", e.key, e.message),
+        })
     }
 
     /// Applies the command line's overrides of the shading method and the image size.

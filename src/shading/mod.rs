@@ -267,7 +267,9 @@ impl Light {
         ViewLight {
             kind: self.kind,
             position: view.transform_point3(self.position),
-            direction: view.transform_vector3(self.direction).normalize(),
+            // Normalized without overflow (a direction built in code need not be a unit one).
+            direction: crate::scene::limits::unit(view.transform_vector3(self.direction))
+                .unwrap_or(DVec3::NEG_Z),
             intensity: self.intensity,
             attenuation: self.attenuation,
             cos_cutoff: self.cutoff_deg.to_radians().cos(),

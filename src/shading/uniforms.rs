@@ -183,6 +183,24 @@ fn mat4(m: &DMat4) -> [f32; 16] {
     m.as_mat4().to_cols_array()
 }
 
+/// The inverse transpose of `model_view`, for normals, scaled by a power of two so that its
+/// largest entry is between 2⁻³² and 2³² when it is not already. The shaders normalize what it
+/// gives, so a scale does not change a normal's direction; but a scale of 1e-25 on one axis
+/// gives entries of 1e25, whose squares overflow f32 in `length()` (the normal would become 0).
+/// A power of two is exact, and matrices of ordinary scenes are left as they are.
+pub fn normal_matrix(model_view: &DMat4) -> DMat4 {
+    let m = model_view.inverse().transpose();
+    let largest = [m.x_axis, m.y_axis, m.z_axis]
+        .iter()
+        .map(|c| c.truncate().abs().max_element())
+        .fold(0.0, f64::max);
+    if largest == 0.0 || !largest.is_finite() || (2f64.powi(-32)..=2f64.powi(32)).contains(&largest)
+    {
+        return m;
+    }
+    m * 2f64.powi(-largest.log2().round() as i32)
+}
+
 impl LightBlock {
     pub fn new(light: &ViewLight) -> Self {
         LightBlock {
@@ -237,7 +255,7 @@ impl ObjectBlock {
     pub fn new(model_view: &DMat4, clamp_vertex_shades: bool, two_sided: bool, id: usize) -> Self {
         ObjectBlock {
             model_view: mat4(model_view),
-            normal_matrix: mat4(&model_view.inverse().transpose()),
+            normal_matrix: mat4(&normal_matrix(model_view)),
             clamp_vertex_shades: clamp_vertex_shades as i32,
             two_sided: two_sided as i32,
             id: id as i32,
