@@ -173,6 +173,8 @@ pub struct Device {
     /// A submission did not finish in time: the GPU may still use what it refers to, so the
     /// objects that a command buffer can use, and the device itself, are no longer destroyed.
     hung: std::sync::atomic::AtomicBool,
+    /// The memory blocks small buffers share (`super::arena`).
+    pub(crate) arena: super::arena::Arena,
 }
 
 impl Device {
@@ -220,6 +222,7 @@ impl Device {
             info,
             instance,
             hung: std::sync::atomic::AtomicBool::new(false),
+            arena: super::arena::Arena::default(),
         }))
     }
 
@@ -286,10 +289,14 @@ impl Drop for Device {
     fn drop(&mut self) {
         if self.is_hung() {
             // Destroying a device that may be busy, or its instance, is undefined behaviour:
-            // leave both to the end of the process.
+            // leave both to the end of the process (and the memory it may still use).
             std::mem::forget(self.instance.clone());
+            std::mem::forget(self.arena.take_all());
             return;
         }
+        // Every buffer holds an Arc<Device>, so none is left: the blocks being filled are the
+        // last users of theirs.
+        drop(self.arena.take_all());
         // SAFETY: every resource holds an Arc<Device>, so none is left; wait for pending work.
         unsafe {
             let _ = self.raw.device_wait_idle();

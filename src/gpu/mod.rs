@@ -4,6 +4,7 @@
 //!
 //! This module knows nothing of scenes or TOML.
 
+mod arena;
 mod commands;
 mod device;
 mod error;

@@ -4,19 +4,28 @@ use std::sync::Arc;
 
 use ash::vk;
 
+use super::arena::{self, Block};
 use super::device::Device;
 use super::error::{GpuError, VkResultExt};
 
 /// A buffer in host-visible, host-coherent memory, mapped for its whole life.
 ///
 /// vkshade's uniforms, meshes and readbacks are small enough that one kind of buffer serves them
-/// all; on lavapipe (and on GPUs with resizable BAR) this memory is also device-local.
+/// all; on lavapipe (and on GPUs with resizable BAR) this memory is also device-local. Buffers of
+/// at most [`arena::SHARED_MAX`] bytes share blocks of memory ([`super::arena`]).
 pub struct Buffer {
     pub(crate) raw: vk::Buffer,
-    memory: vk::DeviceMemory,
+    memory: Memory,
     mapped: *mut u8,
     size: usize,
     device: Arc<Device>,
+}
+
+/// Where a buffer's memory is.
+enum Memory {
+    Own(vk::DeviceMemory),
+    /// In a shared block (which the buffer keeps alive).
+    Shared(Arc<Block>),
 }
 
 // SAFETY: the mapped pointer is only accessed through &self/&mut self methods.
@@ -39,6 +48,7 @@ impl Buffer {
         unsafe {
             let raw = d.create_buffer(&info, None).vk("vkCreateBuffer")?;
             let requirements = d.get_buffer_memory_requirements(raw);
+            // Each buffer counts as one vkAllocateMemory for VKSHADE_FAULT, shared or not.
             let memory = device
                 .memory_type(
                     requirements.memory_type_bits,
@@ -47,38 +57,51 @@ impl Buffer {
                     "a mapped buffer",
                 )
                 .and_then(|type_index| {
+                    super::fault::check("vkAllocateMemory").vk("vkAllocateMemory")?;
+                    if requirements.size <= arena::SHARED_MAX {
+                        let (block, offset) = device.arena.place(d, &requirements, type_index)?;
+                        return Ok((Memory::Shared(block), offset));
+                    }
                     let alloc = vk::MemoryAllocateInfo::default()
                         .allocation_size(requirements.size)
                         .memory_type_index(type_index);
-                    super::fault::check("vkAllocateMemory")
-                        .and_then(|()| d.allocate_memory(&alloc, None))
-                        .vk("vkAllocateMemory")
+                    let memory = d.allocate_memory(&alloc, None).vk("vkAllocateMemory")?;
+                    Ok((Memory::Own(memory), 0))
                 });
-            let memory = match memory {
+            let (memory, offset) = match memory {
                 Ok(m) => m,
                 Err(e) => {
                     d.destroy_buffer(raw, None);
                     return Err(e);
                 }
             };
-            let mapped = d
-                .bind_buffer_memory(raw, memory, 0)
-                .vk("vkBindBufferMemory")
-                .and_then(|()| {
-                    d.map_memory(memory, 0, vk::WHOLE_SIZE, vk::MemoryMapFlags::empty())
-                        .vk("vkMapMemory")
-                });
+            let mapped = match &memory {
+                Memory::Shared(block) => d
+                    .bind_buffer_memory(raw, block.memory, offset)
+                    .vk("vkBindBufferMemory")
+                    .map(|()| block.mapped.add(offset as usize)),
+                Memory::Own(own) => d
+                    .bind_buffer_memory(raw, *own, 0)
+                    .vk("vkBindBufferMemory")
+                    .and_then(|()| {
+                        d.map_memory(*own, 0, vk::WHOLE_SIZE, vk::MemoryMapFlags::empty())
+                            .vk("vkMapMemory")
+                    })
+                    .map(|p| p as *mut u8),
+            };
             match mapped {
                 Ok(mapped) => Ok(Buffer {
                     raw,
                     memory,
-                    mapped: mapped as *mut u8,
+                    mapped,
                     size,
                     device: device.clone(),
                 }),
                 Err(e) => {
                     d.destroy_buffer(raw, None);
-                    d.free_memory(memory, None);
+                    if let Memory::Own(own) = memory {
+                        d.free_memory(own, None);
+                    }
                     Err(e)
                 }
             }
@@ -121,15 +144,21 @@ impl Buffer {
 
 impl Drop for Buffer {
     fn drop(&mut self) {
+        let memory = std::mem::replace(&mut self.memory, Memory::Own(vk::DeviceMemory::null()));
         if self.device.is_hung() {
-            return; // the GPU may still use it (see `Device::mark_hung`)
+            // The GPU may still use it (see `Device::mark_hung`): leave its block too.
+            std::mem::forget(memory);
+            return;
         }
         // SAFETY: no command buffer that uses the buffer is pending (renders wait on their fence).
         unsafe {
-            self.device.raw.unmap_memory(self.memory);
             self.device.raw.destroy_buffer(self.raw, None);
-            self.device.raw.free_memory(self.memory, None);
+            if let Memory::Own(own) = memory {
+                self.device.raw.unmap_memory(own);
+                self.device.raw.free_memory(own, None);
+            }
         }
+        // A shared block goes with its last buffer.
     }
 }
 
