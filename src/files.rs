@@ -24,9 +24,11 @@ pub struct Limit {
     pub what: &'static str,
 }
 
-/// Scene files (TOML): 64 MiB, some 700 000 objects' worth of text.
+/// Scene files (TOML): 16 MiB, some 150 000 objects. The toml crate holds a whole document
+/// while it reads it (its tokens, events and tables: about 50 bytes per byte of text), so this
+/// bounds the parse at about 800 MB.
 pub const SCENE: Limit = Limit {
-    bytes: 64 << 20,
+    bytes: 16 << 20,
     what: "scene files",
 };
 /// OBJ files: 2 GiB (about 40 million triangles of text). They are read line by line, so memory
