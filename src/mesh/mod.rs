@@ -13,7 +13,9 @@ pub use normals::{
     FALLBACK_NORMAL, FlatMesh, NormalMode, NormalOptions, face_normal, face_normal_f32,
     flat_shaded, smooth_normals,
 };
-pub use obj::{MeshError, ObjMaterial, ObjModel, ObjPart, load_obj, parse_obj_bytes};
+pub use obj::{
+    MAX_LINE_BYTES, MeshError, ObjMaterial, ObjModel, ObjPart, load_obj, parse_mtl, parse_obj_bytes,
+};
 pub use primitives::{ICOSPHERE_MAX_SUBDIVISIONS, cube, icosphere, plane, torus};
 pub use sphere::uv_sphere;
 

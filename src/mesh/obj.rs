@@ -48,6 +48,11 @@ use super::normals::{NormalOptions, smooth_normals};
 /// The longest line an OBJ may have: 16 MiB (a face of about a million corners).
 pub const MAX_LINE_BYTES: usize = 16 << 20;
 
+/// The most triangles an OBJ may have (after fan triangulation): 2²⁸, about 3 GB of indices
+/// alone. A file within [`crate::files::OBJ`] can describe more (`f 1 1 1 1 …` costs two bytes a
+/// triangle); the first pass counts them before anything is kept.
+pub const MAX_OBJ_TRIANGLES: u64 = 1 << 28;
+
 /// A failure to load an OBJ. `Display` is one line that starts with the file's path (the OBJ's,
 /// or an MTL's it names), followed by `:line` where the line is known; control characters in
 /// paths are escaped.
@@ -417,6 +422,17 @@ impl PartBuilder {
         }
     }
 
+    /// Room for what the part can hold at most: `triangles` more triangles and (when that is
+    /// fewer) `positions` distinct corners. Counted by the first pass, so that the vectors are
+    /// allocated once instead of growing by doubling (which held up to three times their final
+    /// size while copying); a failed reservation only falls back to growing.
+    fn reserve(&mut self, triangles: usize, positions: usize) {
+        let corners = positions.min(triangles.saturating_mul(3));
+        let _ = self.indices.try_reserve_exact(triangles.saturating_mul(3));
+        let _ = self.positions.try_reserve_exact(corners);
+        let _ = self.vertices.try_reserve_exact(corners);
+    }
+
     fn add(&mut self, c: Corner, positions: &[[f32; 3]], normals: &[[f32; 3]]) {
         let v = c.v as usize;
         if self.first.len() <= v {
@@ -450,6 +466,15 @@ impl PartBuilder {
             self.first[c.v as usize] = NONE;
         }
         self.vertices.clear();
+        // A part reserved for the rest of the file but followed by others gives the room back.
+        for v in [&mut self.positions, &mut self.normals] {
+            if v.capacity() > v.len() + v.len() / 8 {
+                v.shrink_to_fit();
+            }
+        }
+        if self.indices.capacity() > self.indices.len() + self.indices.len() / 8 {
+            self.indices.shrink_to_fit();
+        }
         parts.push(BuiltPart {
             name: self.name.clone(),
             positions: std::mem::take(&mut self.positions),
@@ -517,17 +542,34 @@ fn build_obj<R: BufRead + Seek>(
     mtl_warnings: &mut Vec<String>,
     mut load_mtl: impl FnMut(&Path, &mut Vec<String>) -> Result<Option<Vec<ObjMaterial>>, MeshError>,
 ) -> Result<BuiltObj, MeshError> {
+    // The first pass: whether there are vt and vn lines, and how many positions, normals and
+    // triangles to make room for.
     let (mut has_vt, mut has_vn) = (false, false);
+    let (mut count_v, mut count_vn, mut count_triangles) = (0usize, 0usize, 0u64);
     {
         let mut lines = Lines::new(&mut *reader, path);
-        while let Some((_, line)) = lines.next(None)? {
-            match line.split_whitespace().next() {
+        while let Some((ln, line)) = lines.next(None)? {
+            let mut words = line.split_whitespace().take_while(|w| !w.starts_with('#'));
+            match words.next() {
+                Some("v") => count_v += 1,
                 Some("vt") => has_vt = true,
-                Some("vn") => has_vn = true,
+                Some("vn") => {
+                    has_vn = true;
+                    count_vn += 1;
+                }
+                Some("f") => {
+                    count_triangles += (words.count() as u64).saturating_sub(2);
+                    if count_triangles > MAX_OBJ_TRIANGLES {
+                        return Err(MeshError::Syntax {
+                            path: path.to_owned(),
+                            line: ln,
+                            message: format!(
+                                "the faces so far make more than {MAX_OBJ_TRIANGLES} triangles, the most vkshade loads from one OBJ"
+                            ),
+                        });
+                    }
+                }
                 _ => {}
-            }
-            if has_vt && has_vn {
-                break;
             }
         }
     }
@@ -538,6 +580,9 @@ fn build_obj<R: BufRead + Seek>(
     let mut lines = Lines::new(reader, path);
     let mut positions: Vec<[f32; 3]> = Vec::new();
     let mut normals: Vec<[f32; 3]> = Vec::new();
+    let _ = positions.try_reserve_exact(count_v);
+    let _ = normals.try_reserve_exact(count_vn);
+    let mut triangles_left = count_triangles as usize;
     let mut nvt = 0usize;
     let (mut short_faces, mut polylines, mut dangling) = (0usize, 0usize, false);
     let mut used_materials: Vec<String> = Vec::new();
@@ -662,6 +707,10 @@ fn build_obj<R: BufRead + Seek>(
                         vn: resolved[2],
                     });
                 }
+                if part.indices.is_empty() {
+                    part.reserve(triangles_left, count_v);
+                }
+                triangles_left = triangles_left.saturating_sub(face.len() - 2);
                 // Fan triangulation: (v0, vi, vi+1).
                 for i in 1..face.len() - 1 {
                     for c in [face[0], face[i], face[i + 1]] {
