@@ -1,7 +1,17 @@
-//! Property-based fuzzing of the scene parser (`cargo fuzz` needs nightly; this runs on stable
-//! and in CI): random text, TOML-shaped token soup, and random mutations of the real scenes in
-//! `scenes/`. `Scene::from_toml` must never panic, and its errors must be one line naming the
-//! file. The OBJ parser has the same kind of harness in `src/mesh/obj.rs`.
+//! Property-based fuzzing (`cargo fuzz` needs nightly; this runs on stable and in CI):
+//! - the scene parser: random text, TOML-shaped token soup, and random mutations of the real
+//!   scenes in `scenes/`. `Scene::from_toml` must never panic, its errors must be one line naming
+//!   the file, and a scene it accepts must pass `Scene::validate` with every number finite in f32;
+//! - the MTL parser (`vkshade::mesh::parse_mtl`): random bytes, MTL token soup and mutations of
+//!   the real MTL files in `tests/data/`; an accepted material holds only values the scene format
+//!   accepts, an error is one line naming the MTL file;
+//! - include resolution of students' shaders: random `#include` names (climbing out with `..`,
+//!   absolute, through a link out, a FIFO, NUL bytes, control characters) in a shader and in the
+//!   files it includes; compiling never panics or blocks, never reads the file outside the
+//!   shader's folder (its marker never shows in a message), and every message line is free of
+//!   control characters.
+//!
+//! The OBJ parser has the same kind of harness in `src/mesh/obj.rs`.
 //!
 //! CI runs few cases; `PROPTEST_CASES=20000 cargo test --release --test fuzz` is a real run.
 
@@ -10,7 +20,7 @@ mod common;
 use std::path::{Path, PathBuf};
 
 use proptest::prelude::*;
-use vkshade::scene::Scene;
+use vkshade::scene::{Scene, limits};
 
 fn cases() -> u32 {
     std::env::var("PROPTEST_CASES")
@@ -48,7 +58,11 @@ fn check(text: &str, file: &Path) -> Result<(), TestCaseError> {
             prop_assert!(scene.camera.fov_y_deg.is_finite());
             for light in &scene.lights {
                 prop_assert!(light.intensity.is_finite());
+                for c in light.intensity.to_array() {
+                    prop_assert!(limits::colour(c).is_ok(), "{c}");
+                }
             }
+            prop_assert!(scene.validate().is_ok(), "{:?}", scene.validate());
         }
         Err(e) => {
             let message = e.to_string();
@@ -110,6 +124,12 @@ fn token() -> impl Strategy<Value = &'static str> {
         "-1",
         "3",
         "1e308",
+        "1e39",
+        "1e-39",
+        "1e30",
+        "1e300",
+        "[0, 0, 0, 1]",
+        "[0, 0, \"x\", 4]",
         "-0.0",
         "nan",
         "inf",
@@ -185,4 +205,309 @@ fn every_real_scene_parses_unmutated() {
             panic!("{e}");
         }
     }
+}
+
+/// The real MTL files, with their paths.
+fn real_mtls() -> &'static [(PathBuf, Vec<u8>)] {
+    static MTLS: std::sync::OnceLock<Vec<(PathBuf, Vec<u8>)>> = std::sync::OnceLock::new();
+    MTLS.get_or_init(|| {
+        let mut out = Vec::new();
+        for entry in std::fs::read_dir(common::repo_path("tests/data")).unwrap() {
+            for file in std::fs::read_dir(entry.unwrap().path())
+                .into_iter()
+                .flatten()
+            {
+                let path = file.unwrap().path();
+                if path.extension().is_some_and(|e| e == "mtl") {
+                    let bytes = std::fs::read(&path).unwrap();
+                    out.push((path, bytes));
+                }
+            }
+        }
+        out.sort();
+        assert!(out.len() >= 5, "{} MTL files", out.len());
+        out
+    })
+}
+
+/// An MTL parses to materials whose every value the scene format accepts, or fails with one
+/// line naming the file and line; warnings are one line each.
+fn check_mtl(bytes: &[u8], file: &Path) -> Result<(), TestCaseError> {
+    let mut warnings = Vec::new();
+    match vkshade::mesh::parse_mtl(std::io::Cursor::new(bytes), file, &mut warnings) {
+        Ok(materials) => {
+            for m in materials {
+                let colours = [m.ka, m.kd, m.ks, m.emission.unwrap_or_default()];
+                for c in colours.iter().flatten() {
+                    prop_assert!(limits::colour(f64::from(*c)).is_ok(), "{}: {c}", m.name);
+                }
+                if let Some(n) = m.shininess {
+                    prop_assert!(limits::non_negative(f64::from(n)).is_ok(), "{n}");
+                }
+                prop_assert!(m.illum.is_none_or(|i| i <= 10));
+                // What the scene makes of it is valid too.
+                let material = vkshade::scene::material_from_mtl(&m);
+                prop_assert!(material.shininess >= 0.0 && material.kd.is_finite());
+            }
+        }
+        Err(e) => {
+            let e = e.to_string();
+            prop_assert!(!e.contains('\n'), "two lines: {e:?}");
+            let name = file.file_name().unwrap().to_string_lossy();
+            prop_assert!(e.contains(&format!("{name}:")), "no file and line: {e:?}");
+        }
+    }
+    for w in &warnings {
+        prop_assert!(!w.contains('\n'), "a warning of two lines: {w:?}");
+    }
+    Ok(())
+}
+
+/// Pieces of MTL files.
+fn mtl_token() -> impl Strategy<Value = &'static str> {
+    prop::sample::select(vec![
+        "newmtl",
+        "Ka",
+        "Kd",
+        "Ks",
+        "Ke",
+        "Ns",
+        "Ni",
+        "d",
+        "Tr",
+        "illum",
+        "map_Kd",
+        "spectral",
+        "xyz",
+        "#",
+        " ",
+        "\t",
+        "\n",
+        "\r\n",
+        "0",
+        "1",
+        "-1",
+        "0.5",
+        "1e30",
+        "1e31",
+        "1e39",
+        "1e-39",
+        "1.2e-38",
+        "-0",
+        "nan",
+        "NaN",
+        "inf",
+        "-inf",
+        "infinity",
+        "255",
+        "256",
+        "10",
+        "11",
+        "x",
+        "1 0 0",
+        "1 0 0 1",
+        "é",
+        "\u{feff}",
+        "\u{1b}[2J",
+        "\u{0}",
+        "\u{202e}",
+    ])
+}
+
+/// A fixed folder for the include fuzzer: the student's folder with nested files, a link and a
+/// FIFO, and beside it a file whose content must never show.
+struct IncludeTree {
+    _dir: tempfile::TempDir,
+    student: PathBuf,
+}
+
+const SECRET: &str = "SECRET_MARKER_LINE outside the shader's folder";
+
+fn include_tree() -> &'static IncludeTree {
+    static TREE: std::sync::OnceLock<IncludeTree> = std::sync::OnceLock::new();
+    TREE.get_or_init(|| {
+        let dir = tempfile::tempdir().unwrap();
+        std::fs::write(dir.path().join("secret.glsl"), format!("{SECRET}\n")).unwrap();
+        let student = dir.path().join("student");
+        std::fs::create_dir_all(student.join("sub/deeper")).unwrap();
+        std::fs::write(
+            student.join("ok.glsl"),
+            "vec3 ok_helper() { return vec3(1.0); }\n",
+        )
+        .unwrap();
+        std::fs::write(
+            student.join("sub/up.glsl"),
+            "#include \"../../secret.glsl\"\n",
+        )
+        .unwrap();
+        std::fs::write(student.join("sub/ok.glsl"), "#include \"../ok.glsl\"\n").unwrap();
+        std::fs::write(
+            student.join("sub/deeper/loop.glsl"),
+            "#include \"../../sub/deeper/loop.glsl\"\n#include \"../up.glsl\"\n",
+        )
+        .unwrap();
+        std::fs::write(student.join("junk.glsl"), "not glsl at all \u{1b}[2J\n").unwrap();
+        #[cfg(unix)]
+        {
+            std::os::unix::fs::symlink(dir.path().join("secret.glsl"), student.join("link.glsl"))
+                .unwrap();
+            std::os::unix::fs::symlink(dir.path(), student.join("parent")).unwrap();
+            let fifo = student.join("fifo.glsl");
+            let c = std::ffi::CString::new(fifo.as_os_str().as_encoded_bytes()).unwrap();
+            // SAFETY: a valid NUL-terminated path.
+            assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+        }
+        IncludeTree { _dir: dir, student }
+    })
+}
+
+/// Include names: pieces joined into paths.
+fn include_name() -> impl Strategy<Value = String> {
+    let piece = prop::sample::select(vec![
+        "..",
+        ".",
+        "",
+        "sub",
+        "deeper",
+        "ok.glsl",
+        "up.glsl",
+        "loop.glsl",
+        "junk.glsl",
+        "secret.glsl",
+        "link.glsl",
+        "fifo.glsl",
+        "parent",
+        "student",
+        "interface.glsl",
+        "lighting.glsl",
+        "/",
+        "/etc/passwd",
+        "/dev/zero",
+        "\u{0}",
+        "\u{1b}[2J",
+        "\n",
+        "é",
+        "~",
+    ]);
+    prop::collection::vec(piece, 1..6).prop_map(|p| p.join("/"))
+}
+
+/// Compiles a shader that includes each of `names`; checks what the include rules promise.
+fn check_includes(names: &[String], case: u64) -> Result<(), TestCaseError> {
+    let tree = include_tree();
+    let mut source = String::new();
+    for name in names {
+        source.push_str(&format!("#include \"{name}\"\n"));
+    }
+    source.push_str(
+        "layout(location = 0) out vec4 out_color;\nvoid main() { out_color = vec4(1.0); }\n",
+    );
+    let frag = tree.student.join(format!("fuzz{case}.frag"));
+    std::fs::write(&frag, &source).unwrap();
+    let result = vkshade::shader_compiler::compile_with(
+        &frag,
+        naga::ShaderStage::Fragment,
+        &[],
+        vkshade::user_shader::BUILTIN_SOURCES,
+    );
+    let _ = std::fs::remove_file(&frag);
+    if let Err(message) = result {
+        prop_assert!(!message.contains("SECRET_MARKER"), "leaked: {message}");
+        for line in message.lines() {
+            prop_assert!(
+                !line.chars().any(vkshade::escape::is_unsafe),
+                "a control character: {line:?}"
+            );
+        }
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(cases()))]
+
+    #[test]
+    fn mtl_random_bytes_never_panic(bytes in prop::collection::vec(any::<u8>(), 0..400)) {
+        check_mtl(&bytes, Path::new("random.mtl"))?;
+    }
+
+    #[test]
+    fn mtl_token_soup_never_panics(tokens in prop::collection::vec(mtl_token(), 0..60)) {
+        check_mtl(tokens.join(" ").as_bytes(), Path::new("soup.mtl"))?;
+    }
+
+    #[test]
+    fn mutated_real_mtls_never_panic(
+        which in any::<prop::sample::Index>(),
+        edits in prop::collection::vec((any::<prop::sample::Index>(), mtl_token(), 0..3u8), 1..6),
+    ) {
+        let mtls = real_mtls();
+        let (path, bytes) = &mtls[which.index(mtls.len())];
+        let mut bytes = bytes.clone();
+        for (at, piece, op) in edits {
+            let i = at.index(bytes.len() + 1);
+            match op {
+                0 => { bytes.splice(i..i, piece.bytes()); }
+                1 => {
+                    let end = (i + piece.len()).min(bytes.len());
+                    bytes.splice(i..end, piece.bytes());
+                }
+                _ => {
+                    let end = (i + 8).min(bytes.len());
+                    bytes.drain(i..end);
+                }
+            }
+        }
+        check_mtl(&bytes, path)?;
+    }
+
+    #[test]
+    fn includes_never_leave_the_folder_or_leak(
+        names in prop::collection::vec(include_name(), 1..4),
+        case in any::<u64>(),
+    ) {
+        check_includes(&names, case)?;
+    }
+}
+
+#[test]
+fn every_real_mtl_parses_unmutated() {
+    for (path, bytes) in real_mtls() {
+        let mut warnings = Vec::new();
+        if let Err(e) = vkshade::mesh::parse_mtl(std::io::Cursor::new(bytes), path, &mut warnings) {
+            panic!("{e}");
+        }
+    }
+}
+
+/// The include fuzzer's folder is what it means to be: the inside files compile, the secret is
+/// reachable only by leaving.
+#[test]
+fn the_include_fuzzers_folder_works() {
+    let tree = include_tree();
+    let ok = check_includes(&["sub/ok.glsl".to_string()], 1);
+    assert!(ok.is_ok());
+    let frag = tree.student.join("plain.frag");
+    std::fs::write(
+        &frag,
+        "#include \"sub/ok.glsl\"\nlayout(location = 0) out vec4 out_color;\n\
+         void main() { out_color = vec4(ok_helper(), 1.0); }\n",
+    )
+    .unwrap();
+    let compiled = vkshade::shader_compiler::compile_with(
+        &frag,
+        naga::ShaderStage::Fragment,
+        &[],
+        vkshade::user_shader::BUILTIN_SOURCES,
+    );
+    assert!(compiled.is_ok(), "{:?}", compiled.err());
+    std::fs::write(&frag, "#include \"parent/secret.glsl\"\nvoid main() {}\n").unwrap();
+    let refused =
+        vkshade::shader_compiler::compile_with(&frag, naga::ShaderStage::Fragment, &[], &[]);
+    let message = refused.err().unwrap_or_default();
+    assert!(
+        message.contains("leads out of the shader's folder"),
+        "{message}"
+    );
+    assert!(!message.contains("SECRET_MARKER"), "{message}");
 }

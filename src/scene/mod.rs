@@ -433,3 +433,87 @@ impl Scene {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn obj_object(text: &str) -> Object {
+        let model = match crate::mesh::parse_obj_bytes(text.as_bytes(), Path::new("t.obj"), None) {
+            Ok(m) => m,
+            Err(e) => panic!("{e}"),
+        };
+        Object::new(
+            "t",
+            MeshSource::Obj {
+                path: PathBuf::from("t.obj"),
+                model: Arc::new(model),
+            },
+        )
+    }
+
+    #[test]
+    fn parts_of_one_material_are_drawn_as_one() {
+        let mut text = String::new();
+        for i in 0..1000 {
+            text.push_str(&format!(
+                "v {i} 0 0\nv {i} 1 0\nv {i} 0 1\no t{i}\nf -3 -2 -1\n"
+            ));
+        }
+        let object = obj_object(&text);
+        let MeshSource::Obj { model, .. } = &object.mesh else {
+            unreachable!()
+        };
+        assert_eq!(model.parts.len(), 1000);
+        let parts = object.parts();
+        assert_eq!(parts.len(), 1);
+        let mesh = &parts[0].mesh;
+        assert_eq!(mesh.triangle_count(), 1000);
+        assert_eq!(mesh.validate(), Ok(()));
+        // The same vertices and normals, part after part.
+        let separate: Vec<Mesh> = model
+            .parts
+            .iter()
+            .map(|p| p.to_mesh(&NormalOptions::default(), true))
+            .collect();
+        let positions: Vec<[f32; 3]> = separate.iter().flat_map(|m| m.positions.clone()).collect();
+        let normals: Vec<[f32; 3]> = separate.iter().flat_map(|m| m.normals.clone()).collect();
+        assert_eq!(mesh.positions, positions);
+        assert_eq!(mesh.normals, normals);
+        assert_eq!(mesh.indices[3..6], [3, 4, 5]);
+    }
+
+    #[test]
+    fn parts_of_different_materials_stay_apart() {
+        let dir = match tempfile::tempdir() {
+            Ok(d) => d,
+            Err(e) => panic!("{e}"),
+        };
+        let mtl = "newmtl red\nKd 1 0 0\nnewmtl blue\nKd 0 0 1\n";
+        assert!(std::fs::write(dir.path().join("m.mtl"), mtl).is_ok());
+        let text = "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nusemtl red\nf 1 2 3\n\
+                    usemtl blue\nf 1 3 2\nusemtl red\nf 2 1 3\no other\nf 3 2 1\n";
+        let model = match crate::mesh::parse_obj_bytes(
+            text.as_bytes(),
+            Path::new("t.obj"),
+            Some(dir.path()),
+        ) {
+            Ok(m) => m,
+            Err(e) => panic!("{e}"),
+        };
+        assert_eq!(model.parts.len(), 4);
+        let object = Object::new(
+            "t",
+            MeshSource::Obj {
+                path: PathBuf::from("t.obj"),
+                model: Arc::new(model),
+            },
+        );
+        let parts = object.parts();
+        let kd: Vec<(f64, usize)> = parts
+            .iter()
+            .map(|p| (p.material.kd.x, p.mesh.triangle_count()))
+            .collect();
+        assert_eq!(kd, [(1.0, 3), (0.0, 1)]);
+    }
+}
