@@ -239,10 +239,10 @@ fn check_mtl(bytes: &[u8], file: &Path) -> Result<(), TestCaseError> {
             for m in materials {
                 let colours = [m.ka, m.kd, m.ks, m.emission.unwrap_or_default()];
                 for c in colours.iter().flatten() {
-                    prop_assert!(limits::colour(f64::from(*c)).is_ok(), "{}: {c}", m.name);
+                    prop_assert!(limits::colour(*c).is_ok(), "{}: {c}", m.name);
                 }
                 if let Some(n) = m.shininess {
-                    prop_assert!(limits::non_negative(f64::from(n)).is_ok(), "{n}");
+                    prop_assert!(limits::non_negative(n).is_ok(), "{n}");
                 }
                 prop_assert!(m.illum.is_none_or(|i| i <= 10));
                 // What the scene makes of it is valid too.

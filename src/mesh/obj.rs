@@ -80,15 +80,15 @@ pub enum MeshError {
 pub struct ObjMaterial {
     pub name: String,
     /// `Ka`, (0, 0, 0) when the MTL has none.
-    pub ka: [f32; 3],
+    pub ka: [f64; 3],
     /// `Kd`, (0, 0, 0) when the MTL has none.
-    pub kd: [f32; 3],
+    pub kd: [f64; 3],
     /// `Ks`, (0, 0, 0) when the MTL has none.
-    pub ks: [f32; 3],
+    pub ks: [f64; 3],
     /// `Ns`, the Phong exponent.
-    pub shininess: Option<f32>,
+    pub shininess: Option<f64>,
     /// `Ke`, the emitted colour (tobj's `Material::emissive`).
-    pub emission: Option<[f32; 3]>,
+    pub emission: Option<[f64; 3]>,
     /// `illum`, the MTL illumination model number.
     pub illum: Option<u8>,
 }
@@ -843,7 +843,7 @@ pub fn parse_mtl(
             let v = f64::from_str(word)
                 .map_err(|_| err(format!("{keyword}: {} is not a number", show(word))))?;
             check(v).map_err(|m| err(format!("{keyword}: {m}")))?;
-            Ok::<f32, MeshError>(v as f32)
+            Ok::<f64, MeshError>(v)
         };
         match keyword {
             "newmtl" => {
@@ -1528,7 +1528,7 @@ mod tests {
                 for m in list {
                     let colours = [m.ka, m.kd, m.ks, m.emission.unwrap_or_default()];
                     for c in colours.iter().flatten() {
-                        prop_assert!(crate::scene::limits::colour(f64::from(*c)).is_ok(), "{c}");
+                        prop_assert!(crate::scene::limits::colour(*c).is_ok(), "{c}");
                     }
                     prop_assert!(m.shininess.is_none_or(|n| n.is_finite() && n >= 0.0));
                     prop_assert!(m.illum.is_none_or(|i| i <= 10));

@@ -151,13 +151,13 @@ impl MeshSource {
 /// I_emit. `illum 0` is "colour only" (the surface shows Kd, unlit: I_emit = Kd, no reflection),
 /// `illum 1` has no specular term, 2 and above are the full model. Without Ns, n = 32.
 pub fn material_from_mtl(mtl: &ObjMaterial) -> Material {
-    let rgb = |c: [f32; 3]| DVec3::from_array(c.map(f64::from));
+    let rgb = DVec3::from_array;
     let mut material = Material {
         ka: rgb(mtl.ka),
         kd: rgb(mtl.kd),
         ks: rgb(mtl.ks),
         emission: mtl.emission.map_or(DVec3::ZERO, rgb),
-        shininess: mtl.shininess.map_or(32.0, f64::from).max(0.0),
+        shininess: mtl.shininess.unwrap_or(32.0),
         ..Material::default()
     };
     match mtl.illum {
