@@ -423,9 +423,10 @@ impl PartBuilder {
     }
 
     /// Room for what the part can hold at most: `triangles` more triangles and (when that is
-    /// fewer) `positions` distinct corners. Counted by the first pass, so that the vectors are
-    /// allocated once instead of growing by doubling (which held up to three times their final
-    /// size while copying); a failed reservation only falls back to growing.
+    /// fewer) `positions` distinct corners. Counted by the first pass, so that the vectors of a
+    /// file's first part (most large files have one) are allocated once instead of growing by
+    /// doubling, which held up to three times their final size while copying; a failed
+    /// reservation only falls back to growing.
     fn reserve(&mut self, triangles: usize, positions: usize) {
         let corners = positions.min(triangles.saturating_mul(3));
         let _ = self.indices.try_reserve_exact(triangles.saturating_mul(3));
@@ -583,6 +584,7 @@ fn build_obj<R: BufRead + Seek>(
     let _ = positions.try_reserve_exact(count_v);
     let _ = normals.try_reserve_exact(count_vn);
     let mut triangles_left = count_triangles as usize;
+    let mut reserved = false;
     let mut nvt = 0usize;
     let (mut short_faces, mut polylines, mut dangling) = (0usize, 0usize, false);
     let mut used_materials: Vec<String> = Vec::new();
@@ -707,8 +709,12 @@ fn build_obj<R: BufRead + Seek>(
                         vn: resolved[2],
                     });
                 }
-                if part.indices.is_empty() {
+                // The first part with faces gets room for all of them: most large files are one
+                // part. (Reserving for every part would allocate the rest of the file again and
+                // again when there are many.)
+                if !reserved {
                     part.reserve(triangles_left, count_v);
+                    reserved = true;
                 }
                 triangles_left = triangles_left.saturating_sub(face.len() - 2);
                 // Fan triangulation: (v0, vi, vi+1).
