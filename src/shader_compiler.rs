@@ -3,7 +3,8 @@
 //! One copy of this logic serves two users: `build.rs` includes this file
 //! (`#[path = "src/shader_compiler.rs"] mod shader_compiler;`) to compile vkshade's own shaders at
 //! build time, and the library exposes it as [`crate::shader_compiler`] to compile students'
-//! shaders at run time ([`crate::user_shader`]). It depends on nothing but naga and std.
+//! shaders at run time ([`crate::user_shader`]). It depends on nothing but naga, std and two small
+//! files build.rs includes too (`crate::files`, `crate::escape`: std and libc).
 //!
 //! * `#include "file.glsl"` is expanded here (naga's GLSL front end has none). Each file is
 //!   included once per stage. An include is looked for beside the including file first, then

@@ -340,7 +340,11 @@ impl<'p, R: BufRead> Lines<'p, R> {
         if self.number == 1 {
             bytes = bytes.strip_prefix("\u{feff}".as_bytes()).unwrap_or(bytes);
         }
-        let text = String::from_utf8_lossy(bytes);
+        // `from_utf8` is the fast check; the lossy decoder only for a line that needs it.
+        let text = match std::str::from_utf8(bytes) {
+            Ok(text) => Cow::Borrowed(text),
+            Err(_) => String::from_utf8_lossy(bytes),
+        };
         if let (Cow::Owned(_), false, Some(warnings)) = (&text, self.warned, warnings) {
             self.warned = true;
             warnings.push(format!(
@@ -351,6 +355,32 @@ impl<'p, R: BufRead> Lines<'p, R> {
         }
         Ok(Some((self.number, text)))
     }
+}
+
+/// How many whitespace-separated words `text` has before one that starts a comment (`#`), as
+/// `split_whitespace` counts them; ASCII text without decoding it.
+fn word_count(text: &str) -> usize {
+    if !text.is_ascii() {
+        return text
+            .split_whitespace()
+            .take_while(|w| !w.starts_with('#'))
+            .count();
+    }
+    // The ASCII white space of `char::is_whitespace`: tab to carriage return, and space.
+    let space = |b: u8| b == b' ' || (b'\t'..=b'\r').contains(&b);
+    let (mut count, mut in_word) = (0, false);
+    for &b in text.as_bytes() {
+        if space(b) {
+            in_word = false;
+        } else if !in_word {
+            if b == b'#' {
+                break;
+            }
+            in_word = true;
+            count += 1;
+        }
+    }
+    count
 }
 
 /// The rest of a line after its first word, trimmed.
@@ -550,7 +580,7 @@ fn build_obj<R: BufRead + Seek>(
     {
         let mut lines = Lines::new(&mut *reader, path);
         while let Some((ln, line)) = lines.next(None)? {
-            let mut words = line.split_whitespace().take_while(|w| !w.starts_with('#'));
+            let mut words = line.split_whitespace();
             match words.next() {
                 Some("v") => count_v += 1,
                 Some("vt") => has_vt = true,
@@ -559,7 +589,7 @@ fn build_obj<R: BufRead + Seek>(
                     count_vn += 1;
                 }
                 Some("f") => {
-                    count_triangles += (words.count() as u64).saturating_sub(2);
+                    count_triangles += (word_count(rest_of(&line, "f")) as u64).saturating_sub(2);
                     if count_triangles > MAX_OBJ_TRIANGLES {
                         return Err(MeshError::Syntax {
                             path: path.to_owned(),
@@ -1320,6 +1350,26 @@ mod tests {
             "{w}"
         );
         assert_eq!(m.warnings.len(), 3, "{w}");
+    }
+
+    #[test]
+    fn word_count_counts_as_split_whitespace_does() {
+        for text in [
+            "",
+            " 1 2 3",
+            "1\t2\x0b3\x0c4\r5",
+            "1 2 # 3 4",
+            "1 2 #3",
+            "1/2/3 4//5 -1",
+            "  \u{a0}1\u{2003}2 é 3 ",
+            "1 2\u{85}3#x 4",
+        ] {
+            let want = text
+                .split_whitespace()
+                .take_while(|w| !w.starts_with('#'))
+                .count();
+            assert_eq!(word_count(text), want, "{text:?}");
+        }
     }
 
     fn mtl(text: &str) -> Result<Vec<ObjMaterial>, MeshError> {

@@ -1,7 +1,9 @@
 //! The TOML scene format: serde types that mirror the file, and their validation into a [`Scene`].
 //!
-//! Values are checked while they are read (finite numbers, ranges), so a bad value's error carries
-//! the line and column of the value itself. Unknown keys are errors.
+//! Values are checked while they are read, with the checks of [`limits`] (f32-representable
+//! numbers, ranges, arrays of exactly their length), so a bad value's error carries the line and
+//! column of the value itself; what involves several values is checked last by
+//! [`limits::check`], located at the key's value or table. Unknown keys are errors.
 
 use std::collections::BTreeMap;
 use std::fmt;
