@@ -59,9 +59,7 @@ direction = [-1, -1, {direction}]
 intensity = [1, 1, {directional_intensity}]
 
 [materials.m]
-ka = [{ka}, 0.1, 0.1]
-kd = [{kd}, 0.5, 0.5]
-ks = [0.5, {ks}, 0.5]
+{coefficients}
 emission = [0, 0, {emission}]
 shininess = {shininess}
 {specular}
@@ -105,6 +103,11 @@ const DEFAULTS: &[(&str, &str)] = &[
     ("spot_intensity", "1"),
     ("direction", "-1"),
     ("directional_intensity", "1"),
+    // Before the three it holds by default; a preset's colour replaces them.
+    (
+        "coefficients",
+        "ka = [{ka}, 0.1, 0.1]\nkd = [{kd}, 0.5, 0.5]\nks = [0.5, {ks}, 0.5]",
+    ),
     ("ka", "0.1"),
     ("kd", "0.5"),
     ("ks", "0.5"),
@@ -147,7 +150,7 @@ fn keys() -> Vec<Key> {
         .filter(|(place, _)| {
             !matches!(
                 *place,
-                "ortho" | "specular" | "mesh" | "width" | "height" | "msaa"
+                "ortho" | "specular" | "mesh" | "width" | "height" | "msaa" | "coefficients"
             )
         })
         .map(|(place, default)| key(place, "V", default.parse().expect("a number")))
@@ -159,6 +162,11 @@ fn keys() -> Vec<Key> {
             3.0,
         ),
         key("specular", "specular = \"blinn\"\n", 0.0),
+        key(
+            "coefficients",
+            "preset = \"metal\"\ncolor = [V, 0.5, 0.3]",
+            0.8,
+        ),
         key("mesh", "{ sphere = { segments = 12, radius = V } }", 1.0),
         key("mesh", "{ cube = { size = V } }", 1.0),
         key("mesh", "{ plane = { size = V } }", 2.0),
