@@ -5,12 +5,13 @@
 //!   naga's Y flip by `src/shader_compiler.rs`, which the library shares to compile students'
 //!   shaders at run time. Errors name the original file and line:
 //!   `shaders/lighting.glsl:42:9: error: …` with the source line.
-//! * `$OUT_DIR/shaders.rs` lists the modules, and the std140 layout naga computed for every
-//!   uniform block, so that a test can check the Rust mirrors against the shaders themselves.
+//! * `$OUT_DIR/shaders.rs` lists the modules with their variant keys (`src/shading/variant.rs`),
+//!   and `$OUT_DIR/block_layouts.rs` the std140 layout naga computed for every uniform block, so
+//!   that a test can check the Rust mirrors against the shaders themselves.
 //!
 //! A broken shader fails `cargo build` with the message above and exit code 1, not a panic.
 
-use std::collections::BTreeMap;
+use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -21,11 +22,12 @@ use std::path::{Path, PathBuf};
 mod shader_compiler;
 use shader_compiler::compile;
 
-/// The variant switches, as bits: shared with the library, so the two cannot disagree.
-mod feature_bits {
+/// The variant keys and their `#define`s: shared with the library, so the two cannot disagree.
+mod variant {
     #![allow(dead_code)]
-    include!("src/shading/feature_bits.rs");
+    include!("src/shading/variant.rs");
 }
+use variant::{Effect, LightLoop, Relevance, VariantKey};
 
 /// Per-term image (AOV) variants: (module name, stage file). They are compiled with every
 /// feature on and `VKSHADE_AOV` defined.
@@ -40,7 +42,7 @@ const AOV_VARIANTS: &[(&str, &str)] = &[
 fn main() {
     // VKSHADE_SHADER_DIR lets a test run this script on a folder of broken shaders.
     println!("cargo:rerun-if-env-changed=VKSHADE_SHADER_DIR");
-    println!("cargo:rerun-if-changed=src/shading/feature_bits.rs");
+    println!("cargo:rerun-if-changed=src/shading/variant.rs");
     println!("cargo:rerun-if-changed=src/shader_compiler.rs");
     let shader_dir =
         PathBuf::from(std::env::var_os("VKSHADE_SHADER_DIR").unwrap_or_else(|| "shaders".into()));
@@ -55,34 +57,52 @@ fn main() {
     }
 }
 
-/// One module to compile: a stage file with a set of switches.
+/// One module to compile: a stage file with a variant key.
 #[derive(Clone)]
 struct Job {
     /// The name the renderer looks it up by (the stage file's, or an AOV variant's).
     name: String,
     path: PathBuf,
     stage: naga::ShaderStage,
-    /// Which switches are on (bits of `feature_bits`), the rest are off.
-    features: u32,
+    key: VariantKey,
     aov: bool,
 }
 
 impl Job {
     fn defines(&self) -> Vec<(String, String)> {
-        let mut defines: Vec<(String, String)> = feature_bits::DEFINES
-            .iter()
-            .map(|(bit, name)| {
-                (
-                    name.to_string(),
-                    u32::from(self.features & bit != 0).to_string(),
-                )
-            })
+        let mut defines: Vec<(String, String)> = self
+            .key
+            .defines()
+            .into_iter()
+            .map(|(name, value)| (name.to_string(), value))
             .collect();
         if self.aov {
             defines.push(("VKSHADE_AOV".into(), "1".into()));
         }
         defines
     }
+}
+
+/// The keys that probe which parts of a key a stage depends on: the uber shader, then the uber
+/// shader with one part changed (each effect off, an unrolled loop, one known directional light).
+fn probe_keys() -> Vec<VariantKey> {
+    let uber = VariantKey::UBER;
+    let mut keys = vec![uber];
+    for effect in Effect::ALL {
+        keys.push(VariantKey {
+            effects: Effect::ALL.into_iter().filter(|&e| e != effect).collect(),
+            ..uber
+        });
+    }
+    keys.push(VariantKey {
+        light_loop: LightLoop::One,
+        ..uber
+    });
+    keys.push(VariantKey {
+        directional_slots: 1,
+        ..uber
+    });
+    keys
 }
 
 /// Compiles `jobs` on every core; results in the order of `jobs`.
@@ -112,7 +132,6 @@ fn compile_all(jobs: &[Job]) -> Vec<Result<(Vec<u32>, naga::Module), String>> {
 }
 
 fn build_all(shader_dir: &Path, out_dir: &Path) -> Result<(), String> {
-    let started = std::time::Instant::now();
     let mut entries: Vec<PathBuf> = std::fs::read_dir(shader_dir)
         .map_err(|e| {
             format!(
@@ -129,9 +148,9 @@ fn build_all(shader_dir: &Path, out_dir: &Path) -> Result<(), String> {
     let spv_dir = out_dir.join("shaders");
     std::fs::create_dir_all(&spv_dir).map_err(|e| format!("{}: {e}", spv_dir.display()))?;
 
-    // Phase 1: every stage file with every switch on (the uber shader), and with each switch off
-    // in turn, to learn which switches change the stage at all (its "relevant" switches).
-    let all = feature_bits::ALL;
+    // Phase 1: every stage file as the uber shader, and with each part of the key changed in
+    // turn, to learn which parts change the stage at all (its "relevant" parts).
+    let probe = probe_keys();
     let mut probes = Vec::new();
     for path in &entries {
         let stage = match path.extension().and_then(|e| e.to_str()) {
@@ -145,26 +164,24 @@ fn build_all(shader_dir: &Path, out_dir: &Path) -> Result<(), String> {
             .and_then(|n| n.to_str())
             .unwrap_or_default()
             .to_string();
-        let job = Job {
-            name,
-            path: path.clone(),
-            stage,
-            features: all,
-            aov: false,
-        };
-        probes.push(job.clone());
-        for (bit, _) in feature_bits::DEFINES {
+        for &key in &probe {
             probes.push(Job {
-                features: all & !bit,
-                ..job.clone()
+                name: name.clone(),
+                path: path.clone(),
+                stage,
+                key,
+                aov: false,
             });
         }
     }
     let probe_results = compile_all(&probes);
     let mut errors: Vec<String> = Vec::new();
     let mut jobs = Vec::new();
-    let stride = 1 + feature_bits::DEFINES.len();
-    for (chunk, results) in probes.chunks(stride).zip(probe_results.chunks(stride)) {
+    let compiled = VariantKey::compiled();
+    for (chunk, results) in probes
+        .chunks(probe.len())
+        .zip(probe_results.chunks(probe.len()))
+    {
         let uber = match &results[0] {
             Ok((words, _)) => words,
             Err(message) => {
@@ -175,57 +192,39 @@ fn build_all(shader_dir: &Path, out_dir: &Path) -> Result<(), String> {
                 continue;
             }
         };
-        let mut relevant = 0;
-        for ((bit, _), result) in feature_bits::DEFINES.iter().zip(&results[1..]) {
-            if !matches!(result, Ok((words, _)) if words == uber) {
-                relevant |= bit;
-            }
-        }
-        // The light-count bits act together (with WITH_16_LIGHTS on, the other two change
-        // nothing): a stage with a light loop depends on all three.
-        if relevant & feature_bits::LIGHT_COUNT != 0 {
-            relevant |= feature_bits::LIGHT_COUNT;
-        }
-        // So do the two kind-check bits (one number, DIRECTIONAL_SLOTS).
-        if relevant & feature_bits::KIND_CHECK != 0 {
-            relevant |= feature_bits::KIND_CHECK;
-        }
-        let base = &chunk[0];
-        // Phase 2's jobs: the uber shader, every compiled combination of the relevant switches,
-        // and the AOV variant.
-        jobs.push((
-            Job {
-                features: relevant,
-                ..base.clone()
-            },
-            relevant,
-        ));
-        // A stage without the kind-check bits tests no light's kind: to `is_compiled` it is a
-        // stage that tests at run time (the bits' default, both on).
-        let unsplit = if relevant & feature_bits::KIND_CHECK == 0 {
-            feature_bits::KIND_CHECK
-        } else {
-            0
+        let changes = |i: usize| !matches!(&results[i], Ok((words, _)) if words == uber);
+        let effects = Effect::ALL
+            .into_iter()
+            .enumerate()
+            .filter(|&(i, _)| changes(1 + i))
+            .map(|(_, e)| e)
+            .collect();
+        let relevant = Relevance {
+            effects,
+            light_loop: changes(1 + Effect::ALL.len()),
+            directional_slots: changes(2 + Effect::ALL.len()),
         };
-        for bits in 0..=all {
-            if bits & !relevant == 0
-                && bits != relevant
-                && feature_bits::is_compiled(bits | unsplit)
-            {
-                jobs.push((
-                    Job {
-                        features: bits,
-                        ..base.clone()
-                    },
-                    relevant,
-                ));
-            }
+        let base = &chunk[0];
+        // Phase 2's jobs: every compiled key as this stage sees it (the uber shader among them),
+        // once each, and the AOV variant.
+        let keys: BTreeSet<u32> = compiled
+            .iter()
+            .map(|key| key.restricted_to(relevant).code())
+            .collect();
+        for code in keys {
+            jobs.push((
+                Job {
+                    key: VariantKey::from_code(code),
+                    ..base.clone()
+                },
+                relevant,
+            ));
         }
         for (aov_name, source) in AOV_VARIANTS {
             if *source == base.name {
                 let job = Job {
                     name: aov_name.to_string(),
-                    features: all,
+                    key: VariantKey::UBER,
                     aov: true,
                     ..base.clone()
                 };
@@ -252,11 +251,13 @@ fn build_all(shader_dir: &Path, out_dir: &Path) -> Result<(), String> {
         jobs.len()
     )
     .unwrap();
-    writeln!(table, "pub const SHADERS: &[CompiledShader] = &[").unwrap();
+    writeln!(table, "pub const SHADERS: &[VariantModule] = &[").unwrap();
     for ((job, relevant), result) in jobs.iter().zip(results) {
         let (words, module) = result?;
+        // A module's key as its stage sees it (the AOV variants: the uber shader's).
+        let key = job.key.restricted_to(*relevant);
         // Deflated: the modules take ~30 MB as they are, about a third of that deflated.
-        let file = format!("{}.{:03x}.spv.deflate", job.name, job.features);
+        let file = format!("{}.{:03x}.spv.deflate", job.name, key.code());
         let spv_path = spv_dir.join(&file);
         let bytes: Vec<u8> = words.iter().flat_map(|w| w.to_le_bytes()).collect();
         let deflated = miniz_oxide::deflate::compress_to_vec(&bytes, 6);
@@ -268,35 +269,36 @@ fn build_all(shader_dir: &Path, out_dir: &Path) -> Result<(), String> {
         };
         writeln!(
             table,
-            "    CompiledShader {{ name: {:?}, stage: ShaderStage::{stage_name}, features: {:#05x}, \
-             relevant: {relevant:#05x}, deflated_spirv: include_bytes!(concat!(env!(\"OUT_DIR\"), \"/shaders/{file}\")) }},",
-            job.name, job.features
+            "    VariantModule {{ shader: CompiledShader {{ name: {:?}, stage: ShaderStage::{stage_name}, \
+             deflated_spirv: include_bytes!(concat!(env!(\"OUT_DIR\"), \"/shaders/{file}\")) }}, \
+             key: {:#05x}, relevant: {:#05x} }},",
+            job.name,
+            key.code(),
+            relevant.code()
         )
         .unwrap();
         collect_block_layouts(&module, &mut layouts);
     }
     writeln!(table, "];\n").unwrap();
+    let mut blocks = String::new();
+    writeln!(blocks, "/// The std140 layout naga computed for every uniform block: (block, member path, offset, size).").unwrap();
+    writeln!(blocks, "/// Members of an array of structs are written `array[].member`, with offsets inside one element.").unwrap();
     writeln!(
-        table,
-        "/// How long build.rs took to compile the shaders, in milliseconds.\npub const BUILD_MILLISECONDS: u128 = {};\n",
-        started.elapsed().as_millis()
-    )
-    .unwrap();
-    writeln!(table, "/// The std140 layout naga computed for every uniform block: (block, member path, offset, size).").unwrap();
-    writeln!(table, "/// Members of an array of structs are written `array[].member`, with offsets inside one element.").unwrap();
-    writeln!(
-        table,
+        blocks,
         "pub const BLOCK_LAYOUTS: &[(&str, &str, u32, u32)] = &["
     )
     .unwrap();
     for (block, members) in &layouts {
         for (member, offset, size) in members {
-            writeln!(table, "    ({block:?}, {member:?}, {offset}, {size}),").unwrap();
+            writeln!(blocks, "    ({block:?}, {member:?}, {offset}, {size}),").unwrap();
         }
     }
-    writeln!(table, "];").unwrap();
-    let table_path = out_dir.join("shaders.rs");
-    std::fs::write(&table_path, table).map_err(|e| format!("{}: {e}", table_path.display()))
+    writeln!(blocks, "];").unwrap();
+    for (file, text) in [("shaders.rs", table), ("block_layouts.rs", blocks)] {
+        let path = out_dir.join(file);
+        std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+    }
+    Ok(())
 }
 
 /// Records (member path, offset, size) of every uniform block in `module`.

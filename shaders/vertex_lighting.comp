@@ -9,7 +9,7 @@
 
 layout(local_size_x = 64) in;
 
-// The mesh as the vertex shader would read it: position and normal (model space), 6 floats.
+// The mesh as the vertex shader would read it: position and normal (model space).
 layout(set = 2, binding = 0) readonly buffer Vertices {
     float vertices[];
 } mesh;
@@ -19,9 +19,13 @@ layout(set = 2, binding = 1) buffer Shaded {
     float shaded[];
 } lit;
 
-layout(push_constant) uniform Count {
+// How many vertices, and the floats of one vertex in and out (the vertex layouts of
+// src/mesh/layout.rs: PositionNormal in; Shaded, or ShadedTwoSided, out).
+layout(push_constant) uniform Pass {
     uint vertex_count;
-} count;
+    uint in_floats;
+    uint out_floats;
+} pass;
 
 vec3 read_vec3(uint at) {
     return vec3(mesh.vertices[at], mesh.vertices[at + 1u], mesh.vertices[at + 2u]);
@@ -35,18 +39,14 @@ void write_vec3(uint at, vec3 v) {
 
 void main() {
     uint i = gl_GlobalInvocationID.x;
-    if (i >= count.vertex_count) {
+    if (i >= pass.vertex_count) {
         return;
     }
-    vec3 in_position = read_vec3(6u * i);
-    vec3 in_normal = read_vec3(6u * i + 3u);
+    vec3 in_position = read_vec3(pass.in_floats * i);
+    vec3 in_normal = read_vec3(pass.in_floats * i + 3u);
     vec4 P = object.model_view * vec4(in_position, 1.0);
     vec3 N = normalize(mat3(object.normal_matrix) * in_normal); // the normal matrix may scale
-#if WITH_TWO_SIDED
-    uint stride = 9u;
-#else
-    uint stride = 6u;
-#endif
+    uint stride = pass.out_floats;
     write_vec3(stride * i, in_position);
     write_vec3(stride * i + 3u, vertex_shade(P.xyz, N));
 #if WITH_TWO_SIDED

@@ -21,7 +21,9 @@ pub enum BatchError {
     Write(#[from] ImageIoError),
     #[error("{0}: {1}")]
     Folder(PathBuf, std::io::Error),
-    /// Ctrl-C (`crate::interrupt`): the images before it were written completely.
+    #[error(transparent)]
+    Scene(#[from] crate::scene::SceneError),
+    /// Stopped by a signal (`crate::interrupt`): the images before it were written completely.
     #[error("interrupted: {written} of {total} image(s) written, each complete")]
     Interrupted { written: usize, total: usize },
 }
@@ -150,11 +152,7 @@ pub fn turntable(
     let options = RenderOptions::new(format);
     let mut frame = renderer.prepare(scene, options)?;
     let encoder = Encoder::spawn(compression);
-    let label = scene
-        .path
-        .as_ref()
-        .map_or("(scene)".to_string(), |p| p.display().to_string());
-    let text = png_text(renderer, &label);
+    let text = png_text(renderer, &scene.label());
     let extension = if format == TargetFormat::Float32 {
         "exr"
     } else {
@@ -174,7 +172,7 @@ pub fn turntable(
         }
         let camera = orbit(&scene.camera, index, frames);
         let render_started = Instant::now();
-        if !frame.set_camera(scene, &camera) {
+        if !frame.set_camera(&camera) {
             let mut moved = scene.clone();
             moved.camera = camera;
             frame = renderer.prepare(&moved, options)?;
@@ -218,26 +216,15 @@ pub fn render_all(
                 total: jobs.len(),
             });
         }
-        let format = if path
-            .extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case("exr"))
-        {
-            TargetFormat::Float32
-        } else {
-            TargetFormat::Srgb8
-        };
+        let format = TargetFormat::of_path(path).unwrap_or(TargetFormat::Srgb8);
         let render_started = Instant::now();
         let image = renderer.render(scene, format)?;
         stats.render += render_started.elapsed();
-        let label = scene
-            .path
-            .as_ref()
-            .map_or("(scene)".to_string(), |p| p.display().to_string());
         if !encoder.submit(
             image,
             Output {
                 path: path.clone(),
-                text: png_text(renderer, &label),
+                text: png_text(renderer, &scene.label()),
             },
         ) {
             break;

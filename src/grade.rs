@@ -150,14 +150,8 @@ pub fn grade(
 ) -> Result<SceneGrade, RenderError> {
     let mut forced = scene.scene.clone();
     forced.override_with(Some(stages.method), None, None);
-    let reference = RenderOptions {
-        all_effects: true,
-        ..RenderOptions::new(TargetFormat::Float32)
-    };
-    let student = RenderOptions {
-        user_stages: Some(stages),
-        ..reference
-    };
+    let reference = RenderOptions::new(TargetFormat::Float32).with_all_effects(true);
+    let student = reference.with_user_stages(Some(stages));
     let float = |frame: crate::render::Frame| match frame.color {
         crate::image::Rendered::Float(image) => image,
         crate::image::Rendered::Srgb8(_) => unreachable!("a float target reads back floats"),

@@ -1,38 +1,42 @@
-//! Ctrl-C (SIGINT) for batches: the first one sets a flag that the batch loops check between
-//! frames, so the frame being written is finished (writes are atomic: a temporary file renamed
-//! when complete) and the command exits with 130; a second one ends the process at once.
+//! Stopping a batch between frames: the command line sets [`flag`] when a Ctrl-C, SIGTERM or
+//! SIGHUP arrives (through the `signal-hook` crate), and the batch loops check it, so the image
+//! being written is finished (writes are atomic) and the command exits with 128 + the signal.
 
-use std::sync::atomic::{AtomicBool, Ordering};
-
-static REQUESTED: AtomicBool = AtomicBool::new(false);
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, OnceLock};
 
 /// The exit code of a command stopped by Ctrl-C (128 + SIGINT), as shells report it.
 pub const EXIT_CODE: u8 = 130;
 
-#[cfg(unix)]
-extern "C" fn on_sigint(_: libc::c_int) {
-    // Only async-signal-safe work here: an atomic swap, and `_exit` on the second signal.
-    if REQUESTED.swap(true, Ordering::SeqCst) {
-        // SAFETY: `_exit` is async-signal-safe.
-        unsafe { libc::_exit(i32::from(EXIT_CODE)) };
-    }
+fn flags() -> &'static (Arc<AtomicBool>, Arc<AtomicUsize>) {
+    static FLAGS: OnceLock<(Arc<AtomicBool>, Arc<AtomicUsize>)> = OnceLock::new();
+    FLAGS.get_or_init(|| {
+        (
+            Arc::new(AtomicBool::new(false)),
+            Arc::new(AtomicUsize::new(0)),
+        )
+    })
 }
 
-/// Installs the SIGINT handler (once is enough; later calls do nothing new).
-pub fn install() {
-    #[cfg(unix)]
-    // SAFETY: `on_sigint` only touches an atomic and calls `_exit`, both async-signal-safe; the
-    // `sigaction` struct is fully initialised (zeroed, then the handler and flags set).
-    unsafe {
-        let mut action: libc::sigaction = std::mem::zeroed();
-        action.sa_sigaction = on_sigint as extern "C" fn(libc::c_int) as libc::sighandler_t;
-        action.sa_flags = libc::SA_RESTART;
-        libc::sigemptyset(&mut action.sa_mask);
-        libc::sigaction(libc::SIGINT, &action, std::ptr::null_mut());
-    }
+/// Set when a stop was asked for (for a signal handler to set).
+pub fn flag() -> Arc<AtomicBool> {
+    flags().0.clone()
 }
 
-/// Whether Ctrl-C was pressed since the handler was installed.
+/// The number of the signal that asked (for a signal handler to set); 0 before any.
+pub fn signal() -> Arc<AtomicUsize> {
+    flags().1.clone()
+}
+
+/// Whether a stop was asked for.
 pub fn requested() -> bool {
-    REQUESTED.load(Ordering::SeqCst)
+    flags().0.load(Ordering::SeqCst)
+}
+
+/// The exit code for the stop: 128 + the signal's number (130 for Ctrl-C).
+pub fn exit_code() -> u8 {
+    match flags().1.load(Ordering::SeqCst) {
+        0 => EXIT_CODE,
+        n => (128 + n.min(127)) as u8,
+    }
 }

@@ -38,27 +38,38 @@
 //! For more control (8-bit targets, per-term images, a chosen device, students' shaders) use
 //! [`gpu::Device::open`] and [`render::Renderer`] directly, as [`render_scene`] does.
 
-pub mod batch;
-pub mod bench;
-pub mod gallery;
+// The layers, bottom up (README, "Architecture"): each knows only those below it.
 pub mod gpu;
-pub mod grade;
 pub mod host;
 pub mod image;
-pub mod interrupt;
 pub mod mesh;
 pub mod render;
 pub mod scene;
+#[cfg(feature = "student-shaders")]
 pub mod shader_compiler;
 pub mod shading;
-pub mod study;
 pub mod tiles;
 pub mod user_shader;
+
+// The tools of the command line (feature `cli`, on by default).
+#[cfg(feature = "cli")]
+pub mod batch;
+#[cfg(feature = "cli")]
+pub mod bench;
+#[cfg(feature = "cli")]
+pub mod gallery;
+#[cfg(feature = "cli")]
+pub mod grade;
+#[cfg(feature = "cli")]
+pub mod interrupt;
+#[cfg(feature = "study")]
+pub mod study;
 
 use std::sync::Mutex;
 
 /// Why [`render_scene`] failed.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum Error {
     #[error(transparent)]
     Gpu(#[from] gpu::GpuError),

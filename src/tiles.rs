@@ -9,49 +9,12 @@
 //! The outline pass (`shaders/outline.vert`) pushes along the screen-space derivative of the
 //! projected normal, which a tile's translation cancels out of, so outlines stitch too.
 
-use glam::{DMat4, DVec4};
-
 use crate::image::{FloatImage, Rendered, Srgb8Image};
 use crate::render::{AovImages, Frame, RenderError, RenderOptions, Renderer, TargetFormat};
-use crate::scene::{Camera, Scene};
+use crate::scene::{Region, Scene};
 
 /// The tile size used when an image exceeds the device's limit and no `--tile` was given.
 pub const DEFAULT_TILE: u32 = 4096;
-
-/// A rectangle of a `full_width` × `full_height` image, in pixels (row 0 at the top).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct Region {
-    pub x: u32,
-    pub y: u32,
-    pub width: u32,
-    pub height: u32,
-    pub full_width: u32,
-    pub full_height: u32,
-}
-
-/// The projection of a frame: `camera`'s for a `width` × `height` image, or with `region` the
-/// projection of the region's full image restricted to the region (`width` and `height` are
-/// then ignored).
-pub fn projection(camera: &Camera, width: u32, height: u32, region: Option<Region>) -> DMat4 {
-    let Some(r) = region else {
-        return camera.projection(f64::from(width) / f64::from(height));
-    };
-    let (fw, fh) = (f64::from(r.full_width), f64::from(r.full_height));
-    let (w, h) = (f64::from(r.width), f64::from(r.height));
-    // Framebuffer x of the full image: (ndc + 1) W / 2; of the tile: (ndc' + 1) w / 2 = that − x₀.
-    // So ndc' = ndc · W/w + (W − 2x₀ − w)/w, and the same in y; in clip space times w_clip.
-    let sx = fw / w;
-    let sy = fh / h;
-    let tx = (fw - 2.0 * f64::from(r.x) - w) / w;
-    let ty = (fh - 2.0 * f64::from(r.y) - h) / h;
-    let select = DMat4::from_cols(
-        DVec4::new(sx, 0.0, 0.0, 0.0),
-        DVec4::new(0.0, sy, 0.0, 0.0),
-        DVec4::new(0.0, 0.0, 1.0, 0.0),
-        DVec4::new(tx, ty, 0.0, 1.0),
-    );
-    select * camera.projection(fw / fh)
-}
 
 /// The tiles of a `width` × `height` image, `tile` × `tile` pixels at most, row by row.
 pub fn regions(width: u32, height: u32, tile: u32) -> Vec<Region> {
@@ -98,7 +61,7 @@ pub fn render(
     tile: Option<u32>,
 ) -> Result<Frame, TileError> {
     let (width, height) = (scene.image.width, scene.image.height);
-    let max = renderer.device().limits().max_image_dimension2_d;
+    let max = renderer.device().limits().max_image_dimension_2d;
     let tile = match tile {
         Some(tile) => tile.min(max),
         None if width > max || height > max => DEFAULT_TILE.min(max),
@@ -175,15 +138,7 @@ pub fn render_tiled(
             _ => unreachable!("a tile has the format of its frame"),
         }
         if let (Some(full), Some(tile)) = (&mut aovs, &part.aovs) {
-            for (full, tile) in [
-                (&mut full.position, &tile.position),
-                (&mut full.normal, &tile.normal),
-                (&mut full.emission, &tile.emission),
-                (&mut full.ambient, &tile.ambient),
-                (&mut full.diffuse, &tile.diffuse),
-                (&mut full.specular, &tile.specular),
-                (&mut full.cosines, &tile.cosines),
-            ] {
+            for (full, tile) in full.images_mut().into_iter().zip(tile.images()) {
                 paste(&mut full.pixels, width, &tile.pixels, region);
             }
         }
@@ -218,9 +173,11 @@ mod tests {
     /// (px − x₀, py − y₀).
     #[test]
     fn a_tile_projection_selects_its_rectangle() {
+        use crate::scene::Camera;
+        use glam::DVec4;
         let camera = Camera::default();
         let (fw, fh) = (300u32, 200u32);
-        let full = projection(&camera, fw, fh, None);
+        let full = camera.frame_projection(fw, fh, None);
         let region = Region {
             x: 128,
             y: 64,
@@ -229,7 +186,7 @@ mod tests {
             full_width: fw,
             full_height: fh,
         };
-        let tile = projection(&camera, 0, 0, Some(region));
+        let tile = camera.frame_projection(0, 0, Some(region));
         let p = DVec4::new(0.3, -0.2, -2.0, 1.0);
         let (a, b) = (full * p, tile * p);
         let fx = (a.x / a.w + 1.0) * f64::from(fw) / 2.0;

@@ -17,9 +17,10 @@
 use std::path::{Path, PathBuf};
 
 use crate::gpu::shaders::{CompiledShader, ShaderStage};
+#[cfg(feature = "student-shaders")]
 use crate::shader_compiler;
 use crate::shading::ShadingMethod;
-use crate::shading::feature_bits;
+use crate::shading::variant::VariantKey;
 
 /// vkshade's shader headers, embedded: what a student's `#include` finds when the file is not
 /// beside the student's shader.
@@ -72,6 +73,7 @@ pub struct UserShader {
 /// A resource variable: (set, binding), or `None` for push constants; byte size; name.
 type Resource = (Option<(u32, u32)>, u32, String);
 
+#[cfg(feature = "student-shaders")]
 impl UserShader {
     /// Compiles the GLSL stage at `path` (every `WITH_*` switch on).
     pub fn compile(path: &Path, stage: ShaderStage) -> Result<UserShader, UserShaderError> {
@@ -80,9 +82,10 @@ impl UserShader {
             ShaderStage::Fragment => naga::ShaderStage::Fragment,
             ShaderStage::Compute => naga::ShaderStage::Compute,
         };
-        let defines: Vec<(String, String)> = feature_bits::DEFINES
-            .iter()
-            .map(|(_, name)| (name.to_string(), "1".to_string()))
+        let defines: Vec<(String, String)> = VariantKey::UBER
+            .defines()
+            .into_iter()
+            .map(|(name, value)| (name.to_string(), value))
             .collect();
         let (words, module) =
             shader_compiler::compile_with(path, naga_stage, &defines, BUILTIN_SOURCES)
@@ -154,8 +157,6 @@ impl UserShader {
         let module: &'static CompiledShader = Box::leak(Box::new(CompiledShader {
             name: Box::leak(name.into_boxed_str()),
             stage,
-            features: feature_bits::ALL,
-            relevant: feature_bits::ALL,
             deflated_spirv: Box::leak(
                 miniz_oxide::deflate::compress_to_vec(&bytes, 1).into_boxed_slice(),
             ),
@@ -168,7 +169,9 @@ impl UserShader {
             resources,
         })
     }
+}
 
+impl UserShader {
     fn error(&self, message: String) -> UserShaderError {
         UserShaderError::Interface {
             file: self.file.clone(),
@@ -177,6 +180,7 @@ impl UserShader {
     }
 }
 
+#[cfg(feature = "student-shaders")]
 fn type_name(module: &naga::Module, ty: naga::Handle<naga::Type>) -> String {
     use naga::{ScalarKind, TypeInner, VectorSize};
     let scalar = |s: naga::Scalar| match (s.kind, s.width) {
@@ -207,6 +211,7 @@ fn type_name(module: &naga::Module, ty: naga::Handle<naga::Type>) -> String {
 }
 
 /// Collects the `location` slots of an entry point argument or result (a struct's members).
+#[cfg(feature = "student-shaders")]
 fn slots(
     module: &naga::Module,
     ty: naga::Handle<naga::Type>,
@@ -239,7 +244,14 @@ struct Reference {
     varyings: &'static [(u32, &'static str, &'static str)],
 }
 
-const VERTEX_INPUTS: &[(u32, &str, &str)] = &[(0, "vec3", "in_position"), (1, "vec3", "in_normal")];
+/// The vertex attributes the phong and gouraud pipelines provide (`mesh::layout`): vec3s.
+fn vertex_inputs() -> Vec<(u32, &'static str, &'static str)> {
+    crate::mesh::VertexLayout::PositionNormal
+        .attributes()
+        .iter()
+        .map(|a| (a.location, "vec3", a.name))
+        .collect()
+}
 const FRAGMENT_OUTPUT: (u32, &str, &str) = (0, "vec4", "out_color");
 /// (set, binding, block, std140 size) of the interface's uniform blocks: the sizes of the Rust
 /// mirrors, which `tests/interface.rs` checks against the shaders.
@@ -346,8 +358,9 @@ impl StageOverrides {
             if v.module.stage != ShaderStage::Vertex {
                 return Err(v.error("this is not a vertex shader".into()));
             }
+            let vertex_inputs = vertex_inputs();
             for input in &v.inputs {
-                let ok = VERTEX_INPUTS
+                let ok = vertex_inputs
                     .iter()
                     .any(|&(l, t, _)| l == input.location && (t == input.ty || input.ty == "vec4"));
                 if !ok {
@@ -356,7 +369,7 @@ impl StageOverrides {
                         input.ty,
                         input.name,
                         input.location,
-                        describe(VERTEX_INPUTS)
+                        describe(&vertex_inputs)
                     )));
                 }
             }
@@ -429,6 +442,35 @@ impl StageOverrides {
             names.push(reference.fragment);
         }
         names
+    }
+}
+
+/// The pipelines whose stages students may replace.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
+pub enum StudentPipeline {
+    /// Phong shading: fragment_lit.vert + fragment_lit.frag.
+    Phong,
+    /// Gouraud shading: vertex_lit.vert + vertex_lit.frag.
+    Gouraud,
+}
+
+impl StudentPipeline {
+    pub fn method(self) -> ShadingMethod {
+        match self {
+            StudentPipeline::Phong => ShadingMethod::Phong,
+            StudentPipeline::Gouraud => ShadingMethod::Gouraud,
+        }
+    }
+
+    /// The one rule of which pipeline a student's stages replace stages of: `chosen` when given;
+    /// else with a fragment stage the Phong pipeline, with a vertex stage alone the Gouraud one.
+    pub fn of(chosen: Option<StudentPipeline>, has_fragment: bool) -> StudentPipeline {
+        match chosen {
+            Some(pipeline) => pipeline,
+            None if has_fragment => StudentPipeline::Phong,
+            None => StudentPipeline::Gouraud,
+        }
     }
 }
 

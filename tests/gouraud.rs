@@ -223,10 +223,7 @@ fn vertex_colors_match_the_vertex_lit_pipeline_on_every_pixel() {
 fn the_compute_pass_lights_vertices_as_the_vertex_shader_does() {
     use vkshade::render::{RenderOptions, TargetFormat};
     let compute = RenderOptions::new(TargetFormat::Float32);
-    let vertex_shader = RenderOptions {
-        vertex_shader_lighting: true,
-        ..compute
-    };
+    let vertex_shader = compute.with_vertex_shader_lighting(true);
     let mut sphere = common::example_sphere(48, ShadingMethod::Gouraud, SIZE);
     let mut spot = Light::new(LightKind::Spot);
     spot.position = DVec3::new(0.0, 0.0, 3.0);

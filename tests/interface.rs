@@ -3,8 +3,8 @@
 
 use std::collections::BTreeSet;
 
-use vkshade::gpu::shaders::{BLOCK_LAYOUTS, SHADERS};
-use vkshade::shading::uniforms::mirror_layouts;
+use vkshade::render::variant::SHADERS;
+use vkshade::shading::uniforms::{BLOCK_LAYOUTS, mirror_layouts};
 
 #[test]
 fn rust_mirrors_match_the_shader_blocks() {
@@ -21,7 +21,8 @@ fn rust_mirrors_match_the_shader_blocks() {
 #[test]
 fn every_module_passes_spirv_val() {
     let dir = tempfile::tempdir().unwrap();
-    for shader in SHADERS {
+    for module in SHADERS {
+        let shader = &module.shader;
         let path = dir.path().join(format!("{}.spv", shader.name));
         std::fs::write(&path, shader.spirv()).unwrap();
         let out = std::process::Command::new("spirv-val")

@@ -380,13 +380,13 @@ fn moving_the_camera_inside_a_culled_mesh_asks_for_a_new_prepare() {
     let mut orbit = scene.camera;
     orbit.eye = DVec3::new(3.0, 0.0, 0.0);
     assert!(
-        frame.set_camera(&scene, &orbit),
+        frame.set_camera(&orbit),
         "outside the sphere: the uniforms suffice"
     );
     let mut inside = scene.camera;
     inside.eye = DVec3::new(0.0, 0.0, 0.2);
     assert!(
-        !frame.set_camera(&scene, &inside),
+        !frame.set_camera(&inside),
         "inside the culled sphere: prepare again"
     );
 }

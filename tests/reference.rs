@@ -9,7 +9,7 @@ use glam::DVec3;
 use vkshade::image::FloatImage;
 use vkshade::scene::Scene;
 use vkshade::shading::ShadingMethod;
-use vkshade::shading::analytic::AnalyticSphere;
+use vkshade::study::analytic::AnalyticSphere;
 
 /// A background no lit pixel can have, so that coverage is known exactly.
 const BACKGROUND: DVec3 = DVec3::new(5.0, 0.0, 5.0);
@@ -18,7 +18,7 @@ fn covered(p: [f32; 4]) -> bool {
     p[0] != BACKGROUND.x as f32 || p[1] != 0.0 || p[2] != BACKGROUND.z as f32
 }
 
-/// The analytic image (`shading::analytic`): per pixel centre, the exact ray–sphere hit, exact
+/// The analytic image (`study::analytic`): per pixel centre, the exact ray–sphere hit, exact
 /// normal and the f64 lighting equation; `None` where the ray misses the sphere.
 fn analytic(scene: &Scene) -> Vec<Option<DVec3>> {
     AnalyticSphere::from_scene(scene)

@@ -197,7 +197,13 @@ fn check_validates_a_scene_without_a_device() {
         stdout.starts_with("ok: 1 object(s), 2 light(s), 1 warning(s)"),
         "{stdout}"
     );
-    assert!(stdout.contains("warning: "), "{stdout}");
+    // Warnings go to stderr with every command's prefix (the verdict stays alone on stdout).
+    assert_eq!(stdout.lines().count(), 1, "{stdout}");
+    assert!(
+        text(&out.stderr).starts_with("vkshade: warning: "),
+        "{}",
+        text(&out.stderr)
+    );
     let mut command = vkshade();
     no_vulkan(&mut command);
     let out = command

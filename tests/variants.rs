@@ -6,8 +6,10 @@ mod common;
 use common::{render_float, render_float_all_effects};
 use vkshade::gpu::shaders::CompiledShader;
 use vkshade::image::FloatImage;
-use vkshade::render::{RenderOptions, TargetFormat, chosen_modules};
+use vkshade::render::variant::select;
+use vkshade::render::{RenderOptions, TargetFormat, chosen_keys, chosen_modules};
 use vkshade::scene::Scene;
+use vkshade::shading::variant::VariantKey;
 
 /// Whether a function of this name survives in the module (naga keeps the names of functions).
 fn has_function(module: &CompiledShader, name: &str) -> bool {
@@ -52,12 +54,23 @@ fn fragment_module(scene: &Scene) -> &'static CompiledShader {
     chosen_modules(scene, RenderOptions::new(TargetFormat::Float32)).unwrap()[0].1
 }
 
+/// The variant key the scene's first object gets.
+fn key_of(scene: &Scene) -> VariantKey {
+    chosen_keys(scene, RenderOptions::new(TargetFormat::Float32))[0]
+}
+
+/// The key `module` was compiled with, for an object of key `key` (as its stage sees it).
+fn module_key(module: &CompiledShader, key: VariantKey) -> VariantKey {
+    select(module.name, key).expect("a compiled module").key()
+}
+
 #[test]
 fn the_chosen_module_lacks_what_the_scene_does_not_use() {
     let matte = "kd = [0.6, 0.6, 0.6]\nks = [0.0, 0.0, 0.0]";
     let shiny = "ks = [0.5, 0.5, 0.5]";
     // One directional light, no specular, no emission: none of those functions exist.
-    let m = fragment_module(&scene(DIRECTIONAL, matte, "phong", false));
+    let s = scene(DIRECTIONAL, matte, "phong", false);
+    let m = fragment_module(&s);
     for absent in [
         "angular_attenuation",
         "radial_attenuation",
@@ -67,9 +80,9 @@ fn the_chosen_module_lacks_what_the_scene_does_not_use() {
     ] {
         assert!(
             !has_function(m, absent),
-            "{absent} in {}[{:02x}]",
+            "{absent} in {}[{:03x}]",
             m.name,
-            m.features
+            module_key(m, key_of(&s)).code()
         );
     }
     assert!(has_function(m, "diffuse_term") && has_function(m, "ambient_term"));
@@ -87,10 +100,7 @@ fn the_chosen_module_lacks_what_the_scene_does_not_use() {
     assert!(!has_function(vert, "specular_term") && has_function(vert, "diffuse_term"));
     assert!(!has_function(frag, "diffuse_term"));
     // --all-effects gets everything.
-    let all = RenderOptions {
-        all_effects: true,
-        ..RenderOptions::new(TargetFormat::Float32)
-    };
+    let all = RenderOptions::new(TargetFormat::Float32).with_all_effects(true);
     let m = chosen_modules(&scene(DIRECTIONAL, matte, "phong", false), all).unwrap()[0].1;
     for present in [
         "angular_attenuation",
@@ -128,13 +138,14 @@ fn every_variant_renders_what_the_uber_shader_renders() {
                         let (vert, frag) =
                             chosen_modules(&s, RenderOptions::new(TargetFormat::Float32)).unwrap()
                                 [0];
-                        seen.insert((vert.name, vert.features, frag.name, frag.features));
+                        let key = key_of(&s);
+                        let frag_key = module_key(frag, key).code();
+                        seen.insert((vert.name, module_key(vert, key).code(), frag.name, frag_key));
                         assert_same_image(
                             &render_float(&s),
                             &render_float_all_effects(&s),
                             &format!(
-                                "{method} [{:03x}] lights {mask:04b}, {material}{emission}, two-sided {two_sided}",
-                                frag.features
+                                "{method} [{frag_key:03x}] lights {mask:04b}, {material}{emission}, two-sided {two_sided}",
                             ),
                         );
                     }
@@ -175,7 +186,8 @@ fn every_light_loop_bound_renders_what_the_uber_shader_renders() {
                 &render_float_all_effects(&s),
                 &format!(
                     "{method}, {count} lights, {}[{:03x}]",
-                    frag.name, frag.features
+                    frag.name,
+                    module_key(frag, key_of(&s)).code()
                 ),
             );
             if let Some(previous) = &previous {
@@ -194,7 +206,6 @@ fn every_light_loop_bound_renders_what_the_uber_shader_renders() {
 /// the image is the uber shader's (which tests each kind), in every lit pipeline.
 #[test]
 fn variants_that_know_which_lights_are_directional_render_what_the_uber_shader_renders() {
-    use vkshade::shading::feature_bits::directional_slots;
     let material = "ks = [0.5, 0.4, 0.3]\nshininess = 20.0";
     let cases = [
         (vec![SPOT, DIRECTIONAL], 1),
@@ -219,13 +230,14 @@ fn variants_that_know_which_lights_are_directional_render_what_the_uber_shader_r
             } else {
                 lighting
             };
+            let key = module_key(module, key_of(&s));
             assert_eq!(
-                directional_slots(module.features),
+                usize::from(key.directional_slots),
                 *slots,
                 "{method}, {} lights: {}[{:04x}]",
                 lights.len(),
                 module.name,
-                module.features
+                key.code()
             );
             assert_same_image(
                 &render_float(&s),
@@ -234,7 +246,7 @@ fn variants_that_know_which_lights_are_directional_render_what_the_uber_shader_r
                     "{method}, {} lights, {}[{:04x}]",
                     lights.len(),
                     module.name,
-                    module.features
+                    key.code()
                 ),
             );
         }

@@ -76,7 +76,7 @@ impl CommandRecorder {
     }
 
     /// Records with `record`, submits to the graphics queue and waits (with a timeout).
-    pub fn submit_and_wait(
+    pub(crate) fn submit_and_wait(
         &mut self,
         record: impl FnOnce(&ash::Device, vk::CommandBuffer),
     ) -> Result<(), GpuError> {
@@ -247,7 +247,7 @@ impl CommandRecorder {
             (1u64 << bits) - 1
         };
         let elapsed = ticks[1].wrapping_sub(ticks[0]) & mask;
-        let period = f64::from(self.device.limits().timestamp_period);
+        let period = f64::from(self.device.limits().timestamp_period_ns);
         Some(Duration::from_secs_f64(elapsed as f64 * period * 1e-9))
     }
 }
@@ -262,7 +262,7 @@ const STATISTICS: vk::QueryPipelineStatisticFlags = vk::QueryPipelineStatisticFl
 
 /// Shader work of one submission, as the driver counts it (a driver may count fragment shader
 /// invocations per pixel group rather than per pixel; lavapipe counts every lane it runs).
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 pub struct PipelineStatistics {
     /// Vertex shader runs: one per vertex the driver shades, so a vertex shared by triangles
     /// counts once per time the driver shades it again.
@@ -278,7 +278,7 @@ pub struct PipelineStatistics {
 /// A pool of two timestamp queries, where the device times graphics work.
 fn timestamp_pool(device: &Device) -> Option<vk::QueryPool> {
     let limits = device.limits();
-    if limits.timestamp_compute_and_graphics == vk::FALSE || device.info.timestamp_bits == 0 {
+    if !limits.timestamps || device.info.timestamp_bits == 0 {
         return None;
     }
     let info = vk::QueryPoolCreateInfo::default()

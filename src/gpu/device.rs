@@ -8,7 +8,8 @@ use super::error::{GpuError, VkResultExt};
 use super::instance::{Instance, InstanceOptions};
 
 /// What `vkshade info` shows about one physical device.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, serde::Serialize)]
+#[non_exhaustive]
 pub struct DeviceInfo {
     pub name: String,
     pub kind: &'static str,
@@ -16,14 +17,66 @@ pub struct DeviceInfo {
     pub driver: String,
     /// Why vkshade cannot use it, if it cannot.
     pub unsuitable: Option<String>,
-    pub limits: vk::PhysicalDeviceLimits,
+    pub limits: Limits,
+    #[serde(skip)]
     graphics_family: Option<u32>,
     /// Valid bits of the graphics queue's timestamps (0: the queue has none).
+    #[serde(skip)]
     pub(crate) timestamp_bits: u32,
     /// Whether the device counts shader invocations (pipeline statistics queries).
+    #[serde(skip)]
     pub(crate) pipeline_statistics: bool,
+    #[serde(skip)]
     rank: u32,
+    #[serde(skip)]
     handle: vk::PhysicalDevice,
+}
+
+/// The device limits vkshade relies on (and `vkshade info` shows), in plain numbers.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[non_exhaustive]
+pub struct Limits {
+    /// The largest width or height of an image.
+    pub max_image_dimension_2d: u32,
+    pub max_push_constants_size: u32,
+    pub max_uniform_buffer_range: u32,
+    pub max_bound_descriptor_sets: u32,
+    pub max_vertex_input_attributes: u32,
+    pub max_fragment_output_attachments: u32,
+    /// The sample counts colour and depth attachments may both have.
+    pub color_sample_counts: Vec<u32>,
+    pub depth_sample_counts: Vec<u32>,
+    /// Whether every graphics and compute queue has timestamps, and their period.
+    pub timestamps: bool,
+    pub timestamp_period_ns: f32,
+}
+
+impl Limits {
+    fn of(limits: &vk::PhysicalDeviceLimits) -> Limits {
+        let counts = |flags: vk::SampleCountFlags| {
+            (0..7)
+                .map(|bit| 1u32 << bit)
+                .filter(|&n| flags.contains(vk::SampleCountFlags::from_raw(n)))
+                .collect()
+        };
+        Limits {
+            max_image_dimension_2d: limits.max_image_dimension2_d,
+            max_push_constants_size: limits.max_push_constants_size,
+            max_uniform_buffer_range: limits.max_uniform_buffer_range,
+            max_bound_descriptor_sets: limits.max_bound_descriptor_sets,
+            max_vertex_input_attributes: limits.max_vertex_input_attributes,
+            max_fragment_output_attachments: limits.max_fragment_output_attachments,
+            color_sample_counts: counts(limits.framebuffer_color_sample_counts),
+            depth_sample_counts: counts(limits.framebuffer_depth_sample_counts),
+            timestamps: limits.timestamp_compute_and_graphics == vk::TRUE,
+            timestamp_period_ns: limits.timestamp_period,
+        }
+    }
+
+    /// Whether colour and depth attachments may have `samples` samples per pixel.
+    pub fn supports_samples(&self, samples: u32) -> bool {
+        self.color_sample_counts.contains(&samples) && self.depth_sample_counts.contains(&samples)
+    }
 }
 
 fn kind_name(kind: vk::PhysicalDeviceType) -> (&'static str, u32) {
@@ -97,7 +150,7 @@ fn describe(instance: &Instance, handle: vk::PhysicalDevice) -> DeviceInfo {
         api_version: version(props.api_version),
         driver: format!("{driver_name} {driver_info}").trim().to_string(),
         unsuitable,
-        limits: props.limits,
+        limits: Limits::of(&props.limits),
         graphics_family,
         timestamp_bits,
         pipeline_statistics,
@@ -223,7 +276,7 @@ impl Device {
         }))
     }
 
-    pub fn limits(&self) -> &vk::PhysicalDeviceLimits {
+    pub fn limits(&self) -> &Limits {
         &self.info.limits
     }
 

@@ -4,6 +4,7 @@ use ash::vk;
 
 /// Something the Vulkan backend could not do.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum GpuError {
     #[error(
         "the Vulkan loader could not be loaded ({0}); install it (Debian/Ubuntu: apt-get install libvulkan1 mesa-vulkan-drivers)"
@@ -30,6 +31,9 @@ pub enum GpuError {
     Environment(String),
     #[error("shader module {0}: {1}")]
     BadSpirv(&'static str, String),
+    /// The backend was asked for something it cannot do (a programming error above it).
+    #[error("{0}")]
+    Invalid(String),
 }
 
 impl GpuError {

@@ -1,26 +1,28 @@
 //! The Vulkan backend, on raw `ash`: headless instance and device selection, validation,
-//! buffers and images, pipelines, and command submission. Every object is owned by a type whose
-//! `Drop` destroys it; resources hold an `Arc<Device>`, so the device goes last.
+//! buffers and images, pipelines, command submission, and the offscreen frame (attachments,
+//! barriers, recording, readback). Every object is owned by a type whose `Drop` destroys it;
+//! resources hold an `Arc<Device>`, so the device goes last.
 //!
-//! This module knows nothing of scenes or TOML.
+//! This module knows nothing of scenes, meshes or shading: it draws what it is given. It is the
+//! only place with `unsafe` code and raw Vulkan handles.
 
 mod commands;
 mod device;
 mod error;
 pub mod fault;
+mod frame;
 mod instance;
 mod pipeline;
 mod resources;
 pub mod shaders;
 
 pub use commands::{CommandRecorder, GPU_TIMEOUT, PipelineStatistics};
-pub use device::{Device, DeviceInfo, list_devices};
+pub use device::{Device, DeviceInfo, Limits, list_devices};
 pub use error::GpuError;
+pub use frame::{Dispatch, Draw, OffscreenTargets, TargetDesc};
 pub use instance::{Instance, InstanceOptions, ValidationLog};
 pub use pipeline::{
-    DescriptorPool, DescriptorSetLayout, Pipeline, PipelineDesc, PipelineLayout, ShaderModule,
+    Cull, DescriptorPool, DescriptorSet, DescriptorSetLayout, FrontFace, Pipeline, PipelineDesc,
+    PipelineLayout, VertexInput,
 };
-pub(crate) use resources::subresource_range;
-pub use resources::{Buffer, Image};
-
-pub use ash::vk;
+pub use resources::{Buffer, Format};

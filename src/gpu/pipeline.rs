@@ -7,6 +7,7 @@ use ash::vk;
 
 use super::device::Device;
 use super::error::{GpuError, VkResultExt};
+use super::resources::{DEPTH_FORMAT, Format};
 use super::shaders::CompiledShader;
 
 /// A `VkShaderModule`.
@@ -104,6 +105,7 @@ impl Drop for DescriptorSetLayout {
 /// shaders (0: none).
 pub struct PipelineLayout {
     pub(crate) raw: vk::PipelineLayout,
+    pub(crate) push_constant_bytes: u32,
     device: Arc<Device>,
 }
 
@@ -112,7 +114,7 @@ impl PipelineLayout {
         device: &Arc<Device>,
         sets: &[&DescriptorSetLayout],
         push_constant_bytes: u32,
-    ) -> Result<PipelineLayout, GpuError> {
+    ) -> Result<Arc<PipelineLayout>, GpuError> {
         let raw_sets: Vec<_> = sets.iter().map(|s| s.raw).collect();
         let ranges = [vk::PushConstantRange::default()
             .stage_flags(vk::ShaderStageFlags::COMPUTE)
@@ -124,10 +126,11 @@ impl PipelineLayout {
         // SAFETY: valid device and create info.
         let raw = unsafe { device.raw.create_pipeline_layout(&info, None) }
             .vk("vkCreatePipelineLayout")?;
-        Ok(PipelineLayout {
+        Ok(Arc::new(PipelineLayout {
             raw,
+            push_constant_bytes,
             device: device.clone(),
-        })
+        }))
     }
 }
 
@@ -141,29 +144,48 @@ impl Drop for PipelineLayout {
     }
 }
 
+/// Which faces a draw leaves out.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Cull {
+    None,
+    Back,
+    Front,
+}
+
+/// Which winding of a triangle on screen makes it a front face.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum FrontFace {
+    CounterClockwise,
+    Clockwise,
+}
+
+/// One vertex binding: `stride` bytes a vertex, with a vec3 of f32 at each (shader location,
+/// byte offset).
+#[derive(Clone, Debug, PartialEq, Eq, Hash)]
+pub struct VertexInput {
+    pub stride: u32,
+    pub attributes: Vec<(u32, u32)>,
+}
+
 /// What a graphics pipeline draws into and how.
 pub struct PipelineDesc<'a> {
     pub vertex: &'a CompiledShader,
     pub fragment: &'a CompiledShader,
-    pub layout: &'a PipelineLayout,
-    /// One format per colour attachment (location 0, 1, …).
-    pub color_formats: &'a [vk::Format],
-    pub depth_format: vk::Format,
-    /// The shader locations of the vertex attributes: consecutive vec3s of one interleaved
-    /// vertex, in this order (the stride is 12 bytes per attribute).
-    pub vertex_locations: &'a [u32],
-    /// Samples per pixel of the attachments.
-    pub samples: vk::SampleCountFlags,
-    /// Which faces are not drawn.
-    pub cull_mode: vk::CullModeFlags,
-    /// Which winding on screen is a front face.
-    pub front_face: vk::FrontFace,
+    pub layout: &'a Arc<PipelineLayout>,
+    /// One format per colour attachment (location 0, 1, …); depth is `D32_SFLOAT`.
+    pub color_formats: &'a [Format],
+    pub vertex_input: &'a VertexInput,
+    /// Samples per pixel of the attachments (1, or a count the device supports).
+    pub samples: u32,
+    pub cull: Cull,
+    pub front_face: FrontFace,
 }
 
-/// A graphics `VkPipeline` for dynamic rendering: triangle lists, no culling, counter-clockwise
-/// front faces, reversed-Z depth test (GREATER), no blending; viewport and scissor are dynamic.
+/// A graphics `VkPipeline` for dynamic rendering (triangle lists, reversed-Z depth test GREATER,
+/// no blending; viewport and scissor dynamic), or a compute one; with the layout it binds with.
 pub struct Pipeline {
     pub(crate) raw: vk::Pipeline,
+    pub(crate) layout: Arc<PipelineLayout>,
     device: Arc<Device>,
 }
 
@@ -183,16 +205,18 @@ impl Pipeline {
         ];
         let bindings = [vk::VertexInputBindingDescription::default()
             .binding(0)
-            .stride(12 * desc.vertex_locations.len() as u32)
+            .stride(desc.vertex_input.stride)
             .input_rate(vk::VertexInputRate::VERTEX)];
-        let attributes: Vec<_> = (0u32..)
-            .zip(desc.vertex_locations)
-            .map(|(index, &location)| {
+        let attributes: Vec<_> = desc
+            .vertex_input
+            .attributes
+            .iter()
+            .map(|&(location, offset)| {
                 vk::VertexInputAttributeDescription::default()
                     .location(location)
                     .binding(0)
                     .format(vk::Format::R32G32B32_SFLOAT)
-                    .offset(12 * index)
+                    .offset(offset)
             })
             .collect();
         let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
@@ -205,11 +229,18 @@ impl Pipeline {
             .scissor_count(1);
         let rasterization = vk::PipelineRasterizationStateCreateInfo::default()
             .polygon_mode(vk::PolygonMode::FILL)
-            .cull_mode(desc.cull_mode)
-            .front_face(desc.front_face)
+            .cull_mode(match desc.cull {
+                Cull::None => vk::CullModeFlags::NONE,
+                Cull::Back => vk::CullModeFlags::BACK,
+                Cull::Front => vk::CullModeFlags::FRONT,
+            })
+            .front_face(match desc.front_face {
+                FrontFace::CounterClockwise => vk::FrontFace::COUNTER_CLOCKWISE,
+                FrontFace::Clockwise => vk::FrontFace::CLOCKWISE,
+            })
             .line_width(1.0);
-        let multisample =
-            vk::PipelineMultisampleStateCreateInfo::default().rasterization_samples(desc.samples);
+        let multisample = vk::PipelineMultisampleStateCreateInfo::default()
+            .rasterization_samples(vk::SampleCountFlags::from_raw(desc.samples));
         let depth = vk::PipelineDepthStencilStateCreateInfo::default()
             .depth_test_enable(true)
             .depth_write_enable(true)
@@ -227,9 +258,10 @@ impl Pipeline {
             vk::PipelineColorBlendStateCreateInfo::default().attachments(&blend_attachments);
         let dynamic_states = [vk::DynamicState::VIEWPORT, vk::DynamicState::SCISSOR];
         let dynamic = vk::PipelineDynamicStateCreateInfo::default().dynamic_states(&dynamic_states);
+        let formats: Vec<vk::Format> = desc.color_formats.iter().map(|f| f.vk()).collect();
         let mut rendering = vk::PipelineRenderingCreateInfo::default()
-            .color_attachment_formats(desc.color_formats)
-            .depth_attachment_format(desc.depth_format);
+            .color_attachment_formats(&formats)
+            .depth_attachment_format(DEPTH_FORMAT);
         let info = vk::GraphicsPipelineCreateInfo::default()
             .stages(&stages)
             .vertex_input_state(&vertex_input)
@@ -248,14 +280,14 @@ impl Pipeline {
                 .raw
                 .create_graphics_pipelines(vk::PipelineCache::null(), &[info], None)
         };
-        Pipeline::from_created(device, made, "vkCreateGraphicsPipelines")
+        Pipeline::from_created(device, made, desc.layout, "vkCreateGraphicsPipelines")
     }
 
     /// A compute `VkPipeline` running `shader`'s `main`.
     pub fn new_compute(
         device: &Arc<Device>,
         shader: &CompiledShader,
-        layout: &PipelineLayout,
+        layout: &Arc<PipelineLayout>,
     ) -> Result<Pipeline, GpuError> {
         let module = ShaderModule::new(device, shader)?;
         let stage = vk::PipelineShaderStageCreateInfo::default()
@@ -271,18 +303,20 @@ impl Pipeline {
                 .raw
                 .create_compute_pipelines(vk::PipelineCache::null(), &[info], None)
         };
-        Pipeline::from_created(device, made, "vkCreateComputePipelines")
+        Pipeline::from_created(device, made, layout, "vkCreateComputePipelines")
     }
 
     /// The one pipeline a `vkCreate*Pipelines` call made, or its error.
     fn from_created(
         device: &Arc<Device>,
         made: Result<Vec<vk::Pipeline>, (Vec<vk::Pipeline>, vk::Result)>,
+        layout: &Arc<PipelineLayout>,
         call: &'static str,
     ) -> Result<Pipeline, GpuError> {
         let raw = made.map_err(|(_, result)| GpuError::Vk { call, result })?;
         Ok(Pipeline {
             raw: raw[0],
+            layout: layout.clone(),
             device: device.clone(),
         })
     }
@@ -298,10 +332,17 @@ impl Drop for Pipeline {
     }
 }
 
-/// A descriptor pool for uniform- and storage-buffer sets, and the sets allocated from it.
+/// A descriptor pool for uniform- and storage-buffer sets, shared by the sets allocated from it
+/// (each holds the pool, so that none outlives it).
 pub struct DescriptorPool {
     raw: vk::DescriptorPool,
     device: Arc<Device>,
+}
+
+/// A descriptor set: which buffers a draw's shaders see at each binding.
+pub struct DescriptorSet {
+    pub(crate) raw: vk::DescriptorSet,
+    _pool: Arc<DescriptorPool>,
 }
 
 impl DescriptorPool {
@@ -311,7 +352,7 @@ impl DescriptorPool {
         sets: u32,
         buffers: u32,
         storage: u32,
-    ) -> Result<DescriptorPool, GpuError> {
+    ) -> Result<Arc<DescriptorPool>, GpuError> {
         let sizes = [
             vk::DescriptorPoolSize::default()
                 .ty(vk::DescriptorType::UNIFORM_BUFFER)
@@ -326,36 +367,36 @@ impl DescriptorPool {
         // SAFETY: valid device and create info.
         let raw = unsafe { device.raw.create_descriptor_pool(&info, None) }
             .vk("vkCreateDescriptorPool")?;
-        Ok(DescriptorPool {
+        Ok(Arc::new(DescriptorPool {
             raw,
             device: device.clone(),
-        })
+        }))
     }
 
     /// A set of `layout` whose binding i is the whole of `buffers[i]`, uniform buffers.
     pub fn allocate(
-        &self,
+        self: &Arc<Self>,
         layout: &DescriptorSetLayout,
         buffers: &[&super::resources::Buffer],
-    ) -> Result<vk::DescriptorSet, GpuError> {
+    ) -> Result<DescriptorSet, GpuError> {
         self.allocate_of(layout, buffers, vk::DescriptorType::UNIFORM_BUFFER)
     }
 
     /// Like [`allocate`](Self::allocate), for storage buffers.
     pub fn allocate_storage(
-        &self,
+        self: &Arc<Self>,
         layout: &DescriptorSetLayout,
         buffers: &[&super::resources::Buffer],
-    ) -> Result<vk::DescriptorSet, GpuError> {
+    ) -> Result<DescriptorSet, GpuError> {
         self.allocate_of(layout, buffers, vk::DescriptorType::STORAGE_BUFFER)
     }
 
     fn allocate_of(
-        &self,
+        self: &Arc<Self>,
         layout: &DescriptorSetLayout,
         buffers: &[&super::resources::Buffer],
         kind: vk::DescriptorType,
-    ) -> Result<vk::DescriptorSet, GpuError> {
+    ) -> Result<DescriptorSet, GpuError> {
         let layouts = [layout.raw];
         let info = vk::DescriptorSetAllocateInfo::default()
             .descriptor_pool(self.raw)
@@ -385,7 +426,10 @@ impl DescriptorPool {
             .collect();
         // SAFETY: the set and buffers are valid; the set is not in use yet.
         unsafe { self.device.raw.update_descriptor_sets(&writes, &[]) };
-        Ok(set)
+        Ok(DescriptorSet {
+            raw: set,
+            _pool: self.clone(),
+        })
     }
 }
 

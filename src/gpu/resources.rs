@@ -7,6 +7,37 @@ use ash::vk;
 use super::device::Device;
 use super::error::{GpuError, VkResultExt};
 
+/// The format of a colour attachment.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Format {
+    /// `R8G8B8A8_SRGB`: the linear result is sRGB-encoded (and saturated) by the store.
+    Srgb8,
+    /// `R32G32B32A32_SFLOAT`: the linear result as computed, values above 1 kept.
+    Rgba32Float,
+}
+
+impl Format {
+    pub(crate) fn vk(self) -> vk::Format {
+        match self {
+            Format::Srgb8 => vk::Format::R8G8B8A8_SRGB,
+            Format::Rgba32Float => vk::Format::R32G32B32A32_SFLOAT,
+        }
+    }
+
+    /// Bytes per pixel.
+    pub fn bytes_per_pixel(self) -> usize {
+        match self {
+            Format::Srgb8 => 4,
+            Format::Rgba32Float => 16,
+        }
+    }
+}
+
+/// The depth attachment's format (reversed-Z, cleared to 0).
+pub(crate) const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
+/// Bytes per depth sample.
+pub const DEPTH_BYTES: usize = 4;
+
 /// A buffer in host-visible, host-coherent memory, mapped for its whole life.
 ///
 /// vkshade's uniforms, meshes and readbacks are small enough that one kind of buffer serves them
@@ -23,8 +54,45 @@ pub struct Buffer {
 unsafe impl Send for Buffer {}
 
 impl Buffer {
+    /// A uniform buffer holding `data`.
+    pub fn uniform(device: &Arc<Device>, data: &[u8]) -> Result<Buffer, GpuError> {
+        Buffer::with_data(device, data, vk::BufferUsageFlags::UNIFORM_BUFFER)
+    }
+
+    /// A mesh's vertex buffer holding `data`, which a compute pass may also read.
+    pub fn vertices(device: &Arc<Device>, data: &[u8]) -> Result<Buffer, GpuError> {
+        Buffer::with_data(
+            device,
+            data,
+            vk::BufferUsageFlags::VERTEX_BUFFER | vk::BufferUsageFlags::STORAGE_BUFFER,
+        )
+    }
+
+    /// A vertex buffer of `size` bytes that a compute pass writes before the draw reads it.
+    pub fn computed_vertices(device: &Arc<Device>, size: usize) -> Result<Buffer, GpuError> {
+        Buffer::new_mapped(
+            device,
+            size,
+            vk::BufferUsageFlags::VERTEX_BUFFER | vk::BufferUsageFlags::STORAGE_BUFFER,
+        )
+    }
+
+    /// An index buffer holding `indices`.
+    pub fn indices(device: &Arc<Device>, indices: &[u32]) -> Result<Buffer, GpuError> {
+        Buffer::with_data(
+            device,
+            bytemuck::cast_slice(indices),
+            vk::BufferUsageFlags::INDEX_BUFFER,
+        )
+    }
+
+    /// A buffer of `size` bytes that attachments are copied into for the host to read.
+    pub(crate) fn readback(device: &Arc<Device>, size: usize) -> Result<Buffer, GpuError> {
+        Buffer::new_mapped(device, size, vk::BufferUsageFlags::TRANSFER_DST)
+    }
+
     /// A mapped buffer of `size` bytes (at least 1) for `usage`.
-    pub fn new_mapped(
+    fn new_mapped(
         device: &Arc<Device>,
         size: usize,
         usage: vk::BufferUsageFlags,
@@ -86,7 +154,7 @@ impl Buffer {
     }
 
     /// A mapped buffer holding `data`.
-    pub fn with_data(
+    fn with_data(
         device: &Arc<Device>,
         data: &[u8],
         usage: vk::BufferUsageFlags,
@@ -134,19 +202,18 @@ impl Drop for Buffer {
 }
 
 /// A 2D image in device memory with one view, used as a render attachment.
-pub struct Image {
+pub(crate) struct Image {
     pub(crate) raw: vk::Image,
     pub(crate) view: vk::ImageView,
     memory: vk::DeviceMemory,
-    pub format: vk::Format,
-    pub extent: vk::Extent2D,
+    pub(crate) extent: vk::Extent2D,
     device: Arc<Device>,
 }
 
 impl Image {
     /// An attachment image of `format`, `width` × `height`, with `usage` (a depth format gets a
     /// depth view, anything else a colour view), single-sampled.
-    pub fn new_attachment(
+    pub(crate) fn new_attachment(
         device: &Arc<Device>,
         format: vk::Format,
         width: u32,
@@ -164,7 +231,7 @@ impl Image {
     }
 
     /// Like [`Image::new_attachment`], with `samples` samples per pixel.
-    pub fn new_multisampled(
+    pub(crate) fn new_multisampled(
         device: &Arc<Device>,
         format: vk::Format,
         width: u32,
@@ -237,7 +304,6 @@ impl Image {
                     raw,
                     view,
                     memory,
-                    format,
                     extent,
                     device: device.clone(),
                 }),

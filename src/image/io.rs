@@ -61,10 +61,13 @@ fn write_atomically(
 /// How hard the PNG encoder works: `Fast` is several times quicker than `Default` for files a few
 /// percent larger, `Best` is slowest and smallest.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
 pub enum PngCompression {
+    /// Several times faster than default, files a few percent larger.
     Fast,
     #[default]
     Default,
+    /// Slowest, smallest.
     Best,
 }
 

@@ -2,6 +2,7 @@
 //! as the notes define them, and OBJ/MTL loading.
 
 mod draw_order;
+pub mod layout;
 mod normals;
 mod obj;
 mod primitives;
@@ -9,6 +10,7 @@ mod sphere;
 
 use std::collections::HashMap;
 
+pub use layout::VertexLayout;
 pub use normals::{
     FALLBACK_NORMAL, FlatMesh, NormalMode, NormalOptions, face_normal, face_normal_f32,
     flat_shaded, smooth_normals,
@@ -47,13 +49,14 @@ impl Mesh {
         self.indices.len() / 3
     }
 
-    /// Interleaved vertex data as the pipelines read it: position (location 0), normal (location 1).
-    pub fn interleaved(&self) -> Vec<[f32; 6]> {
-        self.positions
-            .iter()
-            .zip(&self.normals)
-            .map(|(p, n)| [p[0], p[1], p[2], n[0], n[1], n[2]])
-            .collect()
+    /// The vertex buffer of a draw that reads positions and normals, in `layout`
+    /// ([`VertexLayout::PositionNormal`], or [`VertexLayout::Outline`] whose normal is the
+    /// smoothed one).
+    pub fn interleaved(&self, layout: VertexLayout) -> Vec<f32> {
+        match layout {
+            VertexLayout::Position => layout::interleave(layout, &[&self.positions]),
+            _ => layout::interleave(layout, &[&self.positions, &self.normals]),
+        }
     }
 
     /// Checks what the rest of vkshade relies on: one normal per position, whole triangles, and
@@ -65,7 +68,7 @@ impl Mesh {
                 normals: self.normals.len(),
             });
         }
-        if self.indices.len() % 3 != 0 {
+        if !self.indices.len().is_multiple_of(3) {
             return Err(InvalidMesh::PartialTriangle(self.indices.len()));
         }
         let vertices = self.positions.len();
@@ -86,7 +89,7 @@ impl Mesh {
     /// A closed mesh can have its back faces culled.
     pub fn is_closed(&self) -> bool {
         if self.indices.is_empty()
-            || self.indices.len() % 3 != 0
+            || !self.indices.len().is_multiple_of(3)
             || self
                 .indices
                 .iter()

@@ -20,6 +20,7 @@ use std::collections::HashMap;
 use glam::DVec3;
 
 use super::Mesh;
+use super::layout::VertexLayout;
 
 /// The normal given to a vertex that no non-degenerate triangle uses, and to degenerate
 /// triangles in [`flat_shaded`]: +Z.
@@ -322,15 +323,12 @@ pub struct FlatMesh {
 }
 
 impl FlatMesh {
-    /// Interleaved vertex data: position, normal, centroid (9 floats per vertex).
-    pub fn interleaved(&self) -> Vec<[f32; 9]> {
-        self.mesh
-            .positions
-            .iter()
-            .zip(&self.mesh.normals)
-            .zip(&self.centroids)
-            .map(|((p, n), c)| [p[0], p[1], p[2], n[0], n[1], n[2], c[0], c[1], c[2]])
-            .collect()
+    /// The vertex buffer of a flat draw ([`VertexLayout::Flat`]): position, face normal, centroid.
+    pub fn interleaved(&self) -> Vec<f32> {
+        super::layout::interleave(
+            VertexLayout::Flat,
+            &[&self.mesh.positions, &self.mesh.normals, &self.centroids],
+        )
     }
 }
 
@@ -670,7 +668,7 @@ mod tests {
         assert_eq!(f.mesh.normals[6..], [FALLBACK_NORMAL; 3], "degenerate");
         assert_eq!(f.centroids[..3], [[1.0, 1.0, 0.0]; 3]);
         assert_eq!(
-            f.interleaved()[4],
+            f.interleaved()[4 * 9..5 * 9],
             [0.0, 3.0, 0.0, 0.0, 0.0, -1.0, 1.0, 1.0, 0.0]
         );
     }

@@ -102,6 +102,44 @@ impl Camera {
     }
 }
 
+/// A rectangle of a `full_width` × `full_height` image, in pixels (row 0 at the top).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Region {
+    pub x: u32,
+    pub y: u32,
+    pub width: u32,
+    pub height: u32,
+    pub full_width: u32,
+    pub full_height: u32,
+}
+
+impl Camera {
+    /// The projection of a frame: the camera's for a `width` × `height` image, or with `region`
+    /// the projection of the region's full image restricted to the region (a tile: `width` and
+    /// `height` are then ignored). The tile's pixel (i, j) samples exactly where the full image's
+    /// pixel (x₀ + i, y₀ + j) does, so that stitched tiles make the direct render.
+    pub fn frame_projection(&self, width: u32, height: u32, region: Option<Region>) -> DMat4 {
+        let Some(r) = region else {
+            return self.projection(f64::from(width) / f64::from(height));
+        };
+        let (fw, fh) = (f64::from(r.full_width), f64::from(r.full_height));
+        let (w, h) = (f64::from(r.width), f64::from(r.height));
+        // Framebuffer x of the full image: (ndc + 1) W / 2; of the tile: (ndc' + 1) w / 2 = that
+        // − x₀. So ndc' = ndc · W/w + (W − 2x₀ − w)/w, and the same in y; in clip space × w_clip.
+        let sx = fw / w;
+        let sy = fh / h;
+        let tx = (fw - 2.0 * f64::from(r.x) - w) / w;
+        let ty = (fh - 2.0 * f64::from(r.y) - h) / h;
+        let select = DMat4::from_cols(
+            DVec4::new(sx, 0.0, 0.0, 0.0),
+            DVec4::new(0.0, sy, 0.0, 0.0),
+            DVec4::new(0.0, 0.0, 1.0, 0.0),
+            DVec4::new(tx, ty, 0.0, 1.0),
+        );
+        select * self.projection(fw / fh)
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

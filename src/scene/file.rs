@@ -172,18 +172,10 @@ struct AmbientFile {
     intensity: Option<[NonNeg; 3]>,
 }
 
-#[derive(Deserialize, Clone, Copy)]
-#[serde(rename_all = "lowercase")]
-enum LightKindFile {
-    Directional,
-    Point,
-    Spot,
-}
-
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct LightFile {
-    kind: Spanned<LightKindFile>,
+    kind: Spanned<LightKind>,
     position: Option<Spanned<[Num; 3]>>,
     direction: Option<Spanned<[Num; 3]>>,
     intensity: Option<[NonNeg; 3]>,
@@ -193,24 +185,17 @@ struct LightFile {
     exponent: Option<NonNeg>,
 }
 
-#[derive(Deserialize, Clone, Copy)]
-#[serde(rename_all = "lowercase")]
-enum SpecularFile {
-    Phong,
-    Blinn,
-}
-
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
 struct MaterialFile {
-    preset: Option<PresetFile>,
+    preset: Option<Preset>,
     color: Option<[NonNeg; 3]>,
     ka: Option<[NonNeg; 3]>,
     kd: Option<[NonNeg; 3]>,
     ks: Option<[NonNeg; 3]>,
     emission: Option<[NonNeg; 3]>,
     shininess: Option<NonNeg>,
-    specular: Option<SpecularFile>,
+    specular: Option<SpecularModel>,
     toon_colors: Option<[[NonNeg; 3]; 2]>,
     toon_threshold: Option<Num>,
     highlight_color: Option<[NonNeg; 3]>,
@@ -222,26 +207,6 @@ struct MaterialFile {
 struct OutlineFile {
     width_px: Option<Spanned<Num>>,
     color: Option<[NonNeg; 3]>,
-}
-
-#[derive(Deserialize, Clone, Copy)]
-#[serde(rename_all = "lowercase")]
-enum PresetFile {
-    Metal,
-    Plastic,
-    Rubber,
-    Chalk,
-}
-
-#[derive(Deserialize, Clone, Copy)]
-#[serde(rename_all = "kebab-case")]
-enum ShadingFile {
-    Gouraud,
-    Phong,
-    VertexColors,
-    Flat,
-    Toon,
-    Unlit,
 }
 
 #[derive(Deserialize, Default)]
@@ -258,7 +223,7 @@ struct ObjectFile {
     name: Option<String>,
     mesh: Spanned<MeshFile>,
     material: Option<Spanned<String>>,
-    shading: Option<ShadingFile>,
+    shading: Option<ShadingMethod>,
     normals: Option<Spanned<NormalsFile>>,
     crease_deg: Option<Spanned<Num>>,
     transform: Option<TransformFile>,
@@ -422,14 +387,7 @@ pub(super) fn parse(text: &str, file: &Path) -> Result<Scene, SceneError> {
             material,
             file_materials: object.material.is_none(),
             normals: parse_normals(object, &at)?,
-            shading: match object.shading {
-                Some(ShadingFile::Gouraud) => ShadingMethod::Gouraud,
-                Some(ShadingFile::Phong) | None => ShadingMethod::Phong,
-                Some(ShadingFile::VertexColors) => ShadingMethod::VertexColors,
-                Some(ShadingFile::Flat) => ShadingMethod::Flat,
-                Some(ShadingFile::Toon) => ShadingMethod::Toon,
-                Some(ShadingFile::Unlit) => ShadingMethod::Unlit,
-            },
+            shading: object.shading.unwrap_or(ShadingMethod::Phong),
             outline: match &object.outline {
                 None => None,
                 Some(outline) => Some(parse_outline(outline, &at)?),
@@ -513,11 +471,7 @@ fn parse_camera(file: &CameraFile, at: &Locator) -> Result<Camera, SceneError> {
 }
 
 fn parse_light(file: &LightFile, at: &Locator) -> Result<Light, SceneError> {
-    let kind = match file.kind.get_ref() {
-        LightKindFile::Directional => LightKind::Directional,
-        LightKindFile::Point => LightKind::Point,
-        LightKindFile::Spot => LightKind::Spot,
-    };
+    let kind = *file.kind.get_ref();
     let name = kind.name();
     let kind_span = Some(file.kind.span());
     let mut light = Light::new(kind);
@@ -726,12 +680,7 @@ fn parse_transform(file: Option<&TransformFile>, at: &Locator) -> Result<Transfo
 /// A material: its preset (plastic by default) in its colour (white by default), then each field
 /// the file gives overrides the preset's.
 fn parse_material(file: &MaterialFile) -> Material {
-    let preset = match file.preset {
-        Some(PresetFile::Metal) => Preset::Metal,
-        Some(PresetFile::Plastic) | None => Preset::Plastic,
-        Some(PresetFile::Rubber) => Preset::Rubber,
-        Some(PresetFile::Chalk) => Preset::Chalk,
-    };
+    let preset = file.preset.unwrap_or(Preset::Plastic);
     let defaults = preset.material(file.color.map_or(DVec3::ONE, color));
     let kd = file.kd.map_or(defaults.kd, color);
     let toon = Toon::from_kd(kd);
@@ -741,10 +690,7 @@ fn parse_material(file: &MaterialFile) -> Material {
         ks: file.ks.map_or(defaults.ks, color),
         emission: file.emission.map_or(defaults.emission, color),
         shininess: file.shininess.map_or(defaults.shininess, |n| n.0),
-        specular: match file.specular {
-            Some(SpecularFile::Blinn) => SpecularModel::Blinn,
-            Some(SpecularFile::Phong) | None => SpecularModel::Phong,
-        },
+        specular: file.specular.unwrap_or(SpecularModel::Phong),
         toon: Toon {
             dark: file.toon_colors.map_or(toon.dark, |c| color(c[0])),
             light: file.toon_colors.map_or(toon.light, |c| color(c[1])),

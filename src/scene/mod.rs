@@ -11,7 +11,7 @@ use std::sync::Arc;
 
 use glam::{DMat4, DQuat, DVec3};
 
-pub use camera::{Camera, Projection};
+pub use camera::{Camera, Projection, Region};
 
 use crate::mesh::{self, Mesh, NormalOptions, ObjMaterial, ObjModel, ObjPart};
 use crate::shading::{Light, Material, ShadingMethod};
@@ -334,6 +334,14 @@ impl Scene {
     /// Parses and validates scene text; `file` only names it in errors.
     pub fn from_toml(text: &str, file: impl AsRef<Path>) -> Result<Scene, SceneError> {
         file::parse(text, file.as_ref())
+    }
+
+    /// The scene's file as the PNG `Scene` text chunk and messages name it, or "(scene)" for one
+    /// built in code.
+    pub fn label(&self) -> String {
+        self.path
+            .as_ref()
+            .map_or("(scene)".to_string(), |p| p.display().to_string())
     }
 
     /// Applies the command line's overrides of the shading method and the image size.

@@ -1,133 +1,172 @@
 //! Which parts of the lighting equation an object needs: the scene analysis behind the shader
-//! variants, so that each scene runs only the effects it calls for.
+//! variants (`variant.rs`), so that each scene runs only the effects it calls for. The frame's
+//! lights are put in order here too, in the one function that also says what the order lets a
+//! variant know, so that the two cannot disagree.
 
-use super::feature_bits as bits;
-use super::{Light, LightKind, Material, SpecularModel};
-
-/// A set of variant switches (`feature_bits`).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
-pub struct Features(pub u32);
+use super::variant::{Effect, Effects, LightLoop, VariantKey};
+use super::{Light, LightKind, Material, SpecularModel, ViewLight};
 
 /// The radial attenuation that is no attenuation at all: 1 / (1 + 0 d + 0 d²).
 const NO_ATTENUATION: [f64; 3] = [1.0, 0.0, 0.0];
 
-impl Features {
-    /// Everything: the uber shader.
-    pub const ALL: Features = Features(bits::ALL);
+/// The effects an object with `material` (two-sided or not) needs under `lights`.
+pub fn effects_of(lights: &[Light], material: &Material, two_sided: bool) -> Effects {
+    let mut effects = Effects::NONE;
+    for light in lights {
+        effects = match light.kind {
+            LightKind::Directional => effects.with(Effect::Directional),
+            LightKind::Point => effects.with(Effect::Positional),
+            LightKind::Spot => effects.with(Effect::Positional).with(Effect::Spot),
+        };
+        if light.kind != LightKind::Directional && light.attenuation.to_array() != NO_ATTENUATION {
+            effects = effects.with(Effect::Attenuation);
+        }
+    }
+    if material.ks.max_element() > 0.0 {
+        effects = effects.union(specular_effect(material.specular));
+    }
+    if material.emission.max_element() > 0.0 {
+        effects = effects.with(Effect::Emission);
+    }
+    if two_sided {
+        effects = effects.with(Effect::TwoSided);
+    }
+    effects
+}
 
-    /// What an object with `material` (two-sided or not) needs under `lights`.
-    pub fn of(lights: &[Light], material: &Material, two_sided: bool) -> Features {
-        let mut f = 0;
-        for light in lights {
-            match light.kind {
-                LightKind::Directional => f |= bits::DIRECTIONAL,
-                LightKind::Point => f |= bits::POSITIONAL,
-                LightKind::Spot => f |= bits::POSITIONAL | bits::SPOT,
-            }
-            if light.kind != LightKind::Directional
-                && light.attenuation.to_array() != NO_ATTENUATION
-            {
-                f |= bits::ATTENUATION;
-            }
+/// The effect of a specular model's term.
+pub fn specular_effect(model: SpecularModel) -> Effects {
+    Effects::NONE.with(match model {
+        SpecularModel::Phong => Effect::PhongSpecular,
+        SpecularModel::Blinn => Effect::BlinnSpecular,
+    })
+}
+
+/// In which order a frame's uniform buffer holds the lights.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LightOrder {
+    /// Directional lights first (otherwise in the scene's order), so that a variant can know
+    /// which lights are directional.
+    DirectionalFirst,
+    /// The scene's order (the per-term images: their N·L image is of the scene's first light).
+    Scene,
+}
+
+/// A frame's lights in view space, in the order of its uniform buffer, with the light loop and
+/// the knowledge of kinds that this order gives a variant.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FrameLights {
+    pub lights: Vec<ViewLight>,
+    pub light_loop: LightLoop,
+    /// How many leading lights a variant may take to be directional (see
+    /// [`VariantKey::directional_slots`]): with both kinds, an unrolled loop and
+    /// [`LightOrder::DirectionalFirst`], the number of directional lights; else 0.
+    pub directional_slots: u8,
+}
+
+impl FrameLights {
+    /// `lights` through `view`, in `order`.
+    pub fn new(lights: &[Light], view: &glam::DMat4, order: LightOrder) -> FrameLights {
+        let mut in_view: Vec<ViewLight> = lights.iter().map(|l| l.to_view(view)).collect();
+        if order == LightOrder::DirectionalFirst {
+            // A stable sort: each kind keeps its order.
+            in_view.sort_by_key(|l| l.kind != LightKind::Directional);
         }
-        if material.ks.max_element() > 0.0 {
-            f |= match material.specular {
-                SpecularModel::Phong => bits::PHONG_SPECULAR,
-                SpecularModel::Blinn => bits::BLINN_SPECULAR,
-            };
-        }
-        if material.emission.max_element() > 0.0 {
-            f |= bits::EMISSION;
-        }
-        if two_sided {
-            f |= bits::TWO_SIDED;
-        }
-        let count_bits = bits::light_count_bits(lights.len());
+        let light_loop = LightLoop::for_lights(lights.len());
         let directional = lights
             .iter()
             .filter(|l| l.kind == LightKind::Directional)
             .count();
-        f |=
-            count_bits | bits::kind_split_bits(directional, lights.len() - directional, count_bits);
-        Features(f)
-    }
-
-    pub fn contains(self, bit: u32) -> bool {
-        self.0 & bit == bit
-    }
-
-    /// In words, for `vkshade render --explain`: "1 directional light, no attenuation, no spot,
-    /// specular: phong, no emission, one-sided".
-    pub fn describe(self, lights: &[Light]) -> String {
-        let count = |kind: LightKind| lights.iter().filter(|l| l.kind == kind).count();
-        let mut words = Vec::new();
-        for kind in [LightKind::Directional, LightKind::Point, LightKind::Spot] {
-            let n = count(kind);
-            if n > 0 {
-                words.push(format!(
-                    "{n} {} light{}",
-                    kind.name(),
-                    if n == 1 { "" } else { "s" }
-                ));
+        let both_kinds = directional > 0 && directional < lights.len();
+        let directional_slots = match order {
+            LightOrder::DirectionalFirst if both_kinds && light_loop.bound().is_some() => {
+                directional as u8
             }
-        }
-        if lights.is_empty() {
-            words.push("no lights (ambient and emission only)".into());
-        }
-        let yes_no = |bit: u32, yes: &str, no: &str| {
-            if self.contains(bit) {
-                yes.to_string()
-            } else {
-                no.to_string()
-            }
+            _ => 0,
         };
-        words.push(yes_no(
-            bits::ATTENUATION,
-            "distance attenuation",
-            "no attenuation",
-        ));
-        words.push(yes_no(bits::SPOT, "spot cones", "no spot"));
-        words.push(
-            match (
-                self.contains(bits::PHONG_SPECULAR),
-                self.contains(bits::BLINN_SPECULAR),
-            ) {
-                (true, true) => "specular: phong or blinn (chosen at run time)".into(),
-                (true, false) => "specular: phong".into(),
-                (false, true) => "specular: blinn".into(),
-                (false, false) => "no specular".into(),
-            },
-        );
-        words.push(yes_no(bits::EMISSION, "emission", "no emission"));
-        words.push(yes_no(bits::TWO_SIDED, "two-sided", "one-sided"));
-        if !lights.is_empty() {
-            words.push(match self.light_loop_bound() {
-                Some(1) => "light loop: 1 iteration, unrolled".into(),
-                Some(n) => format!("light loop: {n} iterations, unrolled"),
-                None => "light loop: light_count iterations".into(),
-            });
+        FrameLights {
+            lights: in_view,
+            light_loop,
+            directional_slots,
         }
-        match bits::directional_slots(self.0) {
-            0 => {}
-            1 => words.push("the directional light first, its kind known to the shader".into()),
-            n => words.push(format!(
-                "the {n} directional lights first, their kind known to the shader"
-            )),
-        }
-        words.join(", ")
     }
 
-    /// How many times the shaders' light loops run: a constant (the loop is unrolled), or `None`
-    /// for `frame.light_count` times (`LIGHT_LOOP_BOUND` in shaders/features.glsl).
-    pub fn light_loop_bound(self) -> Option<usize> {
-        bits::light_loop_bound(self.0)
+    /// The variant key of an object that needs `effects` under these lights.
+    pub fn key(&self, effects: Effects) -> VariantKey {
+        VariantKey {
+            effects,
+            light_loop: self.light_loop,
+            directional_slots: self.directional_slots,
+        }
     }
+}
+
+/// A variant key in words, for `vkshade render --explain`: "1 directional light, no attenuation,
+/// no spot, specular: phong, no emission, one-sided, light loop: 1 iteration, unrolled".
+pub fn describe(key: &VariantKey, lights: &[Light]) -> String {
+    let count = |kind: LightKind| lights.iter().filter(|l| l.kind == kind).count();
+    let mut words = Vec::new();
+    for kind in [LightKind::Directional, LightKind::Point, LightKind::Spot] {
+        let n = count(kind);
+        if n > 0 {
+            words.push(format!(
+                "{n} {} light{}",
+                kind.name(),
+                if n == 1 { "" } else { "s" }
+            ));
+        }
+    }
+    if lights.is_empty() {
+        words.push("no lights (ambient and emission only)".into());
+    }
+    let e = key.effects;
+    let yes_no =
+        |effect: Effect, yes: &str, no: &str| if e.contains(effect) { yes } else { no }.to_string();
+    words.push(yes_no(
+        Effect::Attenuation,
+        "distance attenuation",
+        "no attenuation",
+    ));
+    words.push(yes_no(Effect::Spot, "spot cones", "no spot"));
+    words.push(
+        match (
+            e.contains(Effect::PhongSpecular),
+            e.contains(Effect::BlinnSpecular),
+        ) {
+            (true, true) => "specular: phong or blinn (chosen at run time)".into(),
+            (true, false) => "specular: phong".into(),
+            (false, true) => "specular: blinn".into(),
+            (false, false) => "no specular".into(),
+        },
+    );
+    words.push(yes_no(Effect::Emission, "emission", "no emission"));
+    words.push(yes_no(Effect::TwoSided, "two-sided", "one-sided"));
+    if !lights.is_empty() {
+        words.push(match key.light_loop.bound() {
+            Some(1) => "light loop: 1 iteration, unrolled".into(),
+            Some(n) => format!("light loop: {n} iterations, unrolled"),
+            None => "light loop: light_count iterations".into(),
+        });
+    }
+    match key.directional_slots {
+        0 => {}
+        1 => words.push("the directional light first, its kind known to the shader".into()),
+        n => words.push(format!(
+            "the {n} directional lights first, their kind known to the shader"
+        )),
+    }
+    words.join(", ")
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use glam::DVec3;
+    use glam::{DMat4, DVec3};
+
+    fn key(lights: &[Light], material: &Material, two_sided: bool) -> VariantKey {
+        FrameLights::new(lights, &DMat4::IDENTITY, LightOrder::DirectionalFirst)
+            .key(effects_of(lights, material, two_sided))
+    }
 
     #[test]
     fn one_directional_light_and_a_matte_material_need_almost_nothing() {
@@ -137,8 +176,12 @@ mod tests {
             ..Material::default()
         };
         assert_eq!(
-            Features::of(&[light], &matte, false),
-            Features(bits::DIRECTIONAL | bits::KIND_CHECK) // (one kind: nothing to split)
+            key(&[light], &matte, false),
+            VariantKey {
+                effects: Effects::NONE.with(Effect::Directional),
+                light_loop: LightLoop::One,
+                directional_slots: 0, // (one kind: nothing to split)
+            }
         );
     }
 
@@ -148,9 +191,9 @@ mod tests {
         let p = Light::new(LightKind::Point);
         let m = Material::default();
         let slots = |lights: &[Light]| {
-            let f = Features::of(lights, &m, false);
-            assert!(bits::is_compiled(f.0), "{lights:?}");
-            bits::directional_slots(f.0)
+            let k = key(lights, &m, false);
+            assert!(k.is_compiled(), "{lights:?}");
+            k.directional_slots
         };
         assert_eq!(slots(&[p, d]), 1);
         assert_eq!(slots(&[p, d, p]), 1);
@@ -159,10 +202,16 @@ mod tests {
         assert_eq!(slots(&[d, d]), 0, "one kind");
         assert_eq!(slots(&[p, d, p, d, p]), 0, "a loop of light_count");
         assert_eq!(
-            bits::directional_slots(bits::ALL),
+            VariantKey::UBER.directional_slots,
             0,
             "the uber shader tests kinds"
         );
+        // The scene's own order lets the variant know nothing, and keeps the order.
+        let scene_order = FrameLights::new(&[p, d], &DMat4::IDENTITY, LightOrder::Scene);
+        assert_eq!(scene_order.directional_slots, 0);
+        assert_eq!(scene_order.lights[0].kind, LightKind::Point);
+        let sorted = FrameLights::new(&[p, d], &DMat4::IDENTITY, LightOrder::DirectionalFirst);
+        assert_eq!(sorted.lights[0].kind, LightKind::Directional);
     }
 
     #[test]
@@ -175,21 +224,26 @@ mod tests {
             specular: SpecularModel::Blinn,
             ..Material::default()
         };
-        let f = Features::of(&[point, spot], &glowing, true);
-        let expected = bits::LIGHTS_2
-            | bits::POSITIONAL
-            | bits::SPOT
-            | bits::ATTENUATION
-            | bits::BLINN_SPECULAR
-            | bits::EMISSION
-            | bits::TWO_SIDED
-            | bits::KIND_CHECK;
-        assert_eq!(f, Features(expected));
-        assert!(bits::is_compiled(f.0));
+        let k = key(&[point, spot], &glowing, true);
+        use Effect::*;
+        let expected: Effects = [
+            Positional,
+            Spot,
+            Attenuation,
+            BlinnSpecular,
+            Emission,
+            TwoSided,
+        ]
+        .into_iter()
+        .collect();
+        assert_eq!(k.effects, expected);
+        assert_eq!((k.light_loop, k.directional_slots), (LightLoop::Two, 0));
+        assert!(k.is_compiled());
         // A point light with the default attenuation needs no attenuation code.
+        let plain = key(&[Light::new(LightKind::Point)], &Material::default(), false);
         assert_eq!(
-            Features::of(&[Light::new(LightKind::Point)], &Material::default(), false),
-            Features(bits::POSITIONAL | bits::PHONG_SPECULAR | bits::KIND_CHECK)
+            plain.effects,
+            [Positional, PhongSpecular].into_iter().collect()
         );
     }
 
@@ -197,9 +251,9 @@ mod tests {
     fn the_light_loop_holds_every_light() {
         let light = Light::new(LightKind::Directional);
         for count in 0..=16 {
-            let f = Features::of(&vec![light; count], &Material::default(), false);
-            assert!(bits::is_compiled(f.0), "{count} lights");
-            match f.light_loop_bound() {
+            let k = key(&vec![light; count], &Material::default(), false);
+            assert!(k.is_compiled(), "{count} lights");
+            match k.light_loop.bound() {
                 Some(bound) => {
                     assert!(
                         count <= bound && bound <= 4,
@@ -213,38 +267,58 @@ mod tests {
                 None => assert!(count > 4, "{count} lights in a loop of light_count"),
             }
         }
-        assert_eq!(Features::ALL.light_loop_bound(), None);
+        assert_eq!(VariantKey::UBER.light_loop.bound(), None);
     }
 
     #[test]
-    fn every_analysed_set_is_a_compiled_variant() {
+    fn every_analysed_key_is_a_compiled_variant() {
         // Whatever the scene, the analysis yields a combination build.rs compiles.
         let kinds = [LightKind::Directional, LightKind::Point, LightKind::Spot];
-        for mask in 0..8u32 {
-            let lights: Vec<Light> = kinds
-                .iter()
-                .enumerate()
-                .filter(|(i, _)| mask & (1 << i) != 0)
-                .map(|(_, k)| Light::new(*k))
+        for mask in 0..64u32 {
+            let lights: Vec<Light> = (0..6)
+                .filter(|i| mask & (1 << i) != 0)
+                .map(|i| Light::new(kinds[i % 3]))
                 .collect();
             for specular in [SpecularModel::Phong, SpecularModel::Blinn] {
                 let m = Material {
                     specular,
                     ..Material::default()
                 };
-                assert!(bits::is_compiled(
-                    Features::of(&lights, &m, mask % 2 == 0).0
-                ));
+                let k = key(&lights, &m, mask % 2 == 0);
+                assert!(k.is_compiled(), "{k:?}");
+                assert!(VariantKey::compiled().contains(&k));
             }
         }
     }
 
     #[test]
+    fn keys_and_their_codes_and_defines_agree() {
+        for k in VariantKey::compiled() {
+            assert_eq!(VariantKey::from_code(k.code()), k);
+        }
+        let defines = VariantKey {
+            effects: Effects::NONE.with(Effect::Directional),
+            light_loop: LightLoop::Four,
+            directional_slots: 2,
+        }
+        .defines();
+        assert!(defines.contains(&("WITH_DIRECTIONAL", "1".into())));
+        assert!(defines.contains(&("WITH_SPOT", "0".into())));
+        assert!(defines.contains(&("LIGHT_LOOP_LENGTH", "4".into())));
+        assert!(defines.contains(&("DIRECTIONAL_SLOTS", "2".into())));
+        assert!(
+            VariantKey::UBER
+                .defines()
+                .contains(&("LIGHT_LOOP_LENGTH", "0".into()))
+        );
+    }
+
+    #[test]
     fn description_reads_like_the_issue() {
         let light = Light::new(LightKind::Directional);
-        let f = Features::of(&[light], &Material::default(), false);
+        let k = key(&[light], &Material::default(), false);
         assert_eq!(
-            f.describe(&[light]),
+            describe(&k, &[light]),
             "1 directional light, no attenuation, no spot, specular: phong, no emission, one-sided, \
              light loop: 1 iteration, unrolled"
         );

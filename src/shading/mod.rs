@@ -3,11 +3,10 @@
 //! Everything here is plain data in f64 and knows nothing of Vulkan or TOML. The GPU uniforms
 //! ([`uniforms`]) and the CPU reference ([`reference`]) are both made from these types.
 
-pub mod analytic;
-pub mod feature_bits;
 pub mod features;
 pub mod reference;
 pub mod uniforms;
+pub mod variant;
 
 use glam::{DMat4, DVec3};
 
@@ -15,7 +14,10 @@ use glam::{DMat4, DVec3};
 pub const MAX_LIGHTS: usize = 16;
 
 /// Where the lighting equation is evaluated ("Applying Phong Model in two different ways").
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+/// Named in scene files and on the command line as [`ShadingMethod::name`] gives.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, serde::Deserialize)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
+#[serde(rename_all = "kebab-case")]
 pub enum ShadingMethod {
     /// Gouraud shading: the equation per vertex, shades interpolated (the vertex-lit pipeline).
     Gouraud,
@@ -61,7 +63,8 @@ impl ShadingMethod {
 }
 
 /// Which cosine the specular term raises to the power n.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum SpecularModel {
     /// (R·V)^n, the notes' form.
     Phong,
@@ -162,7 +165,8 @@ pub const AMBIENT_TIP_LIMIT: f64 = 0.3;
 /// | `chalk` | 0.1 c | 0.9 c | 0 | 1 | a Lambertian (diffuse-only) surface, k_a + k_d = 1 |
 ///
 /// A metal's highlight takes the metal's colour; a dielectric's (plastic, rubber) stays white.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum Preset {
     Metal,
     Plastic,
@@ -207,7 +211,8 @@ impl Preset {
     }
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Deserialize)]
+#[serde(rename_all = "lowercase")]
 pub enum LightKind {
     /// Infinitely far away: one direction everywhere, no attenuation.
     Directional,

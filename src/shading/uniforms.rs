@@ -97,7 +97,9 @@ const _: () = {
     assert!(size_of::<MaterialBlock>() == 144);
 };
 
-/// (member path, offset, size) of every mirror, written like build.rs's `BLOCK_LAYOUTS`.
+include!(concat!(env!("OUT_DIR"), "/block_layouts.rs"));
+
+/// (member path, offset, size) of every mirror, written like build.rs's [`BLOCK_LAYOUTS`].
 pub fn mirror_layouts() -> Vec<(&'static str, &'static str, u32, u32)> {
     macro_rules! member {
         ($block:literal, $ty:ty, $field:ident, $fty:ty) => {

@@ -4,9 +4,10 @@
 //! For each shading method × sphere tessellation × image size: the median frame time (8-bit
 //! sRGB target, as `vkshade render` draws a PNG; the frames of every configuration of one size
 //! interleaved), and
-//! the error of a float render against the analytic sphere ([`crate::shading::analytic`]) over
+//! the error of a float render against the analytic sphere ([`analytic`]) over
 //! the pixels both cover, plus the number of silhouette pixels whose coverage differs.
 
+pub mod analytic;
 mod output;
 
 use std::time::{Duration, Instant};
@@ -21,7 +22,7 @@ use crate::image::{FloatImage, ImageIoError, srgb_encode};
 use crate::render::{RenderError, RenderOptions, Renderer, TargetFormat};
 use crate::scene::{MeshSource, Scene};
 use crate::shading::ShadingMethod;
-use crate::shading::analytic::{AnalyticImage, AnalyticSphere, NotASphere};
+use analytic::{AnalyticImage, AnalyticSphere, NotASphere};
 
 /// The background of every study render: no lit pixel of a sphere with ordinary materials is
 /// exactly this colour, so a pixel is covered by the render exactly when it differs from it.

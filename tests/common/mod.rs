@@ -105,10 +105,8 @@ pub fn render_float_with(scene: &Scene, options: vkshade::render::RenderOptions)
 /// A float render with the uber shaders (`--all-effects`).
 pub fn render_float_all_effects(scene: &Scene) -> FloatImage {
     let mut r = renderer();
-    let options = vkshade::render::RenderOptions {
-        all_effects: true,
-        ..vkshade::render::RenderOptions::new(vkshade::render::TargetFormat::Float32)
-    };
+    let options = vkshade::render::RenderOptions::new(vkshade::render::TargetFormat::Float32)
+        .with_all_effects(true);
     let frame = validated(&mut r, |r| r.render_frame(scene, options).expect("render"));
     match frame.color {
         vkshade::image::Rendered::Float(image) => image,
@@ -247,10 +245,8 @@ fn judge(
 /// Renders `scene` (float colour and per-term images) with validation checked.
 pub fn render_with_aovs(scene: &Scene) -> (FloatImage, vkshade::render::AovImages) {
     let mut r = renderer();
-    let options = vkshade::render::RenderOptions {
-        aovs: true,
-        ..vkshade::render::RenderOptions::new(vkshade::render::TargetFormat::Float32)
-    };
+    let options =
+        vkshade::render::RenderOptions::new(vkshade::render::TargetFormat::Float32).with_aovs(true);
     let frame = validated(&mut r, |r| r.render_frame(scene, options).expect("render"));
     match (frame.color, frame.aovs) {
         (vkshade::image::Rendered::Float(color), Some(aovs)) => (color, aovs),

@@ -94,7 +94,7 @@ fn one_step_everywhere_passes_in_either_direction() {
     let a = disc(64, 0.0);
     for pattern in [
         |_: usize| 1.0f32,
-        |i: usize| if i % 2 == 0 { 1.0 } else { -1.0 },
+        |i: usize| if i.is_multiple_of(2) { 1.0 } else { -1.0 },
     ] {
         let mut b = a.clone();
         for (i, p) in b.pixels.iter_mut().enumerate() {

@@ -5,9 +5,9 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::reference;
-use super::{Material, ViewLight};
 use crate::scene::{Camera, MeshSource, Normals, Scene};
+use crate::shading::reference;
+use crate::shading::{Material, ViewLight};
 
 /// Why a scene has no analytic image.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -1,0 +1,142 @@
+//! What every command shares: opening the device, checking validation, printing warnings, errors
+//! and progress, usage errors in the words of the command that was run, and signals.
+
+pub mod bench;
+pub mod render;
+pub mod students;
+pub mod study;
+pub mod tools;
+
+use std::io::Write as _;
+use std::sync::Arc;
+
+use anyhow::bail;
+
+use vkshade::gpu::{Device, Instance, InstanceOptions};
+use vkshade::render::RenderError;
+use vkshade::scene::Scene;
+
+/// The version of the layout of every `--json` report of the command line (check, info, grade,
+/// bench; `diff` has its own, `schema` 2).
+pub const SCHEMA: u32 = 1;
+
+/// Prints `line` on stderr. A closed or full stderr is ignored: the product of a command (its
+/// image, its report on stdout) matters more than its diagnostics.
+pub fn note(line: &str) {
+    let _ = writeln!(std::io::stderr(), "vkshade: {line}");
+}
+
+/// A warning, on stderr, as every command prints them.
+pub fn warn(message: &str) {
+    note(&format!("warning: {message}"));
+}
+
+/// Prints `text` on stdout (the command's product: a verdict, a report, a table).
+pub fn out(text: &str) {
+    let _ = writeln!(std::io::stdout(), "{text}");
+}
+
+/// Prints `value` as pretty JSON on stdout.
+pub fn out_json(value: &impl serde::Serialize) -> anyhow::Result<()> {
+    out(&serde_json::to_string_pretty(value)?);
+    Ok(())
+}
+
+pub fn open_device(wanted: Option<&str>) -> anyhow::Result<Arc<Device>> {
+    let instance = Instance::new(&InstanceOptions::from_env())?;
+    if let Some(warning) = &instance.warning {
+        warn(warning);
+    }
+    Ok(Device::new(Arc::new(instance), wanted)?)
+}
+
+/// Fails if the validation layer reported anything.
+pub fn check_validation(device: &Device) -> anyhow::Result<()> {
+    let log = device.instance.validation_log();
+    if log.problem_count() > 0 {
+        bail!(
+            "the Vulkan validation layer reported {} error(s) and {} warning(s) (see above)",
+            log.error_count(),
+            log.warning_count()
+        );
+    }
+    Ok(())
+}
+
+/// The scene's advice (the notes' parameter tips, lossy mesh decoding), one line each on stderr.
+pub fn print_warnings(scene: &Scene) {
+    for warning in &scene.warnings {
+        warn(warning);
+    }
+}
+
+/// An error and its causes in one line, outermost first; a cause its error already quotes
+/// (`file: cannot read: No such file …` over the I/O error) is not repeated. Errors of the
+/// library that a flag asked for say which.
+pub fn one_line(error: &anyhow::Error) -> String {
+    let mut line = String::new();
+    for cause in error.chain() {
+        let mut text = cause.to_string();
+        if line.contains(&text) {
+            continue;
+        }
+        if let Some(flag) = cause.downcast_ref::<RenderError>().and_then(asked_by) {
+            text += &format!(" (asked for by {flag})");
+        }
+        if !line.is_empty() {
+            line.push_str(": ");
+        }
+        line.push_str(&text);
+    }
+    line
+}
+
+/// The flag behind a render error, where one is.
+fn asked_by(error: &RenderError) -> Option<&'static str> {
+    match error {
+        RenderError::AovUnsupported { .. } => Some("--aov"),
+        RenderError::AovWithUserShader(_) => Some("--aov with --frag/--vert"),
+        _ => None,
+    }
+}
+
+/// Exits with a usage error (code 2) in clap's words, with `subcommand`'s usage.
+pub fn usage_error(subcommand: &str, message: &str) -> ! {
+    use clap::CommandFactory;
+    let mut command = crate::Cli::command();
+    let command = match command.find_subcommand_mut(subcommand) {
+        Some(sub) => sub.clone().bin_name(format!("vkshade {subcommand}")),
+        None => command,
+    };
+    command
+        .clone()
+        .error(clap::error::ErrorKind::InvalidValue, message)
+        .exit()
+}
+
+/// A progress bar on stderr (drawn only on a terminal), or none with --quiet.
+pub fn progress_bar(total: usize, what: &str, quiet: bool) -> indicatif::ProgressBar {
+    if quiet {
+        return indicatif::ProgressBar::hidden();
+    }
+    let bar = indicatif::ProgressBar::new(total as u64);
+    let template = format!("{{bar:40}} {{pos}}/{{len}} {what} {{per_sec}} ETA {{eta}}");
+    if let Ok(style) = indicatif::ProgressStyle::with_template(&template) {
+        bar.set_style(style);
+    }
+    bar
+}
+
+/// Ctrl-C, SIGTERM and SIGHUP stop a batch between frames (`vkshade::interrupt`): the first sets
+/// the library's flag, a second of any of them ends the process at once with 128 + its number.
+pub fn install_signal_handlers() {
+    use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
+    use signal_hook::flag;
+    let (stop, which) = (vkshade::interrupt::flag(), vkshade::interrupt::signal());
+    for signal in [SIGINT, SIGTERM, SIGHUP] {
+        // Registered first, so that it sees the flag as the previous signal left it.
+        let _ = flag::register_conditional_shutdown(signal, 128 + signal, stop.clone());
+        let _ = flag::register_usize(signal, which.clone(), signal as usize);
+        let _ = flag::register(signal, stop.clone());
+    }
+}

@@ -1,0 +1,333 @@
+//! `vkshade render` (one scene, or several into a folder) and `vkshade turntable`.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context as _, bail};
+
+use vkshade::batch::{BatchError, png_text};
+use vkshade::image::{PngCompression, Rendered, write_exr, write_png_with};
+use vkshade::render::{Aov, RenderOptions, Renderer, TargetFormat, UberReason, explain_with};
+use vkshade::scene::Scene;
+use vkshade::shading::ShadingMethod;
+
+use super::students::{StudentShaderArgs, student_stages};
+use super::{
+    check_validation, install_signal_handlers, note, open_device, out, print_warnings,
+    progress_bar, usage_error,
+};
+
+#[derive(clap::Args)]
+pub struct RenderArgs {
+    /// The scene file(s) (TOML). See README.md for the format; scenes/sphere.toml is an example.
+    /// With several scenes, -o names a folder and each image is named after its scene.
+    #[arg(required = true, num_args = 1..)]
+    scenes: Vec<PathBuf>,
+    /// Output image: .png (8-bit sRGB) or .exr (linear float32 RGBA, no tone mapping); or, for
+    /// several scenes, a folder (created if missing) that receives SCENE.png for each.
+    #[arg(short, long, value_name = "FILE|DIR")]
+    output: PathBuf,
+    /// PNG compression: fast (default for several scenes), default, or best.
+    #[arg(long, value_enum)]
+    png_compression: Option<PngCompression>,
+    #[command(flatten)]
+    overrides: SceneOverrides,
+    /// Pick the Vulkan device whose name contains this (case-insensitive); default: a GPU if
+    /// there is one, else the CPU (lavapipe).
+    #[arg(long, value_name = "NAME")]
+    device: Option<String>,
+    /// Also write per-term images beside the output as linear float EXR (OUT.<name>.exr):
+    /// a comma-separated list of position, normal, emission, ambient, diffuse, specular,
+    /// n_dot_l, r_dot_v (N·H for Blinn materials), object_id, or all.
+    #[arg(long, value_name = "LIST", value_parser = parse_aov_list)]
+    aov: Option<AovList>,
+    /// Use the shaders with every effect compiled in (the "uber shader") instead of the smallest
+    /// variant that covers each object; the image is the same.
+    #[arg(long)]
+    all_effects: bool,
+    /// Light Gouraud objects in the vertex shader (shaders/vertex_lit.vert) instead of the compute
+    /// pass that lights each vertex once before the draw (shaders/vertex_lighting.comp); the
+    /// image is the same.
+    #[arg(long)]
+    vertex_shader_lighting: bool,
+    /// Print, per object, what the scene uses and which shader variant it got.
+    #[arg(long)]
+    explain: bool,
+    /// Print nothing but errors (no warnings, no progress).
+    #[arg(short, long)]
+    quiet: bool,
+    /// Render in tiles of at most N × N pixels and stitch them (automatic, in tiles of 4096,
+    /// for images larger than the device's largest 2D image).
+    #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(16..))]
+    tile: Option<u32>,
+    #[command(flatten)]
+    student: StudentShaderArgs,
+}
+
+/// What `render` and `turntable` may change in a scene from the command line.
+#[derive(clap::Args)]
+pub struct SceneOverrides {
+    /// Shading method for every object, overriding the scene.
+    #[arg(long, value_enum)]
+    shading: Option<ShadingMethod>,
+    /// Image width in pixels, overriding the scene.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    width: Option<u32>,
+    /// Image height in pixels, overriding the scene.
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    height: Option<u32>,
+}
+
+impl SceneOverrides {
+    fn apply(&self, scene: &mut Scene) {
+        scene.override_with(self.shading, self.width, self.height);
+    }
+}
+
+/// `--explain`'s words for why an object gets the uber shaders.
+fn uber_words(reason: UberReason) -> String {
+    match reason {
+        UberReason::PerTermImages => "the uber shaders, for the per-term images".into(),
+        UberReason::AllEffects => "the uber shaders: --all-effects".into(),
+    }
+}
+
+pub fn render(args: RenderArgs) -> anyhow::Result<()> {
+    if args.scenes.len() > 1 || args.output.is_dir() {
+        return render_several(args);
+    }
+    let scene_path = &args.scenes[0];
+    let Some(format) = TargetFormat::of_path(&args.output) else {
+        usage_error(
+            "render",
+            "the output must end in .png or .exr (or be a folder, for several scenes)",
+        )
+    };
+    let mut scene = Scene::load(scene_path)?;
+    args.overrides.apply(&mut scene);
+    if let Some(dir) = args.output.parent().filter(|d| !d.as_os_str().is_empty())
+        && !dir.is_dir()
+    {
+        bail!(
+            "{}: the output folder {} does not exist",
+            args.output.display(),
+            dir.display()
+        );
+    }
+
+    let aovs: Vec<Aov> = args.aov.map(|list| list.0).unwrap_or_default();
+    let options = RenderOptions::new(format)
+        .with_aovs(!aovs.is_empty())
+        .with_all_effects(args.all_effects)
+        .with_user_stages(student_stages("render", &args.student, &mut scene)?)
+        .with_vertex_shader_lighting(args.vertex_shader_lighting);
+    if args.explain {
+        for line in explain_with(&scene, options, uber_words) {
+            out(&line);
+        }
+    }
+
+    let device = open_device(args.device.as_deref())?;
+    let mut renderer = Renderer::new(&device)?;
+    let frame = vkshade::tiles::render(&mut renderer, &scene, options, args.tile)
+        .with_context(|| scene_path.display().to_string())?;
+    check_validation(&device)?;
+
+    if let Some(images) = &frame.aovs {
+        for &aov in &aovs {
+            let path = aov_path(&args.output, aov);
+            write_exr(&path, &images.get(aov))?;
+            if !args.quiet {
+                note(&format!("wrote {}", path.display()));
+            }
+        }
+    }
+    match &frame.color {
+        Rendered::Srgb8(image) => {
+            let text = png_text(&renderer, &scene_path.display().to_string());
+            let compression = args.png_compression.unwrap_or_default();
+            write_png_with(&args.output, image, &text, compression)?;
+        }
+        Rendered::Float(image) => write_exr(&args.output, image)?,
+    }
+    // Advice (the notes' parameter tips) once the picture exists; an error stays one line.
+    if !args.quiet {
+        print_warnings(&scene);
+        note(&format!(
+            "wrote {} ({}x{}, {} object(s), {} light(s)) on {}",
+            args.output.display(),
+            scene.image.width,
+            scene.image.height,
+            scene.objects.len(),
+            scene.lights.len(),
+            device.info.name
+        ));
+    }
+    Ok(())
+}
+
+/// `vkshade render a.toml b.toml … -o DIR`: every scene into DIR/<scene>.png, rendering one
+/// while the previous is encoded.
+fn render_several(args: RenderArgs) -> anyhow::Result<()> {
+    if args.aov.is_some() {
+        usage_error(
+            "render",
+            "--aov needs a single scene and an image file as the output",
+        );
+    }
+    let mut jobs = Vec::new();
+    let mut names = std::collections::BTreeSet::new();
+    for path in &args.scenes {
+        let mut scene = Scene::load(path)?;
+        args.overrides.apply(&mut scene);
+        let stem = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "scene".into());
+        if !names.insert(stem.clone()) {
+            bail!(
+                "{}: two scenes would both be written to {stem}.png",
+                path.display()
+            );
+        }
+        if args.explain {
+            let options = RenderOptions::new(TargetFormat::Srgb8);
+            for line in explain_with(&scene, options, uber_words) {
+                out(&format!("{}: {line}", path.display()));
+            }
+        }
+        jobs.push((scene, args.output.join(format!("{stem}.png"))));
+    }
+    std::fs::create_dir_all(&args.output)
+        .with_context(|| format!("{}: cannot create the folder", args.output.display()))?;
+    install_signal_handlers();
+    let device = open_device(args.device.as_deref())?;
+    let mut renderer = Renderer::new(&device)?;
+    let bar = progress_bar(jobs.len(), "scenes", args.quiet);
+    let compression = args.png_compression.unwrap_or(PngCompression::Fast);
+    let stats = vkshade::batch::render_all(&mut renderer, &jobs, compression, |done, _| {
+        bar.set_position(done as u64)
+    });
+    bar.finish_and_clear();
+    let stats = stats?;
+    check_validation(&device)?;
+    if !args.quiet {
+        for (scene, _) in &jobs {
+            print_warnings(scene);
+        }
+        note(&format!(
+            "wrote {} image(s) to {} in {:.2} s ({:.1} images/s) on {}",
+            stats.frames,
+            args.output.display(),
+            stats.elapsed.as_secs_f64(),
+            stats.frames_per_second(),
+            device.info.name
+        ));
+    }
+    Ok(())
+}
+
+#[derive(clap::Args)]
+pub struct TurntableArgs {
+    /// The scene file (TOML).
+    scene: PathBuf,
+    /// The folder (created if missing) that receives frame_0000.png, frame_0001.png, …
+    #[arg(short, long, value_name = "DIR")]
+    output: PathBuf,
+    /// Frames in one full turn of the camera about the `up` axis through its target.
+    #[arg(long, default_value_t = 120, value_parser = clap::value_parser!(u32).range(1..=100_000))]
+    frames: u32,
+    /// Write linear float EXR frames instead of PNG.
+    #[arg(long)]
+    exr: bool,
+    /// PNG compression.
+    #[arg(long, value_enum, default_value = "fast")]
+    png_compression: PngCompression,
+    #[command(flatten)]
+    overrides: SceneOverrides,
+    /// Pick the Vulkan device whose name contains this (case-insensitive).
+    #[arg(long, value_name = "NAME")]
+    device: Option<String>,
+    /// Print nothing but errors (no progress bar).
+    #[arg(short, long)]
+    quiet: bool,
+}
+
+pub fn turntable(args: TurntableArgs) -> anyhow::Result<()> {
+    let mut scene = Scene::load(&args.scene)?;
+    args.overrides.apply(&mut scene);
+    install_signal_handlers();
+    let device = open_device(args.device.as_deref())?;
+    let mut renderer = Renderer::new(&device)?;
+    let frames = args.frames as usize;
+    let bar = progress_bar(frames, "frames", args.quiet);
+    let format = if args.exr {
+        TargetFormat::Float32
+    } else {
+        TargetFormat::Srgb8
+    };
+    let stats = vkshade::batch::turntable(
+        &mut renderer,
+        &scene,
+        &args.output,
+        frames,
+        format,
+        args.png_compression,
+        |done, _| bar.set_position(done as u64),
+    );
+    bar.finish_and_clear();
+    let stats = stats.map_err(|e| match e {
+        e @ BatchError::Interrupted { .. } => anyhow::Error::new(e),
+        e => anyhow::Error::new(e).context(args.scene.display().to_string()),
+    })?;
+    check_validation(&device)?;
+    if !args.quiet {
+        note(&format!(
+            "wrote {} frames to {} in {:.2} s ({:.1} frames/s; rendering {:.2} s, encoding {:.2} s, overlapped) on {}",
+            stats.frames,
+            args.output.display(),
+            stats.elapsed.as_secs_f64(),
+            stats.frames_per_second(),
+            stats.render.as_secs_f64(),
+            stats.encode.as_secs_f64(),
+            device.info.name
+        ));
+    }
+    Ok(())
+}
+
+/// The images `--aov` asks for.
+#[derive(Clone, Debug)]
+pub struct AovList(Vec<Aov>);
+
+/// `normal,diffuse` → [Normal, Diffuse]; `all` → every AOV.
+fn parse_aov_list(list: &str) -> Result<AovList, String> {
+    if list.trim() == "all" {
+        return Ok(AovList(Aov::ALL.to_vec()));
+    }
+    let mut aovs = Vec::new();
+    for name in list.split(',').map(str::trim).filter(|n| !n.is_empty()) {
+        let aov = Aov::from_name(name).ok_or_else(|| {
+            let names: Vec<&str> = Aov::ALL.iter().map(|a| a.name()).collect();
+            format!(
+                "unknown image \"{name}\" (known: {}, or all)",
+                names.join(", ")
+            )
+        })?;
+        if !aovs.contains(&aov) {
+            aovs.push(aov);
+        }
+    }
+    if aovs.is_empty() {
+        return Err("name at least one image".to_string());
+    }
+    Ok(AovList(aovs))
+}
+
+/// `out.png` + normal → `out.normal.exr`, beside the output.
+fn aov_path(output: &Path, aov: Aov) -> PathBuf {
+    let stem = output
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    output.with_file_name(format!("{stem}.{}.exr", aov.name()))
+}

@@ -1,0 +1,267 @@
+//! Students' shaders: `render --frag/--vert` and `vkshade grade`.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context as _, bail};
+
+use std::io::Write as _;
+use vkshade::grade::{self as g, HEATMAP_SCALE, PASS_MAX_ABS, PASS_RMSE};
+use vkshade::image::write_png;
+use vkshade::render::Renderer;
+use vkshade::scene::Scene;
+
+use vkshade::gpu::shaders::ShaderStage;
+use vkshade::user_shader::{StageOverrides, StudentPipeline, UserShader, UserShaderError};
+
+use super::{SCHEMA, check_validation, open_device, out, out_json, usage_error};
+
+/// `--frag` / `--vert`: a student's stages in place of vkshade's.
+#[derive(clap::Args)]
+pub struct StudentShaderArgs {
+    /// Your fragment shader (GLSL), compiled at run time against docs/shader-interface.md. It
+    /// replaces fragment_lit.frag, and every object is drawn with Phong shading (fragment-lit);
+    /// with --pipeline gouraud it replaces vertex_lit.frag instead.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["shading", "aov"])]
+    frag: Option<PathBuf>,
+    /// Your vertex shader (GLSL). With --frag it replaces fragment_lit.vert (Phong shading);
+    /// alone it replaces vertex_lit.vert and every object is drawn with Gouraud shading.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["shading", "aov"])]
+    vert: Option<PathBuf>,
+    /// Which pipeline --frag/--vert replace stages of: phong (fragment_lit.vert + .frag) or
+    /// gouraud (vertex_lit.vert + .frag). Default: phong with --frag, gouraud with --vert alone.
+    #[arg(long, value_enum, value_name = "PIPELINE")]
+    pipeline: Option<StudentPipeline>,
+}
+
+/// Compiles the student's stages and forces every object of `scene` to their method.
+pub fn student_stages(
+    subcommand: &str,
+    args: &StudentShaderArgs,
+    scene: &mut Scene,
+) -> anyhow::Result<Option<StageOverrides>> {
+    let stages = compile_student(
+        subcommand,
+        args.vert.as_deref(),
+        args.frag.as_deref(),
+        args.pipeline,
+    )?;
+    if let Some(stages) = &stages {
+        scene.override_with(Some(stages.method), None, None);
+    }
+    Ok(stages)
+}
+
+/// Compiles `vert` and `frag`; a compile error prints as a compiler's (`file:line:col: error: …`
+/// with the source line) before the one-line error.
+fn compile_student(
+    subcommand: &str,
+    vert: Option<&Path>,
+    frag: Option<&Path>,
+    pipeline: Option<StudentPipeline>,
+) -> anyhow::Result<Option<StageOverrides>> {
+    if vert.is_none() && frag.is_none() && pipeline.is_some() {
+        usage_error(
+            subcommand,
+            "--pipeline says which pipeline --frag/--vert replace: name a shader too",
+        );
+    }
+    if vert.is_none() && frag.is_none() {
+        return Ok(None);
+    }
+    let compile = |path: &Path, stage| {
+        UserShader::compile(path, stage).map_err(|e| match e {
+            UserShaderError::Compile(message) => {
+                let _ = writeln!(std::io::stderr(), "{message}");
+                anyhow::anyhow!("{}: the shader did not compile", path.display())
+            }
+            other => anyhow::anyhow!("{other}"),
+        })
+    };
+    let vertex = vert.map(|p| compile(p, ShaderStage::Vertex)).transpose()?;
+    let fragment = frag
+        .map(|p| compile(p, ShaderStage::Fragment))
+        .transpose()?;
+    let method = StudentPipeline::of(pipeline, fragment.is_some()).method();
+    // An interface error already names the file: no "vkshade: error: file: error:" twice.
+    let stages = StageOverrides::new(method, vertex.as_ref(), fragment.as_ref())
+        .map_err(|e| anyhow::anyhow!("{}", e.to_string().replacen(": error: ", ": ", 1)))?;
+    Ok(Some(stages))
+}
+
+#[derive(clap::Args)]
+#[command(group(clap::ArgGroup::new("stages").required(true).multiple(true).args(["frag", "vert"])))]
+pub struct GradeArgs {
+    /// Your fragment shader: graded against fragment_lit.frag (Phong shading), or with
+    /// --pipeline gouraud against vertex_lit.frag.
+    #[arg(long, value_name = "FILE")]
+    frag: Option<PathBuf>,
+    /// Your vertex shader: with --frag against fragment_lit.vert; alone against vertex_lit.vert
+    /// (Gouraud shading).
+    #[arg(long, value_name = "FILE")]
+    vert: Option<PathBuf>,
+    /// Which pipeline your stages replace stages of: phong or gouraud (default: phong with
+    /// --frag, gouraud with --vert alone).
+    #[arg(long, value_enum, value_name = "PIPELINE")]
+    pipeline: Option<StudentPipeline>,
+    /// Grade on the *.toml scenes of this folder instead of the built-in ones (scenes/grade/).
+    #[arg(long, value_name = "DIR")]
+    scenes: Option<PathBuf>,
+    /// Where the difference images of failing scenes go (created when needed).
+    #[arg(
+        short,
+        long,
+        visible_alias = "out",
+        value_name = "DIR",
+        default_value = "grade-out"
+    )]
+    output: PathBuf,
+    /// Pick the Vulkan device whose name contains this (case-insensitive).
+    #[arg(long, value_name = "NAME")]
+    device: Option<String>,
+    /// Print the results as JSON.
+    #[arg(long)]
+    json: bool,
+    /// Print nothing but the verdicts' failures and errors.
+    #[arg(short, long)]
+    quiet: bool,
+}
+
+/// What `vkshade grade --json` prints.
+#[derive(serde::Serialize)]
+struct GradeReport<'a> {
+    schema: u32,
+    passed: bool,
+    method: &'static str,
+    replaces: Vec<&'static str>,
+    tolerance: Tolerance,
+    scenes: Vec<SceneReport<'a>>,
+}
+
+#[derive(serde::Serialize)]
+struct Tolerance {
+    max_abs: f64,
+    rmse: f64,
+}
+
+#[derive(serde::Serialize)]
+struct SceneReport<'a> {
+    scene: &'a str,
+    tests: &'a str,
+    passed: bool,
+    rmse: f64,
+    max_abs: f64,
+    mean_abs: f64,
+    worst: [u32; 2],
+    expected_at_worst: [f32; 3],
+    actual_at_worst: [f32; 3],
+    heatmap: Option<String>,
+}
+
+pub fn grade(args: GradeArgs) -> anyhow::Result<()> {
+    let stages = compile_student(
+        "grade",
+        args.vert.as_deref(),
+        args.frag.as_deref(),
+        args.pipeline,
+    )?
+    .context("name a shader with --frag or --vert")?;
+    let scenes = match &args.scenes {
+        Some(dir) => g::scenes_in(dir)?,
+        None => g::builtin_scenes(),
+    };
+    let device = open_device(args.device.as_deref())?;
+    let mut renderer = Renderer::new(&device)?;
+    let mut results = Vec::new();
+    for scene in &scenes {
+        let result = g::grade(&mut renderer, scene, stages)
+            .with_context(|| format!("grading scene {}", scene.name))?;
+        let heatmap = if result.passed {
+            None
+        } else {
+            std::fs::create_dir_all(&args.output)
+                .with_context(|| format!("{}: cannot create the folder", args.output.display()))?;
+            let path = args.output.join(format!("{}-difference.png", result.name));
+            let image = vkshade::image::compare::triptych(
+                &result.expected,
+                &result.actual,
+                &result.stats,
+                HEATMAP_SCALE,
+            )?;
+            write_png(&path, &image, &[])?;
+            Some(path)
+        };
+        results.push((result, heatmap));
+    }
+    check_validation(&device)?;
+    let failed = results.iter().filter(|(r, _)| !r.passed).count();
+    let replaced = stages.replaced().join(" + ");
+    if args.json {
+        out_json(&GradeReport {
+            schema: SCHEMA,
+            passed: failed == 0,
+            method: stages.method.name(),
+            replaces: stages.replaced(),
+            tolerance: Tolerance {
+                max_abs: PASS_MAX_ABS,
+                rmse: PASS_RMSE,
+            },
+            scenes: results
+                .iter()
+                .map(|(r, heatmap)| SceneReport {
+                    scene: &r.name,
+                    tests: &r.description,
+                    passed: r.passed,
+                    rmse: r.stats.rmse,
+                    max_abs: r.stats.max_abs,
+                    mean_abs: r.stats.mean_abs,
+                    worst: r.stats.worst,
+                    expected_at_worst: r.expected_at_worst,
+                    actual_at_worst: r.actual_at_worst,
+                    heatmap: heatmap.as_ref().map(|p| p.display().to_string()),
+                })
+                .collect(),
+        })?;
+    } else {
+        if !args.quiet {
+            out(&format!(
+                "Grading against {replaced} ({} shading); a scene passes with max |Δ| ≤ {PASS_MAX_ABS:e} and RMSE ≤ {PASS_RMSE:e} (linear float)",
+                stages.method.name()
+            ));
+        }
+        for (r, heatmap) in &results {
+            let figures = format!(
+                "RMSE {:.2e}, max |Δ| {:.2e} at ({}, {})",
+                r.stats.rmse, r.stats.max_abs, r.stats.worst[0], r.stats.worst[1]
+            );
+            if r.passed {
+                if !args.quiet {
+                    out(&format!("PASS {}: {figures}", r.name));
+                }
+                continue;
+            }
+            let rgb = |c: [f32; 3]| format!("({:.4}, {:.4}, {:.4})", c[0], c[1], c[2]);
+            out(&format!(
+                "FAIL {}: {figures}: reference {}, yours {}",
+                r.name,
+                rgb(r.expected_at_worst),
+                rgb(r.actual_at_worst)
+            ));
+            if !r.description.is_empty() {
+                out(&format!("     this scene tests: {}", r.description));
+            }
+            if let Some(path) = heatmap {
+                out(&format!(
+                    "     reference | yours | difference: {} (pale yellow = {HEATMAP_SCALE} off)",
+                    path.display()
+                ));
+            }
+        }
+    }
+    if failed > 0 {
+        bail!("{failed} of {} scene(s) failed", results.len());
+    }
+    if !args.json && !args.quiet {
+        out(&format!("all {} scenes pass", results.len()));
+    }
+    Ok(())
+}

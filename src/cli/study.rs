@@ -1,0 +1,140 @@
+//! `vkshade study`: what accuracy costs in time.
+
+use std::path::PathBuf;
+
+use anyhow::{Context as _, bail};
+
+use vkshade::render::Renderer;
+use vkshade::scene::Scene;
+use vkshade::shading::ShadingMethod;
+
+use super::{check_validation, note, open_device};
+
+/// The example scene, built in: `vkshade study` works from any folder.
+const EXAMPLE_SPHERE: &str = include_str!("../../scenes/sphere.toml");
+
+#[derive(clap::Args)]
+pub struct StudyArgs {
+    /// The scene: one sphere object (`mesh = { sphere = ... }`, uniform scale), whose segments,
+    /// image size, background and MSAA the study sets. Default: the example scenes/sphere.toml
+    /// (built in).
+    #[arg(long, value_name = "FILE")]
+    scene: Option<PathBuf>,
+    /// The folder to write study.csv, study.md, accuracy_vs_time.png and strip.png into
+    /// (created if missing).
+    #[arg(
+        short,
+        long,
+        visible_alias = "out",
+        value_name = "DIR",
+        default_value = "study"
+    )]
+    output: PathBuf,
+    /// Shading methods, comma-separated. Default: flat,gouraud,phong.
+    #[arg(long, value_enum, value_delimiter = ',', value_name = "LIST")]
+    shading: Vec<ShadingMethod>,
+    /// Sphere segments, comma-separated (rings = segments / 2). Default: 8,16,32,64,128,256,512
+    /// (--quick: 8,32,128,512).
+    #[arg(long, value_delimiter = ',', value_name = "LIST",
+          value_parser = clap::value_parser!(u32).range(3..=4096))]
+    segments: Vec<u32>,
+    /// Square image sizes, comma-separated. Default: 256,512,1024 (--quick: 256,512).
+    #[arg(long, value_delimiter = ',', value_name = "LIST",
+          value_parser = clap::value_parser!(u32).range(1..=16384))]
+    sizes: Vec<u32>,
+    /// Frames timed per configuration (the median is reported). Default: 15 (--quick: 5).
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    frames: Option<u32>,
+    /// Frames drawn first and not timed (lavapipe compiles shaders at the first draw).
+    /// Default: 3 (--quick: 2).
+    #[arg(long)]
+    warmup: Option<u32>,
+    /// A one-minute version: fewer sizes, tessellations and frames (flags given still win).
+    #[arg(long)]
+    quick: bool,
+    /// Pick the Vulkan device whose name contains this (case-insensitive).
+    #[arg(long, value_name = "NAME")]
+    device: Option<String>,
+    /// No progress bar and no summary, only errors.
+    #[arg(short, long)]
+    quiet: bool,
+}
+
+pub fn study(args: StudyArgs) -> anyhow::Result<()> {
+    use std::io::IsTerminal as _;
+    use vkshade::study::{self, StudyPlan};
+
+    let (scene, scene_name) = match &args.scene {
+        Some(path) => (Scene::load(path)?, path.display().to_string()),
+        None => (
+            Scene::from_toml(EXAMPLE_SPHERE, "scenes/sphere.toml")?,
+            "scenes/sphere.toml".to_string(),
+        ),
+    };
+    // Refuse a scene without an analytic image before opening Vulkan.
+    vkshade::study::analytic::AnalyticSphere::from_scene(&scene)
+        .with_context(|| scene_name.clone())?;
+    let mut plan = if args.quick {
+        StudyPlan::quick()
+    } else {
+        StudyPlan::full()
+    };
+    if !args.shading.is_empty() {
+        plan.methods = args.shading.clone();
+        plan.methods.dedup();
+    }
+    if !args.segments.is_empty() {
+        plan.segments = args.segments.clone();
+    }
+    if !args.sizes.is_empty() {
+        plan.sizes = args.sizes.clone();
+    }
+    plan.frames = args.frames.unwrap_or(plan.frames);
+    plan.warmup = args.warmup.unwrap_or(plan.warmup);
+    if args.output.exists() && !args.output.is_dir() {
+        bail!("{}: not a folder", args.output.display());
+    }
+    std::fs::create_dir_all(&args.output)
+        .with_context(|| format!("{}: cannot create the folder", args.output.display()))?;
+
+    let device = open_device(args.device.as_deref())?;
+    let mut renderer = Renderer::new(&device)?;
+    let bar = if args.quiet || !std::io::stderr().is_terminal() {
+        indicatif::ProgressBar::hidden()
+    } else {
+        indicatif::ProgressBar::new(plan.configurations() as u64)
+    };
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{elapsed_precise} [{bar:32}] {pos}/{len} {msg} (about {eta} left)",
+        )
+        .map(|s| s.progress_chars("=> "))
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    let result = study::run(
+        &mut renderer,
+        &scene,
+        &scene_name,
+        &plan,
+        |done, _, what| {
+            bar.set_position(done as u64);
+            bar.set_message(what.to_string());
+        },
+    );
+    bar.finish_and_clear();
+    let result = result?;
+    check_validation(&device)?;
+    let written = study::write_outputs(&result, &args.output)?;
+    if !args.quiet {
+        note(&format!(
+            "{} configurations in {:.1} s on {}",
+            result.rows.len(),
+            result.total.as_secs_f64(),
+            device.info.name
+        ));
+        for path in written {
+            note(&format!("wrote {}", path.display()));
+        }
+    }
+    Ok(())
+}

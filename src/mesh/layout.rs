@@ -1,0 +1,141 @@
+//! How one vertex is laid out in a vertex buffer: the one place that says which attributes each
+//! kind of draw reads, at which shader locations (`docs/shader-interface.md`), in which order.
+//! Meshes interleave their data by it, the pipelines describe their vertex input by it, the
+//! Gouraud compute pass gets its strides from it, and students' vertex shaders are checked
+//! against it.
+
+/// One vertex attribute: a `vec3` of f32 at a shader location, as the shaders name it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Attribute {
+    pub location: u32,
+    /// The name of the vertex shader's input (`in_position`, …).
+    pub name: &'static str,
+}
+
+pub const POSITION: Attribute = Attribute {
+    location: 0,
+    name: "in_position",
+};
+pub const NORMAL: Attribute = Attribute {
+    location: 1,
+    name: "in_normal",
+};
+pub const SHADE: Attribute = Attribute {
+    location: 2,
+    name: "in_shade",
+};
+pub const BACK_SHADE: Attribute = Attribute {
+    location: 3,
+    name: "in_back_shade",
+};
+/// The flat pipeline's face normal takes the normal's location.
+pub const FACE_NORMAL: Attribute = Attribute {
+    location: 1,
+    name: "in_face_normal",
+};
+pub const CENTROID: Attribute = Attribute {
+    location: 4,
+    name: "in_centroid",
+};
+pub const OUTLINE_NORMAL: Attribute = Attribute {
+    location: 5,
+    name: "in_outline_normal",
+};
+
+/// The vertex layouts of vkshade's draws: `vec3` attributes, one after the other.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum VertexLayout {
+    /// Position only (the unlit raster floor).
+    Position,
+    /// Position and normal (Gouraud, Phong and toon shading; the Gouraud compute pass's input).
+    PositionNormal,
+    /// Position, the triangle's face normal and centroid (flat shading: every triangle has its
+    /// own three vertices).
+    Flat,
+    /// Position and the vertex shade (vertex colours lit on the CPU, Gouraud lit in a compute
+    /// pass).
+    Shaded,
+    /// Position, the front and the back shade (the same, two-sided).
+    ShadedTwoSided,
+    /// Position and the normal smoothed over welded vertices (the outline's inverted hull).
+    Outline,
+}
+
+impl VertexLayout {
+    /// The attributes, in their order in the vertex.
+    pub const fn attributes(self) -> &'static [Attribute] {
+        match self {
+            VertexLayout::Position => &[POSITION],
+            VertexLayout::PositionNormal => &[POSITION, NORMAL],
+            VertexLayout::Flat => &[POSITION, FACE_NORMAL, CENTROID],
+            VertexLayout::Shaded => &[POSITION, SHADE],
+            VertexLayout::ShadedTwoSided => &[POSITION, SHADE, BACK_SHADE],
+            VertexLayout::Outline => &[POSITION, OUTLINE_NORMAL],
+        }
+    }
+
+    /// The floats of one vertex.
+    pub const fn floats(self) -> usize {
+        3 * self.attributes().len()
+    }
+
+    /// The bytes of one vertex.
+    pub const fn stride(self) -> u32 {
+        4 * self.floats() as u32
+    }
+
+    /// Each attribute's byte offset in the vertex, with its location.
+    pub fn offsets(self) -> Vec<(u32, u32)> {
+        (0u32..)
+            .zip(self.attributes())
+            .map(|(i, a)| (a.location, 12 * i))
+            .collect()
+    }
+
+    /// The shaded layout that carries front (and, `two_sided`, back) shades.
+    pub const fn shaded(two_sided: bool) -> VertexLayout {
+        if two_sided {
+            VertexLayout::ShadedTwoSided
+        } else {
+            VertexLayout::Shaded
+        }
+    }
+}
+
+/// Interleaves per-vertex `vec3` columns into one vertex buffer of `layout` (the columns in the
+/// layout's order, each as long as the first).
+pub fn interleave(layout: VertexLayout, columns: &[&[[f32; 3]]]) -> Vec<f32> {
+    assert_eq!(
+        columns.len(),
+        layout.attributes().len(),
+        "one column per attribute of {layout:?}"
+    );
+    let count = columns.first().map_or(0, |c| c.len());
+    let mut out = Vec::with_capacity(count * layout.floats());
+    for i in 0..count {
+        for column in columns {
+            out.extend_from_slice(&column[i]);
+        }
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn strides_offsets_and_interleaving_agree() {
+        assert_eq!(VertexLayout::PositionNormal.stride(), 24);
+        assert_eq!(VertexLayout::Flat.floats(), 9);
+        assert_eq!(VertexLayout::Flat.offsets(), vec![(0, 0), (1, 12), (4, 24)]);
+        let positions = [[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]];
+        let normals = [[0.0, 0.0, 1.0], [0.0, 1.0, 0.0]];
+        let data = interleave(VertexLayout::PositionNormal, &[&positions, &normals]);
+        assert_eq!(
+            data,
+            vec![1.0, 2.0, 3.0, 0.0, 0.0, 1.0, 4.0, 5.0, 6.0, 0.0, 1.0, 0.0]
+        );
+        assert_eq!(data.len(), 2 * VertexLayout::PositionNormal.floats());
+    }
+}

@@ -1,0 +1,132 @@
+//! A prepared frame: everything one scene needs on the GPU, drawn again and again (a turntable
+//! points it at a new camera each time), and read back as images.
+
+use std::sync::Arc;
+
+use glam::{DMat4, DVec3};
+
+use crate::gpu::{Buffer, DescriptorSet, Device, OffscreenTargets, Pipeline};
+use crate::image::{FloatImage, Rendered, Srgb8Image};
+use crate::scene::{Camera, Region};
+use crate::shading::Light;
+use crate::shading::features::FrameLights;
+use crate::shading::uniforms::{FrameBlock, ObjectBlock};
+
+use super::prelight::Prelight;
+use super::prepare::{Bounds, beyond_near_plane};
+use super::variant::light_order;
+use super::{AovImages, Frame, RenderOptions, TargetFormat};
+
+/// What one draw needs on the GPU during a frame.
+pub(crate) struct PartResources {
+    pub vertices: Buffer,
+    pub indices: Buffer,
+    pub index_count: u32,
+    /// The `Object` and `Material` blocks.
+    pub uniforms: [Buffer; 2],
+    pub set: DescriptorSet,
+    pub pipeline: Arc<Pipeline>,
+    /// For a prelit Gouraud draw, the compute pass that lights its vertices.
+    pub prelight: Option<Prelight>,
+    /// The object's `Object` block and model matrix, to redo its model-view for a new camera.
+    pub block: ObjectBlock,
+    pub model: DMat4,
+    /// For a draw whose back faces are culled: the mesh's bounds, to check that a new camera
+    /// still sees it from outside.
+    pub culled_bounds: Option<Bounds>,
+}
+
+/// Everything one scene needs on the GPU, ready to be drawn again and again (see
+/// [`Renderer::prepare`](super::Renderer::prepare)). It holds what it draws with (pipelines,
+/// buffers, descriptor sets), so any renderer of its device can draw it.
+pub struct PreparedFrame {
+    pub(crate) parts: Vec<PartResources>,
+    pub(crate) frame_set: DescriptorSet,
+    pub(crate) targets: OffscreenTargets,
+    pub(crate) frame_buffer: Buffer,
+    pub(crate) options: RenderOptions,
+    /// The scene's lights (world space) and ambient, to redo the frame's uniforms for a camera.
+    pub(crate) lights: Vec<Light>,
+    pub(crate) ambient: DVec3,
+    /// Vertex data depends on the camera (vertex colours are lit in view space on the CPU).
+    pub(crate) view_dependent_vertices: bool,
+    /// The tile of the full image this frame renders, if it renders one.
+    pub(crate) region: Option<Region>,
+    pub(crate) device: Arc<Device>,
+}
+
+impl PreparedFrame {
+    /// Points the frame's camera at `camera` (same image size), rewriting only the uniforms:
+    /// the projection, the lights in view space and each object's model-view and normal matrices.
+    /// Returns false, changing nothing, when the frame must be prepared again instead: its
+    /// vertex colours were lit for the old camera, or the new camera could see the inside of a
+    /// mesh whose back faces were culled.
+    pub fn set_camera(&mut self, camera: &Camera) -> bool {
+        let view = camera.view();
+        // Culling stays right only while every culled mesh is still wholly beyond the near plane.
+        let culling_holds = self.parts.iter().all(|part| {
+            part.culled_bounds
+                .is_none_or(|b| beyond_near_plane(b, &(view * part.model), camera.near))
+        });
+        if self.view_dependent_vertices || !culling_holds {
+            return false;
+        }
+        let (width, height) = (self.targets.width(), self.targets.height());
+        let projection = camera.frame_projection(width, height, self.region);
+        let lights = FrameLights::new(&self.lights, &view, light_order(self.options));
+        let block = FrameBlock::new(
+            &projection,
+            self.ambient,
+            &lights.lights,
+            camera.is_orthographic(),
+            [width, height],
+        );
+        self.frame_buffer.write(0, bytemuck::bytes_of(&block));
+        for part in &mut self.parts {
+            let model_view = view * part.model;
+            let fresh = ObjectBlock::new(&model_view, false, false, 0);
+            let block = ObjectBlock {
+                model_view: fresh.model_view,
+                normal_matrix: fresh.normal_matrix,
+                ..part.block
+            };
+            part.uniforms[0].write(0, bytemuck::bytes_of(&block));
+        }
+        true
+    }
+
+    /// The pixels of the last [`Renderer::draw`](super::Renderer::draw) of this frame.
+    pub fn read(&self) -> Frame {
+        let (width, height) = (self.targets.width(), self.targets.height());
+        let color_bytes = self.targets.read(0);
+        let color = match self.options.format {
+            TargetFormat::Srgb8 => Rendered::Srgb8(Srgb8Image {
+                width,
+                height,
+                pixels: bytemuck::cast_slice::<u8, [u8; 4]>(color_bytes).to_vec(),
+            }),
+            TargetFormat::Float32 => Rendered::Float(float_image(width, height, color_bytes)),
+        };
+        let aovs = self.options.aovs.then(|| {
+            let image = |i: usize| float_image(width, height, self.targets.read(i));
+            AovImages {
+                position: image(1),
+                normal: image(2),
+                emission: image(3),
+                ambient: image(4),
+                diffuse: image(5),
+                specular: image(6),
+                cosines: image(7),
+            }
+        });
+        Frame { color, aovs }
+    }
+}
+
+fn float_image(width: u32, height: u32, bytes: &[u8]) -> FloatImage {
+    FloatImage {
+        width,
+        height,
+        pixels: bytemuck::pod_collect_to_vec::<u8, [f32; 4]>(bytes),
+    }
+}

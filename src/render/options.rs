@@ -1,0 +1,277 @@
+//! What a render is asked for, what it gives back, and why it can fail.
+
+use crate::gpu::{Format, GpuError};
+use crate::image::{FloatImage, Rendered};
+use crate::mesh::InvalidMesh;
+use crate::shading::ShadingMethod;
+use crate::user_shader::StageOverrides;
+
+/// The colour attachment a frame is rendered into.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum TargetFormat {
+    /// `R8G8B8A8_SRGB`: the linear result is sRGB-encoded (and saturated) by the hardware store.
+    Srgb8,
+    /// `R32G32B32A32_SFLOAT`: the linear result as computed, values above 1 kept.
+    Float32,
+}
+
+impl TargetFormat {
+    pub(crate) fn gpu(self) -> Format {
+        match self {
+            TargetFormat::Srgb8 => Format::Srgb8,
+            TargetFormat::Float32 => Format::Rgba32Float,
+        }
+    }
+
+    /// The format of a file name's extension: `.png` is 8-bit sRGB, `.exr` linear float.
+    pub fn of_path(path: &std::path::Path) -> Option<TargetFormat> {
+        let ext = path.extension()?.to_str()?.to_ascii_lowercase();
+        match ext.as_str() {
+            "png" => Some(TargetFormat::Srgb8),
+            "exr" => Some(TargetFormat::Float32),
+            _ => None,
+        }
+    }
+}
+
+/// Float attachments 1..=7 of an AOV frame (`shaders/aov_outputs.glsl`).
+pub(crate) const AOV_ATTACHMENTS: usize = 7;
+
+/// The colour attachments' formats: the colour, then with per-term images seven float ones.
+pub(crate) fn attachment_formats(format: TargetFormat, aovs: bool) -> Vec<Format> {
+    let mut formats = vec![format.gpu()];
+    if aovs {
+        formats.extend([Format::Rgba32Float; AOV_ATTACHMENTS]);
+    }
+    formats
+}
+
+/// One per-term image ("arbitrary output value") a frame can write besides its colour.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+#[non_exhaustive]
+pub enum Aov {
+    /// View-space position (xyz).
+    Position,
+    /// View-space unit normal as lit (flipped on the back of two-sided objects).
+    Normal,
+    /// I_emit.
+    Emission,
+    /// k_a I_a.
+    Ambient,
+    /// Σ_l f_rad f_ang k_d I_l (N·L).
+    Diffuse,
+    /// Σ_l f_rad f_ang k_s I_l (R·V)^n.
+    Specular,
+    /// N·L of the first light (grey).
+    NDotL,
+    /// R·V of the first light, N·H for Blinn materials (grey).
+    RDotV,
+    /// The index of the object in the scene (grey; alpha 0 where no object covers the pixel).
+    ObjectId,
+}
+
+impl Aov {
+    pub const ALL: [Aov; 9] = [
+        Aov::Position,
+        Aov::Normal,
+        Aov::Emission,
+        Aov::Ambient,
+        Aov::Diffuse,
+        Aov::Specular,
+        Aov::NDotL,
+        Aov::RDotV,
+        Aov::ObjectId,
+    ];
+
+    /// The name on the command line and in file names (`out.<name>.exr`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Aov::Position => "position",
+            Aov::Normal => "normal",
+            Aov::Emission => "emission",
+            Aov::Ambient => "ambient",
+            Aov::Diffuse => "diffuse",
+            Aov::Specular => "specular",
+            Aov::NDotL => "n_dot_l",
+            Aov::RDotV => "r_dot_v",
+            Aov::ObjectId => "object_id",
+        }
+    }
+
+    pub fn from_name(name: &str) -> Option<Aov> {
+        Aov::ALL.into_iter().find(|a| a.name() == name)
+    }
+}
+
+/// The per-term images of a frame: alpha is 1 where a surface covers the pixel, 0 elsewhere
+/// (where every channel is 0).
+#[derive(Clone, Debug, PartialEq)]
+pub struct AovImages {
+    pub position: FloatImage,
+    pub normal: FloatImage,
+    pub emission: FloatImage,
+    pub ambient: FloatImage,
+    pub diffuse: FloatImage,
+    pub specular: FloatImage,
+    /// x: N·L, y: R·V (or N·H) of the first light, z: the index of the object in the scene.
+    pub cosines: FloatImage,
+}
+
+impl AovImages {
+    /// The image of one AOV (the cosines split into grey images).
+    pub fn get(&self, aov: Aov) -> FloatImage {
+        let grey = |channel: usize| FloatImage {
+            width: self.cosines.width,
+            height: self.cosines.height,
+            pixels: self
+                .cosines
+                .pixels
+                .iter()
+                .map(|p| [p[channel], p[channel], p[channel], p[3]])
+                .collect(),
+        };
+        match aov {
+            Aov::Position => self.position.clone(),
+            Aov::Normal => self.normal.clone(),
+            Aov::Emission => self.emission.clone(),
+            Aov::Ambient => self.ambient.clone(),
+            Aov::Diffuse => self.diffuse.clone(),
+            Aov::Specular => self.specular.clone(),
+            Aov::NDotL => grey(0),
+            Aov::RDotV => grey(1),
+            Aov::ObjectId => grey(2),
+        }
+    }
+
+    /// The seven images, in attachment order (1..=7).
+    pub(crate) fn images(&self) -> [&FloatImage; AOV_ATTACHMENTS] {
+        [
+            &self.position,
+            &self.normal,
+            &self.emission,
+            &self.ambient,
+            &self.diffuse,
+            &self.specular,
+            &self.cosines,
+        ]
+    }
+
+    /// [`images`](Self::images), to write.
+    pub(crate) fn images_mut(&mut self) -> [&mut FloatImage; AOV_ATTACHMENTS] {
+        [
+            &mut self.position,
+            &mut self.normal,
+            &mut self.emission,
+            &mut self.ambient,
+            &mut self.diffuse,
+            &mut self.specular,
+            &mut self.cosines,
+        ]
+    }
+}
+
+/// What a frame renders. Build it with [`RenderOptions::new`] and the `with_*` methods.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[non_exhaustive]
+pub struct RenderOptions {
+    pub format: TargetFormat,
+    /// Also write the per-term images (float attachments 1..=7).
+    pub aovs: bool,
+    /// Use the shaders with every effect compiled in (the "uber shader") instead of the smallest
+    /// variant that covers each object.
+    pub all_effects: bool,
+    /// Students' stages in place of vkshade's, for the objects shaded with their method
+    /// (`crate::user_shader`); `None`: vkshade's own shaders everywhere.
+    pub user_stages: Option<StageOverrides>,
+    /// Light Gouraud objects in their vertex shader (`vertex_lit.vert`) instead of the compute
+    /// pass that lights each vertex once before the draw (`vertex_lighting.comp`); the image is
+    /// the same.
+    pub vertex_shader_lighting: bool,
+}
+
+impl RenderOptions {
+    /// Colour only, into `format`, with the smallest shader variants.
+    pub fn new(format: TargetFormat) -> Self {
+        RenderOptions {
+            format,
+            aovs: false,
+            all_effects: false,
+            user_stages: None,
+            vertex_shader_lighting: false,
+        }
+    }
+
+    /// With (or without) the per-term images.
+    pub fn with_aovs(self, aovs: bool) -> Self {
+        RenderOptions { aovs, ..self }
+    }
+
+    /// With the uber shaders (or the smallest variants).
+    pub fn with_all_effects(self, all_effects: bool) -> Self {
+        RenderOptions {
+            all_effects,
+            ..self
+        }
+    }
+
+    /// With a student's stages in place of vkshade's.
+    pub fn with_user_stages(self, user_stages: Option<StageOverrides>) -> Self {
+        RenderOptions {
+            user_stages,
+            ..self
+        }
+    }
+
+    /// With Gouraud objects lit in the vertex shader instead of the compute pass.
+    pub fn with_vertex_shader_lighting(self, vertex_shader_lighting: bool) -> Self {
+        RenderOptions {
+            vertex_shader_lighting,
+            ..self
+        }
+    }
+}
+
+/// A rendered frame: the colour image and, when asked for, the per-term images.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Frame {
+    pub color: Rendered,
+    pub aovs: Option<AovImages>,
+}
+
+/// Why a frame could not be rendered. The messages say what was asked and what stands in the
+/// way; the command line adds which of its flags asked for it.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum RenderError {
+    #[error(transparent)]
+    Gpu(#[from] GpuError),
+    #[error("a {width}x{height} image is larger than this device allows ({max}x{max} at most)")]
+    ImageTooLarge { width: u32, height: u32, max: u32 },
+    #[error(
+        "a {width}x{height} image needs about {needed_mib} MiB, more than this device's {heap_mib} MiB"
+    )]
+    OutOfMemory {
+        width: u32,
+        height: u32,
+        needed_mib: u64,
+        heap_mib: u64,
+    },
+    #[error(
+        "{object}: per-term images come from the phong and gouraud pipelines only ({} shading has none)",
+        method.name()
+    )]
+    AovUnsupported {
+        object: String,
+        method: ShadingMethod,
+    },
+    #[error("{0}x multisampling is not supported by this device")]
+    SamplesUnsupported(u32),
+    #[error("{0}: per-term images need vkshade's own shaders, not a student's")]
+    AovWithUserShader(String),
+    #[error("{object}: {error}")]
+    InvalidMesh { object: String, error: InvalidMesh },
+    #[error("the frame was prepared on another device than this renderer's")]
+    OtherDevice,
+    #[error("shader module {0} was not compiled by build.rs")]
+    MissingModule(&'static str),
+}

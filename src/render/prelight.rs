@@ -1,0 +1,98 @@
+//! Vertices lit before the draw, each once: on the CPU in f64 (the vertex-colors method, "vertex
+//! colors become vertex shades") or, for Gouraud shading, in a compute pass on the GPU
+//! (`shaders/vertex_lighting.comp`).
+
+use std::sync::Arc;
+
+use glam::{DMat4, DVec3};
+use rayon::prelude::*;
+
+use crate::gpu::{Buffer, DescriptorSet, Dispatch, Pipeline};
+use crate::mesh::{Mesh, VertexLayout, layout};
+use crate::scene::Object;
+use crate::shading::{Material, ViewLight, reference};
+
+/// The compute pass's workgroup size (`local_size_x` of `vertex_lighting.comp`).
+const GROUP: u32 = 64;
+
+/// The vertex buffer of a vertex-colors object in `out` (front shades, or front and back):
+/// position and the vertex shades computed by the f64 reference (`shading::reference`) in view
+/// space.
+pub(crate) fn vertex_colors(
+    mesh: &Mesh,
+    out: VertexLayout,
+    material: &Material,
+    object: &Object,
+    model_view: &DMat4,
+    ambient: DVec3,
+    lights: &[ViewLight],
+) -> Vec<f32> {
+    let normal_matrix = model_view.inverse().transpose();
+    let shade = |p: DVec3, n: DVec3| {
+        let s = reference::phong_illumination(material, ambient, lights, p, n);
+        let s = if object.clamp_vertex_shades {
+            s.clamp(DVec3::ZERO, DVec3::ONE)
+        } else {
+            s
+        };
+        s.as_vec3().to_array()
+    };
+    let (front, back): (Vec<[f32; 3]>, Vec<[f32; 3]>) = mesh
+        .positions
+        .par_iter()
+        .zip(&mesh.normals)
+        .map(|(position, normal)| {
+            let p = model_view.transform_point3(DVec3::from_array(position.map(f64::from)));
+            let n = normal_matrix
+                .transform_vector3(DVec3::from_array(normal.map(f64::from)))
+                .normalize();
+            let back = if object.two_sided {
+                shade(p, -n)
+            } else {
+                [0.0; 3]
+            };
+            (shade(p, n), back)
+        })
+        .unzip();
+    match out {
+        VertexLayout::ShadedTwoSided => layout::interleave(out, &[&mesh.positions, &front, &back]),
+        _ => layout::interleave(VertexLayout::Shaded, &[&mesh.positions, &front]),
+    }
+}
+
+/// A prelit Gouraud draw's compute pass: its output (the draw's vertex buffer) and what it runs.
+pub(crate) struct Prelight {
+    /// The draw's vertices, in the pipeline's shaded layout.
+    pub shaded: Buffer,
+    /// The mesh (in) and `shaded` (out), as storage buffers.
+    pub set: DescriptorSet,
+    pub pipeline: Arc<Pipeline>,
+    pub vertex_count: u32,
+    /// What the pass reads and writes per vertex.
+    pub input: VertexLayout,
+    pub output: VertexLayout,
+}
+
+impl Prelight {
+    /// The pass's push constants: the vertex count and the floats of one vertex in and out.
+    pub fn push_constants(&self) -> [u8; 12] {
+        let words = [
+            self.vertex_count,
+            self.input.floats() as u32,
+            self.output.floats() as u32,
+        ];
+        let mut bytes = [0u8; 12];
+        bytes.copy_from_slice(bytemuck::cast_slice(&words));
+        bytes
+    }
+
+    /// The dispatch that lights every vertex, with the frame's and the object's uniforms.
+    pub fn dispatch<'a>(&'a self, sets: &'a [&'a DescriptorSet], push: &'a [u8]) -> Dispatch<'a> {
+        Dispatch {
+            pipeline: &self.pipeline,
+            sets,
+            push_constants: push,
+            groups: self.vertex_count.div_ceil(GROUP),
+        }
+    }
+}

@@ -1,0 +1,366 @@
+//! Scene → everything a frame needs on the GPU: each object's parts as vertex and index buffers
+//! in the layout of its pipeline, its uniforms, the frame's uniforms, descriptor sets, the
+//! attachments; checked against the device before anything is allocated.
+
+use std::sync::Arc;
+
+use glam::{DMat4, DVec3};
+
+use crate::gpu::{Buffer, Cull, DescriptorPool, OffscreenTargets, Pipeline, TargetDesc};
+use crate::mesh::{Mesh, NormalOptions, VertexLayout};
+use crate::scene::{Region, Scene};
+use crate::shading::features::FrameLights;
+use crate::shading::uniforms::{FrameBlock, MaterialBlock, ObjectBlock};
+use crate::shading::{Material, ShadingMethod};
+
+use super::frame::{PartResources, PreparedFrame};
+use super::options::attachment_formats;
+use super::prelight::{Prelight, vertex_colors};
+use super::variant::{PipelineKey, light_order};
+use super::{RenderError, RenderOptions, Renderer};
+
+/// A mesh's axis-aligned bounding box in model space (lowest and highest corner).
+pub(crate) type Bounds = (DVec3, DVec3);
+
+pub(crate) fn bounds(mesh: &Mesh) -> Option<Bounds> {
+    let first = DVec3::from_array(mesh.positions.first()?.map(f64::from));
+    Some(mesh.positions.iter().fold((first, first), |(lo, hi), p| {
+        let p = DVec3::from_array(p.map(f64::from));
+        (lo.min(p), hi.max(p))
+    }))
+}
+
+/// Whether all of a mesh with `bounds` lies beyond the near plane (its bounding sphere, in view
+/// space). Then the eye is outside it and no clipping opens it up: a closed mesh shows front
+/// faces only.
+pub(crate) fn beyond_near_plane(bounds: Bounds, model_view: &DMat4, near: f64) -> bool {
+    let (lo, hi) = bounds;
+    let centre = model_view.transform_point3((lo + hi) / 2.0);
+    let scale = [model_view.x_axis, model_view.y_axis, model_view.z_axis]
+        .iter()
+        .map(|c| c.truncate().length())
+        .fold(0.0, f64::max);
+    let radius = (hi - lo).length() / 2.0 * scale;
+    centre.z + radius < -near
+}
+
+/// Which faces a draw may skip without changing the image. Back faces of a closed, one-sided
+/// mesh that lies beyond the near plane are always hidden behind its front faces, so they are
+/// culled (`cullable`); open meshes, two-sided objects and meshes the eye may be inside draw
+/// both sides. The outline's inverted hull culls its front faces. (A mirroring transform
+/// changes which winding is the front: see `PipelineKey::mirrored`.)
+fn cull_mode(cullable: bool, outline: bool) -> Cull {
+    match (outline, cullable) {
+        (true, _) => Cull::Front,
+        (false, true) => Cull::Back,
+        (false, false) => Cull::None,
+    }
+}
+
+/// The attachments of a `width` × `height` frame under `options`: colour (cleared to the
+/// background), and with per-term images seven float attachments (cleared to 0).
+pub(crate) fn target_desc(
+    width: u32,
+    height: u32,
+    options: RenderOptions,
+    msaa: u32,
+    background: DVec3,
+) -> TargetDesc {
+    let b = background.as_vec3();
+    let background = [b.x, b.y, b.z, 1.0];
+    let colors = attachment_formats(options.format, options.aovs)
+        .into_iter()
+        .enumerate()
+        .map(|(i, format)| (format, if i == 0 { background } else { [0.0; 4] }))
+        .collect();
+    TargetDesc {
+        width,
+        height,
+        colors,
+        samples: msaa,
+    }
+}
+
+/// One draw's buffers and uniforms, before its descriptor sets exist.
+struct Upload {
+    vertices: Buffer,
+    indices: Buffer,
+    index_count: u32,
+    /// The `Object` and `Material` blocks.
+    uniforms: [Buffer; 2],
+    pipeline: Arc<Pipeline>,
+    /// A prelit draw's compute pass: its pipeline, output buffer, vertex count and layouts.
+    prelight: Option<(Arc<Pipeline>, Buffer, u32, VertexLayout, VertexLayout)>,
+    block: ObjectBlock,
+    model: DMat4,
+    culled_bounds: Option<Bounds>,
+}
+
+impl Upload {
+    fn new(
+        renderer: &Renderer,
+        vertex_data: &[f32],
+        indices: &[u32],
+        (block, model): (ObjectBlock, DMat4),
+        material: &Material,
+        pipeline: Arc<Pipeline>,
+    ) -> Result<Upload, RenderError> {
+        let device = renderer.device();
+        Ok(Upload {
+            vertices: Buffer::vertices(device, bytemuck::cast_slice(vertex_data))?,
+            indices: Buffer::indices(device, indices)?,
+            index_count: indices.len() as u32,
+            uniforms: [
+                Buffer::uniform(device, bytemuck::bytes_of(&block))?,
+                Buffer::uniform(device, bytemuck::bytes_of(&MaterialBlock::new(material)))?,
+            ],
+            pipeline,
+            prelight: None,
+            block,
+            model,
+            culled_bounds: None,
+        })
+    }
+}
+
+impl Renderer {
+    /// Checks that a `width` × `height` frame with `msaa` samples per pixel fits the device
+    /// before anything is allocated.
+    pub fn check_size(
+        &self,
+        width: u32,
+        height: u32,
+        options: RenderOptions,
+        msaa: u32,
+    ) -> Result<(), RenderError> {
+        let max = self.device().limits().max_image_dimension_2d;
+        if width > max || height > max {
+            return Err(RenderError::ImageTooLarge { width, height, max });
+        }
+        let needed = target_desc(width, height, options, msaa, DVec3::ZERO).bytes();
+        let heap = self.device().largest_heap();
+        if needed > heap {
+            return Err(RenderError::OutOfMemory {
+                width,
+                height,
+                needed_mib: needed >> 20,
+                heap_mib: heap >> 20,
+            });
+        }
+        Ok(())
+    }
+
+    /// The samples per pixel `msaa` asks for, if the device has them.
+    fn check_samples(&self, msaa: u32) -> Result<(), RenderError> {
+        if msaa == 1 || self.device().limits().supports_samples(msaa) {
+            Ok(())
+        } else {
+            Err(RenderError::SamplesUnsupported(msaa))
+        }
+    }
+
+    /// Builds everything `scene` needs on the GPU (meshes, uniforms, attachments, pipelines), so
+    /// that [`draw`](Self::draw) can render it, once or many times (see
+    /// [`PreparedFrame::set_camera`]).
+    pub fn prepare(
+        &mut self,
+        scene: &Scene,
+        options: RenderOptions,
+    ) -> Result<PreparedFrame, RenderError> {
+        self.prepare_region(scene, options, None)
+    }
+
+    /// Like [`prepare`](Self::prepare), for only `region` of the scene's image when it is given
+    /// (a tile): the frame is the region's size, and its projection shows just that part of the
+    /// full image's view.
+    pub fn prepare_region(
+        &mut self,
+        scene: &Scene,
+        options: RenderOptions,
+        region: Option<Region>,
+    ) -> Result<PreparedFrame, RenderError> {
+        let (width, height) = region.map_or((scene.image.width, scene.image.height), |r| {
+            (r.width, r.height)
+        });
+        self.check_size(width, height, options, scene.image.msaa)?;
+        self.check_samples(scene.image.msaa)?;
+        let device = self.device().clone();
+
+        // Uniforms of the frame: projection, ambient and the lights, in view space.
+        let view = scene.camera.view();
+        let projection = scene.camera.frame_projection(width, height, region);
+        let lights = FrameLights::new(&scene.lights, &view, light_order(options));
+        let frame_block = FrameBlock::new(
+            &projection,
+            scene.ambient,
+            &lights.lights,
+            scene.camera.is_orthographic(),
+            [width, height],
+        );
+        let frame_buffer = Buffer::uniform(&device, bytemuck::bytes_of(&frame_block))?;
+
+        let mut uploads = Vec::new();
+        for (id, object) in scene.objects.iter().enumerate() {
+            let key = PipelineKey::new(scene, object, &lights, options);
+            // The model-view matrix is composed in f64: camera-relative, so far-away scenes keep
+            // their precision in f32.
+            let model = object.transform.matrix();
+            let model_view = view * model;
+            let block = ObjectBlock::new(
+                &model_view,
+                object.clamp_vertex_shades,
+                object.two_sided,
+                id,
+            );
+            let parts = object.parts();
+            for part in &parts {
+                part.mesh
+                    .validate()
+                    .map_err(|error| RenderError::InvalidMesh {
+                        object: object.name.clone(),
+                        error,
+                    })?;
+            }
+            for part in &parts {
+                let part_bounds = bounds(&part.mesh);
+                let cullable = !object.two_sided
+                    && part_bounds
+                        .is_some_and(|b| beyond_near_plane(b, &model_view, scene.camera.near))
+                    && part.mesh.is_closed();
+                let key = key.with_cull(cull_mode(cullable, false));
+                let pipeline = self.pipeline(key, &object.name)?;
+                let layout = key.vertex_layout();
+                // Flat shading draws unshared triangles carrying their face normal and centroid;
+                // the others draw shared vertices, in an order that shades each about once.
+                let (vertex_data, indices) = if object.shading == ShadingMethod::Flat {
+                    let flat = part.mesh.flat_shaded();
+                    (flat.interleaved(), flat.mesh.indices)
+                } else {
+                    let mesh = part.mesh.in_draw_order();
+                    let data = match object.shading {
+                        ShadingMethod::VertexColors => vertex_colors(
+                            &mesh,
+                            layout,
+                            &part.material,
+                            object,
+                            &model_view,
+                            scene.ambient,
+                            &lights.lights,
+                        ),
+                        // A prelit draw's compute pass reads positions and normals.
+                        _ if key.prelit => mesh.interleaved(VertexLayout::PositionNormal),
+                        _ => mesh.interleaved(layout),
+                    };
+                    (data, mesh.indices)
+                };
+                let mut upload = Upload::new(
+                    self,
+                    &vertex_data,
+                    &indices,
+                    (block, model),
+                    &part.material,
+                    pipeline,
+                )?;
+                upload.culled_bounds = part_bounds.filter(|_| cullable);
+                if let Some(module) = key.prelight_module() {
+                    let input = VertexLayout::PositionNormal;
+                    let vertex_count = (vertex_data.len() / input.floats()) as u32;
+                    let shaded = Buffer::computed_vertices(
+                        &device,
+                        vertex_count as usize * layout.stride() as usize,
+                    )?;
+                    let pipeline = self.prelight_pipeline(module?)?;
+                    upload.prelight = Some((pipeline, shaded, vertex_count, input, layout));
+                }
+                uploads.push(upload);
+            }
+            // The outline pass, drawn after the object: the same triangles with normals averaged
+            // over welded positions, so that hard edges (a cube's) leave no gaps in the hull.
+            if let Some(outline) = &object.outline {
+                let outline_key = key.outline().with_cull(cull_mode(true, true));
+                let pipeline = self.pipeline(outline_key, &object.name)?;
+                let block = block.with_outline(outline.width_px, outline.color);
+                for part in &parts {
+                    let smooth = part
+                        .mesh
+                        .with_smooth_normals(&NormalOptions::default())
+                        .in_draw_order();
+                    uploads.push(Upload::new(
+                        self,
+                        &smooth.interleaved(outline_key.vertex_layout()),
+                        &smooth.indices,
+                        (block, model),
+                        &part.material,
+                        pipeline.clone(),
+                    )?);
+                }
+            }
+        }
+
+        let part_count = uploads.len() as u32;
+        let prelit = uploads.iter().filter(|u| u.prelight.is_some()).count() as u32;
+        let pool = DescriptorPool::new(
+            &device,
+            1 + part_count + prelit,
+            1 + 2 * part_count,
+            2 * prelit,
+        )?;
+        let frame_set = pool.allocate(&self.frame_layout, &[&frame_buffer])?;
+        let mut parts = Vec::with_capacity(uploads.len());
+        for upload in uploads {
+            let set = pool.allocate(
+                &self.object_layout,
+                &[&upload.uniforms[0], &upload.uniforms[1]],
+            )?;
+            let prelight = match upload.prelight {
+                Some((pipeline, shaded, vertex_count, input, output)) => Some(Prelight {
+                    set: pool
+                        .allocate_storage(&self.storage_layout, &[&upload.vertices, &shaded])?,
+                    shaded,
+                    pipeline,
+                    vertex_count,
+                    input,
+                    output,
+                }),
+                None => None,
+            };
+            parts.push(PartResources {
+                vertices: upload.vertices,
+                indices: upload.indices,
+                index_count: upload.index_count,
+                uniforms: upload.uniforms,
+                set,
+                pipeline: upload.pipeline,
+                prelight,
+                block: upload.block,
+                model: upload.model,
+                culled_bounds: upload.culled_bounds,
+            });
+        }
+        let targets = OffscreenTargets::new(
+            &device,
+            &target_desc(
+                width,
+                height,
+                options,
+                scene.image.msaa,
+                scene.image.background,
+            ),
+        )?;
+        Ok(PreparedFrame {
+            parts,
+            frame_set,
+            targets,
+            frame_buffer,
+            options,
+            lights: scene.lights.clone(),
+            ambient: scene.ambient,
+            view_dependent_vertices: scene
+                .objects
+                .iter()
+                .any(|o| o.shading == ShadingMethod::VertexColors),
+            region,
+            device,
+        })
+    }
+}
