@@ -19,6 +19,9 @@ use std::path::{Path, PathBuf};
 #[allow(dead_code)]
 #[path = "src/shader_compiler.rs"]
 mod shader_compiler;
+#[allow(dead_code)] // build.rs uses the compiler; the library also uses the messages alone
+#[path = "src/shader_messages.rs"]
+mod shader_messages;
 use shader_compiler::compile;
 
 /// The variant switches, as bits: shared with the library, so the two cannot disagree.

@@ -49,6 +49,7 @@ pub mod mesh;
 pub mod render;
 pub mod scene;
 pub mod shader_compiler;
+pub mod shader_messages;
 pub mod shading;
 pub mod study;
 pub mod tiles;

@@ -3,7 +3,8 @@
 //! One copy of this logic serves two users: `build.rs` includes this file
 //! (`#[path = "src/shader_compiler.rs"] mod shader_compiler;`) to compile vkshade's own shaders at
 //! build time, and the library exposes it as [`crate::shader_compiler`] to compile students'
-//! shaders at run time ([`crate::user_shader`]). It depends on nothing but naga and std.
+//! shaders at run time ([`crate::user_shader`]). It depends on nothing but naga, std and [`crate::shader_messages`] (compiler messages in
+//! plain words; strsim for its suggestions).
 //!
 //! * `#include "file.glsl"` is expanded here (naga's GLSL front end has none). Each file is
 //!   included once per stage. An include is looked for beside the including file first, then
@@ -18,6 +19,8 @@ use std::path::{Path, PathBuf};
 
 use naga::front::glsl;
 use naga::valid::{Capabilities, ValidationFlags, Validator};
+
+use crate::shader_messages;
 
 /// Built-in sources are named `<vkshade>/shaders/NAME` in messages.
 pub const BUILTIN_ROOT: &str = "<vkshade>/shaders";
@@ -62,6 +65,12 @@ pub fn compile_with(
         std::fs::read_to_string(path).map_err(|e| format!("{}: error: {e}", path.display()))?;
     expand(path, &text, &mut expanded, &mut included, builtins)?;
 
+    if let Some(missing) = shader_messages::missing_location(&expanded.text) {
+        return Err(format_error(&expanded, missing.span, &missing.message));
+    }
+    let has_interface = included
+        .iter()
+        .any(|p| p.file_name().is_some_and(|n| n == "interface.glsl"));
     let mut options = glsl::Options::from(stage);
     for (key, value) in defines {
         options.defines.insert(key.clone(), value.clone());
@@ -69,17 +78,30 @@ pub fn compile_with(
     let module = glsl::Frontend::default()
         .parse(&options, &expanded.text)
         .map_err(|errors| {
-            errors
-                .errors
-                .iter()
-                .map(|e| format_error(&expanded, e.meta, &e.kind.to_string()))
-                .collect::<Vec<_>>()
-                .join("\n")
+            // The first error is the mistake; what naga reports after it mostly follows from it.
+            let first = errors.errors.first();
+            first.map_or_else(
+                || format!("{}: error: the shader did not parse", path.display()),
+                |e| {
+                    let explained = shader_messages::parse_error(
+                        &expanded.text,
+                        &e.kind,
+                        e.meta,
+                        has_interface,
+                    );
+                    format_error(&expanded, explained.span, &explained.message)
+                },
+            )
         })?;
 
     let info = Validator::new(ValidationFlags::all(), Capabilities::IMMEDIATES)
         .validate(&module)
         .map_err(|error| {
+            if let Some(explained) =
+                shader_messages::validation_error(&expanded.text, &module, &error)
+            {
+                return format_error(&expanded, explained.span, &explained.message);
+            }
             let mut message = error.as_inner().to_string();
             let mut source: &dyn std::error::Error = error.as_inner();
             while let Some(next) = source.source() {
@@ -87,12 +109,13 @@ pub fn compile_with(
                 message.push_str(&next.to_string());
                 source = next;
             }
+            // The innermost span is where the mistake is (the first is the whole function).
             let span = error
                 .spans()
-                .next()
+                .last()
                 .map(|(span, _)| *span)
                 .unwrap_or_default();
-            format_error(&expanded, span, &format!("validation: {message}"))
+            format_error(&expanded, span, &message)
         })?;
 
     let mut spv_options = naga::back::spv::Options {
@@ -151,26 +174,32 @@ fn expand(
             out.origins.push(origin);
             continue;
         };
-        let name = rest.trim().trim_matches('"');
-        if name.is_empty() || !rest.trim().starts_with('"') {
+        let name = rest
+            .trim()
+            .trim_matches(|c| c == '"' || c == '<' || c == '>');
+        let source_line = format!("{:>5} | {line}\n      | ^", index + 1);
+        if name.is_empty() || !rest.trim().starts_with('"') || !rest.trim().ends_with('"') {
             return Err(format!(
-                "{}:{}:1: error: expected #include \"file.glsl\"\n{line}",
+                "{}:{}:1: error: write #include \"{}\": the file name goes in double quotes\n{source_line}",
                 path.display(),
-                index + 1
+                index + 1,
+                if name.is_empty() { "file.glsl" } else { name },
             ));
         }
         let cannot = |target: &Path, why: &dyn std::fmt::Display| {
             format!(
-                "{}:{}:1: error: cannot include {}: {why}\n{:>5} | {line}",
+                "{}:{}:1: error: cannot include {}: {why}\n{source_line}",
                 path.display(),
                 index + 1,
                 target.display(),
-                index + 1
             )
         };
         let beside = path.parent().unwrap_or(Path::new(".")).join(name);
         let as_builtin = Path::new(BUILTIN_ROOT).join(name);
-        if !is_builtin(path) && (beside.exists() || builtin(builtins, name).is_none()) {
+        if !is_builtin(path) && !beside.exists() && builtin(builtins, name).is_none() {
+            return Err(cannot(Path::new(name), &not_found(path, name, builtins)));
+        }
+        if !is_builtin(path) && beside.exists() {
             let text = std::fs::read_to_string(&beside).map_err(|e| cannot(&beside, &e))?;
             expand(&beside, &text, out, included, builtins)?;
         } else {
@@ -183,15 +212,57 @@ fn expand(
     Ok(())
 }
 
+/// Why `name`, included by `path`, was found nowhere: where it was looked for, and the likely
+/// intended file.
+fn not_found(path: &Path, name: &str, builtins: &[(&str, &str)]) -> String {
+    let folder = path.parent().unwrap_or(Path::new("."));
+    let mut candidates: Vec<String> = builtins.iter().map(|(n, _)| n.to_string()).collect();
+    if let Ok(entries) = std::fs::read_dir(if folder.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        folder
+    }) {
+        candidates.extend(
+            entries
+                .filter_map(|e| e.ok())
+                .map(|e| e.file_name().to_string_lossy().into_owned())
+                .filter(|n| n.ends_with(".glsl")),
+        );
+    }
+    let mut message = format!("no such file beside {}", path.display());
+    if !builtins.is_empty() {
+        message.push_str(", nor among vkshade's shaders (");
+        message.push_str(
+            &builtins
+                .iter()
+                .map(|(n, _)| *n)
+                .collect::<Vec<_>>()
+                .join(", "),
+        );
+        message.push(')');
+    }
+    if let Some(best) = candidates
+        .iter()
+        .filter(|c| strsim::damerau_levenshtein(c, name) <= 2)
+        .min_by_key(|c| strsim::damerau_levenshtein(c, name))
+    {
+        message.push_str(&format!(" (did you mean '{best}'?)"));
+    }
+    message
+}
+
 /// `file:line:col: error: message`, then the original source line and a caret under the column.
 fn format_error(expanded: &Expanded, span: naga::Span, message: &str) -> String {
     let in_range = span
         .to_range()
         .is_some_and(|r| r.end <= expanded.text.len());
     if !in_range {
+        // No place in the source: the message is about the stage, named by its own file.
         let file = expanded
             .origins
-            .first()
+            .iter()
+            .find(|o| !is_builtin(&o.file))
+            .or(expanded.origins.first())
             .map(|o| o.file.display().to_string());
         return format!(
             "{}: error: {message}",

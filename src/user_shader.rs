@@ -347,9 +347,9 @@ impl StageOverrides {
                 return Err(v.error("this is not a vertex shader".into()));
             }
             for input in &v.inputs {
-                let ok = VERTEX_INPUTS
-                    .iter()
-                    .any(|&(l, t, _)| l == input.location && (t == input.ty || input.ty == "vec4"));
+                let ok = VERTEX_INPUTS.iter().any(|&(l, t, n)| {
+                    l == input.location && n == input.name && (t == input.ty || input.ty == "vec4")
+                });
                 if !ok {
                     return Err(v.error(format!(
                         "input {} {} at location {} is not a vertex attribute vkshade provides ({})",
@@ -385,9 +385,11 @@ impl StageOverrides {
                 None,
             ),
         };
+        // Locations, types and names: a varying that lands at another varying's location (its
+        // name elsewhere) would be read as the wrong quantity, which no type check can see.
         for input in &read {
             match written.iter().find(|o| o.location == input.location) {
-                Some(o) if o.ty == input.ty => {}
+                Some(o) if o.ty == input.ty && o.name == input.name => {}
                 found => {
                     let what = match found {
                         Some(o) => format!("writes {} {} there", o.ty, o.name),

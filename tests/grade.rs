@@ -160,7 +160,9 @@ fn a_compile_error_reads_like_a_compiler_and_writes_nothing() {
     let stderr = text(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "{stderr}");
     assert!(
-        stderr.contains("syntax_error.frag:10:61: error: Unknown field: ambiant"),
+        stderr.contains(
+            "syntax_error.frag:10:61: error: 'frame' has no member 'ambiant' (did you mean 'ambient'?)"
+        ),
         "{stderr}"
     );
     assert!(
@@ -423,14 +425,17 @@ fn a_gouraud_fragment_shader_is_graded_against_vertex_lit() {
     let (out, out_dir) = grade(dir.path(), "--frag", &frag, &["--pipeline", "gouraud"]);
     assert_eq!(out.status.code(), Some(1), "{}", text(&out.stderr));
     assert!(out_dir.exists(), "a failing shader writes its heatmaps");
-    // Without --pipeline, --frag means Phong: location 0 is then v_position, and the shader
-    // shows positions, which fail.
+    // Without --pipeline, --frag means Phong: location 0 is then v_position, which the names
+    // tell apart from v_shade (both are vec3).
     let (out, _) = grade(dir.path(), "--frag", &frag, &[]);
-    assert_eq!(out.status.code(), Some(1), "{}", text(&out.stderr));
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert_eq!(stderr.trim_end().lines().count(), 1, "{stderr}");
     assert!(
-        text(&out.stderr).contains("failed"),
-        "{}",
-        text(&out.stderr)
+        stderr.contains(
+            "reads vec3 v_shade at location 0, but fragment_lit.vert writes vec3 v_position there"
+        ),
+        "{stderr}"
     );
 }
 

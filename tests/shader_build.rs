@@ -82,14 +82,17 @@ fn an_error_in_an_included_file_names_that_file_and_line() {
         err.contains(&format!("shaders/lighting.glsl:{line}:")),
         "{err}"
     );
-    assert!(err.contains("error: Unknown field: ambiant"), "{err}");
+    assert!(
+        err.contains("error: 'frame' has no member 'ambiant' (did you mean 'ambient'?)"),
+        "{err}"
+    );
     assert!(
         err.contains("frame.ambiant.rgb"),
         "the source line is quoted: {err}"
     );
     assert!(!err.contains("panicked"), "{err}");
     // Reported once, although two stages include the file.
-    assert_eq!(err.matches("Unknown field: ambiant").count(), 1, "{err}");
+    assert_eq!(err.matches("has no member 'ambiant'").count(), 1, "{err}");
 }
 
 #[test]
