@@ -98,7 +98,8 @@ float radial_attenuation(Light light, bool directional, float d) {
 
 #if WITH_SPOT
 // Angular (spot) attenuation: f_ang_atten = max(-L.D, 0)^exponent inside the cone, 0 outside,
-// times a smooth step from the cutoff to the inner edge. 1 for lights that are not spots.
+// times the soft edge: a linear ramp in cos, 0 at the cutoff to 1 at the inner edge (not GLSL's
+// smoothstep, whose S-curve is another fall-off). 1 for lights that are not spots.
 float angular_attenuation(Light light, vec3 L) {
     if (light.kind != LIGHT_SPOT) {
         return 1.0;
