@@ -8,6 +8,8 @@
 // interpolated normal; out: the linear colour. Everything is in view space: the eye is at the
 // origin, so V = normalize(-P) (the grading scenes all use perspective cameras).
 //
+// docs/exercises.md walks through the exercise, the grading scenes and what each catches.
+//
 // `#include` looks beside this file first, then in vkshade's own shaders: "interface.glsl" is
 // required; "lighting.glsl" has the reference's helpers (radial_attenuation, angular_attenuation,
 // light_vector, specular_power, ...) if you want them, but then you are using, not writing, them.
@@ -22,6 +24,8 @@ void main() {
     vec3 P = v_position;
     vec3 N = normalize(v_normal); // interpolation shortens normals
     vec3 V = normalize(-P);
+    // TODO: two-sided lighting: for an object with object.two_sided != 0, a back face
+    // (!gl_FrontFacing) is lit with -N (docs/shader-interface.md, section "`Object`").
 
     // I = I_emit + k_a I_a + sum_l f_rad f_ang (k_d I_l (N.L) + k_s I_l (R.V)^n)
     vec3 I = material.emission.rgb + material.ka.rgb * frame.ambient.rgb;
@@ -40,13 +44,17 @@ void main() {
         }
         float f_ang = 1.0;
         // TODO: spot lights (light.kind == LIGHT_SPOT): light.spot.x = cos(cutoff),
-        // light.spot.y = cos(inner edge), light.spot.z = exponent. See the README.
+        // light.spot.y = cos(inner edge), light.spot.z = exponent. The formula for f_ang is in
+        // docs/phong-model.md, section "Emission and attenuation" (the soft edge is a linear
+        // ramp in cos, not smoothstep).
         float N_dot_L = dot(N, L);
         if (N_dot_L <= 0.0) {
             continue;
         }
         I += f_rad * f_ang * material.kd.rgb * light.intensity.rgb * N_dot_L;
-        // TODO: the specular term k_s I_l (R.V)^n, with R = reflect(-L, N).
+        // TODO: the specular term k_s I_l (R.V)^n, with R = reflect(-L, N); for a Blinn material
+        // (material.specular_model == SPECULAR_BLINN) (N.H)^n with H = normalize(L + V).
+        // docs/phong-model.md, section "Specular: k_s I_l (R·V)^n".
     }
     out_color = vec4(I, 1.0);
 }

@@ -1157,6 +1157,12 @@ fn grade(args: GradeArgs) -> anyhow::Result<()> {
             let image =
                 vkshade::image::compare::heatmap(&result.expected, &result.actual, HEATMAP_SCALE)?;
             write_png(&path, &image, &[])?;
+            let signed = g::signed_difference(&result.expected, &result.actual, HEATMAP_SCALE);
+            write_png(
+                &args.out.join(format!("{}-signed.png", result.name)),
+                &signed,
+                &[],
+            )?;
             Some(path)
         };
         results.push((result, heatmap));
@@ -1179,6 +1185,10 @@ fn grade(args: GradeArgs) -> anyhow::Result<()> {
                     "expected_at_worst": r.expected_at_worst,
                     "actual_at_worst": r.actual_at_worst,
                     "heatmap": heatmap.as_ref().map(|p| p.display().to_string()),
+                    "signed_difference": heatmap.as_ref().map(|_| {
+                        args.out.join(format!("{}-signed.png", r.name)).display().to_string()
+                    }),
+                    "hint": r.hint,
                 })
             })
             .collect();
@@ -1213,10 +1223,14 @@ fn grade(args: GradeArgs) -> anyhow::Result<()> {
                 if !r.description.is_empty() {
                     println!("     this scene tests: {}", r.description);
                 }
+                if let Some(hint) = &r.hint {
+                    println!("     likely: {hint}");
+                }
                 if let Some(path) = heatmap {
                     println!(
-                        "     difference: {} (white = {HEATMAP_SCALE} off)",
-                        path.display()
+                        "     difference: {} (white = {HEATMAP_SCALE} off); signed: {} (blue: the reference is brighter, orange: yours is)",
+                        path.display(),
+                        args.out.join(format!("{}-signed.png", r.name)).display()
                     );
                 }
             }

@@ -32,6 +32,17 @@ fn grade(dir: &Path, stage: &str, file: &Path, extra: &[&str]) -> (Output, PathB
     (out, out_dir)
 }
 
+/// The built-in grading scenes.
+const SCENES: [&str; 7] = [
+    "directional",
+    "coarse_point",
+    "spot",
+    "backlight",
+    "blinn",
+    "two_sided",
+    "squashed",
+];
+
 /// Asserts that `vkshade grade` passed (exit 0), showing what it printed otherwise.
 fn assert_passed(out: &Output) {
     assert_eq!(
@@ -49,52 +60,92 @@ fn the_correct_shader_passes_every_scene_and_writes_nothing() {
     let (out, out_dir) = grade(dir.path(), "--frag", &student("correct.frag"), &[]);
     let stdout = text(&out.stdout);
     assert_eq!(out.status.code(), Some(0), "{stdout}{}", text(&out.stderr));
-    for scene in ["directional", "coarse_point", "spot", "backlight"] {
+    for scene in SCENES {
         assert!(stdout.contains(&format!("PASS {scene}: RMSE")), "{stdout}");
     }
-    assert!(stdout.contains("all 4 scenes pass"), "{stdout}");
+    assert!(stdout.contains("all 7 scenes pass"), "{stdout}");
     assert!(!stdout.contains("FAIL"), "{stdout}");
     assert!(!out_dir.exists(), "no heatmaps when everything passes");
 }
 
+/// A wrong shader, the scenes it must fail, and a phrase of the hint each of those failures gets.
+type Case = (&'static str, &'static [&'static str], &'static str);
+
+/// The wrong fragment stages (Phong shading): each classic mistake, the scenes built to catch it.
+const WRONG_FRAGMENT_STAGES: &[Case] = &[
+    (
+        "specular_without_n_dot_l.frag",
+        &["backlight"],
+        "the specular term needs the N·L > 0 test",
+    ),
+    (
+        "no_normalize.frag",
+        &["coarse_point"],
+        "renormalize the interpolated normal",
+    ),
+    ("no_ambient.frag", &SCENES, "the ambient term"),
+    (
+        "reflect_wrong_vector.frag",
+        &["directional", "backlight"],
+        "check R = reflect(-L, N)",
+    ),
+    (
+        "spot_smoothstep.frag",
+        &["spot"],
+        "the edge is a linear ramp in cos θ",
+    ),
+    (
+        "always_phong_specular.frag",
+        &["blinn"],
+        "the error is on the Blinn material only",
+    ),
+    ("one_sided.frag", &["two_sided"], "the normal is −N"),
+];
+
+/// The wrong vertex stages of the Gouraud exercise.
+const WRONG_VERTEX_STAGES: &[Case] = &[
+    (
+        "gouraud/model_matrix_normals.vert",
+        &["squashed"],
+        "through the normal matrix",
+    ),
+    (
+        "gouraud/no_normalize.vert",
+        &["squashed"],
+        "a vector that must be unit length is not",
+    ),
+    ("gouraud/no_ambient.vert", &SCENES, "the ambient term"),
+    (
+        "gouraud/model_space_position.vert",
+        &["coarse_point", "spot", "backlight"],
+        "check the spaces",
+    ),
+    (
+        "gouraud/specular_without_n_dot_l.vert",
+        &["backlight"],
+        "the specular term needs the N·L > 0 test",
+    ),
+    ("gouraud/no_back_shade.vert", &["two_sided"], "v_back_shade"),
+];
+
 /// Each classic mistake fails the scenes built to catch it, with a message that says what the
-/// scene tests, the figures, and a heatmap; the other scenes may pass.
-#[test]
-fn each_wrong_shader_fails_with_a_useful_message() {
-    let cases: &[(&str, &[&str], &str)] = &[
-        (
-            "specular_without_n_dot_l.frag",
-            &["backlight"],
-            "where N·L <= 0 a light adds nothing",
-        ),
-        (
-            "no_normalize.frag",
-            &["coarse_point"],
-            "must be renormalized",
-        ),
-        (
-            "no_ambient.frag",
-            &["directional", "coarse_point", "spot", "backlight"],
-            "ambient",
-        ),
-        (
-            "reflect_wrong_vector.frag",
-            &["directional", "backlight"],
-            "highlight",
-        ),
-    ];
+/// scene tests, the figures, the likely mistake, a heatmap and a signed difference image; the
+/// other scenes may pass.
+fn each_fails_with_a_useful_message(stage: &str, cases: &[Case]) {
     for (file, failing, hint) in cases {
         let dir = tempfile::tempdir().unwrap();
-        let (out, out_dir) = grade(dir.path(), "--frag", &student(file), &[]);
+        let (out, out_dir) = grade(dir.path(), stage, &student(file), &[]);
         let (stdout, stderr) = (text(&out.stdout), text(&out.stderr));
         assert_eq!(out.status.code(), Some(1), "{file}: {stdout}{stderr}");
         assert!(stderr.contains("scene(s) failed"), "{file}: {stderr}");
         assert!(!stderr.contains("panicked"), "{stderr}");
+        let lines: Vec<&str> = stdout.lines().collect();
         for scene in *failing {
-            let line = stdout
-                .lines()
-                .find(|l| l.starts_with(&format!("FAIL {scene}: ")))
+            let at = lines
+                .iter()
+                .position(|l| l.starts_with(&format!("FAIL {scene}: ")))
                 .unwrap_or_else(|| panic!("{file} should fail {scene}:\n{stdout}"));
+            let line = lines[at];
             assert!(
                 line.contains("RMSE") && line.contains("max |Δ|") && line.contains(" at ("),
                 "{line}"
@@ -103,6 +154,17 @@ fn each_wrong_shader_fails_with_a_useful_message() {
                 line.contains("reference (") && line.contains("yours ("),
                 "{line}"
             );
+            // The lines under the FAIL line, up to the next scene's.
+            let details: Vec<&str> = lines[at + 1..]
+                .iter()
+                .take_while(|l| l.starts_with("     "))
+                .copied()
+                .collect();
+            let likely = details
+                .iter()
+                .find(|l| l.trim_start().starts_with("likely: "))
+                .unwrap_or_else(|| panic!("{file}, {scene}: no hint:\n{stdout}"));
+            assert!(likely.contains(hint), "{file}, {scene}: {likely}");
             let heatmap = out_dir.join(format!("{scene}-difference.png"));
             assert!(heatmap.exists(), "{}", heatmap.display());
             let image = vkshade::image::read_png(&heatmap).unwrap();
@@ -110,12 +172,15 @@ fn each_wrong_shader_fails_with_a_useful_message() {
                 image.pixels.iter().any(|p| p[0] > 0),
                 "the heatmap shows the error"
             );
+            let signed = vkshade::image::read_png(&out_dir.join(format!("{scene}-signed.png")))
+                .expect("a signed difference image");
+            assert_eq!((signed.width, signed.height), (image.width, image.height));
+            assert!(signed.pixels.iter().any(|p| p[..3] != [0, 0, 0]));
         }
-        assert!(stdout.contains(hint), "{file}: {stdout}");
         // The failing scenes fail clearly: far outside the tolerance.
         let json = vkshade()
             .arg("grade")
-            .arg("--frag")
+            .arg(stage)
             .arg(student(file))
             .arg("--out")
             .arg(dir.path().join("json-out"))
@@ -129,9 +194,82 @@ fn each_wrong_shader_fails_with_a_useful_message() {
             if failing.contains(&scene["scene"].as_str().unwrap()) {
                 assert_eq!(scene["passed"], false, "{scene}");
                 assert!(scene["max_abs"].as_f64().unwrap() > 5e-3, "{file}: {scene}");
+                assert!(
+                    scene["hint"].as_str().is_some_and(|h| h.contains(hint)),
+                    "{file}: {scene}"
+                );
+                assert!(scene["signed_difference"].is_string(), "{scene}");
             }
         }
     }
+}
+
+#[test]
+fn each_wrong_fragment_shader_fails_with_a_useful_message() {
+    each_fails_with_a_useful_message("--frag", WRONG_FRAGMENT_STAGES);
+}
+
+#[test]
+fn each_wrong_gouraud_vertex_shader_fails_with_a_useful_message() {
+    each_fails_with_a_useful_message("--vert", WRONG_VERTEX_STAGES);
+}
+
+/// The signed difference image tells the two signs apart: forgetting the ambient term makes
+/// yours darker everywhere (blue only); the highlight on the dark side makes yours brighter
+/// (orange).
+#[test]
+fn the_signed_difference_shows_which_image_is_brighter() {
+    let colours = |file: &str, scene: &str| {
+        let dir = tempfile::tempdir().unwrap();
+        let (out, out_dir) = grade(dir.path(), "--frag", &student(file), &[]);
+        assert_eq!(out.status.code(), Some(1));
+        let image = vkshade::image::read_png(&out_dir.join(format!("{scene}-signed.png"))).unwrap();
+        // Blue: the reference is brighter; orange: yours is (red above blue).
+        let blue = image.pixels.iter().filter(|p| p[2] > p[0]).count();
+        let orange = image.pixels.iter().filter(|p| p[0] > p[2]).count();
+        (blue, orange)
+    };
+    let (blue, orange) = colours("no_ambient.frag", "directional");
+    assert!(blue > 1000 && orange == 0, "{blue} blue, {orange} orange");
+    let (blue, orange) = colours("specular_without_n_dot_l.frag", "backlight");
+    assert!(orange > 10 && orange > blue, "{blue} blue, {orange} orange");
+}
+
+/// The Gouraud exercise: the correct vertex stage passes every scene; the template compiles,
+/// renders and is not finished.
+#[test]
+fn the_gouraud_exercise_passes_when_done_and_the_template_does_not() {
+    let dir = tempfile::tempdir().unwrap();
+    let (out, _) = grade(dir.path(), "--vert", &student("gouraud/correct.vert"), &[]);
+    let stdout = text(&out.stdout);
+    assert_passed(&out);
+    assert!(
+        stdout.contains("Grading against vertex_lit.vert (gouraud shading)"),
+        "{stdout}"
+    );
+    assert!(stdout.contains("all 7 scenes pass"), "{stdout}");
+    let (out, _) = grade(
+        dir.path(),
+        "--vert",
+        &repo_path("docs/student-template.vert"),
+        &[],
+    );
+    let stdout = text(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{stdout}{}", text(&out.stderr));
+    assert!(stdout.contains("FAIL directional"), "{stdout}");
+    let image = dir.path().join("template.png");
+    let out = vkshade()
+        .arg("render")
+        .arg(repo_path("scenes/sphere.toml"))
+        .arg("-o")
+        .arg(&image)
+        .arg("--vert")
+        .arg(repo_path("docs/student-template.vert"))
+        .args(["--width", "32", "--height", "32", "--quiet"])
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert!(image.exists());
 }
 
 #[test]
@@ -145,7 +283,7 @@ fn grade_json_reports_the_tolerance_and_every_scene() {
     assert_eq!(report["tolerance"]["max_abs"], 1e-3);
     assert_eq!(report["tolerance"]["rmse"], 1e-4);
     let scenes = report["scenes"].as_array().unwrap();
-    assert_eq!(scenes.len(), 4);
+    assert_eq!(scenes.len(), SCENES.len());
     for scene in scenes {
         assert!(scene["max_abs"].as_f64().unwrap() <= 1e-3, "{scene}");
         assert!(scene["heatmap"].is_null());
@@ -315,7 +453,11 @@ fn includes_resolve_beside_the_file_then_from_vkshade() {
         "#include \"interface.glsl\"\n#include \"lighting.glsl\"\n#include \"helpers.glsl\"\n\
          layout(location = 0) in vec3 v_position;\nlayout(location = 1) in vec3 v_normal;\n\
          layout(location = 0) out vec4 out_color;\n\
-         void main() { out_color = vec4(shade(v_position, normalize(v_normal)), 1.0); }\n",
+         void main() {\n\
+             vec3 N = normalize(v_normal);\n\
+             if (object.two_sided != 0 && !gl_FrontFacing) { N = -N; }\n\
+             out_color = vec4(shade(v_position, N), 1.0);\n\
+         }\n",
     )
     .unwrap();
     let (out, _) = grade(dir.path(), "--frag", &frag, &[]);
@@ -346,6 +488,7 @@ fn a_loop_over_the_lights_with_the_helpers_passes() {
          void main() {\n\
              vec3 P = v_position;\n\
              vec3 N = surface_normal(v_normal, P);\n\
+             if (object.two_sided != 0 && !gl_FrontFacing) { N = -N; }\n\
              vec3 V = view_vector(P);\n\
              vec3 I = emission_term() + ambient_term();\n\
              for (int l = 0; l < frame.light_count; l++) {\n\
@@ -375,7 +518,7 @@ fn a_gouraud_vertex_shader_is_graded_against_vertex_lit() {
         layout(location = 0) out vec3 v_shade;\nlayout(location = 1) out vec3 v_back_shade;\n\
         void main() {\n    vec4 P = object.model_view * vec4(in_position, 1.0);\n\
         vec3 N = normalize(mat3(object.normal_matrix) * in_normal);\n\
-        v_shade = phong_illumination(P.xyz, N);\n    v_back_shade = vec3(0.0);\n\
+        v_shade = phong_illumination(P.xyz, N);\n    v_back_shade = object.two_sided != 0 ? phong_illumination(P.xyz, -N) : vec3(0.0);\n\
         gl_Position = frame.projection * P;\n}\n";
     std::fs::write(&vert, source).unwrap();
     let (out, _) = grade(dir.path(), "--vert", &vert, &["--json"]);
@@ -388,7 +531,10 @@ fn a_gouraud_vertex_shader_is_graded_against_vertex_lit() {
         &vert,
         source
             .replace("layout(location = 1) out vec3 v_back_shade;\n", "")
-            .replace("    v_back_shade = vec3(0.0);\n", ""),
+            .replace(
+                "    v_back_shade = object.two_sided != 0 ? phong_illumination(P.xyz, -N) : vec3(0.0);\n",
+                "",
+            ),
     )
     .unwrap();
     let (out, _) = grade(dir.path(), "--vert", &vert, &[]);
@@ -404,7 +550,9 @@ fn a_gouraud_fragment_shader_is_graded_against_vertex_lit() {
     let dir = tempfile::tempdir().unwrap();
     let frag = dir.path().join("gouraud.frag");
     let source = "#include \"interface.glsl\"\nlayout(location = 0) in vec3 v_shade;\n\
-        layout(location = 0) out vec4 out_color;\nvoid main() {\n    out_color = vec4(v_shade, 1.0);\n}\n";
+        layout(location = 1) in vec3 v_back_shade;\nlayout(location = 0) out vec4 out_color;\n\
+        void main() {\n    out_color = vec4(v_shade, 1.0);\n\
+        if (object.two_sided != 0 && !gl_FrontFacing) { out_color = vec4(v_back_shade, 1.0); }\n}\n";
     std::fs::write(&frag, source).unwrap();
     let (out, out_dir) = grade(
         dir.path(),

@@ -17,6 +17,9 @@ void main() {
     vec3 P = v_position;
     vec3 N = normalize(v_normal);
     vec3 V = normalize(-P);
+    if (object.two_sided != 0 && !gl_FrontFacing) {
+        N = -N; // a back face of a two-sided object is lit from its own side
+    }
     vec3 diffuse = vec3(0.0);
     vec3 specular = vec3(0.0);
     for (int l = 0; l < frame.light_count; l++) {
@@ -50,8 +53,15 @@ void main() {
         }
         vec3 I_l = light.intensity.rgb;
         diffuse += attenuation * (material.kd.rgb * I_l * max(N_dot_L, 0.0));
-        vec3 R = reflect(-L, N);
-        specular += attenuation * (material.ks.rgb * I_l * power(dot(R, V), material.shininess));
+        float cosine; // R.V (Phong), or N.H (Blinn's variant)
+        if (material.specular_model == SPECULAR_BLINN) {
+            vec3 H = normalize(L + V);
+            cosine = dot(N, H);
+        } else {
+            vec3 R = reflect(-L, N);
+            cosine = dot(R, V);
+        }
+        specular += attenuation * (material.ks.rgb * I_l * power(cosine, material.shininess));
     }
     vec3 I = material.emission.rgb + material.ka.rgb * frame.ambient.rgb + diffuse + specular;
     out_color = vec4(I, 1.0);
