@@ -40,6 +40,7 @@
 
 pub mod batch;
 pub mod bench;
+pub mod figures;
 pub mod gallery;
 pub mod gpu;
 pub mod grade;

@@ -1263,7 +1263,8 @@ struct GalleryArgs {
     quiet: bool,
 }
 
-/// Every figure of `vkshade::gallery::FIGURES`, rendered one while the previous is encoded.
+/// Every figure of `vkshade::gallery::FIGURES` rendered, and every one of
+/// `vkshade::figures::DRAWN` drawn (`vkshade::gallery::render`).
 fn gallery(args: GalleryArgs) -> anyhow::Result<()> {
     use vkshade::gallery::{FIGURES, jobs};
     let first = args.root.join(FIGURES[0].scene);
@@ -1279,12 +1280,11 @@ fn gallery(args: GalleryArgs) -> anyhow::Result<()> {
         .with_context(|| format!("{}: cannot create the folder", args.output.display()))?;
     let device = open_device(args.device.as_deref())?;
     let mut renderer = Renderer::new(&device)?;
-    let bar = progress_bar(jobs.len(), "pictures", args.quiet);
-    // The pictures are committed: the smallest files, whatever the time.
-    let stats =
-        vkshade::batch::render_all(&mut renderer, &jobs, PngCompression::Best, |done, _| {
-            bar.set_position(done as u64)
-        })?;
+    let total = FIGURES.len() + vkshade::figures::DRAWN.len();
+    let bar = progress_bar(total, "pictures", args.quiet);
+    let stats = vkshade::gallery::render(&mut renderer, &args.root, &args.output, |done, _| {
+        bar.set_position(done as u64)
+    })?;
     bar.finish_and_clear();
     check_validation(&device)?;
     if !args.quiet {
@@ -1292,8 +1292,9 @@ fn gallery(args: GalleryArgs) -> anyhow::Result<()> {
             print_warnings(scene);
         }
         eprintln!(
-            "vkshade: wrote {} picture(s) to {} in {:.2} s on {}",
-            stats.frames,
+            "vkshade: wrote {} picture(s) and {} drawn figure(s) to {} in {:.2} s on {}",
+            stats.rendered,
+            stats.drawn,
             args.output.display(),
             stats.elapsed.as_secs_f64(),
             device.info.name

@@ -14,7 +14,8 @@ use std::time::{Duration, Instant};
 use glam::DVec3;
 use rayon::prelude::*;
 
-pub use output::{chart_png, csv, markdown, strip_png, write_outputs};
+pub(crate) use output::{FONT_NAME, register_font};
+pub use output::{chart_png, csv, from_markdown, markdown, strip_png, write_outputs};
 
 use crate::bench::{BenchSettings, time_frames_interleaved};
 use crate::image::{FloatImage, ImageIoError, srgb_encode};

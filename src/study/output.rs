@@ -9,18 +9,18 @@ use std::sync::Once;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
-use super::{Row, Study, StudyError};
+use super::{Row, Study, StudyError, StudyPlan};
 use crate::image::{FloatImage, Srgb8Image, compare, srgb_encode, write_file, write_png};
 use crate::shading::ShadingMethod;
 
 /// DejaVu Sans 2.37 (Bitstream Vera licence: `assets/fonts/LICENSE-DejaVu.txt`).
 static FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
-const FONT_NAME: &str = "vkshade-sans";
+pub(crate) const FONT_NAME: &str = "vkshade-sans";
 
 /// Error heatmaps of the strip go from black (no error) to white at this linear error.
 pub const HEATMAP_FULL_SCALE: f64 = 0.1;
 
-fn register_font() {
+pub(crate) fn register_font() {
     static ONCE: Once = Once::new();
     ONCE.call_once(|| {
         // A bad font would show as an error where text is drawn.
@@ -559,4 +559,104 @@ pub fn strip_png(study: &Study) -> Result<Srgb8Image, String> {
         root.present().map_err(|e| e.to_string())?;
     }
     Ok(rgb_to_image(width, height, &buffer))
+}
+
+/// A study read back from its report (`study.md`, as [`markdown`] writes it): the settings, the
+/// device and every row of the per-size tables, enough to draw its chart again
+/// ([`chart_png`]); the image strip and the timings of the analytic images are not in the report.
+/// Numbers are as the report rounds them.
+pub fn from_markdown(text: &str) -> Result<Study, String> {
+    let intro = text
+        .lines()
+        .find(|l| l.starts_with("Scene `"))
+        .ok_or("no line 'Scene `…`, on …' (not a study report)")?;
+    let between = |after: &str, before: &str| {
+        intro
+            .split_once(after)
+            .and_then(|(_, rest)| rest.split_once(before))
+            .map(|(inside, _)| inside.to_string())
+            .ok_or(format!("the report's first line has no '{after}…{before}'"))
+    };
+    let scene_name = between("Scene `", "`")?;
+    let device = between("`, on ", ". Each time is the median")?;
+    let number = |text: String| {
+        text.trim()
+            .parse::<u32>()
+            .map_err(|e| format!("{text}: {e}"))
+    };
+    let frames = number(between("the median of ", " frames after")?)?;
+    let warmup = number(between("frames after ", " warm-up")?)?;
+    let mut plan = StudyPlan {
+        methods: Vec::new(),
+        segments: Vec::new(),
+        sizes: Vec::new(),
+        frames,
+        warmup,
+    };
+    let mut rows = Vec::new();
+    let mut size = None;
+    for line in text.lines() {
+        if let Some(heading) = line.strip_prefix("## ") {
+            // "## 256 × 256" starts a table of one size; other sections are derived figures.
+            size = heading
+                .split_once(" × ")
+                .filter(|(a, b)| a == b)
+                .and_then(|(a, _)| a.parse::<u32>().ok());
+            if let Some(s) = size {
+                plan.sizes.push(s);
+            }
+            continue;
+        }
+        let (Some(size), Some(cells)) = (size, line.strip_prefix('|')) else {
+            continue;
+        };
+        let cells: Vec<&str> = cells.split('|').map(str::trim).collect();
+        let Some(method) = cells.first().and_then(|c| ShadingMethod::from_name(c)) else {
+            continue; // the header and the rule
+        };
+        let field = |i: usize| cells.get(i).copied().unwrap_or_default();
+        let float = |i: usize| {
+            field(i)
+                .trim_end_matches('%')
+                .trim()
+                .parse::<f64>()
+                .map_err(|e| format!("{line}: column {}: {e}", i + 1))
+        };
+        let segments = number(field(1).to_string())?;
+        if !plan.methods.contains(&method) {
+            plan.methods.push(method);
+        }
+        if !plan.segments.contains(&segments) {
+            plan.segments.push(segments);
+        }
+        rows.push(Row {
+            method,
+            segments,
+            rings: (segments / 2).max(2),
+            triangles: number(field(2).to_string())? as usize,
+            size,
+            wall_ms: float(3)?,
+            gpu_ms: float(4).ok(),
+            accuracy: super::Accuracy {
+                rmse: float(5)?,
+                max_abs: float(6)?,
+                visible_fraction: float(7)? / 100.0,
+                silhouette: number(field(8).to_string())? as usize,
+                ..super::Accuracy::default()
+            },
+        });
+    }
+    if rows.is_empty() {
+        return Err("the report has no table of measurements".into());
+    }
+    Ok(Study {
+        plan,
+        scene_name,
+        device,
+        rows,
+        strip: Vec::new(),
+        reference_ms: Vec::new(),
+        total: std::time::Duration::ZERO,
+        notes: Vec::new(),
+    })
 }
