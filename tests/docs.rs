@@ -13,11 +13,14 @@ use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 
 use common::repo_path;
+use vkshade::figures::DRAWN;
 use vkshade::gallery::{FIGURES, IMAGES_DIR};
 
 /// The pages of the notes' topics: each quotes the code and shows pictures.
 const TOPIC_PAGES: &[&str] = &[
     "docs/phong-model.md",
+    "docs/lights.md",
+    "docs/specular.md",
     "docs/parameters.md",
     "docs/triangle-normals.md",
     "docs/flat-vs-smooth.md",
@@ -310,9 +313,13 @@ fn shown_pictures() -> BTreeSet<String> {
 
 #[test]
 fn every_picture_comes_from_the_gallery_and_is_shown() {
-    let mut made: BTreeSet<String> = FIGURES.iter().map(|f| f.image.to_string()).collect();
-    // The accuracy-against-time chart is made by `vkshade study` (README), not by the gallery.
-    made.insert("accuracy_vs_time.png".to_string());
+    // Rendered from scenes, and drawn (diagrams, charts, differences): both by `vkshade gallery`.
+    let made: BTreeSet<String> = FIGURES
+        .iter()
+        .map(|f| f.image)
+        .chain(DRAWN.iter().map(|d| d.image))
+        .map(str::to_string)
+        .collect();
     let committed: BTreeSet<String> = std::fs::read_dir(repo_path(IMAGES_DIR))
         .expect("docs/images")
         .map(|e| e.expect("entry").file_name().to_string_lossy().into_owned())
@@ -372,5 +379,105 @@ fn the_warnings_a_page_shows_are_the_ones_vkshade_prints() {
             page.contains(&line),
             "docs/parameters.md should show, verbatim:\n{line}"
         );
+    }
+}
+
+/// A student starting from `docs/README.md` reaches, by following links from page to page,
+/// every page of `docs/`, every picture of `docs/images/` and every exercise file.
+#[test]
+fn from_the_docs_index_every_page_picture_and_exercise_is_reachable() {
+    let pages: std::collections::BTreeMap<String, String> = pages().into_iter().collect();
+    let mut reached = BTreeSet::from(["docs/README.md".to_string()]);
+    let mut queue = vec!["docs/README.md".to_string()];
+    while let Some(current) = queue.pop() {
+        let Some(text) = pages.get(&current) else {
+            continue; // a picture or another file: reached, not followed
+        };
+        for target in link_targets(text) {
+            let Some(path) = local_target(&current, &target) else {
+                continue;
+            };
+            // Normalize `docs/../README.md` to `README.md`.
+            let mut parts: Vec<String> = Vec::new();
+            for part in path.to_string_lossy().split('/') {
+                match part {
+                    ".." => {
+                        parts.pop();
+                    }
+                    "." | "" => {}
+                    other => parts.push(other.to_string()),
+                }
+            }
+            let name = parts.join("/");
+            if reached.insert(name.clone()) {
+                queue.push(name);
+            }
+        }
+    }
+    let mut unreachable: Vec<String> = pages
+        .keys()
+        .filter(|p| p.starts_with("docs/") && !reached.contains(*p))
+        .cloned()
+        .collect();
+    for figure in FIGURES
+        .iter()
+        .map(|f| f.image)
+        .chain(DRAWN.iter().map(|d| d.image))
+    {
+        let name = format!("{IMAGES_DIR}/{figure}");
+        if !reached.contains(&name) {
+            unreachable.push(name);
+        }
+    }
+    for exercise in [
+        "docs/exercises.md",
+        "docs/student-template.frag",
+        "docs/student-template.vert",
+        "docs/shader-interface.md",
+        "docs/study-lavapipe.md",
+    ] {
+        if !reached.contains(exercise) {
+            unreachable.push(exercise.to_string());
+        }
+    }
+    assert!(
+        unreachable.is_empty(),
+        "not reachable from docs/README.md by links: {unreachable:?}"
+    );
+}
+
+/// The notes' many-lights sum covers both terms: wherever a page sums over the lights, the
+/// bracket after the sum says so.
+#[test]
+fn every_sum_over_the_lights_is_bracketed() {
+    for (page, text) in pages() {
+        for (at, _) in text.match_indices("\\sum_l") {
+            let after = text[at + "\\sum_l".len()..].trim_start();
+            let bracketed =
+                after.starts_with("\\left(") || after.starts_with('(') || after.starts_with("f_{l");
+            assert!(
+                bracketed,
+                "{page}: a sum over the lights without brackets: {}",
+                &text[at..(at + 60).min(text.len())]
+            );
+        }
+    }
+}
+
+/// The spot's soft edge is a linear ramp in cos θ; nothing calls it a smooth step (GLSL's
+/// smoothstep is another curve, which fails the spot grading scene).
+#[test]
+fn the_soft_edge_is_not_called_a_smooth_step() {
+    let mut texts: Vec<(String, String)> = pages();
+    for entry in std::fs::read_dir(repo_path("shaders")).expect("shaders/") {
+        let path = entry.expect("entry").path();
+        let text = std::fs::read_to_string(&path).expect("read a shader");
+        texts.push((path.display().to_string(), text));
+    }
+    for (name, text) in texts {
+        let lower = text.to_lowercase();
+        for phrase in ["smooth step", "smooth falloff", "smooth fall-off"] {
+            assert!(!lower.contains(phrase), "{name} says {phrase:?}");
+        }
     }
 }
