@@ -174,6 +174,8 @@ fn expand(
             out.origins.push(origin);
             continue;
         };
+        // A comment may follow the file name.
+        let rest = rest.split_once("//").map_or(rest, |(before, _)| before);
         let name = rest
             .trim()
             .trim_matches(|c| c == '"' || c == '<' || c == '>');

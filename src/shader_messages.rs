@@ -137,8 +137,17 @@ fn end_of_previous_code(source: &str, at: usize) -> Option<usize> {
         })
 }
 
+/// `at`, moved back to the start of the character it falls in (and into the text).
+fn boundary(source: &str, at: usize) -> usize {
+    let mut at = at.min(source.len());
+    while !source.is_char_boundary(at) {
+        at -= 1;
+    }
+    at
+}
+
 fn line_of(source: &str, at: usize) -> usize {
-    source[..at.min(source.len())].matches('\n').count()
+    source[..boundary(source, at)].matches('\n').count()
 }
 
 /// The text a span covers, trimmed.
@@ -463,7 +472,7 @@ pub fn parse_error(source: &str, kind: &ErrorKind, span: Span, has_interface: bo
 /// The value before the `.` at `at`, or before the member that starts at `at` (`frame` of
 /// `frame.ambiant`).
 fn identifier_before_dot(source: &str, at: usize) -> Option<&str> {
-    let at = at.min(source.len());
+    let at = boundary(source, at);
     let dot = if source[at..].starts_with('.') {
         at
     } else {

@@ -348,6 +348,40 @@ fn captions() -> Vec<(&'static str, String)> {
         "docs/lights.md",
         vkshade::figures::charts::range_rule_sentence(),
     ));
+    let (_, l, q) = vkshade::figures::charts::coefficients_for_range(1.0);
+    out.push(("docs/lights.md", format!("(q·R² ≈ {q:.0}, l·R ≈ {l:.1})")));
+
+    // The spot's edge at 20°, as the diagram (drawn by the reference) prints it.
+    let cone = std::fs::read_to_string(repo_path("docs/images/spot_cone.svg")).unwrap();
+    let at_20 = cone
+        .split("f_ang(20°) = ")
+        .nth(1)
+        .and_then(|rest| rest.split_whitespace().next())
+        .expect("the diagram states f_ang at 20°");
+    out.push(("docs/lights.md", format!("(at 20° it is {at_20})")));
+
+    // The vectors diagram's angles, as it prints them ("Here (computed): … α = 20.0°, β = 10.0°.").
+    let vectors = std::fs::read_to_string(repo_path("docs/images/vectors.svg")).unwrap();
+    let computed = vectors
+        .split("Here (computed): ")
+        .nth(1)
+        .expect("vectors.svg states the computed angles");
+    let angle = |name: &str| {
+        computed
+            .split(&format!("{name} = "))
+            .nth(1)
+            .and_then(|rest| rest.split('°').next())
+            .and_then(|v| v.parse::<f64>().ok())
+            .unwrap_or_else(|| panic!("vectors.svg states {name}"))
+    };
+    out.push((
+        "docs/phong-model.md",
+        format!(
+            "α = ∠(R, V) = {:.0}° and β = ∠(N, H) = {:.0}°",
+            angle("α"),
+            angle("β")
+        ),
+    ));
     out
 }
 

@@ -159,3 +159,43 @@ fn the_corpus_covers_each_kind_of_mistake() {
         );
     }
 }
+
+/// Comments in any script after the code change nothing: the same first line (file, line,
+/// column, message) for every broken shader, and no panic on the multi-byte characters.
+#[test]
+fn non_ascii_comments_change_no_message() {
+    std::env::set_current_dir(repo_path("")).expect("the repository root");
+    let dir = tempfile::tempdir().unwrap();
+    for entry in std::fs::read_dir(repo_path(DIR)).unwrap() {
+        let path = entry.unwrap().path();
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        if name.ends_with(".expected") {
+            continue;
+        }
+        let text = std::fs::read_to_string(&path).unwrap();
+        let commented: String = text
+            .lines()
+            .map(|l| {
+                let t = l.trim_start();
+                if t.starts_with('#') || t.starts_with("//") || t.is_empty() {
+                    format!("{l}\n")
+                } else {
+                    format!("{l} // é ü ✓ 日本\n")
+                }
+            })
+            .collect();
+        std::fs::write(dir.path().join(&name), commented).unwrap();
+    }
+    for path in cases() {
+        let name = path.file_name().unwrap();
+        let original = message_for(&Path::new(DIR).join(name));
+        let commented =
+            message_for(&dir.path().join(name)).replace(&format!("{}/", dir.path().display()), "");
+        assert_eq!(
+            original.lines().next(),
+            commented.lines().next(),
+            "{}",
+            name.to_string_lossy()
+        );
+    }
+}
