@@ -414,6 +414,17 @@ fn from_the_docs_index_every_page_picture_and_exercise_is_reachable() {
             }
         }
     }
+    // The index lists every page itself.
+    let index = &pages["docs/README.md"];
+    let unlisted: Vec<&String> = pages
+        .keys()
+        .filter(|p| p.starts_with("docs/") && *p != "docs/README.md")
+        .filter(|p| !index.contains(&format!("]({})", &p["docs/".len()..])))
+        .collect();
+    assert!(
+        unlisted.is_empty(),
+        "docs/README.md does not list {unlisted:?}"
+    );
     let mut unreachable: Vec<String> = pages
         .keys()
         .filter(|p| p.starts_with("docs/") && !reached.contains(*p))
