@@ -47,6 +47,8 @@ pub mod render;
 pub mod scene;
 #[cfg(feature = "student-shaders")]
 pub mod shader_compiler;
+#[cfg(feature = "student-shaders")]
+pub mod shader_messages;
 pub mod shading;
 pub mod tiles;
 pub mod user_shader;
@@ -56,7 +58,9 @@ pub mod user_shader;
 pub mod batch;
 #[cfg(feature = "cli")]
 pub mod bench;
-#[cfg(feature = "cli")]
+#[cfg(all(feature = "cli", feature = "study"))]
+pub mod figures;
+#[cfg(all(feature = "cli", feature = "study"))]
 pub mod gallery;
 #[cfg(feature = "cli")]
 pub mod grade;

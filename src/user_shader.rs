@@ -360,9 +360,9 @@ impl StageOverrides {
             }
             let vertex_inputs = vertex_inputs();
             for input in &v.inputs {
-                let ok = vertex_inputs
-                    .iter()
-                    .any(|&(l, t, _)| l == input.location && (t == input.ty || input.ty == "vec4"));
+                let ok = vertex_inputs.iter().any(|&(l, t, n)| {
+                    l == input.location && n == input.name && (t == input.ty || input.ty == "vec4")
+                });
                 if !ok {
                     return Err(v.error(format!(
                         "input {} {} at location {} is not a vertex attribute vkshade provides ({})",
@@ -398,9 +398,11 @@ impl StageOverrides {
                 None,
             ),
         };
+        // Locations, types and names: a varying that lands at another varying's location (its
+        // name elsewhere) would be read as the wrong quantity, which no type check can see.
         for input in &read {
             match written.iter().find(|o| o.location == input.location) {
-                Some(o) if o.ty == input.ty => {}
+                Some(o) if o.ty == input.ty && o.name == input.name => {}
                 found => {
                     let what = match found {
                         Some(o) => format!("writes {} {} there", o.ty, o.name),

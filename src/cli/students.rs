@@ -155,6 +155,13 @@ struct SceneReport<'a> {
     expected_at_worst: [f32; 3],
     actual_at_worst: [f32; 3],
     heatmap: Option<String>,
+    signed_difference: Option<String>,
+    hint: Option<&'a str>,
+}
+
+/// Where a failing scene's signed difference image goes.
+fn signed_path(dir: &Path, scene: &str) -> PathBuf {
+    dir.join(format!("{scene}-signed.png"))
 }
 
 pub fn grade(args: GradeArgs) -> anyhow::Result<()> {
@@ -188,6 +195,8 @@ pub fn grade(args: GradeArgs) -> anyhow::Result<()> {
                 HEATMAP_SCALE,
             )?;
             write_png(&path, &image, &[])?;
+            let signed = g::signed_difference(&result.expected, &result.actual, HEATMAP_SCALE);
+            write_png(&signed_path(&args.output, &result.name), &signed, &[])?;
             Some(path)
         };
         results.push((result, heatmap));
@@ -218,6 +227,10 @@ pub fn grade(args: GradeArgs) -> anyhow::Result<()> {
                     expected_at_worst: r.expected_at_worst,
                     actual_at_worst: r.actual_at_worst,
                     heatmap: heatmap.as_ref().map(|p| p.display().to_string()),
+                    signed_difference: heatmap
+                        .as_ref()
+                        .map(|_| signed_path(&args.output, &r.name).display().to_string()),
+                    hint: r.hint.as_deref(),
                 })
                 .collect(),
         })?;
@@ -249,10 +262,14 @@ pub fn grade(args: GradeArgs) -> anyhow::Result<()> {
             if !r.description.is_empty() {
                 out(&format!("     this scene tests: {}", r.description));
             }
+            if let Some(hint) = &r.hint {
+                out(&format!("     likely: {hint}"));
+            }
             if let Some(path) = heatmap {
                 out(&format!(
-                    "     reference | yours | difference: {} (pale yellow = {HEATMAP_SCALE} off)",
-                    path.display()
+                    "     reference | yours | difference: {} (pale yellow = {HEATMAP_SCALE} off); signed: {} (blue: the reference is brighter, orange: yours is)",
+                    path.display(),
+                    signed_path(&args.output, &r.name).display()
                 ));
             }
         }

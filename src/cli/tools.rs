@@ -7,7 +7,7 @@ use anyhow::{Context as _, bail};
 
 use vkshade::gpu::{DeviceInfo, Instance, InstanceOptions, list_devices};
 use vkshade::image::compare::{Comparison, Tolerance, Units};
-use vkshade::image::{PngCompression, write_png};
+use vkshade::image::write_png;
 use vkshade::render::Renderer;
 use vkshade::scene::Scene;
 
@@ -349,7 +349,8 @@ pub struct GalleryArgs {
     quiet: bool,
 }
 
-/// Every figure of `vkshade::gallery::FIGURES`, rendered one while the previous is encoded.
+/// Every figure of `vkshade::gallery::FIGURES` rendered, and every one of
+/// `vkshade::figures::DRAWN` drawn (`vkshade::gallery::render`).
 pub fn gallery(args: GalleryArgs) -> anyhow::Result<()> {
     use vkshade::gallery::{FIGURES, jobs};
     let first = args.root.join(FIGURES[0].scene);
@@ -365,12 +366,11 @@ pub fn gallery(args: GalleryArgs) -> anyhow::Result<()> {
         .with_context(|| format!("{}: cannot create the folder", args.output.display()))?;
     let device = open_device(args.device.as_deref())?;
     let mut renderer = Renderer::new(&device)?;
-    let bar = progress_bar(jobs.len(), "pictures", args.quiet);
-    // The pictures are committed: the smallest files, whatever the time.
-    let stats =
-        vkshade::batch::render_all(&mut renderer, &jobs, PngCompression::Best, |done, _| {
-            bar.set_position(done as u64)
-        })?;
+    let total = FIGURES.len() + vkshade::figures::DRAWN.len();
+    let bar = progress_bar(total, "pictures", args.quiet);
+    let stats = vkshade::gallery::render(&mut renderer, &args.root, &args.output, |done, _| {
+        bar.set_position(done as u64)
+    })?;
     bar.finish_and_clear();
     check_validation(&device)?;
     if !args.quiet {
@@ -378,8 +378,9 @@ pub fn gallery(args: GalleryArgs) -> anyhow::Result<()> {
             print_warnings(scene);
         }
         note(&format!(
-            "wrote {} picture(s) to {} in {:.2} s on {}",
-            stats.frames,
+            "wrote {} picture(s) and {} drawn figure(s) to {} in {:.2} s on {}",
+            stats.rendered,
+            stats.drawn,
             args.output.display(),
             stats.elapsed.as_secs_f64(),
             device.info.name
