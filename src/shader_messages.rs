@@ -403,15 +403,14 @@ pub fn parse_error(source: &str, kind: &ErrorKind, span: Span, has_interface: bo
             let found_text = span_text(source, span)
                 .map(|t| format!("'{t}'"))
                 .unwrap_or_else(|| token_text(found));
-            if wants(TokenValue::Semicolon) {
-                if let Some(end) = end_of_previous_code(source, start) {
-                    if line_of(source, end) < line_of(source, start) {
-                        return Explained {
-                            span: Span::new(end as u32, end as u32 + 1),
-                            message: "missing ';' at the end of this line".into(),
-                        };
-                    }
-                }
+            if wants(TokenValue::Semicolon)
+                && let Some(end) = end_of_previous_code(source, start)
+                && line_of(source, end) < line_of(source, start)
+            {
+                return Explained {
+                    span: Span::new(end as u32, end as u32 + 1),
+                    message: "missing ';' at the end of this line".into(),
+                };
             }
             if wants(TokenValue::RightParen) && *found == TokenValue::Semicolon {
                 return at("a '(' is not closed: ')' is missing before ';'".into());
@@ -600,13 +599,12 @@ fn unclosed_brace(source: &str) -> Option<Explained> {
         match c {
             '{' => open.push(i),
             '}' => {
-                if let Some(o) = open.pop() {
-                    if mismatch.is_none()
-                        && line_of(source, o) != line_of(source, i)
-                        && indent_at(o) != indent_at(i)
-                    {
-                        mismatch = Some(o);
-                    }
+                if let Some(o) = open.pop()
+                    && mismatch.is_none()
+                    && line_of(source, o) != line_of(source, i)
+                    && indent_at(o) != indent_at(i)
+                {
+                    mismatch = Some(o);
                 }
             }
             _ => {}
@@ -641,22 +639,21 @@ pub fn missing_location(source: &str) -> Option<Explained> {
                 .collect();
             let qualifiers = ["flat", "smooth", "noperspective", "centroid"];
             let first = words.iter().position(|w| !qualifiers.contains(w));
-            if let Some(f) = first {
-                if (words[f] == "in" || words[f] == "out")
-                    && words.len() == f + 3
-                    && code.trim_end().ends_with(';')
-                    && !code.contains("layout")
-                {
-                    let (direction, ty, name) = (words[f], words[f + 1], words[f + 2]);
-                    let column = line.find(direction).unwrap_or(0);
-                    let at = offset + column;
-                    return Some(Explained {
-                        span: Span::new(at as u32, (at + direction.len()) as u32),
-                        message: format!(
-                            "'{direction} {ty} {name}' has no location: write layout(location = N) {direction} {ty} {name}; with N from docs/shader-interface.md"
-                        ),
-                    });
-                }
+            if let Some(f) = first
+                && (words[f] == "in" || words[f] == "out")
+                && words.len() == f + 3
+                && code.trim_end().ends_with(';')
+                && !code.contains("layout")
+            {
+                let (direction, ty, name) = (words[f], words[f + 1], words[f + 2]);
+                let column = line.find(direction).unwrap_or(0);
+                let at = offset + column;
+                return Some(Explained {
+                    span: Span::new(at as u32, (at + direction.len()) as u32),
+                    message: format!(
+                        "'{direction} {ty} {name}' has no location: write layout(location = N) {direction} {ty} {name}; with N from docs/shader-interface.md"
+                    ),
+                });
             }
         }
         depth += code.matches('{').count();
