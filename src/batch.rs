@@ -14,6 +14,7 @@ use crate::scene::{Camera, Scene};
 
 /// Why a batch stopped.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum BatchError {
     #[error(transparent)]
     Render(#[from] RenderError),

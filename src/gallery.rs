@@ -172,6 +172,7 @@ pub fn jobs(root: &Path, out: &Path) -> Result<Vec<(Scene, PathBuf)>, SceneError
 
 /// Why the gallery could not be made.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum GalleryError {
     #[error(transparent)]
     Scene(#[from] SceneError),

@@ -91,6 +91,7 @@ pub fn builtin_scenes() -> Vec<GradeScene> {
 
 /// Why the scenes of a folder cannot be read.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum GradeError {
     #[error("{}: cannot read the folder: {message}", dir.display())]
     Folder {

@@ -37,6 +37,7 @@ pub fn regions(width: u32, height: u32, tile: u32) -> Vec<Region> {
 
 /// Why a tiled render could not be done.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum TileError {
     #[error(transparent)]
     Render(#[from] RenderError),

@@ -14,12 +14,15 @@
 //! A compiled module lives until the process ends (leaked, a few tens of KiB): pipelines refer to
 //! modules as `&'static`, like build.rs's. Compile once, render many scenes with it.
 
-use std::path::{Path, PathBuf};
+#[cfg(feature = "student-shaders")]
+use std::path::Path;
+use std::path::PathBuf;
 
 use crate::gpu::shaders::{CompiledShader, ShaderStage};
 #[cfg(feature = "student-shaders")]
 use crate::shader_compiler;
 use crate::shading::ShadingMethod;
+#[cfg(feature = "student-shaders")]
 use crate::shading::variant::VariantKey;
 
 /// vkshade's shader headers, embedded: what a student's `#include` finds when the file is not
@@ -40,6 +43,7 @@ pub const BUILTIN_SOURCES: &[(&str, &str)] = &[
 
 /// Why a student's shader cannot be used.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
 pub enum UserShaderError {
     /// The compiler's messages, `file:line:col: error: …` each followed by the source line.
     #[error("{0}")]

@@ -435,3 +435,36 @@ fn pipeline_statistics_count_the_shaders_work() {
         counted.fragment_invocations
     );
 }
+
+/// A scene built in code goes through the file format's checks when it is rendered: an inline
+/// mesh whose triangle names a vertex that does not exist is an error naming the object, not a
+/// panic, and so is a light no file could describe.
+#[test]
+fn a_code_built_scene_with_a_bad_mesh_or_light_is_refused_by_the_renderer() {
+    use std::sync::Arc;
+    use vkshade::mesh::Mesh;
+    use vkshade::scene::{MeshSource, Object, Scene};
+    use vkshade::shading::{Light, LightKind};
+    let mut scene = Scene::default();
+    scene.image.width = 32;
+    scene.image.height = 32;
+    scene.lights.push(Light::new(LightKind::Directional));
+    let bad = Mesh {
+        positions: vec![[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]],
+        normals: vec![[0.0, 0.0, 1.0]; 3],
+        indices: vec![0, 1, 9],
+    };
+    scene
+        .objects
+        .push(Object::new("broken", MeshSource::Inline(Arc::new(bad))));
+    let mut renderer = common::renderer();
+    let error = renderer.render_float(&scene).expect_err("a bad index");
+    assert!(
+        error.to_string().contains("objects[0] (broken).mesh"),
+        "{error}"
+    );
+    scene.objects.clear();
+    scene.lights[0].intensity.x = f64::NAN;
+    let error = renderer.render_float(&scene).expect_err("a NaN light");
+    assert!(error.to_string().contains("lights[0].intensity"), "{error}");
+}

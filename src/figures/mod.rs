@@ -90,6 +90,7 @@ pub enum Picture {
 
 /// Why a figure could not be drawn.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum FigureError {
     #[error("{image}: {message}")]
     Draw { image: String, message: String },

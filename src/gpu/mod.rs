@@ -16,13 +16,17 @@ mod pipeline;
 mod resources;
 pub mod shaders;
 
-pub use commands::{CommandRecorder, GPU_TIMEOUT, PipelineStatistics};
+// What users of the library see: devices, their limits, errors, validation, statistics.
+pub use commands::{GPU_TIMEOUT, PipelineStatistics};
 pub use device::{Device, DeviceInfo, Limits, list_devices};
 pub use error::GpuError;
-pub use frame::{Dispatch, Draw, OffscreenTargets, TargetDesc};
 pub use instance::{Instance, InstanceOptions, ValidationLog};
-pub use pipeline::{
+
+// What the renderer draws with.
+pub(crate) use commands::CommandRecorder;
+pub(crate) use frame::{Dispatch, Draw, OffscreenTargets, TargetDesc};
+pub(crate) use pipeline::{
     Cull, DescriptorPool, DescriptorSet, DescriptorSetLayout, FrontFace, Pipeline, PipelineDesc,
     PipelineLayout, VertexInput,
 };
-pub use resources::{Buffer, Format};
+pub(crate) use resources::{Buffer, Format};

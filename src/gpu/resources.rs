@@ -107,21 +107,12 @@ impl Buffer {
         unsafe {
             let raw = d.create_buffer(&info, None).vk("vkCreateBuffer")?;
             let requirements = d.get_buffer_memory_requirements(raw);
-            let memory = device
-                .memory_type(
-                    requirements.memory_type_bits,
-                    vk::MemoryPropertyFlags::HOST_VISIBLE | vk::MemoryPropertyFlags::HOST_COHERENT,
-                    vk::MemoryPropertyFlags::DEVICE_LOCAL,
-                    "a mapped buffer",
-                )
-                .and_then(|type_index| {
-                    let alloc = vk::MemoryAllocateInfo::default()
-                        .allocation_size(requirements.size)
-                        .memory_type_index(type_index);
-                    super::fault::check("vkAllocateMemory")
-                        .and_then(|()| d.allocate_memory(&alloc, None))
-                        .vk("vkAllocateMemory")
-                });
+            let memory = allocate(
+                device,
+                requirements,
+                vk::MemoryPropertyFlags::HOST_VISIBLE | vk::MemoryPropertyFlags::HOST_COHERENT,
+                "a mapped buffer",
+            );
             let memory = match memory {
                 Ok(m) => m,
                 Err(e) => {
@@ -180,10 +171,6 @@ impl Buffer {
     pub fn bytes(&self) -> &[u8] {
         // SAFETY: the mapping is `size` bytes long and lives as long as `self`.
         unsafe { std::slice::from_raw_parts(self.mapped, self.size) }
-    }
-
-    pub fn size(&self) -> usize {
-        self.size
     }
 }
 
@@ -265,21 +252,12 @@ impl Image {
         unsafe {
             let raw = d.create_image(&info, None).vk("vkCreateImage")?;
             let requirements = d.get_image_memory_requirements(raw);
-            let memory = device
-                .memory_type(
-                    requirements.memory_type_bits,
-                    vk::MemoryPropertyFlags::empty(),
-                    vk::MemoryPropertyFlags::DEVICE_LOCAL,
-                    "an attachment image",
-                )
-                .and_then(|type_index| {
-                    let alloc = vk::MemoryAllocateInfo::default()
-                        .allocation_size(requirements.size)
-                        .memory_type_index(type_index);
-                    super::fault::check("vkAllocateMemory")
-                        .and_then(|()| d.allocate_memory(&alloc, None))
-                        .vk("vkAllocateMemory")
-                });
+            let memory = allocate(
+                device,
+                requirements,
+                vk::MemoryPropertyFlags::empty(),
+                "an attachment image",
+            );
             let memory = match memory {
                 Ok(m) => m,
                 Err(e) => {
@@ -315,6 +293,28 @@ impl Image {
             }
         }
     }
+}
+
+/// Memory for `requirements` with all of `required` (device-local where possible).
+fn allocate(
+    device: &Device,
+    requirements: vk::MemoryRequirements,
+    required: vk::MemoryPropertyFlags,
+    what: &'static str,
+) -> Result<vk::DeviceMemory, GpuError> {
+    let type_index = device.memory_type(
+        requirements.memory_type_bits,
+        required,
+        vk::MemoryPropertyFlags::DEVICE_LOCAL,
+        what,
+    )?;
+    let alloc = vk::MemoryAllocateInfo::default()
+        .allocation_size(requirements.size)
+        .memory_type_index(type_index);
+    // SAFETY: a valid device and allocate info; the caller binds and frees the memory.
+    super::fault::check("vkAllocateMemory")
+        .and_then(|()| unsafe { device.raw.allocate_memory(&alloc, None) })
+        .vk("vkAllocateMemory")
 }
 
 /// The whole of a one-level, one-layer image.

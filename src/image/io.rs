@@ -9,6 +9,7 @@ use super::compare::Units;
 use super::{FloatImage, Srgb8Image};
 
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum ImageIoError {
     #[error("{}: {message}", path.display())]
     Io { path: PathBuf, message: String },

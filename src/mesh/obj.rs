@@ -39,6 +39,7 @@ use super::normals::{NormalOptions, smooth_normals};
 /// A failure to load an OBJ. `Display` is one line that starts with the file's path, followed by
 /// `:line` where the line is known.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum MeshError {
     #[error("{}: cannot read: {source}", path.display())]
     Read {

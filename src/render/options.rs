@@ -2,7 +2,7 @@
 
 use crate::gpu::{Format, GpuError};
 use crate::image::{FloatImage, Rendered};
-use crate::mesh::InvalidMesh;
+use crate::scene::SceneError;
 use crate::shading::ShadingMethod;
 use crate::user_shader::StageOverrides;
 
@@ -268,8 +268,8 @@ pub enum RenderError {
     SamplesUnsupported(u32),
     #[error("{0}: per-term images need vkshade's own shaders, not a student's")]
     AovWithUserShader(String),
-    #[error("{object}: {error}")]
-    InvalidMesh { object: String, error: InvalidMesh },
+    #[error(transparent)]
+    InvalidScene(#[from] SceneError),
     #[error("the frame was prepared on another device than this renderer's")]
     OtherDevice,
     #[error("shader module {0} was not compiled by build.rs")]

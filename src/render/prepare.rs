@@ -182,6 +182,7 @@ impl Renderer {
         let (width, height) = region.map_or((scene.image.width, scene.image.height), |r| {
             (r.width, r.height)
         });
+        scene.validate()?;
         self.check_size(width, height, options, scene.image.msaa)?;
         self.check_samples(scene.image.msaa)?;
         let device = self.device().clone();
@@ -213,14 +214,6 @@ impl Renderer {
                 id,
             );
             let parts = object.parts();
-            for part in &parts {
-                part.mesh
-                    .validate()
-                    .map_err(|error| RenderError::InvalidMesh {
-                        object: object.name.clone(),
-                        error,
-                    })?;
-            }
             for part in &parts {
                 let part_bounds = bounds(&part.mesh);
                 let cullable = !object.two_sided

@@ -5,6 +5,7 @@
 
 mod camera;
 mod file;
+mod validate;
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
@@ -294,7 +295,8 @@ impl Object {
     }
 }
 
-/// A validated scene.
+/// A scene: what to render. One read from a file is validated; one built in code is validated
+/// by [`Scene::validate`] (which the renderer calls).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scene {
     /// The file it was read from, if any (mesh paths are relative to it).
@@ -307,6 +309,23 @@ pub struct Scene {
     pub objects: Vec<Object>,
     /// Advice about the scene (the notes' parameter tips it does not follow), one line each.
     pub warnings: Vec<String>,
+}
+
+impl Default for Scene {
+    /// The scene format's defaults: a 512 × 512 black image, the default camera, ambient 0.2,
+    /// no lights and no objects. Add to it in code, then [`Scene::validate`] (the renderer
+    /// validates every scene it prepares).
+    fn default() -> Self {
+        Scene {
+            path: None,
+            image: ImageSettings::default(),
+            camera: Camera::default(),
+            ambient: DVec3::splat(0.2),
+            lights: Vec::new(),
+            objects: Vec::new(),
+            warnings: Vec::new(),
+        }
+    }
 }
 
 impl Scene {

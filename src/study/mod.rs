@@ -219,6 +219,7 @@ impl Study {
 
 /// Why a study failed.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum StudyError {
     #[error("{0}")]
     Scene(#[from] NotASphere),

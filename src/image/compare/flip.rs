@@ -31,14 +31,7 @@ fn rgb8(image: &FloatImage) -> nv_flip::FlipImageRgb8 {
 /// The FLIP values of `expected` against `actual`, both sRGB-encoded in [0, 1] (values outside
 /// are clamped, NaN counts as 0), summarized.
 pub fn flip(expected: &FloatImage, actual: &FloatImage) -> Result<FlipStats, SizeMismatch> {
-    if (expected.width, expected.height) != (actual.width, actual.height) {
-        return Err(SizeMismatch(
-            expected.width,
-            expected.height,
-            actual.width,
-            actual.height,
-        ));
-    }
+    SizeMismatch::check(expected, actual)?;
     if expected.pixels.is_empty() {
         return Ok(FlipStats {
             mean: 0.0,

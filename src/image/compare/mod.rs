@@ -44,6 +44,17 @@ use super::FloatImage;
 #[error("the images differ in size: {0}x{1} against {2}x{3}")]
 pub struct SizeMismatch(pub u32, pub u32, pub u32, pub u32);
 
+impl SizeMismatch {
+    /// An error unless `a` and `b` have the same size.
+    pub fn check(a: &FloatImage, b: &FloatImage) -> Result<(), SizeMismatch> {
+        if (a.width, a.height) == (b.width, b.height) {
+            Ok(())
+        } else {
+            Err(SizeMismatch(a.width, a.height, b.width, b.height))
+        }
+    }
+}
+
 /// How the channel values of both images are to be read.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
@@ -243,6 +254,7 @@ const LISTED_BLOBS: usize = 32;
 
 /// Everything a comparison measured, and its verdict against the tolerance it was made with.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[non_exhaustive]
 pub struct Comparison {
     pub width: u32,
     pub height: u32,
@@ -305,14 +317,7 @@ pub fn compare(
     units: Units,
     tolerance: &Tolerance,
 ) -> Result<Comparison, SizeMismatch> {
-    if (expected.width, expected.height) != (actual.width, actual.height) {
-        return Err(SizeMismatch(
-            expected.width,
-            expected.height,
-            actual.width,
-            actual.height,
-        ));
-    }
+    SizeMismatch::check(expected, actual)?;
     let (w, h) = (expected.width as usize, expected.height as usize);
     let t = tolerance.threshold;
     let edges = edges::edge_mask(expected, t);

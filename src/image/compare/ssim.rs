@@ -10,9 +10,7 @@ use crate::image::FloatImage;
 /// meant for images in [0, 1] (8-bit PNGs, or tone-mapped floats). NaN when either image has a
 /// NaN or infinite RGB value: no structure is "similar" to a broken pixel.
 pub fn ssim(a: &FloatImage, b: &FloatImage) -> Result<f64, SizeMismatch> {
-    if (a.width, a.height) != (b.width, b.height) {
-        return Err(SizeMismatch(a.width, a.height, b.width, b.height));
-    }
+    SizeMismatch::check(a, b)?;
     if [a, b].iter().any(|image| {
         image
             .pixels

@@ -25,14 +25,7 @@ pub fn difference_map(
     actual: &FloatImage,
     full_scale: f64,
 ) -> Result<Srgb8Image, super::SizeMismatch> {
-    if (expected.width, expected.height) != (actual.width, actual.height) {
-        return Err(super::SizeMismatch(
-            expected.width,
-            expected.height,
-            actual.width,
-            actual.height,
-        ));
-    }
+    super::SizeMismatch::check(expected, actual)?;
     let scale = if full_scale > 0.0 { full_scale } else { 1.0 };
     let pixels = expected
         .pixels
