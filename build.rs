@@ -21,7 +21,7 @@ use std::path::{Path, PathBuf};
 #[path = "src/shader_compiler.rs"]
 mod shader_compiler;
 #[allow(dead_code)] // build.rs uses the compiler; the library also uses the messages alone
-#[path = "src/shader_messages.rs"]
+#[path = "src/shader_messages/mod.rs"]
 mod shader_messages;
 use shader_compiler::compile;
 
@@ -47,6 +47,7 @@ fn main() {
     println!("cargo:rerun-if-env-changed=VKSHADE_SHADER_DIR");
     println!("cargo:rerun-if-changed=src/shading/variant.rs");
     println!("cargo:rerun-if-changed=src/shader_compiler.rs");
+    println!("cargo:rerun-if-changed=src/shader_messages");
     let shader_dir =
         PathBuf::from(std::env::var_os("VKSHADE_SHADER_DIR").unwrap_or_else(|| "shaders".into()));
     println!("cargo:rerun-if-changed={}", shader_dir.display());

@@ -1,0 +1,259 @@
+//! naga's validation errors (a type mismatch, a wrong call, an entry point's interface), said in
+//! plain words on the expression that is wrong.
+
+use naga::proc::{ResolveContext, TypeResolution};
+use naga::valid::{CallError, EntryPointError, FunctionError, ValidationError};
+use naga::{Handle, Module, Span, TypeInner};
+
+use super::*;
+
+// ---- Validation errors -----------------------------------------------------------------------
+
+/// The type of expression `target` of `function`, resolved in order up to it.
+fn expression_type(
+    module: &Module,
+    function: &naga::Function,
+    target: Handle<naga::Expression>,
+) -> Option<String> {
+    let context =
+        ResolveContext::with_locals(module, &function.local_variables, &function.arguments);
+    let mut resolved: Vec<TypeResolution> = Vec::new();
+    for (handle, expression) in function.expressions.iter() {
+        let resolution = {
+            let past = |h: Handle<naga::Expression>| {
+                resolved
+                    .get(h.index())
+                    .ok_or(naga::proc::ResolveError::InvalidPointer(h))
+            };
+            context.resolve(expression, past).ok()?
+        };
+        if handle == target {
+            return Some(glsl_type(module, resolution.inner_with(&module.types)));
+        }
+        resolved.push(resolution);
+    }
+    None
+}
+
+/// `span` widened to the left over the names and dots before it: naga's span of `a.b * c` starts
+/// at `.b`, a student reads `a.b * c`.
+fn widen(source: &str, span: Span) -> Span {
+    let Some(range) = span.to_range() else {
+        return span;
+    };
+    let bytes = source.as_bytes();
+    let mut start = range.start.min(bytes.len());
+    while start > 0
+        && (bytes[start - 1].is_ascii_alphanumeric() || matches!(bytes[start - 1], b'_' | b'.'))
+    {
+        start -= 1;
+    }
+    Span::new(start as u32, range.end as u32)
+}
+
+/// The message for a validation error of a module that parsed.
+pub fn validation_error(
+    source: &str,
+    module: &Module,
+    error: &naga::WithSpan<ValidationError>,
+) -> Option<Explained> {
+    let (function, function_name, function_error) = match error.as_inner() {
+        ValidationError::Function {
+            handle,
+            name,
+            source,
+        } => (&module.functions[*handle], name.clone(), source),
+        ValidationError::EntryPoint {
+            name,
+            source: EntryPointError::Function(source),
+            ..
+        } => {
+            let entry = module.entry_points.iter().find(|e| &e.name == name)?;
+            (&entry.function, name.clone(), source)
+        }
+        ValidationError::EntryPoint {
+            source:
+                EntryPointError::Argument(_, naga::valid::VaryingError::BindingCollision { location })
+                | EntryPointError::Result(naga::valid::VaryingError::BindingCollision { location }),
+            ..
+        } => {
+            let span = error.spans().last().map(|(s, _)| *s).unwrap_or_default();
+            return Some(Explained {
+                span,
+                message: format!(
+                    "two inputs or two outputs of this stage are at location {location}: each needs its own"
+                ),
+            });
+        }
+        _ => return None,
+    };
+    let expression_span =
+        |h: Handle<naga::Expression>| widen(source, function.expressions.get_span(h));
+    let text_of = |h: Handle<naga::Expression>| {
+        span_text(source, expression_span(h)).map(|t| format!("'{t}'"))
+    };
+    let type_of = |h: Handle<naga::Expression>| expression_type(module, function, h);
+    match function_error {
+        FunctionError::Expression {
+            handle,
+            source:
+                naga::valid::ExpressionError::InvalidBinaryOperandTypes {
+                    op,
+                    lhs_type,
+                    rhs_type,
+                    ..
+                },
+        } => {
+            let (lhs, rhs) = (glsl_type(module, lhs_type), glsl_type(module, rhs_type));
+            let symbol = binary_symbol(*op);
+            let hint = binary_hint(lhs_type, rhs_type);
+            Some(Explained {
+                span: expression_span(*handle),
+                message: format!(
+                    "'{symbol}' cannot combine {} and {}{}{hint}",
+                    with_article(&lhs),
+                    with_article(&rhs),
+                    text_of(*handle).map_or(String::new(), |t| format!(" in {t}")),
+                ),
+            })
+        }
+        FunctionError::InvalidStoreTypes { pointer, value } => {
+            let (target, value_type) = (type_of(*pointer)?, type_of(*value)?);
+            let name = text_of(*pointer).unwrap_or_else(|| "the variable".into());
+            let hint = if target == "vec4" && value_type == "vec3" {
+                ": write vec4(…, 1.0)"
+            } else if target == "vec3" && value_type == "vec4" {
+                ": take .rgb or .xyz"
+            } else {
+                ""
+            };
+            Some(Explained {
+                span: expression_span(*value),
+                message: format!(
+                    "cannot assign {} to {name}, which is {}{hint}",
+                    with_article(&value_type),
+                    with_article(&target)
+                ),
+            })
+        }
+        FunctionError::LocalVariable {
+            handle,
+            name,
+            source: naga::valid::LocalVariableError::InitializerType,
+        } => {
+            let variable = &function.local_variables[*handle];
+            let declared = glsl_type(module, &module.types[variable.ty].inner);
+            let initial = variable.init.and_then(type_of);
+            let hint = match (declared.as_str(), initial.as_deref()) {
+                ("int", Some("float")) => ": write an integer (2, not 2.0), or declare it float",
+                ("float", Some("int")) => ": write 2.0, not 2",
+                _ => "",
+            };
+            Some(Explained {
+                span: function.local_variables.get_span(*handle),
+                message: format!(
+                    "'{name}' is declared {declared} but its initial value is {}{hint}",
+                    initial.map_or("another type".into(), |t| with_article(&t))
+                ),
+            })
+        }
+        FunctionError::InvalidIfType(condition) => Some(Explained {
+            span: expression_span(*condition),
+            message: format!(
+                "the condition of 'if' must be a bool, but {} is {}: compare it, e.g. '> 0.0'",
+                text_of(*condition).unwrap_or_else(|| "it".into()),
+                type_of(*condition).map_or("not".into(), |t| with_article(&t))
+            ),
+        }),
+        FunctionError::InvalidReturnType {
+            expression,
+            expected_ty,
+        } => {
+            let expected = expected_ty.map_or("nothing".into(), |t| {
+                with_article(&glsl_type(module, &module.types[t].inner))
+            });
+            let span = error.spans().next().map(|(s, _)| *s).unwrap_or_default();
+            Some(match expression {
+                None => Explained {
+                    span,
+                    message: format!(
+                        "function '{function_name}' must return {expected}, but it can end without 'return'"
+                    ),
+                },
+                Some(e) => Explained {
+                    span: expression_span(*e),
+                    message: format!(
+                        "function '{function_name}' must return {expected}, but this returns {}",
+                        type_of(*e).map_or("another type".into(), |t| with_article(&t))
+                    ),
+                },
+            })
+        }
+        FunctionError::InvalidCall {
+            function: callee,
+            error:
+                CallError::ArgumentType {
+                    index,
+                    required,
+                    seen_expression,
+                },
+        } => {
+            let callee = module.functions[*callee].name.clone().unwrap_or_default();
+            Some(Explained {
+                span: expression_span(*seen_expression),
+                message: format!(
+                    "argument {} of '{callee}' must be {}, but {} is {}",
+                    index + 1,
+                    with_article(&glsl_type(module, &module.types[*required].inner)),
+                    text_of(*seen_expression).unwrap_or_else(|| "it".into()),
+                    type_of(*seen_expression).map_or("not".into(), |t| with_article(&t))
+                ),
+            })
+        }
+        _ => None,
+    }
+}
+
+fn binary_symbol(op: naga::BinaryOperator) -> &'static str {
+    use naga::BinaryOperator::*;
+    match op {
+        Add => "+",
+        Subtract => "-",
+        Multiply => "*",
+        Divide => "/",
+        Modulo => "%",
+        Equal => "==",
+        NotEqual => "!=",
+        Less => "<",
+        LessEqual => "<=",
+        Greater => ">",
+        GreaterEqual => ">=",
+        And => "&",
+        ExclusiveOr => "^",
+        InclusiveOr => "|",
+        LogicalAnd => "&&",
+        LogicalOr => "||",
+        ShiftLeft => "<<",
+        ShiftRight => ">>",
+    }
+}
+
+/// What to write instead, for the mismatches of vector sizes that shading code meets.
+fn binary_hint(lhs: &TypeInner, rhs: &TypeInner) -> &'static str {
+    match (lhs, rhs) {
+        (TypeInner::Vector { size: a, .. }, TypeInner::Vector { size: b, .. }) if a != b => {
+            ": make both the same size (.rgb or .xyz of the vec4, or vec4(…, 1.0) of the vec3)"
+        }
+        (TypeInner::Matrix { columns, .. }, TypeInner::Vector { size, .. }) if columns != size => {
+            ": use mat3(…) of the matrix for a direction, or vec4(…, 1.0) of the vector for a point"
+        }
+        (TypeInner::Scalar(a), TypeInner::Scalar(b))
+        | (TypeInner::Vector { scalar: a, .. }, TypeInner::Scalar(b))
+        | (TypeInner::Scalar(a), TypeInner::Vector { scalar: b, .. })
+            if a.kind != b.kind =>
+        {
+            ": GLSL does not mix int and float here; write 2.0, not 2, or convert with float(…)"
+        }
+        _ => "",
+    }
+}
