@@ -20,8 +20,11 @@ pub enum BatchError {
     Render(#[from] RenderError),
     #[error(transparent)]
     Write(#[from] ImageIoError),
-    #[error("{0}: {1}")]
-    Folder(PathBuf, std::io::Error),
+    #[error("{}: cannot create the output folder: {error}", .folder.display())]
+    Folder {
+        folder: PathBuf,
+        error: std::io::Error,
+    },
     #[error(transparent)]
     Scene(#[from] crate::scene::SceneError),
     /// Stopped by a signal (`crate::interrupt`): the images before it were written completely.
@@ -123,6 +126,13 @@ pub fn orbit(camera: &Camera, index: usize, frames: usize) -> Camera {
     }
 }
 
+/// The file name of frame `index` of `frames`: `frame_0042.png`, the number padded to the digits
+/// of the last frame's (at least 4), so that the names sort in frame order.
+pub fn frame_name(index: usize, frames: usize, extension: &str) -> String {
+    let digits = frames.saturating_sub(1).to_string().len().max(4);
+    format!("frame_{index:0digits$}.{extension}")
+}
+
 /// The PNG text chunks vkshade writes.
 pub fn png_text(renderer: &Renderer, scene_label: &str) -> Vec<(&'static str, String)> {
     vec![
@@ -133,7 +143,10 @@ pub fn png_text(renderer: &Renderer, scene_label: &str) -> Vec<(&'static str, St
 }
 
 fn ensure_folder(dir: &Path) -> Result<(), BatchError> {
-    std::fs::create_dir_all(dir).map_err(|e| BatchError::Folder(dir.to_path_buf(), e))
+    std::fs::create_dir_all(dir).map_err(|error| BatchError::Folder {
+        folder: dir.to_path_buf(),
+        error,
+    })
 }
 
 /// Renders `frames` frames of a turntable of `scene` into `dir/frame_0000.png` (or `.exr`), the
@@ -182,7 +195,7 @@ pub fn turntable(
         let image = frame.read().color;
         stats.render += render_started.elapsed();
         let output = Output {
-            path: dir.join(format!("frame_{index:04}.{extension}")),
+            path: dir.join(frame_name(index, frames, extension)),
             text: text.clone(),
         };
         if !encoder.submit(image, output) {
@@ -257,5 +270,19 @@ mod tests {
         }
         assert!((orbit(&camera, 2, 8).eye - DVec3::new(3.0, 1.0, 0.0)).length() < 1e-12);
         assert!((orbit(&camera, 8, 8).eye - camera.eye).length() < 1e-9);
+    }
+
+    #[test]
+    fn frame_names_sort_in_frame_order_whatever_the_count() {
+        assert_eq!(frame_name(42, 120, "png"), "frame_0042.png");
+        assert_eq!(frame_name(9999, 10_000, "png"), "frame_9999.png");
+        assert_eq!(frame_name(42, 100_000, "exr"), "frame_00042.exr");
+        let names: Vec<String> = [9, 10, 99_999]
+            .iter()
+            .map(|&i| frame_name(i, 100_000, "png"))
+            .collect();
+        let mut sorted = names.clone();
+        sorted.sort();
+        assert_eq!(names, sorted);
     }
 }

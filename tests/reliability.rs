@@ -267,6 +267,18 @@ fn renders_are_bit_identical_across_runs_and_thread_counts() {
 #[cfg(unix)]
 #[test]
 fn ctrl_c_stops_a_turntable_between_frames() {
+    stop_a_turntable_with("INT", 130);
+}
+
+/// SIGTERM (a service manager, `kill`) and SIGHUP (a closed terminal) stop a turntable as Ctrl-C
+/// does: exit 128 + the signal, every frame written complete, no temporary left.
+#[test]
+fn sigterm_and_sighup_stop_a_turntable_as_ctrl_c_does() {
+    stop_a_turntable_with("TERM", 143);
+    stop_a_turntable_with("HUP", 129);
+}
+
+fn stop_a_turntable_with(signal: &str, code: i32) {
     let dir = tempfile::tempdir().unwrap();
     let frames_dir = dir.path().join("frames");
     let child = vkshade()
@@ -293,13 +305,13 @@ fn ctrl_c_stops_a_turntable_between_frames() {
         std::thread::sleep(std::time::Duration::from_millis(20));
     }
     let status = Command::new("kill")
-        .args(["-INT", &child.id().to_string()])
+        .args([&format!("-{signal}"), &child.id().to_string()])
         .status()
         .unwrap();
     assert!(status.success());
     let out = child.wait_with_output().unwrap();
     let err = stderr(&out);
-    assert_eq!(out.status.code(), Some(130), "{err}");
+    assert_eq!(out.status.code(), Some(code), "SIG{signal}: {err}");
     assert!(
         err.contains("interrupted") && err.trim_end().lines().count() == 1,
         "{err}"

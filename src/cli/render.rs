@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context as _, bail};
 
 use vkshade::batch::{BatchError, png_text};
-use vkshade::image::{PngCompression, Rendered, write_exr, write_png_with};
+use vkshade::image::{Encoded, FloatImage, PngCompression, Rendered, write_images};
 use vkshade::render::{Aov, RenderOptions, Renderer, TargetFormat, UberReason, explain_with};
 use vkshade::scene::Scene;
 use vkshade::shading::ShadingMethod;
@@ -126,31 +126,45 @@ pub fn render(args: RenderArgs) -> anyhow::Result<()> {
         }
     }
 
+    install_signal_handlers();
     let device = open_device(args.device.as_deref())?;
     let mut renderer = Renderer::new(&device)?;
     let frame = vkshade::tiles::render(&mut renderer, &scene, options, args.tile)
         .with_context(|| scene_path.display().to_string())?;
     check_validation(&device)?;
+    stop_if_asked(0)?;
 
-    if let Some(images) = &frame.aovs {
-        for &aov in &aovs {
-            let path = aov_path(&args.output, aov);
-            write_exr(&path, &images.get(aov))?;
-            if !args.quiet {
-                note(&format!("wrote {}", path.display()));
-            }
-        }
-    }
-    match &frame.color {
-        Rendered::Srgb8(image) => {
-            let text = png_text(&renderer, &scene_path.display().to_string());
-            let compression = args.png_compression.unwrap_or_default();
-            write_png_with(&args.output, image, &text, compression)?;
-        }
-        Rendered::Float(image) => write_exr(&args.output, image)?,
-    }
+    // The image and its per-term images, all or nothing.
+    let text = png_text(&renderer, &scene_path.display().to_string());
+    let aov_images: Vec<(PathBuf, FloatImage)> = match &frame.aovs {
+        Some(images) => aovs
+            .iter()
+            .map(|&aov| (aov_path(&args.output, aov), images.get(aov)))
+            .collect(),
+        None => Vec::new(),
+    };
+    let mut outputs: Vec<(&Path, Encoded)> = aov_images
+        .iter()
+        .map(|(path, image)| (path.as_path(), Encoded::Exr(image)))
+        .collect();
+    outputs.push((
+        &args.output,
+        match &frame.color {
+            Rendered::Srgb8(image) => Encoded::Png {
+                image,
+                text: &text,
+                compression: args.png_compression.unwrap_or_default(),
+            },
+            Rendered::Float(image) => Encoded::Exr(image),
+        },
+    ));
+    write_images(&outputs)?;
+    stop_if_asked(1)?;
     // Advice (the notes' parameter tips) once the picture exists; an error stays one line.
     if !args.quiet {
+        for (path, _) in &aov_images {
+            note(&format!("wrote {}", path.display()));
+        }
         print_warnings(&scene);
         note(&format!(
             "wrote {} ({}x{}, {} object(s), {} light(s)) on {}",
@@ -161,6 +175,14 @@ pub fn render(args: RenderArgs) -> anyhow::Result<()> {
             scene.lights.len(),
             device.info.name
         ));
+    }
+    Ok(())
+}
+
+/// Stops with [`BatchError::Interrupted`] when a signal asked for it (`written` of one image).
+fn stop_if_asked(written: usize) -> Result<(), BatchError> {
+    if vkshade::interrupt::requested() {
+        return Err(BatchError::Interrupted { written, total: 1 });
     }
     Ok(())
 }
@@ -275,9 +297,12 @@ pub fn turntable(args: TurntableArgs) -> anyhow::Result<()> {
         |done, _| bar.set_position(done as u64),
     );
     bar.finish_and_clear();
+    // A render error belongs to the scene; an interruption or an output problem does not.
     let stats = stats.map_err(|e| match e {
-        e @ BatchError::Interrupted { .. } => anyhow::Error::new(e),
-        e => anyhow::Error::new(e).context(args.scene.display().to_string()),
+        e @ BatchError::Render(_) => {
+            anyhow::Error::new(e).context(args.scene.display().to_string())
+        }
+        e => anyhow::Error::new(e),
     })?;
     check_validation(&device)?;
     if !args.quiet {

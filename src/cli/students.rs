@@ -2,7 +2,7 @@
 
 use std::path::{Path, PathBuf};
 
-use anyhow::{Context as _, bail};
+use anyhow::Context as _;
 
 use std::io::Write as _;
 use vkshade::grade::{self as g, HEATMAP_SCALE, PASS_MAX_ABS, PASS_RMSE};
@@ -164,7 +164,39 @@ fn signed_path(dir: &Path, scene: &str) -> PathBuf {
     dir.join(format!("{scene}-signed.png"))
 }
 
+/// What `vkshade grade --json` prints when grading could not run (a shader that does not
+/// compile or fit the interface, a missing file, a GPU fault).
+#[derive(serde::Serialize)]
+struct GradeErrorReport {
+    schema: u32,
+    passed: bool,
+    error: String,
+}
+
 pub fn grade(args: GradeArgs) -> anyhow::Result<()> {
+    let result = grade_scenes(&args);
+    if args.json
+        && let Err(error) = &result
+        && error.downcast_ref::<ScenesFailed>().is_none()
+    {
+        out_json(&GradeErrorReport {
+            schema: SCHEMA,
+            passed: false,
+            error: super::one_line(error),
+        })?;
+    }
+    result
+}
+
+/// Some scenes failed (their report is printed).
+#[derive(Debug, thiserror::Error)]
+#[error("{failed} of {total} scene(s) failed")]
+struct ScenesFailed {
+    failed: usize,
+    total: usize,
+}
+
+fn grade_scenes(args: &GradeArgs) -> anyhow::Result<()> {
     let stages = compile_student(
         "grade",
         args.vert.as_deref(),
@@ -275,7 +307,11 @@ pub fn grade(args: GradeArgs) -> anyhow::Result<()> {
         }
     }
     if failed > 0 {
-        bail!("{failed} of {} scene(s) failed", results.len());
+        return Err(ScenesFailed {
+            failed,
+            total: results.len(),
+        }
+        .into());
     }
     if !args.json && !args.quiet {
         out(&format!("all {} scenes pass", results.len()));

@@ -2,12 +2,31 @@
 //! images are compared ([`compare`]).
 
 pub mod compare;
-mod io;
+mod read;
+mod write;
 
-pub use io::{
-    AnyImage, ImageIoError, MAX_DECODE_PIXELS, PngCompression, read_any, read_exr, read_png,
-    write_exr, write_file, write_png, write_png_with,
+pub use read::{AnyImage, MAX_DECODE_PIXELS, read_any, read_exr, read_png};
+pub use write::{
+    Encoded, PngCompression, TEMP_SUFFIX, write_exr, write_file, write_images, write_png,
+    write_png_with,
 };
+
+use std::path::{Path, PathBuf};
+
+/// A file that could not be read or written, and why.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ImageIoError {
+    #[error("{}: {message}", path.display())]
+    Io { path: PathBuf, message: String },
+}
+
+fn io_error(path: &Path, e: impl std::fmt::Display) -> ImageIoError {
+    ImageIoError::Io {
+        path: path.to_path_buf(),
+        message: e.to_string(),
+    }
+}
 
 /// A linear float RGBA image, as the lighting computed it (no tone mapping, no clamping).
 #[derive(Clone, Debug, PartialEq)]

@@ -1,135 +1,12 @@
-//! PNG and EXR files. Writes are atomic: the image goes to a temporary file in the same folder,
-//! which is renamed over the target only once it is complete.
+//! Reading images: vkshade's own PNG and EXR files, and any format other renderers write, each
+//! checked against a size limit (and the host's memory) before it is decoded.
 
 use std::fs::File;
-use std::io::{BufReader, BufWriter, Write};
-use std::path::{Path, PathBuf};
+use std::io::BufReader;
+use std::path::Path;
 
 use super::compare::Units;
-use super::{FloatImage, Srgb8Image};
-
-#[derive(Debug, thiserror::Error)]
-#[non_exhaustive]
-pub enum ImageIoError {
-    #[error("{}: {message}", path.display())]
-    Io { path: PathBuf, message: String },
-}
-
-fn io_error(path: &Path, e: impl std::fmt::Display) -> ImageIoError {
-    ImageIoError::Io {
-        path: path.to_path_buf(),
-        message: e.to_string(),
-    }
-}
-
-/// Writes through `write` into a temporary file beside `path`, then renames it to `path`.
-fn write_atomically(
-    path: &Path,
-    write: impl FnOnce(&mut File) -> Result<(), String>,
-) -> Result<(), ImageIoError> {
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    let mut temp = tempfile::Builder::new()
-        .prefix(".vkshade-")
-        .suffix(".tmp")
-        .tempfile_in(dir)
-        .map_err(|e| {
-            io_error(
-                path,
-                format!("cannot create a file in {}: {e}", dir.display()),
-            )
-        })?;
-    write(temp.as_file_mut()).map_err(|e| io_error(path, e))?;
-    temp.as_file_mut()
-        .sync_all()
-        .map_err(|e| io_error(path, e))?;
-    // Temporary files are private (0600); an image is an ordinary file, so it keeps the mode of
-    // the file it replaces, or gets 0644.
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        let mode = std::fs::metadata(path).map_or(0o644, |m| m.permissions().mode());
-        temp.as_file()
-            .set_permissions(std::fs::Permissions::from_mode(mode))
-            .map_err(|e| io_error(path, e))?;
-    }
-    temp.persist(path).map_err(|e| io_error(path, e.error))?;
-    Ok(())
-}
-
-/// How hard the PNG encoder works: `Fast` is several times quicker than `Default` for files a few
-/// percent larger, `Best` is slowest and smallest.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
-pub enum PngCompression {
-    /// Several times faster than default, files a few percent larger.
-    Fast,
-    #[default]
-    Default,
-    /// Slowest, smallest.
-    Best,
-}
-
-/// Writes `bytes` to `path` atomically (a text report, say).
-pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), ImageIoError> {
-    write_atomically(path, |file| {
-        file.write_all(bytes).map_err(|e| e.to_string())
-    })
-}
-
-/// Writes an 8-bit sRGB PNG (RGB, alpha dropped when it is opaque everywhere) with `text`
-/// key/value pairs as tEXt chunks, default compression.
-pub fn write_png(
-    path: &Path,
-    image: &Srgb8Image,
-    text: &[(&str, String)],
-) -> Result<(), ImageIoError> {
-    write_png_with(path, image, text, PngCompression::Default)
-}
-
-/// [`write_png`] with a choice of compression.
-pub fn write_png_with(
-    path: &Path,
-    image: &Srgb8Image,
-    text: &[(&str, String)],
-    compression: PngCompression,
-) -> Result<(), ImageIoError> {
-    write_atomically(path, |file| {
-        let opaque = image.pixels.iter().all(|p| p[3] == 255);
-        let mut encoder = png::Encoder::new(BufWriter::new(file), image.width, image.height);
-        encoder.set_depth(png::BitDepth::Eight);
-        encoder.set_compression(match compression {
-            PngCompression::Fast => png::Compression::Fast,
-            PngCompression::Default => png::Compression::Balanced,
-            PngCompression::Best => png::Compression::High,
-        });
-        encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
-        if opaque {
-            encoder.set_color(png::ColorType::Rgb);
-        } else {
-            encoder.set_color(png::ColorType::Rgba);
-        }
-        for (key, value) in text {
-            encoder
-                .add_text_chunk(key.to_string(), value.clone())
-                .map_err(|e| e.to_string())?;
-        }
-        let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
-        let data: Vec<u8> = if opaque {
-            image
-                .pixels
-                .iter()
-                .flat_map(|p| [p[0], p[1], p[2]])
-                .collect()
-        } else {
-            image.pixels.iter().flatten().copied().collect()
-        };
-        writer.write_image_data(&data).map_err(|e| e.to_string())?;
-        writer.finish().map_err(|e| e.to_string())
-    })
-}
+use super::{FloatImage, ImageIoError, Srgb8Image, io_error};
 
 /// The largest image vkshade decodes: this many pixels (2²⁸, 16384², the largest a Vulkan device
 /// commonly renders in one piece), checked against the file's header before anything is
@@ -282,30 +159,6 @@ pub fn read_png(path: &Path) -> Result<Srgb8Image, ImageIoError> {
         width: info.width,
         height: info.height,
         pixels,
-    })
-}
-
-/// Writes a linear float32 RGBA OpenEXR file (lossless ZIP compression, no tone mapping).
-pub fn write_exr(path: &Path, image: &FloatImage) -> Result<(), ImageIoError> {
-    use exr::prelude::*;
-    write_atomically(path, |file| {
-        let width = image.width as usize;
-        let channels = SpecificChannels::rgba(|Vec2(x, y): Vec2<usize>| {
-            let p = image.pixels[y * width + x];
-            (p[0], p[1], p[2], p[3])
-        });
-        let layer = Layer::new(
-            (width, image.height as usize),
-            LayerAttributes::named("rgba"),
-            Encoding::SMALL_LOSSLESS,
-            channels,
-        );
-        let mut writer = BufWriter::new(file);
-        exr::prelude::Image::from_layer(layer)
-            .write()
-            .to_buffered(&mut writer)
-            .map_err(|e| e.to_string())?;
-        writer.flush().map_err(|e| e.to_string())
     })
 }
 

@@ -1,0 +1,272 @@
+//! Writing images and reports. Every write is atomic: the file goes to a temporary beside its
+//! target, named after it (`.frame_0042.png.<pid>-<random>.vkshade-tmp`), renamed over the
+//! target only once it is complete; a temporary a killed process left is removed the next time
+//! its target is written. Several files go all or nothing ([`write_images`]).
+
+use std::fs::File;
+use std::io::{BufWriter, Write};
+use std::path::{Path, PathBuf};
+
+use super::{FloatImage, ImageIoError, Srgb8Image, io_error};
+
+/// The suffix of vkshade's temporary files.
+pub const TEMP_SUFFIX: &str = ".vkshade-tmp";
+
+/// A file being written: a temporary beside its target, renamed over it by [`Pending::commit`]
+/// (and removed if dropped before).
+struct Pending {
+    temp: tempfile::NamedTempFile,
+    target: PathBuf,
+}
+
+/// The folder a file at `path` is written in.
+fn folder(path: &Path) -> &Path {
+    match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    }
+}
+
+/// Whether the process `pid` is gone (Linux: no `/proc/<pid>`); false where that cannot be told.
+fn process_gone(pid: u32) -> bool {
+    cfg!(target_os = "linux")
+        && Path::new("/proc/self").exists()
+        && !Path::new(&format!("/proc/{pid}")).exists()
+}
+
+/// Removes the temporaries of `target` that processes which no longer run left behind.
+fn remove_stale_temporaries(dir: &Path, name: &str) {
+    let prefix = format!(".{name}.");
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return;
+    };
+    for entry in entries.flatten() {
+        let file = entry.file_name();
+        let Some(file) = file.to_str() else { continue };
+        let Some(rest) = file
+            .strip_prefix(&prefix)
+            .and_then(|r| r.strip_suffix(TEMP_SUFFIX))
+        else {
+            continue;
+        };
+        let pid = rest.split('-').next().and_then(|p| p.parse::<u32>().ok());
+        if pid.is_some_and(process_gone) {
+            let _ = std::fs::remove_file(entry.path());
+        }
+    }
+}
+
+impl Pending {
+    fn begin(path: &Path) -> Result<Pending, ImageIoError> {
+        let dir = folder(path);
+        let name = path
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "output".into());
+        remove_stale_temporaries(dir, &name);
+        let temp = tempfile::Builder::new()
+            .prefix(&format!(".{name}.{}-", std::process::id()))
+            .suffix(TEMP_SUFFIX)
+            .rand_bytes(6)
+            .tempfile_in(dir)
+            .map_err(|e| {
+                io_error(
+                    path,
+                    format!("cannot create a file in {}: {e}", dir.display()),
+                )
+            })?;
+        Ok(Pending {
+            temp,
+            target: path.to_path_buf(),
+        })
+    }
+
+    /// Writes through `write` and flushes to the disk.
+    fn fill(
+        &mut self,
+        write: impl FnOnce(&mut File) -> Result<(), String>,
+    ) -> Result<(), ImageIoError> {
+        let path = &self.target;
+        write(self.temp.as_file_mut()).map_err(|e| io_error(path, e))?;
+        self.temp
+            .as_file_mut()
+            .sync_all()
+            .map_err(|e| io_error(path, e))?;
+        // Temporary files are private (0600); an image is an ordinary file, so it keeps the mode
+        // of the file it replaces, or gets 0644.
+        #[cfg(unix)]
+        {
+            use std::os::unix::fs::PermissionsExt;
+            let mode = std::fs::metadata(path).map_or(0o644, |m| m.permissions().mode());
+            self.temp
+                .as_file()
+                .set_permissions(std::fs::Permissions::from_mode(mode))
+                .map_err(|e| io_error(path, e))?;
+        }
+        Ok(())
+    }
+
+    /// Renames the temporary over the target.
+    fn commit(self) -> Result<(), ImageIoError> {
+        let target = self.target;
+        self.temp
+            .persist(&target)
+            .map_err(|e| io_error(&target, e.error))?;
+        Ok(())
+    }
+}
+
+/// Writes through `write` into a temporary file beside `path`, then renames it to `path`.
+fn write_atomically(
+    path: &Path,
+    write: impl FnOnce(&mut File) -> Result<(), String>,
+) -> Result<(), ImageIoError> {
+    let mut pending = Pending::begin(path)?;
+    pending.fill(write)?;
+    pending.commit()
+}
+
+/// One image for [`write_images`].
+pub enum Encoded<'a> {
+    /// An 8-bit sRGB PNG with its text chunks.
+    Png {
+        image: &'a Srgb8Image,
+        text: &'a [(&'a str, String)],
+        compression: PngCompression,
+    },
+    /// A linear float EXR.
+    Exr(&'a FloatImage),
+}
+
+/// Writes every image, all or nothing: each into its temporary first, and only when all are
+/// complete are they renamed over their targets. A failure (a full disk, say) leaves no new
+/// file and no temporary.
+pub fn write_images(outputs: &[(&Path, Encoded)]) -> Result<(), ImageIoError> {
+    let mut pending = Vec::with_capacity(outputs.len());
+    for (path, image) in outputs {
+        let mut file = Pending::begin(path)?;
+        file.fill(|f| match image {
+            Encoded::Png {
+                image,
+                text,
+                compression,
+            } => encode_png(f, image, text, *compression),
+            Encoded::Exr(image) => encode_exr(f, image),
+        })?;
+        pending.push(file);
+    }
+    for file in pending {
+        file.commit()?;
+    }
+    Ok(())
+}
+
+/// How hard the PNG encoder works: `Fast` is several times quicker than `Default` for files a few
+/// percent larger, `Best` is slowest and smallest.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[cfg_attr(feature = "cli", derive(clap::ValueEnum))]
+pub enum PngCompression {
+    /// Several times faster than default, files a few percent larger.
+    Fast,
+    #[default]
+    Default,
+    /// Slowest, smallest.
+    Best,
+}
+
+/// Writes `bytes` to `path` atomically (a text report, say).
+pub fn write_file(path: &Path, bytes: &[u8]) -> Result<(), ImageIoError> {
+    write_atomically(path, |file| {
+        file.write_all(bytes).map_err(|e| e.to_string())
+    })
+}
+
+/// Writes an 8-bit sRGB PNG (RGB, alpha dropped when it is opaque everywhere) with `text`
+/// key/value pairs as tEXt chunks, default compression.
+pub fn write_png(
+    path: &Path,
+    image: &Srgb8Image,
+    text: &[(&str, String)],
+) -> Result<(), ImageIoError> {
+    write_png_with(path, image, text, PngCompression::Default)
+}
+
+/// [`write_png`] with a choice of compression.
+pub fn write_png_with(
+    path: &Path,
+    image: &Srgb8Image,
+    text: &[(&str, String)],
+    compression: PngCompression,
+) -> Result<(), ImageIoError> {
+    write_atomically(path, |file| encode_png(file, image, text, compression))
+}
+
+/// Encodes `image` as an 8-bit sRGB PNG into `file` (RGB, alpha dropped when it is opaque
+/// everywhere) with `text` key/value pairs as tEXt chunks.
+fn encode_png(
+    file: &mut File,
+    image: &Srgb8Image,
+    text: &[(&str, String)],
+    compression: PngCompression,
+) -> Result<(), String> {
+    let opaque = image.pixels.iter().all(|p| p[3] == 255);
+    // Unbuffered: the encoder writes whole chunks, and a failed write (a full disk) is an error
+    // here rather than lost in a buffer's drop.
+    let mut encoder = png::Encoder::new(file, image.width, image.height);
+    encoder.set_depth(png::BitDepth::Eight);
+    encoder.set_compression(match compression {
+        PngCompression::Fast => png::Compression::Fast,
+        PngCompression::Default => png::Compression::Balanced,
+        PngCompression::Best => png::Compression::High,
+    });
+    encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
+    if opaque {
+        encoder.set_color(png::ColorType::Rgb);
+    } else {
+        encoder.set_color(png::ColorType::Rgba);
+    }
+    for (key, value) in text {
+        encoder
+            .add_text_chunk(key.to_string(), value.clone())
+            .map_err(|e| e.to_string())?;
+    }
+    let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
+    let data: Vec<u8> = if opaque {
+        image
+            .pixels
+            .iter()
+            .flat_map(|p| [p[0], p[1], p[2]])
+            .collect()
+    } else {
+        image.pixels.iter().flatten().copied().collect()
+    };
+    writer.write_image_data(&data).map_err(|e| e.to_string())?;
+    writer.finish().map_err(|e| e.to_string())
+}
+
+/// Writes a linear float32 RGBA OpenEXR file (lossless ZIP compression, no tone mapping).
+pub fn write_exr(path: &Path, image: &FloatImage) -> Result<(), ImageIoError> {
+    write_atomically(path, |file| encode_exr(file, image))
+}
+
+/// Encodes `image` as a linear float32 RGBA OpenEXR file into `file` (lossless ZIP).
+fn encode_exr(file: &mut File, image: &FloatImage) -> Result<(), String> {
+    use exr::prelude::*;
+    let width = image.width as usize;
+    let channels = SpecificChannels::rgba(|Vec2(x, y): Vec2<usize>| {
+        let p = image.pixels[y * width + x];
+        (p[0], p[1], p[2], p[3])
+    });
+    let layer = Layer::new(
+        (width, image.height as usize),
+        LayerAttributes::named("rgba"),
+        Encoding::SMALL_LOSSLESS,
+        channels,
+    );
+    let mut writer = BufWriter::new(file);
+    exr::prelude::Image::from_layer(layer)
+        .write()
+        .to_buffered(&mut writer)
+        .map_err(|e| e.to_string())?;
+    writer.flush().map_err(|e| e.to_string())
+}
