@@ -11,6 +11,7 @@ use glam::DQuat;
 use crate::image::{ImageIoError, PngCompression, Rendered, write_exr, write_png_with};
 use crate::render::{RenderError, RenderOptions, Renderer, TargetFormat};
 use crate::scene::{Camera, Scene};
+use crate::shard::Shard;
 
 /// Why a batch stopped.
 #[derive(Debug, thiserror::Error)]
@@ -149,14 +150,16 @@ fn ensure_folder(dir: &Path) -> Result<(), BatchError> {
     })
 }
 
-/// Renders `frames` frames of a turntable of `scene` into `dir/frame_0000.png` (or `.exr`), the
-/// scene prepared once and only its camera uniforms changed per frame. `progress(done, total)`
-/// after each frame.
+/// Renders the frames of a `frames`-frame turntable of `scene` that are `shard`'s into
+/// `dir/frame_0000.png` (or `.exr`), the scene prepared once and only its camera uniforms
+/// changed per frame. `progress(done, total)` after each frame (of this shard's).
+#[allow(clippy::too_many_arguments)]
 pub fn turntable(
     renderer: &mut Renderer,
     scene: &Scene,
     dir: &Path,
     frames: usize,
+    shard: Shard,
     format: TargetFormat,
     compression: PngCompression,
     mut progress: impl FnMut(usize, usize),
@@ -172,16 +175,17 @@ pub fn turntable(
     } else {
         "png"
     };
+    let mine = shard.select(0..frames);
     let mut stats = BatchStats {
-        frames,
+        frames: mine.len(),
         ..BatchStats::default()
     };
-    for index in 0..frames {
+    for (done, (_, index)) in mine.iter().copied().enumerate() {
         if crate::interrupt::requested() {
             encoder.finish()?;
             return Err(BatchError::Interrupted {
-                written: index,
-                total: frames,
+                written: done,
+                total: mine.len(),
             });
         }
         let camera = orbit(&scene.camera, index, frames);
@@ -201,7 +205,7 @@ pub fn turntable(
         if !encoder.submit(image, output) {
             break;
         }
-        progress(index + 1, frames);
+        progress(done + 1, mine.len());
     }
     stats.encode = encoder.finish()?;
     stats.elapsed = started.elapsed();

@@ -12,6 +12,7 @@ use crate::image::{ImageIoError, PngCompression, Rendered, write_png_with};
 use crate::render::{RenderError, RenderOptions, Renderer, TargetFormat};
 use crate::scene::{Scene, SceneError};
 use crate::shading::ShadingMethod;
+use crate::shard::Shard;
 use crate::user_shader::{StageOverrides, UserShader, UserShaderError};
 
 /// Where the pictures live, relative to the repository root.
@@ -189,32 +190,65 @@ pub enum GalleryError {
 }
 
 /// What [`render`] made.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Debug, Default)]
 pub struct GalleryStats {
     /// Pictures rendered from scenes.
     pub rendered: usize,
     /// Figures drawn (diagrams, charts, differences).
     pub drawn: usize,
+    /// The rendered scenes' warnings (the notes' parameter tips), one line each.
+    pub warnings: Vec<String>,
     pub elapsed: std::time::Duration,
 }
 
-/// Renders every figure of [`FIGURES`] from the checkout at `root` into `out` (which must exist),
-/// one while the previous is encoded, then draws [`figures::DRAWN`]; the PNGs are compressed
-/// hardest (they are committed). `progress(done, total)` after each picture.
+/// Renders the figures of [`FIGURES`] that are `shard`'s from the checkout at `root` into `out`
+/// (which must exist), one while the previous is encoded, then draws its figures of
+/// [`figures::DRAWN`] (item k of the two lists, one after the other, is shard k mod N's); the
+/// PNGs are compressed hardest (they are committed). A difference figure's shard also renders
+/// the two pictures it is made from, so that every shard stands alone. The scenes' warnings are
+/// returned with the stats; `progress(done, total)` after each picture.
 pub fn render(
     renderer: &mut Renderer,
     root: &Path,
     out: &Path,
+    shard: Shard,
     mut progress: impl FnMut(usize, usize),
 ) -> Result<GalleryStats, GalleryError> {
     let started = std::time::Instant::now();
-    let total = FIGURES.len() + figures::DRAWN.len();
+    let drawn: Vec<&figures::Drawn> = figures::DRAWN
+        .iter()
+        .enumerate()
+        .filter(|(k, _)| shard.takes(FIGURES.len() + k))
+        .map(|(_, d)| d)
+        .collect();
+    // The rendered pictures this shard needs: its own, and the inputs of its differences.
+    let inputs: Vec<&str> = drawn
+        .iter()
+        .filter_map(|d| match d.source {
+            figures::Source::Difference { first, second, .. } => Some([first, second]),
+            _ => None,
+        })
+        .flatten()
+        .collect();
+    let wanted: Vec<bool> = FIGURES
+        .iter()
+        .enumerate()
+        .map(|(k, f)| shard.takes(k) || inputs.contains(&f.image))
+        .collect();
+    let total = wanted.iter().filter(|&&w| w).count() + drawn.len();
     let jobs = jobs(root, out)?;
+    let mut warnings = Vec::new();
     let (plain, staged): (Vec<_>, Vec<_>) = FIGURES
         .iter()
         .zip(jobs)
+        .zip(&wanted)
+        .filter(|(_, wanted)| **wanted)
+        .map(|(job, _)| job)
         .partition(|(figure, _)| figure.vertex_stage.is_none());
     let plain: Vec<(Scene, PathBuf)> = plain.into_iter().map(|(_, job)| job).collect();
+    for (scene, _) in &plain {
+        warnings.extend(scene.warnings.iter().cloned());
+    }
     let batch = crate::batch::render_all(renderer, &plain, PngCompression::Best, |done, _| {
         progress(done, total)
     })?;
@@ -223,6 +257,7 @@ pub fn render(
         let Some(stage) = figure.vertex_stage else {
             continue;
         };
+        warnings.extend(scene.warnings.iter().cloned());
         let shader = UserShader::compile(&root.join(stage), ShaderStage::Vertex)?;
         let stages = StageOverrides::new(ShadingMethod::Phong, Some(&shader), None)?;
         let options = RenderOptions::new(TargetFormat::Srgb8).with_user_stages(Some(stages));
@@ -240,11 +275,15 @@ pub fn render(
         done += 1;
         progress(done, total);
     }
-    let drawn = figures::write_all(root, out)?;
-    progress(total, total);
+    for figure in &drawn {
+        figures::write(figure, root, out)?;
+        done += 1;
+        progress(done, total);
+    }
     Ok(GalleryStats {
-        rendered: done,
-        drawn,
+        rendered: done - drawn.len(),
+        drawn: drawn.len(),
+        warnings,
         elapsed: started.elapsed(),
     })
 }

@@ -100,8 +100,74 @@ pub enum GradeError {
     },
     #[error("{}: no .toml scenes in the folder", .0.display())]
     NoScenes(std::path::PathBuf),
+    #[error("{}: no sub-folders (one per student) in the folder", .0.display())]
+    NoSubmissions(std::path::PathBuf),
     #[error(transparent)]
     Scene(#[from] SceneError),
+}
+
+/// One student's submission: a folder with a fragment and/or a vertex shader.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Submission {
+    /// The folder's name.
+    pub student: String,
+    pub fragment: Option<std::path::PathBuf>,
+    pub vertex: Option<std::path::PathBuf>,
+    /// Why the folder cannot be graded, if it cannot (no shader, or two of a kind).
+    pub problem: Option<String>,
+}
+
+/// Every sub-folder of `dir` as a [`Submission`], in name order: its `*.frag` and `*.vert`
+/// (at most one of each). A folder without a shader, or with two of a kind, is kept with its
+/// problem, so that it is reported, not skipped.
+pub fn submissions_in(dir: &Path) -> Result<Vec<Submission>, GradeError> {
+    let folder_error = |e: std::io::Error| GradeError::Folder {
+        dir: dir.to_path_buf(),
+        message: e.to_string(),
+    };
+    let mut folders: Vec<_> = std::fs::read_dir(dir)
+        .map_err(folder_error)?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.is_dir())
+        .collect();
+    folders.sort();
+    if folders.is_empty() {
+        return Err(GradeError::NoSubmissions(dir.to_path_buf()));
+    }
+    Ok(folders
+        .into_iter()
+        .map(|folder| {
+            let student = folder
+                .file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            let mut files: Vec<_> = std::fs::read_dir(&folder)
+                .map(|d| d.filter_map(|e| e.ok().map(|e| e.path())).collect())
+                .unwrap_or_default();
+            files.sort();
+            let of = |ext: &str| -> Vec<std::path::PathBuf> {
+                files
+                    .iter()
+                    .filter(|p| p.is_file() && p.extension().is_some_and(|e| e == ext))
+                    .cloned()
+                    .collect()
+            };
+            let (frags, verts) = (of("frag"), of("vert"));
+            let problem = match (frags.len(), verts.len()) {
+                (0, 0) => Some("no .frag or .vert file".to_string()),
+                (f, v) if f > 1 || v > 1 => Some(format!(
+                    "{f} .frag and {v} .vert files: at most one of each"
+                )),
+                _ => None,
+            };
+            Submission {
+                student,
+                fragment: frags.into_iter().next(),
+                vertex: verts.into_iter().next(),
+                problem,
+            }
+        })
+        .collect())
 }
 
 /// Every `*.toml` in `dir`, in name order.

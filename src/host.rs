@@ -9,6 +9,21 @@ pub fn available_memory() -> Option<u64> {
     Some(kib * 1024)
 }
 
+/// The largest resident set this process has had (`VmHWM` in `/proc/self/status`), in bytes;
+/// since the last [`reset_peak_memory`].
+pub fn peak_memory() -> Option<u64> {
+    let text = std::fs::read_to_string("/proc/self/status").ok()?;
+    let line = text.lines().find(|l| l.starts_with("VmHWM:"))?;
+    let kib: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
+    Some(kib * 1024)
+}
+
+/// Starts [`peak_memory`] again from the current resident set (Linux: `5` into
+/// `/proc/self/clear_refs`); false where that is not possible.
+pub fn reset_peak_memory() -> bool {
+    std::fs::write("/proc/self/clear_refs", "5").is_ok()
+}
+
 /// `bytes` in MiB, rounded up, for messages.
 pub fn mib(bytes: u64) -> u64 {
     bytes.div_ceil(1 << 20)
@@ -16,6 +31,19 @@ pub fn mib(bytes: u64) -> u64 {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn the_peak_grows_with_a_large_allocation_and_resets() {
+        assert!(super::reset_peak_memory());
+        let before = super::peak_memory().unwrap();
+        let block = vec![1u8; 64 << 20];
+        std::hint::black_box(&block);
+        let during = super::peak_memory().unwrap();
+        assert!(during >= before + (48 << 20), "{before} → {during}");
+        drop(block);
+        assert!(super::reset_peak_memory());
+        assert!(super::peak_memory().unwrap() < during, "reset");
+    }
+
     #[test]
     fn this_linux_machine_has_some_memory_available() {
         let bytes = super::available_memory().expect("/proc/meminfo");

@@ -66,6 +66,8 @@ pub mod gallery;
 pub mod grade;
 #[cfg(feature = "cli")]
 pub mod interrupt;
+#[cfg(feature = "cli")]
+pub mod shard;
 #[cfg(feature = "study")]
 pub mod study;
 

@@ -10,7 +10,7 @@
 //! projected normal, which a tile's translation cancels out of, so outlines stitch too.
 
 use crate::image::{FloatImage, Rendered, Srgb8Image};
-use crate::render::{AovImages, Frame, RenderError, RenderOptions, Renderer, TargetFormat};
+use crate::render::{AovImages, Frame, RenderError, RenderOptions, Renderer, TargetFormat, budget};
 use crate::scene::{Region, Scene};
 
 /// The tile size used when an image exceeds the device's limit and no `--tile` was given.
@@ -41,32 +41,51 @@ pub fn regions(width: u32, height: u32, tile: u32) -> Vec<Region> {
 pub enum TileError {
     #[error(transparent)]
     Render(#[from] RenderError),
-    #[error(
-        "a {width}x{height} image needs about {needed_mib} MiB of host memory for the stitched result, more than the {available_mib} MiB available"
-    )]
-    HostMemory {
-        width: u32,
-        height: u32,
-        needed_mib: u64,
-        available_mib: u64,
-    },
+    #[error(transparent)]
+    Write(#[from] crate::image::ImageIoError),
 }
 
-/// Renders `scene` as [`Renderer::render_frame`] does, in tiles of at most `tile` pixels
-/// (`None`: directly, or in tiles of [`DEFAULT_TILE`] when the image exceeds the device's
-/// largest 2D image).
+/// The tile size a render of `scene` needs: `None` when the whole frame fits the device (its
+/// size within the largest 2D image, its attachments within the largest heap), else the largest
+/// of 4096, 2048, … (at most the device's largest image) whose attachments fit.
+pub fn automatic_tile(
+    renderer: &Renderer,
+    scene: &Scene,
+    options: RenderOptions,
+) -> Result<Option<u32>, RenderError> {
+    let (width, height) = (scene.image.width, scene.image.height);
+    let msaa = scene.image.msaa;
+    match renderer.check_size(width, height, options, msaa) {
+        Ok(()) => return Ok(None),
+        Err(RenderError::ImageTooLarge { .. } | RenderError::OutOfMemory { .. }) => {}
+        Err(other) => return Err(other),
+    }
+    let max = renderer.device().limits().max_image_dimension_2d;
+    let mut tile = DEFAULT_TILE.min(max);
+    loop {
+        match renderer.check_size(tile.min(width), tile.min(height), options, msaa) {
+            Ok(()) => return Ok(Some(tile)),
+            Err(e) if tile <= 64 => return Err(e),
+            Err(_) => tile /= 2,
+        }
+    }
+}
+
+/// Renders `scene` as [`Renderer::render_frame`] does, in tiles of at most `tile` pixels, or,
+/// with `None`, directly when it fits the device and in [`automatic_tile`]s when it does not.
 pub fn render(
     renderer: &mut Renderer,
     scene: &Scene,
     options: RenderOptions,
     tile: Option<u32>,
 ) -> Result<Frame, TileError> {
-    let (width, height) = (scene.image.width, scene.image.height);
     let max = renderer.device().limits().max_image_dimension_2d;
     let tile = match tile {
         Some(tile) => tile.min(max),
-        None if width > max || height > max => DEFAULT_TILE.min(max),
-        None => return Ok(renderer.render_frame(scene, options)?),
+        None => match automatic_tile(renderer, scene, options)? {
+            Some(tile) => tile,
+            None => return Ok(renderer.render_frame(scene, options)?),
+        },
     };
     render_tiled(renderer, scene, options, tile)
 }
@@ -80,23 +99,9 @@ pub fn render_tiled(
     tile: u32,
 ) -> Result<Frame, TileError> {
     let (width, height) = (scene.image.width, scene.image.height);
+    let whole = budget::estimate(scene, options, width, height)?;
+    budget::check_host(scene, &whole)?;
     let pixels = u64::from(width) * u64::from(height);
-    let color_bytes = match options.format {
-        TargetFormat::Srgb8 => 4,
-        TargetFormat::Float32 => 16,
-    };
-    let aov_bytes = if options.aovs { 7 * 16 } else { 0 };
-    // The stitched images, and as much again for encoding them.
-    let needed = pixels * (color_bytes + aov_bytes) * 2;
-    let available = crate::host::available_memory().unwrap_or(renderer.device().largest_heap());
-    if needed > available {
-        return Err(TileError::HostMemory {
-            width,
-            height,
-            needed_mib: needed >> 20,
-            available_mib: available >> 20,
-        });
-    }
     let regions = regions(width, height, tile);
     // Every tile is checked against the device before the first is allocated.
     for r in &regions {
@@ -145,6 +150,55 @@ pub fn render_tiled(
         }
     }
     Ok(Frame { color, aovs })
+}
+
+/// Renders `scene` in tiles of at most `tile` pixels straight into the PNG at `path`, one band
+/// of tiles at a time: host memory holds one band (the image's width × one tile's height),
+/// however tall the image. Same pixels as [`render_tiled`]; the file is RGBA (the rows are
+/// written before all alpha is known). `options` are an 8-bit frame's with no per-term images
+/// (others are drawn as 8-bit colour only).
+pub fn render_png_streamed(
+    renderer: &mut Renderer,
+    scene: &Scene,
+    options: RenderOptions,
+    tile: u32,
+    path: &std::path::Path,
+    text: &[(&str, String)],
+    compression: crate::image::PngCompression,
+) -> Result<(), TileError> {
+    let options = RenderOptions {
+        format: TargetFormat::Srgb8,
+        aovs: false,
+        ..options
+    };
+    let (width, height) = (scene.image.width, scene.image.height);
+    let mut band = budget::estimate(scene, options, width, tile.min(height))?;
+    band.frame = format!(
+        "one band ({width}x{}) of the {width}x{height} image",
+        tile.min(height)
+    );
+    budget::check_host(scene, &band)?;
+    let regions = regions(width, height, tile);
+    for r in &regions {
+        renderer.check_size(r.width, r.height, options, scene.image.msaa)?;
+    }
+    let mut png = crate::image::PngStream::begin(path, width, height, text, compression)?;
+    for row in regions.chunk_by(|a, b| a.y == b.y) {
+        let band_height = row[0].height;
+        let mut pixels = vec![[0u8; 4]; width as usize * band_height as usize];
+        for &region in row {
+            let frame = renderer.prepare_region(scene, options, Some(region))?;
+            renderer.draw(&frame)?;
+            let Rendered::Srgb8(part) = frame.read().color else {
+                unreachable!("an 8-bit frame reads back bytes");
+            };
+            let in_band = Region { y: 0, ..region };
+            paste(&mut pixels, width, &part.pixels, in_band);
+        }
+        png.write_rows(&pixels)?;
+    }
+    png.finish()?;
+    Ok(())
 }
 
 /// Copies a tile's rows into the full image's.

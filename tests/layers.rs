@@ -26,11 +26,12 @@ fn allowed(module: &str) -> Option<&'static [&'static str]> {
         "gallery",
         "grade",
         "interrupt",
+        "shard",
         "study",
         "explore",
     ];
     Some(match module {
-        "host" | "interrupt" | "shading_variant" => &[],
+        "host" | "interrupt" | "shard" | "shading_variant" => &[],
         "image" | "mesh" | "gpu" => &["host"],
         "shader_messages" | "shader_compiler" => &["shader_compiler", "shader_messages"],
         "shading" => &["mesh", "host"],

@@ -8,6 +8,7 @@ use std::sync::OnceLock;
 use common::{renderer, repo_path, vkshade};
 use vkshade::scene::Scene;
 use vkshade::shading::ShadingMethod;
+use vkshade::shard::Shard;
 use vkshade::study::{self, Study, StudyPlan};
 
 const METHODS: [ShadingMethod; 3] = [
@@ -52,6 +53,7 @@ fn the_study() -> &'static Study {
             sizes: vec![SIZE],
             frames: 1,
             warmup: 0,
+            shard: Shard::ALL,
         })
     })
 }
@@ -133,6 +135,7 @@ fn csv_has_every_configuration_and_no_nan() {
         sizes: vec![32, 48],
         frames: 2,
         warmup: 1,
+        shard: Shard::ALL,
     };
     let study = run(&plan);
     let dir = tempfile::tempdir().expect("temp dir");

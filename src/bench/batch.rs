@@ -73,6 +73,7 @@ pub fn batch(
         &scene,
         &dir.join("batch"),
         frames,
+        crate::shard::Shard::ALL,
         TargetFormat::Srgb8,
         PngCompression::Fast,
         |_, _| {},

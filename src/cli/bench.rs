@@ -82,6 +82,9 @@ struct Report<T: serde::Serialize> {
     suite: &'static str,
     device: String,
     settings: BenchSettings,
+    /// The largest resident set of this process during the suite (`startup`: of the benchmark
+    /// process, not the renders it starts), in MiB.
+    peak_rss_mib: Option<u64>,
     rows: T,
 }
 
@@ -132,12 +135,23 @@ fn run_suite(
     device: &Device,
     args: &BenchArgs,
 ) -> anyhow::Result<serde_json::Value> {
+    vkshade::host::reset_peak_memory();
     let report = |rows: serde_json::Value| {
+        let peak = vkshade::host::peak_memory().map(vkshade::host::mib);
+        if !args.json
+            && let Some(mib) = peak
+        {
+            out(&format!(
+                "\nPeak RSS during the `{}` suite: {mib} MiB",
+                suite.name()
+            ));
+        }
         serde_json::to_value(Report {
             schema: bench::SCHEMA,
             suite: suite.name(),
             device: device.description(),
             settings: *settings,
+            peak_rss_mib: peak,
             rows,
         })
     };

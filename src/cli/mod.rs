@@ -114,6 +114,17 @@ pub fn usage_error(subcommand: &str, message: &str) -> ! {
         .exit()
 }
 
+/// `--shard I/N`, `env/N` or `env` (the index, and the count, from Kubernetes' or Slurm's
+/// environment), for clap.
+pub fn parse_shard(spec: &str) -> Result<vkshade::shard::Shard, String> {
+    vkshade::shard::Shard::parse(spec, |name| std::env::var(name).ok()).map_err(|e| e.to_string())
+}
+
+/// The help of every `--shard` flag.
+pub const SHARD_HELP: &str = "Do only shard I of N of the work (item k goes to shard k mod N; the \
+shards' outputs together are one run's): I/N, env/N (I from JOB_COMPLETION_INDEX or \
+SLURM_ARRAY_TASK_ID) or env (both from Slurm's array variables); docs/cluster.md";
+
 /// A progress bar on stderr (drawn only on a terminal), or none with --quiet.
 pub fn progress_bar(total: usize, what: &str, quiet: bool) -> indicatif::ProgressBar {
     if quiet {

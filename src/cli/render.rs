@@ -9,6 +9,7 @@ use vkshade::image::{Encoded, FloatImage, PngCompression, Rendered, write_images
 use vkshade::render::{Aov, RenderOptions, Renderer, TargetFormat, UberReason, explain_with};
 use vkshade::scene::Scene;
 use vkshade::shading::ShadingMethod;
+use vkshade::shard::Shard;
 
 use super::students::{StudentShaderArgs, student_stages};
 use super::{
@@ -61,6 +62,11 @@ pub struct RenderArgs {
     tile: Option<u32>,
     #[command(flatten)]
     student: StudentShaderArgs,
+    /// With several scenes: do only shard I of N of them (scene k goes to shard k mod N): I/N,
+    /// env/N (I from JOB_COMPLETION_INDEX or SLURM_ARRAY_TASK_ID) or env (Slurm's index and
+    /// count); docs/cluster.md.
+    #[arg(long, value_name = "I/N", value_parser = super::parse_shard)]
+    shard: Option<Shard>,
 }
 
 /// What `render` and `turntable` may change in a scene from the command line.
@@ -94,6 +100,12 @@ fn uber_words(reason: UberReason) -> String {
 pub fn render(args: RenderArgs) -> anyhow::Result<()> {
     if args.scenes.len() > 1 || args.output.is_dir() {
         return render_several(args);
+    }
+    if args.shard.is_some() {
+        usage_error(
+            "render",
+            "--shard splits several scenes: name several, and a folder as the output",
+        );
     }
     let scene_path = &args.scenes[0];
     let Some(format) = TargetFormat::of_path(&args.output) else {
@@ -129,13 +141,46 @@ pub fn render(args: RenderArgs) -> anyhow::Result<()> {
     install_signal_handlers();
     let device = open_device(args.device.as_deref())?;
     let mut renderer = Renderer::new(&device)?;
-    let frame = vkshade::tiles::render(&mut renderer, &scene, options, args.tile)
+    let text = png_text(&renderer, &scene_path.display().to_string());
+    let tile = match args.tile {
+        Some(tile) => Some(tile),
+        None => vkshade::tiles::automatic_tile(&renderer, &scene, options)
+            .with_context(|| scene_path.display().to_string())?,
+    };
+    // A tiled PNG goes to the file band by band: host memory holds one band.
+    if let Some(tile) = tile.filter(|_| format == TargetFormat::Srgb8 && aovs.is_empty()) {
+        vkshade::tiles::render_png_streamed(
+            &mut renderer,
+            &scene,
+            options,
+            tile,
+            &args.output,
+            &text,
+            args.png_compression.unwrap_or_default(),
+        )
+        .with_context(|| scene_path.display().to_string())?;
+        check_validation(&device)?;
+        stop_if_asked(1)?;
+        if !args.quiet {
+            print_warnings(&scene);
+            note(&format!(
+                "wrote {} ({}x{} in tiles of {tile}, {} object(s), {} light(s)) on {}",
+                args.output.display(),
+                scene.image.width,
+                scene.image.height,
+                scene.objects.len(),
+                scene.lights.len(),
+                device.info.name
+            ));
+        }
+        return Ok(());
+    }
+    let frame = vkshade::tiles::render(&mut renderer, &scene, options, tile)
         .with_context(|| scene_path.display().to_string())?;
     check_validation(&device)?;
     stop_if_asked(0)?;
 
     // The image and its per-term images, all or nothing.
-    let text = png_text(&renderer, &scene_path.display().to_string());
     let aov_images: Vec<(PathBuf, FloatImage)> = match &frame.aovs {
         Some(images) => aovs
             .iter()
@@ -198,7 +243,8 @@ fn render_several(args: RenderArgs) -> anyhow::Result<()> {
     }
     let mut jobs = Vec::new();
     let mut names = std::collections::BTreeSet::new();
-    for path in &args.scenes {
+    let shard = args.shard.unwrap_or(Shard::ALL);
+    for (_, path) in shard.select(&args.scenes) {
         let mut scene = Scene::load(path)?;
         args.overrides.apply(&mut scene);
         let stem = path
@@ -272,6 +318,11 @@ pub struct TurntableArgs {
     /// Print nothing but errors (no progress bar).
     #[arg(short, long)]
     quiet: bool,
+    /// Render only shard I of N of the frames (frame k goes to shard k mod N): I/N, env/N (I from
+    /// JOB_COMPLETION_INDEX or SLURM_ARRAY_TASK_ID) or env (Slurm's index and count);
+    /// docs/cluster.md.
+    #[arg(long, value_name = "I/N", value_parser = super::parse_shard)]
+    shard: Option<Shard>,
 }
 
 pub fn turntable(args: TurntableArgs) -> anyhow::Result<()> {
@@ -281,7 +332,8 @@ pub fn turntable(args: TurntableArgs) -> anyhow::Result<()> {
     let device = open_device(args.device.as_deref())?;
     let mut renderer = Renderer::new(&device)?;
     let frames = args.frames as usize;
-    let bar = progress_bar(frames, "frames", args.quiet);
+    let shard = args.shard.unwrap_or(Shard::ALL);
+    let bar = progress_bar(shard.select(0..frames).len(), "frames", args.quiet);
     let format = if args.exr {
         TargetFormat::Float32
     } else {
@@ -292,6 +344,7 @@ pub fn turntable(args: TurntableArgs) -> anyhow::Result<()> {
         &scene,
         &args.output,
         frames,
+        shard,
         format,
         args.png_compression,
         |done, _| bar.set_position(done as u64),

@@ -68,12 +68,25 @@ fn compile_student(
     if vert.is_none() && frag.is_none() {
         return Ok(None);
     }
+    let stages = compile_stages(vert, frag, pipeline, |path, message| {
+        let _ = writeln!(std::io::stderr(), "{message}");
+        anyhow::anyhow!("{}: the shader did not compile", path.display())
+    })?;
+    Ok(Some(stages))
+}
+
+/// Compiles `vert` and/or `frag` and checks them against the pipeline
+/// [`StudentPipeline::of`] picks; a compile error becomes `compile_error(file, messages)`, an
+/// interface error one line naming the file.
+fn compile_stages(
+    vert: Option<&Path>,
+    frag: Option<&Path>,
+    pipeline: Option<StudentPipeline>,
+    compile_error: impl Fn(&Path, String) -> anyhow::Error,
+) -> anyhow::Result<StageOverrides> {
     let compile = |path: &Path, stage| {
         UserShader::compile(path, stage).map_err(|e| match e {
-            UserShaderError::Compile(message) => {
-                let _ = writeln!(std::io::stderr(), "{message}");
-                anyhow::anyhow!("{}: the shader did not compile", path.display())
-            }
+            UserShaderError::Compile(message) => compile_error(path, message),
             other => anyhow::anyhow!("{other}"),
         })
     };
@@ -83,13 +96,12 @@ fn compile_student(
         .transpose()?;
     let method = StudentPipeline::of(pipeline, fragment.is_some()).method();
     // An interface error already names the file: no "vkshade: error: file: error:" twice.
-    let stages = StageOverrides::new(method, vertex.as_ref(), fragment.as_ref())
-        .map_err(|e| anyhow::anyhow!("{}", e.to_string().replacen(": error: ", ": ", 1)))?;
-    Ok(Some(stages))
+    StageOverrides::new(method, vertex.as_ref(), fragment.as_ref())
+        .map_err(|e| anyhow::anyhow!("{}", e.to_string().replacen(": error: ", ": ", 1)))
 }
 
 #[derive(clap::Args)]
-#[command(group(clap::ArgGroup::new("stages").required(true).multiple(true).args(["frag", "vert"])))]
+#[command(group(clap::ArgGroup::new("stages").required(true).multiple(true).args(["frag", "vert", "submissions"])))]
 pub struct GradeArgs {
     /// Your fragment shader: graded against fragment_lit.frag (Phong shading), or with
     /// --pipeline gouraud against vertex_lit.frag.
@@ -124,6 +136,16 @@ pub struct GradeArgs {
     /// Print nothing but the verdicts' failures and errors.
     #[arg(short, long)]
     quiet: bool,
+    /// Grade a whole class: every sub-folder of DIR is one student's submission (its .frag
+    /// and/or .vert), graded on one device; writes -o DIR/grades.csv and grades.json (with
+    /// --shard I/N: grades-I-of-N.csv and .json) with every student's result per scene. A broken
+    /// submission is reported and the others go on.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["frag", "vert"])]
+    submissions: Option<PathBuf>,
+    /// With --submissions: grade only shard I of N of them (submission k goes to shard k mod
+    /// N): I/N, env/N or env (docs/cluster.md).
+    #[arg(long, value_name = "I/N", value_parser = super::parse_shard, requires = "submissions")]
+    shard: Option<vkshade::shard::Shard>,
 }
 
 /// What `vkshade grade --json` prints.
@@ -174,6 +196,9 @@ struct GradeErrorReport {
 }
 
 pub fn grade(args: GradeArgs) -> anyhow::Result<()> {
+    if let Some(dir) = &args.submissions {
+        return grade_class(&args, dir);
+    }
     let result = grade_scenes(&args);
     if args.json
         && let Err(error) = &result
@@ -317,4 +342,167 @@ fn grade_scenes(args: &GradeArgs) -> anyhow::Result<()> {
         out(&format!("all {} scenes pass", results.len()));
     }
     Ok(())
+}
+
+/// One student's result on one scene, a row of `grades.csv`.
+#[derive(serde::Serialize)]
+struct ClassRow {
+    student: String,
+    scene: String,
+    passed: bool,
+    rmse: Option<f64>,
+    max_abs: Option<f64>,
+    hint: Option<String>,
+    /// Why the student's stages could not be graded at all (compile or interface errors).
+    error: Option<String>,
+}
+
+/// What `grade --submissions` writes as grades.json.
+#[derive(serde::Serialize)]
+struct ClassReport<'a> {
+    schema: u32,
+    shard: String,
+    students: usize,
+    passed: usize,
+    rows: &'a [ClassRow],
+}
+
+/// `grade --submissions DIR`: every student's stages on every scene, one device for all.
+fn grade_class(args: &GradeArgs, dir: &Path) -> anyhow::Result<()> {
+    let submissions = g::submissions_in(dir)?;
+    let shard = args.shard.unwrap_or(vkshade::shard::Shard::ALL);
+    let scenes = match &args.scenes {
+        Some(dir) => g::scenes_in(dir)?,
+        None => g::builtin_scenes(),
+    };
+    let device = open_device(args.device.as_deref())?;
+    let mut renderer = Renderer::new(&device)?;
+    let mut rows = Vec::new();
+    let mut passed_students = 0;
+    let mine = shard.select(&submissions);
+    for (_, submission) in &mine {
+        let row = |scene: &str, error: String| ClassRow {
+            student: submission.student.clone(),
+            scene: scene.to_string(),
+            passed: false,
+            rmse: None,
+            max_abs: None,
+            hint: None,
+            error: Some(error),
+        };
+        let stages = match &submission.problem {
+            Some(problem) => Err(anyhow::anyhow!("{problem}")),
+            // The compiler's first message goes into the report, not onto the terminal.
+            None => compile_stages(
+                submission.vertex.as_deref(),
+                submission.fragment.as_deref(),
+                args.pipeline,
+                |path, message| {
+                    let first = message.lines().next().unwrap_or_default().to_string();
+                    anyhow::anyhow!("{}: the shader did not compile: {first}", path.display())
+                },
+            ),
+        };
+        let stages = match stages {
+            Ok(stages) => stages,
+            Err(error) => {
+                let error = super::one_line(&error);
+                if !args.json {
+                    out(&format!("{}: not graded: {error}", submission.student));
+                }
+                rows.extend(scenes.iter().map(|s| row(&s.name, error.clone())));
+                continue;
+            }
+        };
+        let mut all = true;
+        for scene in &scenes {
+            match g::grade(&mut renderer, scene, stages) {
+                Ok(result) => {
+                    all &= result.passed;
+                    if !result.passed {
+                        let out_dir = args.output.join(&submission.student);
+                        std::fs::create_dir_all(&out_dir).with_context(|| {
+                            format!("{}: cannot create the folder", out_dir.display())
+                        })?;
+                        let picture = vkshade::image::compare::triptych(
+                            &result.expected,
+                            &result.actual,
+                            &result.stats,
+                            HEATMAP_SCALE,
+                        )?;
+                        let name = format!("{}-difference.png", result.name);
+                        write_png(&out_dir.join(name), &picture, &[])?;
+                    }
+                    rows.push(ClassRow {
+                        student: submission.student.clone(),
+                        scene: result.name.clone(),
+                        passed: result.passed,
+                        rmse: Some(result.stats.rmse),
+                        max_abs: Some(result.stats.max_abs),
+                        hint: result.hint.clone(),
+                        error: None,
+                    });
+                }
+                Err(error) => {
+                    // A GPU fault on one student's shader is that student's result.
+                    all = false;
+                    rows.push(row(&scene.name, error.to_string()));
+                }
+            }
+        }
+        passed_students += usize::from(all);
+        if !args.json && !args.quiet {
+            let verdict = if all { "PASS" } else { "FAIL" };
+            out(&format!("{verdict} {}", submission.student));
+        }
+    }
+    check_validation(&device)?;
+    std::fs::create_dir_all(&args.output)
+        .with_context(|| format!("{}: cannot create the folder", args.output.display()))?;
+    let report = ClassReport {
+        schema: SCHEMA,
+        shard: shard.to_string(),
+        students: mine.len(),
+        passed: passed_students,
+        rows: &rows,
+    };
+    let (json_name, csv_name) = (
+        shard.file_name("grades", "json"),
+        shard.file_name("grades", "csv"),
+    );
+    vkshade::image::write_file(
+        &args.output.join(&json_name),
+        serde_json::to_string_pretty(&report)?.as_bytes(),
+    )?;
+    vkshade::image::write_file(&args.output.join(&csv_name), class_csv(&rows).as_bytes())?;
+    if args.json {
+        out_json(&report)?;
+    } else if !args.quiet {
+        out(&format!(
+            "{passed_students} of {} student(s) pass every scene; {csv_name} and {json_name} in {}",
+            mine.len(),
+            args.output.display()
+        ));
+    }
+    Ok(())
+}
+
+/// `grades.csv`: one line per student and scene; text fields quoted.
+fn class_csv(rows: &[ClassRow]) -> String {
+    let quote = |s: &str| format!("\"{}\"", s.replace('"', "\"\""));
+    let number = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:.6e}"));
+    let mut out = String::from("student,scene,passed,rmse,max_abs,hint,error\n");
+    for r in rows {
+        out += &format!(
+            "{},{},{},{},{},{},{}\n",
+            quote(&r.student),
+            quote(&r.scene),
+            r.passed,
+            number(r.rmse),
+            number(r.max_abs),
+            quote(r.hint.as_deref().unwrap_or("")),
+            quote(r.error.as_deref().unwrap_or(""))
+        );
+    }
+    out
 }

@@ -58,11 +58,69 @@ pub struct StudyArgs {
     /// No progress bar and no summary, only errors.
     #[arg(short, long)]
     quiet: bool,
+    /// Measure only shard I of N of the configurations (configuration k, sizes × segments ×
+    /// methods, goes to shard k mod N; shard 0 also makes the image strip): I/N, env/N or env;
+    /// merge the shards' folders with --merge (docs/cluster.md).
+    #[arg(long, value_name = "I/N", value_parser = super::parse_shard)]
+    shard: Option<vkshade::shard::Shard>,
+    /// Merge the study.csv of these shards' folders into one study in -o (its CSV, report and
+    /// chart; the strip is copied from shard 0's folder) instead of measuring.
+    #[arg(long, value_name = "DIR", num_args = 1.., conflicts_with = "shard")]
+    merge: Vec<PathBuf>,
+}
+
+/// `--merge`: the shards' rows as one study.
+fn merge(args: &StudyArgs) -> anyhow::Result<()> {
+    let mut parts = Vec::new();
+    let mut strip = None;
+    for dir in &args.merge {
+        let csv = dir.join("study.csv");
+        parts.push(
+            std::fs::read_to_string(&csv)
+                .with_context(|| format!("{}: cannot read", csv.display()))?,
+        );
+        if dir.join("strip.png").is_file() {
+            strip.get_or_insert_with(|| dir.join("strip.png"));
+        }
+    }
+    let scene_name = args
+        .scene
+        .as_ref()
+        .map_or("scenes/sphere.toml".to_string(), |p| {
+            p.display().to_string()
+        });
+    let device = format!(
+        "the devices of {} shards (each shard's study.md names its own)",
+        parts.len()
+    );
+    let merged = vkshade::study::merge(&parts, &scene_name, &device)
+        .map_err(|e| anyhow::anyhow!("--merge: {e}"))?;
+    std::fs::create_dir_all(&args.output)
+        .with_context(|| format!("{}: cannot create the folder", args.output.display()))?;
+    let mut written = vkshade::study::write_outputs(&merged, &args.output)?;
+    if let Some(strip) = strip {
+        let to = args.output.join("strip.png");
+        if std::fs::canonicalize(&strip).ok() != std::fs::canonicalize(&to).ok() {
+            let bytes = std::fs::read(&strip).with_context(|| strip.display().to_string())?;
+            vkshade::image::write_file(&to, &bytes)?;
+        }
+        written.push(to);
+    }
+    if !args.quiet {
+        note(&format!("merged {} configurations", merged.rows.len()));
+        for path in written {
+            note(&format!("wrote {}", path.display()));
+        }
+    }
+    Ok(())
 }
 
 pub fn study(args: StudyArgs) -> anyhow::Result<()> {
     use std::io::IsTerminal as _;
     use vkshade::study::{self, StudyPlan};
+    if !args.merge.is_empty() {
+        return merge(&args);
+    }
 
     let (scene, scene_name) = match &args.scene {
         Some(path) => (Scene::load(path)?, path.display().to_string()),
@@ -90,6 +148,7 @@ pub fn study(args: StudyArgs) -> anyhow::Result<()> {
         plan.sizes = args.sizes.clone();
     }
     plan.frames = args.frames.unwrap_or(plan.frames);
+    plan.shard = args.shard.unwrap_or(vkshade::shard::Shard::ALL);
     plan.warmup = args.warmup.unwrap_or(plan.warmup);
     if args.output.exists() && !args.output.is_dir() {
         bail!("{}: not a folder", args.output.display());

@@ -8,7 +8,7 @@ use anyhow::{Context as _, bail};
 use vkshade::gpu::{DeviceInfo, Instance, InstanceOptions, list_devices};
 use vkshade::image::compare::{Comparison, Tolerance, Units};
 use vkshade::image::write_png;
-use vkshade::render::Renderer;
+use vkshade::render::{RenderOptions, Renderer, TargetFormat, budget};
 use vkshade::scene::Scene;
 
 use super::{
@@ -288,9 +288,19 @@ struct CheckReport<'a> {
     error: Option<String>,
 }
 
-/// `Scene::load` reads and validates everything (mesh files included) without a device.
+/// `Scene::load` reads and validates everything (mesh files included) without a device; the
+/// host memory a render would need is checked as `render` checks it.
 pub fn check(args: CheckArgs) -> anyhow::Result<()> {
-    let result = Scene::load(&args.scene);
+    let result = Scene::load(&args.scene)
+        .map_err(anyhow::Error::from)
+        .and_then(|scene| {
+            let options = RenderOptions::new(TargetFormat::Srgb8);
+            let (width, height) = (scene.image.width, scene.image.height);
+            budget::estimate(&scene, options, width, height)
+                .and_then(|estimate| budget::check_host(&scene, &estimate))
+                .with_context(|| args.scene.display().to_string())?;
+            Ok(scene)
+        });
     if args.json {
         let scene = args.scene.display().to_string();
         let report = match &result {
@@ -310,7 +320,7 @@ pub fn check(args: CheckArgs) -> anyhow::Result<()> {
                 objects: None,
                 lights: None,
                 warnings: None,
-                error: Some(e.to_string()),
+                error: Some(super::one_line(e)),
             },
         };
         out_json(&report)?;
@@ -347,12 +357,14 @@ pub struct GalleryArgs {
     /// Print nothing but errors (no progress bar, no warnings).
     #[arg(short, long)]
     quiet: bool,
+    #[arg(long, value_name = "I/N", value_parser = super::parse_shard, help = super::SHARD_HELP)]
+    shard: Option<vkshade::shard::Shard>,
 }
 
 /// Every figure of `vkshade::gallery::FIGURES` rendered, and every one of
 /// `vkshade::figures::DRAWN` drawn (`vkshade::gallery::render`).
 pub fn gallery(args: GalleryArgs) -> anyhow::Result<()> {
-    use vkshade::gallery::{FIGURES, jobs};
+    use vkshade::gallery::FIGURES;
     let first = args.root.join(FIGURES[0].scene);
     if !first.is_file() {
         bail!(
@@ -361,21 +373,27 @@ pub fn gallery(args: GalleryArgs) -> anyhow::Result<()> {
             FIGURES[0].scene
         );
     }
-    let jobs = jobs(&args.root, &args.output)?;
     std::fs::create_dir_all(&args.output)
         .with_context(|| format!("{}: cannot create the folder", args.output.display()))?;
     let device = open_device(args.device.as_deref())?;
     let mut renderer = Renderer::new(&device)?;
-    let total = FIGURES.len() + vkshade::figures::DRAWN.len();
-    let bar = progress_bar(total, "pictures", args.quiet);
-    let stats = vkshade::gallery::render(&mut renderer, &args.root, &args.output, |done, _| {
-        bar.set_position(done as u64)
-    })?;
+    let shard = args.shard.unwrap_or(vkshade::shard::Shard::ALL);
+    let bar = progress_bar(0, "pictures", args.quiet);
+    let stats = vkshade::gallery::render(
+        &mut renderer,
+        &args.root,
+        &args.output,
+        shard,
+        |done, total| {
+            bar.set_length(total as u64);
+            bar.set_position(done as u64)
+        },
+    )?;
     bar.finish_and_clear();
     check_validation(&device)?;
     if !args.quiet {
-        for (scene, _) in &jobs {
-            print_warnings(scene);
+        for warning in &stats.warnings {
+            warn(warning);
         }
         note(&format!(
             "wrote {} picture(s) and {} drawn figure(s) to {} in {:.2} s on {}",

@@ -131,19 +131,16 @@ pub fn draw(drawn: &Drawn, root: &Path, images: &Path) -> Result<Picture, Figure
     })
 }
 
-/// Draws every figure of [`DRAWN`] into `out` (which holds the rendered figures already);
-/// returns how many.
-pub fn write_all(root: &Path, out: &Path) -> Result<usize, FigureError> {
-    for drawn in DRAWN {
-        let path = out.join(drawn.image);
-        match draw(drawn, root, out)? {
-            Picture::Svg(text) => write_file(&path, text.as_bytes())?,
-            Picture::Png(image) => write_png(
-                &path,
-                &image,
-                &[("Software", format!("vkshade {}", env!("CARGO_PKG_VERSION")))],
-            )?,
-        }
+/// Draws one figure into `out` (a difference figure reads its pictures from there).
+pub fn write(drawn: &Drawn, root: &Path, out: &Path) -> Result<(), FigureError> {
+    let path = out.join(drawn.image);
+    match draw(drawn, root, out)? {
+        Picture::Svg(text) => write_file(&path, text.as_bytes())?,
+        Picture::Png(image) => write_png(
+            &path,
+            &image,
+            &[("Software", format!("vkshade {}", env!("CARGO_PKG_VERSION")))],
+        )?,
     }
-    Ok(DRAWN.len())
+    Ok(())
 }

@@ -325,13 +325,19 @@ impl Device {
         self.hung.store(true, std::sync::atomic::Ordering::SeqCst);
     }
 
-    /// The largest heap's size in bytes: an upper bound for what one render can allocate.
+    /// The largest heap's size in bytes: an upper bound for what one render can allocate. For
+    /// tests of what a smaller device does, `VKSHADE_HEAP_LIMIT_MIB=N` caps it at N MiB.
     pub fn largest_heap(&self) -> u64 {
-        self.memory.memory_heaps[..self.memory.memory_heap_count as usize]
+        let heap = self.memory.memory_heaps[..self.memory.memory_heap_count as usize]
             .iter()
             .map(|h| h.size)
             .max()
-            .unwrap_or(0)
+            .unwrap_or(0);
+        let limit = std::env::var("VKSHADE_HEAP_LIMIT_MIB")
+            .ok()
+            .and_then(|v| v.parse::<u64>().ok())
+            .map_or(u64::MAX, |mib| mib << 20);
+        heap.min(limit)
     }
 }
 

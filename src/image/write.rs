@@ -86,8 +86,13 @@ impl Pending {
         &mut self,
         write: impl FnOnce(&mut File) -> Result<(), String>,
     ) -> Result<(), ImageIoError> {
+        write(self.temp.as_file_mut()).map_err(|e| io_error(&self.target, e))?;
+        self.seal()
+    }
+
+    /// Flushes what was written to the disk and gives the file its final mode.
+    fn seal(&mut self) -> Result<(), ImageIoError> {
         let path = &self.target;
-        write(self.temp.as_file_mut()).map_err(|e| io_error(path, e))?;
         self.temp
             .as_file_mut()
             .sync_all()
@@ -124,6 +129,76 @@ fn write_atomically(
     let mut pending = Pending::begin(path)?;
     pending.fill(write)?;
     pending.commit()
+}
+
+/// A PNG written band by band as a tiled render produces its rows (8-bit RGBA), so that host
+/// memory holds one band, not the image; atomic like every write ([`PngStream::finish`] renames).
+pub struct PngStream {
+    writer: png::StreamWriter<'static, File>,
+    pending: Pending,
+    width: u32,
+}
+
+impl PngStream {
+    /// Starts `path`: a `width` × `height` PNG with `text` chunks.
+    pub fn begin(
+        path: &Path,
+        width: u32,
+        height: u32,
+        text: &[(&str, String)],
+        compression: PngCompression,
+    ) -> Result<PngStream, ImageIoError> {
+        let pending = Pending::begin(path)?;
+        let file = pending
+            .temp
+            .as_file()
+            .try_clone()
+            .map_err(|e| io_error(path, e))?;
+        let mut encoder = png::Encoder::new(file, width, height);
+        encoder.set_depth(png::BitDepth::Eight);
+        encoder.set_color(png::ColorType::Rgba);
+        encoder.set_compression(png_compression(compression));
+        encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
+        for (key, value) in text {
+            encoder
+                .add_text_chunk(key.to_string(), value.clone())
+                .map_err(|e| io_error(path, e))?;
+        }
+        let writer = encoder
+            .write_header()
+            .and_then(|w| w.into_stream_writer())
+            .map_err(|e| io_error(path, e))?;
+        Ok(PngStream {
+            writer,
+            pending,
+            width,
+        })
+    }
+
+    /// Appends whole rows (a multiple of the width of pixels), top to bottom.
+    pub fn write_rows(&mut self, pixels: &[[u8; 4]]) -> Result<(), ImageIoError> {
+        debug_assert!(pixels.len().is_multiple_of(self.width as usize));
+        self.writer
+            .write_all(bytemuck::cast_slice(pixels))
+            .map_err(|e| io_error(&self.pending.target, e))
+    }
+
+    /// Ends the PNG and renames it over its target (every row must have been written).
+    pub fn finish(mut self) -> Result<(), ImageIoError> {
+        self.writer
+            .finish()
+            .map_err(|e| io_error(&self.pending.target, e))?;
+        self.pending.seal()?;
+        self.pending.commit()
+    }
+}
+
+fn png_compression(compression: PngCompression) -> png::Compression {
+    match compression {
+        PngCompression::Fast => png::Compression::Fast,
+        PngCompression::Default => png::Compression::Balanced,
+        PngCompression::Best => png::Compression::High,
+    }
 }
 
 /// One image for [`write_images`].
@@ -214,11 +289,7 @@ fn encode_png(
     // here rather than lost in a buffer's drop.
     let mut encoder = png::Encoder::new(file, image.width, image.height);
     encoder.set_depth(png::BitDepth::Eight);
-    encoder.set_compression(match compression {
-        PngCompression::Fast => png::Compression::Fast,
-        PngCompression::Default => png::Compression::Balanced,
-        PngCompression::Best => png::Compression::High,
-    });
+    encoder.set_compression(png_compression(compression));
     encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
     if opaque {
         encoder.set_color(png::ColorType::Rgb);

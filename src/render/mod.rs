@@ -9,6 +9,7 @@
 //! - [`prelight`]: vertices lit before the draw (on the CPU, or in a compute pass);
 //! - [`frame`]: the prepared frame, a new camera for it, its readback.
 
+pub mod budget;
 mod frame;
 mod options;
 mod prelight;

@@ -270,6 +270,13 @@ pub enum RenderError {
     AovWithUserShader(String),
     #[error(transparent)]
     InvalidScene(#[from] SceneError),
+    /// More than the device, the host or the index type can hold, found before allocating.
+    #[error("{what} needs {needed}; {limit}")]
+    TooLarge {
+        what: String,
+        needed: String,
+        limit: String,
+    },
     #[error("the frame was prepared on another device than this renderer's")]
     OtherDevice,
     #[error("shader module {0} was not compiled by build.rs")]

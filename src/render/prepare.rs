@@ -183,6 +183,10 @@ impl Renderer {
             (r.width, r.height)
         });
         scene.validate()?;
+        // Every byte the frame needs, before anything is built or allocated.
+        let estimate = super::budget::estimate(scene, options, width, height)?;
+        super::budget::check_host(scene, &estimate)?;
+        super::budget::check_device_meshes(scene, &estimate, self.device().largest_heap())?;
         self.check_size(width, height, options, scene.image.msaa)?;
         self.check_samples(scene.image.msaa)?;
         let device = self.device().clone();

@@ -16,13 +16,16 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 pub(crate) use output::{FONT_NAME, register_font};
-pub use output::{chart_png, csv, from_markdown, markdown, strip_png, write_outputs};
+pub use output::{
+    chart_png, csv, from_csv, from_markdown, markdown, merge, strip_png, write_outputs,
+};
 
 use crate::bench::{BenchSettings, time_frames_interleaved};
 use crate::image::{FloatImage, ImageIoError, srgb_encode};
 use crate::render::{RenderError, RenderOptions, Renderer, TargetFormat};
 use crate::scene::{MeshSource, Scene};
 use crate::shading::ShadingMethod;
+use crate::shard::Shard;
 use analytic::{AnalyticImage, AnalyticSphere, NotASphere};
 
 /// The background of every study render: no lit pixel of a sphere with ordinary materials is
@@ -45,6 +48,9 @@ pub struct StudyPlan {
     pub frames: u32,
     /// Frames drawn first and not timed (lavapipe compiles a pipeline's shaders lazily).
     pub warmup: u32,
+    /// Which configurations this process measures (configuration k, in the order sizes ×
+    /// segments × methods, is shard k mod N's); shard 0 also renders the image strip.
+    pub shard: Shard,
 }
 
 impl StudyPlan {
@@ -60,6 +66,7 @@ impl StudyPlan {
             sizes: vec![256, 512, 1024],
             frames: 21,
             warmup: 3,
+            shard: Shard::ALL,
         }
     }
 
@@ -74,9 +81,10 @@ impl StudyPlan {
         }
     }
 
-    /// How many rows the study will have.
+    /// How many rows the study will have (this shard's).
     pub fn configurations(&self) -> usize {
-        self.methods.len() * self.segments.len() * self.sizes.len()
+        let all = self.methods.len() * self.segments.len() * self.sizes.len();
+        self.shard.select(0..all).len()
     }
 }
 
@@ -278,7 +286,7 @@ pub fn run(
     plan: &StudyPlan,
     mut progress: impl FnMut(usize, usize, &str),
 ) -> Result<Study, StudyError> {
-    if plan.configurations() == 0 {
+    if plan.methods.is_empty() || plan.segments.is_empty() || plan.sizes.is_empty() {
         return Err(StudyError::EmptyPlan);
     }
     let started = Instant::now();
@@ -301,15 +309,46 @@ pub fn run(
     let mut rows = Vec::with_capacity(total);
     let mut strip = Vec::new();
     let mut reference_ms = Vec::new();
+    let strip_config =
+        |size: u32, segments: u32| size == strip_size && (segments == coarse || segments == fine);
+    let mut k = 0;
     for &size in &plan.sizes {
-        let t = Instant::now();
-        let reference = sphere.image(size, size);
-        reference_ms.push((size, t.elapsed().as_secs_f64() * 1e3));
-        let configs: Vec<(u32, ShadingMethod)> = plan
+        let all: Vec<(u32, ShadingMethod)> = plan
             .segments
             .iter()
             .flat_map(|&s| plan.methods.iter().map(move |&m| (s, m)))
             .collect();
+        let configs: Vec<(u32, ShadingMethod)> = all
+            .iter()
+            .enumerate()
+            .filter(|&(i, _)| plan.shard.takes(k + i))
+            .map(|(_, &c)| c)
+            .collect();
+        // The strip's renders that other shards measure (shard 0 makes the whole strip).
+        let strip_extra: Vec<(u32, ShadingMethod)> = all
+            .iter()
+            .enumerate()
+            .filter(|&(i, &(s, _))| {
+                plan.shard.index == 0 && !plan.shard.takes(k + i) && strip_config(size, s)
+            })
+            .map(|(_, &c)| c)
+            .collect();
+        k += all.len();
+        if configs.is_empty() && strip_extra.is_empty() {
+            continue;
+        }
+        let t = Instant::now();
+        let reference = sphere.image(size, size);
+        reference_ms.push((size, t.elapsed().as_secs_f64() * 1e3));
+        for &(segments, method) in &strip_extra {
+            let render = renderer.render_float(&configure(scene, method, segments, size))?;
+            strip.push(StripTile {
+                method,
+                segments,
+                render,
+                reference: reference.clone(),
+            });
+        }
         // Timing: the 8-bit target, every configuration of this size interleaved (so that drift
         // on a shared machine affects them alike), in groups whose attachments (colour, depth,
         // readback: 12 bytes a pixel) stay within 1 GiB.
@@ -350,7 +389,7 @@ pub fn run(
                 gpu_ms: timing.gpu_ms,
                 accuracy,
             });
-            if size == strip_size && (segments == coarse || segments == fine) {
+            if strip_config(size, segments) && plan.shard.index == 0 {
                 strip.push(StripTile {
                     method,
                     segments,

@@ -30,6 +30,8 @@ pub(crate) fn register_font() {
 }
 
 /// Writes the four files into `dir` (which must exist), each atomically; returns their paths.
+/// Writes `study.csv`, `study.md`, `accuracy_vs_time.png` and, when the study has its strip,
+/// `strip.png` into `dir`; the paths written.
 pub fn write_outputs(study: &Study, dir: &Path) -> Result<Vec<PathBuf>, StudyError> {
     let csv_path = dir.join("study.csv");
     write_file(&csv_path, csv(study).as_bytes())?;
@@ -46,13 +48,17 @@ pub fn write_outputs(study: &Study, dir: &Path) -> Result<Vec<PathBuf>, StudyErr
         &chart_png(study).map_err(|e| StudyError::Plot(chart_path.display().to_string(), e))?,
         &text,
     )?;
-    let strip_path = dir.join("strip.png");
-    write_png(
-        &strip_path,
-        &strip_png(study).map_err(|e| StudyError::Plot(strip_path.display().to_string(), e))?,
-        &text,
-    )?;
-    Ok(vec![csv_path, md_path, chart_path, strip_path])
+    let mut written = vec![csv_path, md_path, chart_path];
+    if !study.strip.is_empty() {
+        let strip_path = dir.join("strip.png");
+        write_png(
+            &strip_path,
+            &strip_png(study).map_err(|e| StudyError::Plot(strip_path.display().to_string(), e))?,
+            &text,
+        )?;
+        written.push(strip_path);
+    }
+    Ok(written)
 }
 
 /// One line per configuration, every column filled (gpu_ms is empty where the device has no
@@ -562,6 +568,132 @@ pub fn strip_png(study: &Study) -> Result<Srgb8Image, String> {
     Ok(rgb_to_image(width, height, &buffer))
 }
 
+/// The rows of a `study.csv` (as [`csv`] writes it), and the frames and warm-up they were timed
+/// with.
+pub fn from_csv(text: &str) -> Result<(Vec<Row>, u32, u32), String> {
+    let mut lines = text.lines();
+    let header = lines.next().ok_or("an empty file")?;
+    if !header.starts_with("shading,segments,rings,triangles,size,frames,warmup,wall_ms,gpu_ms,") {
+        return Err("not a study.csv (its header differs)".into());
+    }
+    let (mut frames, mut warmup) = (0, 0);
+    let mut rows = Vec::new();
+    for (n, line) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
+        let at = |what: &str| format!("line {}: {what}", n + 2);
+        let cells: Vec<&str> = line.split(',').collect();
+        if cells.len() != 16 {
+            return Err(at(&format!("{} columns, not 16", cells.len())));
+        }
+        let int = |i: usize| -> Result<u64, String> {
+            cells[i]
+                .parse()
+                .map_err(|_| at(&format!("column {} is not a whole number", i + 1)))
+        };
+        let float = |i: usize| -> Result<f64, String> {
+            cells[i]
+                .parse()
+                .map_err(|_| at(&format!("column {} is not a number", i + 1)))
+        };
+        let method = ShadingMethod::from_name(cells[0])
+            .ok_or_else(|| at(&format!("{} is not a shading method", cells[0])))?;
+        frames = int(5)? as u32;
+        warmup = int(6)? as u32;
+        rows.push(Row {
+            method,
+            segments: int(1)? as u32,
+            rings: int(2)? as u32,
+            triangles: int(3)? as usize,
+            size: int(4)? as u32,
+            wall_ms: float(7)?,
+            gpu_ms: if cells[8].is_empty() {
+                None
+            } else {
+                Some(float(8)?)
+            },
+            accuracy: crate::study::Accuracy {
+                covered_reference: int(9)? as usize,
+                covered_render: int(10)? as usize,
+                compared: int(11)? as usize,
+                rmse: float(12)?,
+                max_abs: float(13)?,
+                visible_fraction: float(14)?,
+                silhouette: int(15)? as usize,
+            },
+        });
+    }
+    Ok((rows, frames, warmup))
+}
+
+/// The study of the `study.csv` texts of shards 0, 1, … N − 1 (in that order), as one run
+/// measures it: every row once, in the run's order (shard i's j-th row is configuration
+/// j·N + i). Their timings come from the machines that measured them (`device` says which);
+/// the image strip is not in a CSV (shard 0 writes it).
+pub fn merge(parts: &[String], scene_name: &str, device: &str) -> Result<Study, String> {
+    let mut rows: Vec<Row> = Vec::new();
+    let (mut frames, mut warmup) = (0, 0);
+    let mut shards = Vec::new();
+    for (i, text) in parts.iter().enumerate() {
+        let (part, f, w) = from_csv(text).map_err(|e| format!("part {}: {e}", i + 1))?;
+        (frames, warmup) = (f, w);
+        shards.push(part.into_iter());
+    }
+    // Round robin over the shards, as configuration k went to shard k mod N.
+    let mut in_order = Vec::new();
+    loop {
+        let before = in_order.len();
+        for shard in &mut shards {
+            in_order.extend(shard.next());
+        }
+        if in_order.len() == before {
+            break;
+        }
+    }
+    {
+        for row in in_order {
+            if rows
+                .iter()
+                .any(|r| (r.method, r.segments, r.size) == (row.method, row.segments, row.size))
+            {
+                return Err(format!(
+                    "{} S={} at {}² is in two parts (the same shard twice?)",
+                    row.method.name(),
+                    row.segments,
+                    row.size
+                ));
+            }
+            rows.push(row);
+        }
+    }
+    // The plan's lists in the order they first appear (the run's order).
+    fn first_seen<T: PartialEq + Copy>(values: impl Iterator<Item = T>) -> Vec<T> {
+        let mut seen = Vec::new();
+        for v in values {
+            if !seen.contains(&v) {
+                seen.push(v);
+            }
+        }
+        seen
+    }
+    let plan = StudyPlan {
+        methods: first_seen(rows.iter().map(|r| r.method)),
+        segments: first_seen(rows.iter().map(|r| r.segments)),
+        sizes: first_seen(rows.iter().map(|r| r.size)),
+        frames,
+        warmup,
+        shard: crate::shard::Shard::ALL,
+    };
+    Ok(Study {
+        plan,
+        scene_name: scene_name.to_string(),
+        device: device.to_string(),
+        rows,
+        strip: Vec::new(),
+        reference_ms: Vec::new(),
+        total: std::time::Duration::ZERO,
+        notes: vec![format!("merged from {} shards' study.csv", parts.len())],
+    })
+}
+
 /// A study read back from its report (`study.md`, as [`markdown`] writes it): the settings, the
 /// device and every row of the per-size tables, enough to draw its chart again
 /// ([`chart_png`]); the image strip and the timings of the analytic images are not in the report.
@@ -593,6 +725,7 @@ pub fn from_markdown(text: &str) -> Result<Study, String> {
         sizes: Vec::new(),
         frames,
         warmup,
+        shard: crate::shard::Shard::ALL,
     };
     let mut rows = Vec::new();
     let mut size = None;
