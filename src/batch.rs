@@ -11,17 +11,24 @@ use glam::DQuat;
 use crate::image::{ImageIoError, PngCompression, Rendered, write_exr, write_png_with};
 use crate::render::{RenderError, RenderOptions, Renderer, TargetFormat};
 use crate::scene::{Camera, Scene};
+use crate::shard::Shard;
 
 /// Why a batch stopped.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum BatchError {
     #[error(transparent)]
     Render(#[from] RenderError),
     #[error(transparent)]
     Write(#[from] ImageIoError),
-    #[error("{}: {}", crate::escape::path(.0), .1)]
-    Folder(PathBuf, std::io::Error),
-    /// Ctrl-C (`crate::interrupt`): the images before it were written completely.
+    #[error("{}: cannot create the output folder: {error}", crate::escape::path(.folder))]
+    Folder {
+        folder: PathBuf,
+        error: std::io::Error,
+    },
+    #[error(transparent)]
+    Scene(#[from] crate::scene::SceneError),
+    /// Stopped by a signal (`crate::interrupt`): the images before it were written completely.
     #[error("interrupted: {written} of {total} image(s) written, each complete")]
     Interrupted { written: usize, total: usize },
 }
@@ -120,6 +127,13 @@ pub fn orbit(camera: &Camera, index: usize, frames: usize) -> Camera {
     }
 }
 
+/// The file name of frame `index` of `frames`: `frame_0042.png`, the number padded to the digits
+/// of the last frame's (at least 4), so that the names sort in frame order.
+pub fn frame_name(index: usize, frames: usize, extension: &str) -> String {
+    let digits = frames.saturating_sub(1).to_string().len().max(4);
+    format!("frame_{index:0digits$}.{extension}")
+}
+
 /// The PNG text chunks vkshade writes.
 pub fn png_text(renderer: &Renderer, scene_label: &str) -> Vec<(&'static str, String)> {
     vec![
@@ -130,17 +144,22 @@ pub fn png_text(renderer: &Renderer, scene_label: &str) -> Vec<(&'static str, St
 }
 
 fn ensure_folder(dir: &Path) -> Result<(), BatchError> {
-    std::fs::create_dir_all(dir).map_err(|e| BatchError::Folder(dir.to_path_buf(), e))
+    std::fs::create_dir_all(dir).map_err(|error| BatchError::Folder {
+        folder: dir.to_path_buf(),
+        error,
+    })
 }
 
-/// Renders `frames` frames of a turntable of `scene` into `dir/frame_0000.png` (or `.exr`), the
-/// scene prepared once and only its camera uniforms changed per frame. `progress(done, total)`
-/// after each frame.
+/// Renders the frames of a `frames`-frame turntable of `scene` that are `shard`'s into
+/// `dir/frame_0000.png` (or `.exr`), the scene prepared once and only its camera uniforms
+/// changed per frame. `progress(done, total)` after each frame (of this shard's).
+#[allow(clippy::too_many_arguments)]
 pub fn turntable(
     renderer: &mut Renderer,
     scene: &Scene,
     dir: &Path,
     frames: usize,
+    shard: Shard,
     format: TargetFormat,
     compression: PngCompression,
     mut progress: impl FnMut(usize, usize),
@@ -150,31 +169,28 @@ pub fn turntable(
     let options = RenderOptions::new(format);
     let mut frame = renderer.prepare(scene, options)?;
     let encoder = Encoder::spawn(compression);
-    let label = scene
-        .path
-        .as_ref()
-        .map_or("(scene)".to_string(), |p| p.display().to_string());
-    let text = png_text(renderer, &label);
+    let text = png_text(renderer, &scene.label());
     let extension = if format == TargetFormat::Float32 {
         "exr"
     } else {
         "png"
     };
+    let mine = shard.select(0..frames);
     let mut stats = BatchStats {
-        frames,
+        frames: mine.len(),
         ..BatchStats::default()
     };
-    for index in 0..frames {
+    for (done, (_, index)) in mine.iter().copied().enumerate() {
         if crate::interrupt::requested() {
             encoder.finish()?;
             return Err(BatchError::Interrupted {
-                written: index,
-                total: frames,
+                written: done,
+                total: mine.len(),
             });
         }
         let camera = orbit(&scene.camera, index, frames);
         let render_started = Instant::now();
-        if !frame.set_camera(scene, &camera) {
+        if !frame.set_camera(&camera) {
             let mut moved = scene.clone();
             moved.camera = camera;
             frame = renderer.prepare(&moved, options)?;
@@ -183,13 +199,13 @@ pub fn turntable(
         let image = frame.read().color;
         stats.render += render_started.elapsed();
         let output = Output {
-            path: dir.join(format!("frame_{index:04}.{extension}")),
+            path: dir.join(frame_name(index, frames, extension)),
             text: text.clone(),
         };
         if !encoder.submit(image, output) {
             break;
         }
-        progress(index + 1, frames);
+        progress(done + 1, mine.len());
     }
     stats.encode = encoder.finish()?;
     stats.elapsed = started.elapsed();
@@ -218,26 +234,15 @@ pub fn render_all(
                 total: jobs.len(),
             });
         }
-        let format = if path
-            .extension()
-            .is_some_and(|e| e.eq_ignore_ascii_case("exr"))
-        {
-            TargetFormat::Float32
-        } else {
-            TargetFormat::Srgb8
-        };
+        let format = TargetFormat::of_path(path).unwrap_or(TargetFormat::Srgb8);
         let render_started = Instant::now();
         let image = renderer.render(scene, format)?;
         stats.render += render_started.elapsed();
-        let label = scene
-            .path
-            .as_ref()
-            .map_or("(scene)".to_string(), |p| p.display().to_string());
         if !encoder.submit(
             image,
             Output {
                 path: path.clone(),
-                text: png_text(renderer, &label),
+                text: png_text(renderer, &scene.label()),
             },
         ) {
             break;
@@ -269,5 +274,19 @@ mod tests {
         }
         assert!((orbit(&camera, 2, 8).eye - DVec3::new(3.0, 1.0, 0.0)).length() < 1e-12);
         assert!((orbit(&camera, 8, 8).eye - camera.eye).length() < 1e-9);
+    }
+
+    #[test]
+    fn frame_names_sort_in_frame_order_whatever_the_count() {
+        assert_eq!(frame_name(42, 120, "png"), "frame_0042.png");
+        assert_eq!(frame_name(9999, 10_000, "png"), "frame_9999.png");
+        assert_eq!(frame_name(42, 100_000, "exr"), "frame_00042.exr");
+        let names: Vec<String> = [9, 10, 99_999]
+            .iter()
+            .map(|&i| frame_name(i, 100_000, "png"))
+            .collect();
+        let mut sorted = names.clone();
+        sorted.sort();
+        assert_eq!(names, sorted);
     }
 }

@@ -215,9 +215,8 @@ mod tests {
         assert_eq!(e, "is a character device, not a regular file");
         let dir = tempfile::tempdir().unwrap();
         let fifo = dir.path().join("fifo");
-        let c = std::ffi::CString::new(fifo.as_os_str().as_encoded_bytes()).unwrap();
-        // SAFETY: a valid NUL-terminated path.
-        assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+        let made = std::process::Command::new("mkfifo").arg(&fifo).status();
+        assert!(made.is_ok_and(|s| s.success()), "mkfifo");
         let e = read(&fifo, OBJ).unwrap_err().to_string();
         assert_eq!(e, "is a FIFO (named pipe), not a regular file");
     }

@@ -38,29 +38,47 @@
 //! For more control (8-bit targets, per-term images, a chosen device, students' shaders) use
 //! [`gpu::Device::open`] and [`render::Renderer`] directly, as [`render_scene`] does.
 
-pub mod batch;
-pub mod bench;
+// The layers, bottom up (README, "Architecture"): each knows only those below it.
 pub mod escape;
 pub mod files;
-pub mod gallery;
 pub mod gpu;
-pub mod grade;
 pub mod host;
 pub mod image;
-pub mod interrupt;
 pub mod mesh;
+pub mod numbers;
 pub mod render;
 pub mod scene;
+#[cfg(feature = "student-shaders")]
 pub mod shader_compiler;
+#[cfg(feature = "student-shaders")]
+pub mod shader_messages;
 pub mod shading;
-pub mod study;
 pub mod tiles;
 pub mod user_shader;
+
+// The tools of the command line (feature `cli`, on by default).
+#[cfg(feature = "cli")]
+pub mod batch;
+#[cfg(feature = "cli")]
+pub mod bench;
+#[cfg(all(feature = "cli", feature = "study"))]
+pub mod figures;
+#[cfg(all(feature = "cli", feature = "study"))]
+pub mod gallery;
+#[cfg(feature = "cli")]
+pub mod grade;
+#[cfg(feature = "cli")]
+pub mod interrupt;
+#[cfg(feature = "cli")]
+pub mod shard;
+#[cfg(feature = "study")]
+pub mod study;
 
 use std::sync::Mutex;
 
 /// Why [`render_scene`] failed.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum Error {
     #[error(transparent)]
     Gpu(#[from] gpu::GpuError),

@@ -383,8 +383,8 @@ fn whole_number_keys_at_their_limits() {
         (
             "mesh",
             "{ sphere = { segments = V } }",
-            &[3, 8192],
-            &[2, 0, 8193, 4294967296],
+            &[3, 8192, 100_000],
+            &[2, 0, 4294967296],
         ),
         (
             "mesh",
@@ -395,8 +395,8 @@ fn whole_number_keys_at_their_limits() {
         (
             "mesh",
             "{ torus = { segments = V, sides = 3 } }",
-            &[3, 11184810],
-            &[2, 11184811],
+            &[3, 11184810, 11184811],
+            &[2, 4294967296],
         ),
         (
             "mesh",

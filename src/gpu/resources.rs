@@ -8,6 +8,37 @@ use super::arena::{self, Block};
 use super::device::Device;
 use super::error::{GpuError, VkResultExt};
 
+/// The format of a colour attachment.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum Format {
+    /// `R8G8B8A8_SRGB`: the linear result is sRGB-encoded (and saturated) by the store.
+    Srgb8,
+    /// `R32G32B32A32_SFLOAT`: the linear result as computed, values above 1 kept.
+    Rgba32Float,
+}
+
+impl Format {
+    pub(crate) fn vk(self) -> vk::Format {
+        match self {
+            Format::Srgb8 => vk::Format::R8G8B8A8_SRGB,
+            Format::Rgba32Float => vk::Format::R32G32B32A32_SFLOAT,
+        }
+    }
+
+    /// Bytes per pixel.
+    pub fn bytes_per_pixel(self) -> usize {
+        match self {
+            Format::Srgb8 => 4,
+            Format::Rgba32Float => 16,
+        }
+    }
+}
+
+/// The depth attachment's format (reversed-Z, cleared to 0).
+pub(crate) const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
+/// Bytes per depth sample.
+pub const DEPTH_BYTES: usize = 4;
+
 /// A buffer in host-visible, host-coherent memory, mapped for its whole life.
 ///
 /// vkshade's uniforms, meshes and readbacks are small enough that one kind of buffer serves them
@@ -32,8 +63,45 @@ enum Memory {
 unsafe impl Send for Buffer {}
 
 impl Buffer {
+    /// A uniform buffer holding `data`.
+    pub fn uniform(device: &Arc<Device>, data: &[u8]) -> Result<Buffer, GpuError> {
+        Buffer::with_data(device, data, vk::BufferUsageFlags::UNIFORM_BUFFER)
+    }
+
+    /// A mesh's vertex buffer holding `data`, which a compute pass may also read.
+    pub fn vertices(device: &Arc<Device>, data: &[u8]) -> Result<Buffer, GpuError> {
+        Buffer::with_data(
+            device,
+            data,
+            vk::BufferUsageFlags::VERTEX_BUFFER | vk::BufferUsageFlags::STORAGE_BUFFER,
+        )
+    }
+
+    /// A vertex buffer of `size` bytes that a compute pass writes before the draw reads it.
+    pub fn computed_vertices(device: &Arc<Device>, size: usize) -> Result<Buffer, GpuError> {
+        Buffer::new_mapped(
+            device,
+            size,
+            vk::BufferUsageFlags::VERTEX_BUFFER | vk::BufferUsageFlags::STORAGE_BUFFER,
+        )
+    }
+
+    /// An index buffer holding `indices`.
+    pub fn indices(device: &Arc<Device>, indices: &[u32]) -> Result<Buffer, GpuError> {
+        Buffer::with_data(
+            device,
+            bytemuck::cast_slice(indices),
+            vk::BufferUsageFlags::INDEX_BUFFER,
+        )
+    }
+
+    /// A buffer of `size` bytes that attachments are copied into for the host to read.
+    pub(crate) fn readback(device: &Arc<Device>, size: usize) -> Result<Buffer, GpuError> {
+        Buffer::new_mapped(device, size, vk::BufferUsageFlags::TRANSFER_DST)
+    }
+
     /// A mapped buffer of `size` bytes (at least 1) for `usage`.
-    pub fn new_mapped(
+    fn new_mapped(
         device: &Arc<Device>,
         size: usize,
         usage: vk::BufferUsageFlags,
@@ -48,26 +116,26 @@ impl Buffer {
         unsafe {
             let raw = d.create_buffer(&info, None).vk("vkCreateBuffer")?;
             let requirements = d.get_buffer_memory_requirements(raw);
+            let flags =
+                vk::MemoryPropertyFlags::HOST_VISIBLE | vk::MemoryPropertyFlags::HOST_COHERENT;
             // Each buffer counts as one vkAllocateMemory for VKSHADE_FAULT, shared or not.
-            let memory = device
-                .memory_type(
-                    requirements.memory_type_bits,
-                    vk::MemoryPropertyFlags::HOST_VISIBLE | vk::MemoryPropertyFlags::HOST_COHERENT,
-                    vk::MemoryPropertyFlags::DEVICE_LOCAL,
-                    "a mapped buffer",
-                )
-                .and_then(|type_index| {
-                    super::fault::check("vkAllocateMemory").vk("vkAllocateMemory")?;
-                    if requirements.size <= arena::SHARED_MAX {
+            let memory = if requirements.size <= arena::SHARED_MAX {
+                device
+                    .memory_type(
+                        requirements.memory_type_bits,
+                        flags,
+                        vk::MemoryPropertyFlags::DEVICE_LOCAL,
+                        "a mapped buffer",
+                    )
+                    .and_then(|type_index| {
+                        super::fault::check("vkAllocateMemory").vk("vkAllocateMemory")?;
                         let (block, offset) = device.arena.place(d, &requirements, type_index)?;
-                        return Ok((Memory::Shared(block), offset));
-                    }
-                    let alloc = vk::MemoryAllocateInfo::default()
-                        .allocation_size(requirements.size)
-                        .memory_type_index(type_index);
-                    let memory = d.allocate_memory(&alloc, None).vk("vkAllocateMemory")?;
-                    Ok((Memory::Own(memory), 0))
-                });
+                        Ok((Memory::Shared(block), offset))
+                    })
+            } else {
+                allocate(device, requirements, flags, "a mapped buffer")
+                    .map(|m| (Memory::Own(m), 0))
+            };
             let (memory, offset) = match memory {
                 Ok(m) => m,
                 Err(e) => {
@@ -109,7 +177,7 @@ impl Buffer {
     }
 
     /// A mapped buffer holding `data`.
-    pub fn with_data(
+    fn with_data(
         device: &Arc<Device>,
         data: &[u8],
         usage: vk::BufferUsageFlags,
@@ -136,10 +204,6 @@ impl Buffer {
         // SAFETY: the mapping is `size` bytes long and lives as long as `self`.
         unsafe { std::slice::from_raw_parts(self.mapped, self.size) }
     }
-
-    pub fn size(&self) -> usize {
-        self.size
-    }
 }
 
 impl Drop for Buffer {
@@ -163,19 +227,18 @@ impl Drop for Buffer {
 }
 
 /// A 2D image in device memory with one view, used as a render attachment.
-pub struct Image {
+pub(crate) struct Image {
     pub(crate) raw: vk::Image,
     pub(crate) view: vk::ImageView,
     memory: vk::DeviceMemory,
-    pub format: vk::Format,
-    pub extent: vk::Extent2D,
+    pub(crate) extent: vk::Extent2D,
     device: Arc<Device>,
 }
 
 impl Image {
     /// An attachment image of `format`, `width` × `height`, with `usage` (a depth format gets a
     /// depth view, anything else a colour view), single-sampled.
-    pub fn new_attachment(
+    pub(crate) fn new_attachment(
         device: &Arc<Device>,
         format: vk::Format,
         width: u32,
@@ -193,7 +256,7 @@ impl Image {
     }
 
     /// Like [`Image::new_attachment`], with `samples` samples per pixel.
-    pub fn new_multisampled(
+    pub(crate) fn new_multisampled(
         device: &Arc<Device>,
         format: vk::Format,
         width: u32,
@@ -227,21 +290,12 @@ impl Image {
         unsafe {
             let raw = d.create_image(&info, None).vk("vkCreateImage")?;
             let requirements = d.get_image_memory_requirements(raw);
-            let memory = device
-                .memory_type(
-                    requirements.memory_type_bits,
-                    vk::MemoryPropertyFlags::empty(),
-                    vk::MemoryPropertyFlags::DEVICE_LOCAL,
-                    "an attachment image",
-                )
-                .and_then(|type_index| {
-                    let alloc = vk::MemoryAllocateInfo::default()
-                        .allocation_size(requirements.size)
-                        .memory_type_index(type_index);
-                    super::fault::check("vkAllocateMemory")
-                        .and_then(|()| d.allocate_memory(&alloc, None))
-                        .vk("vkAllocateMemory")
-                });
+            let memory = allocate(
+                device,
+                requirements,
+                vk::MemoryPropertyFlags::empty(),
+                "an attachment image",
+            );
             let memory = match memory {
                 Ok(m) => m,
                 Err(e) => {
@@ -266,7 +320,6 @@ impl Image {
                     raw,
                     view,
                     memory,
-                    format,
                     extent,
                     device: device.clone(),
                 }),
@@ -278,6 +331,28 @@ impl Image {
             }
         }
     }
+}
+
+/// Memory for `requirements` with all of `required` (device-local where possible).
+fn allocate(
+    device: &Device,
+    requirements: vk::MemoryRequirements,
+    required: vk::MemoryPropertyFlags,
+    what: &'static str,
+) -> Result<vk::DeviceMemory, GpuError> {
+    let type_index = device.memory_type(
+        requirements.memory_type_bits,
+        required,
+        vk::MemoryPropertyFlags::DEVICE_LOCAL,
+        what,
+    )?;
+    let alloc = vk::MemoryAllocateInfo::default()
+        .allocation_size(requirements.size)
+        .memory_type_index(type_index);
+    // SAFETY: a valid device and allocate info; the caller binds and frees the memory.
+    super::fault::check("vkAllocateMemory")
+        .and_then(|()| unsafe { device.raw.allocate_memory(&alloc, None) })
+        .vk("vkAllocateMemory")
 }
 
 /// The whole of a one-level, one-layer image.

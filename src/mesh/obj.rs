@@ -57,6 +57,7 @@ pub const MAX_OBJ_TRIANGLES: u64 = 1 << 28;
 /// or an MTL's it names), followed by `:line` where the line is known; control characters in
 /// paths are escaped.
 #[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
 pub enum MeshError {
     #[error("{}: {source}", escape::path(path))]
     Read { path: PathBuf, source: ReadError },
@@ -859,7 +860,7 @@ pub fn parse_mtl(
     path: &Path,
     warnings: &mut Vec<String>,
 ) -> Result<Vec<ObjMaterial>, MeshError> {
-    use crate::scene::limits;
+    use crate::numbers as limits;
     let mut lines = Lines::new(reader, path);
     let mut list = Vec::new();
     // Statements before the first `newmtl` are checked, then dropped (as tobj did).
@@ -1584,7 +1585,7 @@ mod tests {
                 for m in list {
                     let colours = [m.ka, m.kd, m.ks, m.emission.unwrap_or_default()];
                     for c in colours.iter().flatten() {
-                        prop_assert!(crate::scene::limits::colour(*c).is_ok(), "{c}");
+                        prop_assert!(crate::numbers::colour(*c).is_ok(), "{c}");
                     }
                     prop_assert!(m.shininess.is_none_or(|n| n.is_finite() && n >= 0.0));
                     prop_assert!(m.illum.is_none_or(|i| i <= 10));

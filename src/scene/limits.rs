@@ -15,7 +15,9 @@
 //! | the projection's magnification (1 / tan(fov_y / 2), or 2 / ortho_height) | at most [`MAX_MAGNIFICATION`] = 1e8 | times the image's aspect and the coordinates above, clip coordinates stay within f32 |
 //! | near / far | at least [`MIN_DEPTH_RATIO`] = 1e-30 | reversed-Z depth of the farthest point is about near / far: below f32's normal range it would be 0, the cleared depth, and nothing would be drawn |
 //! | directions and `up` | any finite non-zero vector | normalized in f64 before they are converted, so their length does not matter |
-//! | triangles of a generated mesh | at most [`MAX_PRIMITIVE_TRIANGLES`] | memory: 2²⁶ triangles are about 3 GB of vertex data on the GPU |
+//!
+//! How many triangles a mesh may have is not a number of the scene's: it depends on the memory
+//! of the machine that renders it (`render::budget` checks it before anything is built).
 //!
 //! The TOML reader checks each value with the functions here as it reads it (so the error names
 //! its line and column); [`check`] checks a whole [`Scene`], however it was made.
@@ -26,133 +28,15 @@ use super::{Camera, MeshSource, Normals, Object, Projection, Scene};
 use crate::shading::reference::{MIN_ATTENUATION_DENOMINATOR, MIN_LIGHT_DISTANCE};
 use crate::shading::{LightKind, MAX_LIGHTS, Material};
 
-/// The largest colour, coefficient or intensity, and the largest value the lighting equation may
-/// add up to.
-pub const MAX_RADIANCE: f64 = 1e30;
-/// The largest coordinate or length, and the farthest any object may reach from the origin.
-pub const MAX_EXTENT: f64 = 1e15;
+pub use crate::numbers::{
+    F32_MAX, MAX_EXTENT, MAX_RADIANCE, colour, coordinate, finite, length, non_negative, number,
+    positive, show, unit,
+};
+
 /// The largest magnification of the projection: 1 / tan(fov_y / 2), or 2 / ortho_height.
 pub const MAX_MAGNIFICATION: f64 = 1e8;
 /// The smallest near / far.
 pub const MIN_DEPTH_RATIO: f64 = 1e-30;
-/// The most triangles a generated mesh (sphere, torus, icosphere) may have.
-pub const MAX_PRIMITIVE_TRIANGLES: u64 = 1 << 26;
-
-/// The smallest normal f32, as f64.
-const F32_MIN: f64 = f32::MIN_POSITIVE as f64;
-const F32_MAX: f64 = f32::MAX as f64;
-
-/// A number for a message, to 3 significant digits when it is very large or small: `1e39`,
-/// `1.15e12`, `0.25`, `-3`.
-pub fn show(v: f64) -> String {
-    if v != 0.0 && !(1e-4..1e7).contains(&v.abs()) {
-        let s = format!("{v:.2e}");
-        match s.split_once('e') {
-            Some((mantissa, exponent)) if mantissa.contains('.') => {
-                let mantissa = mantissa.trim_end_matches('0').trim_end_matches('.');
-                format!("{mantissa}e{exponent}")
-            }
-            _ => s,
-        }
-    } else {
-        format!("{v}")
-    }
-}
-
-/// `v` is finite and survives the conversion to f32: 0, or a magnitude from 1.2e-38 to 3.4e38.
-pub fn number(v: f64) -> Result<(), String> {
-    if !v.is_finite() {
-        return Err(format!("{v} is not allowed here: numbers must be finite"));
-    }
-    if v.abs() > F32_MAX {
-        return Err(format!(
-            "{} is beyond f32, the precision the GPU computes in (at most ±3.4e38)",
-            show(v)
-        ));
-    }
-    if v != 0.0 && v.abs() < F32_MIN {
-        return Err(format!(
-            "{} is too small for f32, the precision the GPU computes in (write 0, or a magnitude of at least 1.2e-38)",
-            show(v)
-        ));
-    }
-    Ok(())
-}
-
-/// A [`number`] ≥ 0.
-pub fn non_negative(v: f64) -> Result<(), String> {
-    number(v)?;
-    if v < 0.0 {
-        return Err(format!("must not be negative (got {})", show(v)));
-    }
-    Ok(())
-}
-
-/// A [`number`] > 0.
-pub fn positive(v: f64) -> Result<(), String> {
-    number(v)?;
-    if v <= 0.0 {
-        return Err(format!("must be greater than 0 (got {})", show(v)));
-    }
-    Ok(())
-}
-
-/// A colour channel, coefficient or intensity: 0 to [`MAX_RADIANCE`].
-pub fn colour(v: f64) -> Result<(), String> {
-    non_negative(v)?;
-    if v > MAX_RADIANCE {
-        return Err(format!(
-            "{} is too large: colours, coefficients and intensities are at most 1e30 (so that the lighting equation stays finite in f32)",
-            show(v)
-        ));
-    }
-    Ok(())
-}
-
-/// A coordinate: within ±[`MAX_EXTENT`].
-pub fn coordinate(v: f64) -> Result<(), String> {
-    number(v)?;
-    if v.abs() > MAX_EXTENT {
-        return Err(format!(
-            "{} is too far out: coordinates are within ±1e15 (so that distances stay finite in f32)",
-            show(v)
-        ));
-    }
-    Ok(())
-}
-
-/// A length: greater than 0, at most [`MAX_EXTENT`].
-pub fn length(v: f64) -> Result<(), String> {
-    positive(v)?;
-    if v > MAX_EXTENT {
-        return Err(format!(
-            "{} is too large: lengths are at most 1e15 (so that distances stay finite in f32)",
-            show(v)
-        ));
-    }
-    Ok(())
-}
-
-/// Any finite f64 (a direction's components, normalized before they are converted to f32).
-pub fn finite(v: f64) -> Result<(), String> {
-    if v.is_finite() {
-        Ok(())
-    } else {
-        Err(format!("{v} is not allowed here: numbers must be finite"))
-    }
-}
-
-/// `v` scaled to unit length, computed without overflow or underflow (`DVec3::normalize` squares
-/// the components: a vector of length 1e300 would become 0); `None` for a zero or non-finite
-/// vector.
-pub fn unit(v: DVec3) -> Option<DVec3> {
-    let largest = v.abs().max_element();
-    if !(largest > 0.0 && largest.is_finite()) {
-        return None;
-    }
-    let scaled = v / largest;
-    Some(scaled / scaled.length())
-}
 
 /// Why a scene is not valid: the key (`lights[2].intensity`, `objects[1] "ball".transform.scale`)
 /// and what is wrong.
@@ -379,23 +263,6 @@ fn matrix_fits_f32(m: &DMat4) -> bool {
     m.to_cols_array().iter().all(|&v| v.abs() <= F32_MAX)
 }
 
-/// The triangles a generated mesh will have.
-fn primitive_triangles(mesh: &MeshSource) -> u64 {
-    let (a, b) = match *mesh {
-        MeshSource::Sphere {
-            segments, rings, ..
-        } => (segments, rings),
-        MeshSource::Torus {
-            segments, sides, ..
-        } => (segments, sides),
-        MeshSource::Icosphere { subdivisions, .. } => {
-            return 20u64.saturating_mul(4u64.saturating_pow(subdivisions));
-        }
-        _ => return 0,
-    };
-    2 * u64::from(a) * u64::from(b)
-}
-
 /// How far from its origin `mesh` reaches, in model space.
 fn model_radius(mesh: &MeshSource) -> f64 {
     match mesh {
@@ -468,18 +335,12 @@ fn check_object(
             }
             length(*radius).map_err(|m| invalid(k("mesh.radius"), m))?;
         }
-        MeshSource::Obj { .. } | MeshSource::Inline(_) => {}
+        MeshSource::Inline(mesh) => {
+            mesh.validate()
+                .map_err(|e| invalid(k("mesh"), format!("the inline mesh: {e}")))?;
+        }
+        MeshSource::Obj { .. } => {}
     }
-    let triangles = primitive_triangles(&object.mesh);
-    if triangles > MAX_PRIMITIVE_TRIANGLES {
-        return Err(invalid(
-            k("mesh"),
-            format!(
-                "the mesh would have {triangles} triangles, more than the {MAX_PRIMITIVE_TRIANGLES} a generated mesh may have"
-            ),
-        ));
-    }
-
     let t = &object.transform;
     let named_each = |field: &str, v: DVec3, check: fn(f64) -> Result<(), String>| {
         each(&k(field), &v.to_array(), check).map_err(|e| invalid(e.key, e.message))
@@ -590,26 +451,83 @@ fn check_material(
     Ok(())
 }
 
+/// [`Scene::validate`](super::Scene::validate) on scenes built in code.
 #[cfg(test)]
-mod tests {
+mod scene_tests {
     use super::*;
+    use crate::mesh::Mesh;
+    use crate::shading::Light;
+    use std::sync::Arc;
 
-    #[test]
-    fn numbers_read_well_in_messages() {
-        assert_eq!(show(1e39), "1e39");
-        assert_eq!(show(1.0000000000000001e-40), "1e-40");
-        assert_eq!(show(1.1459155902616465e12), "1.15e12");
-        assert_eq!(show(-3.0), "-3");
-        assert_eq!(show(0.25), "0.25");
+    fn scene() -> Scene {
+        let mut scene = Scene::default();
+        scene.lights.push(Light::new(LightKind::Directional));
+        scene.objects.push(Object::new(
+            "ball",
+            MeshSource::Sphere {
+                segments: 16,
+                rings: 8,
+                radius: 1.0,
+            },
+        ));
+        scene
     }
 
     #[test]
-    fn f32_limits() {
-        assert!(number(3.4e38).is_ok() && number(3.5e38).is_err());
-        assert!(number(1.2e-38).is_ok() && number(1.1e-38).is_err() && number(0.0).is_ok());
-        assert!(number(-1e-39).is_err() && number(f64::NAN).is_err());
-        assert_eq!(unit(DVec3::new(0.0, 0.0, -1e300)), Some(DVec3::NEG_Z));
-        assert_eq!(unit(DVec3::new(1e-310, 0.0, 0.0)), Some(DVec3::X));
-        assert_eq!(unit(DVec3::ZERO), None);
+    fn the_default_scene_and_a_built_one_are_valid() {
+        assert_eq!(Scene::default().validate(), Ok(()));
+        assert_eq!(scene().validate(), Ok(()));
+        // And every scene the file format makes.
+        let read = Scene::from_toml(include_str!("../../scenes/sphere.toml"), "sphere.toml");
+        assert_eq!(read.map(|s| s.validate()), Ok(Ok(())));
+    }
+
+    #[test]
+    fn each_broken_rule_names_its_key() {
+        type Break = Box<dyn Fn(&mut Scene)>;
+        let cases: Vec<(Break, &str)> = vec![
+            (Box::new(|s| s.image.width = 0), "image"),
+            (Box::new(|s| s.image.msaa = 2), "image.msaa"),
+            (Box::new(|s| s.camera.near = 0.0), "camera"),
+            (Box::new(|s| s.camera.target = s.camera.eye), "camera"),
+            (Box::new(|s| s.ambient = DVec3::NAN), "ambient.intensity"),
+            (
+                Box::new(|s| s.lights[0].intensity = DVec3::new(-1.0, 0.0, 0.0)),
+                "lights[0].intensity",
+            ),
+            (
+                Box::new(|s| s.lights[0].direction = DVec3::ZERO),
+                "lights[0].direction",
+            ),
+            (
+                Box::new(|s| s.lights = vec![Light::new(LightKind::Point); MAX_LIGHTS + 1]),
+                "too many lights",
+            ),
+            (
+                Box::new(|s| s.objects[0].material.shininess = f64::INFINITY),
+                "objects[0].material.shininess",
+            ),
+            (
+                Box::new(|s| s.objects[0].transform.scale.y = 0.0),
+                "transform.scale",
+            ),
+            (
+                Box::new(|s| {
+                    s.objects[0].mesh = MeshSource::Inline(Arc::new(Mesh {
+                        positions: vec![[0.0; 3]; 3],
+                        normals: vec![[0.0, 0.0, 1.0]; 3],
+                        indices: vec![0, 1, 7],
+                    }))
+                }),
+                "uses vertex 7",
+            ),
+        ];
+        for (break_it, says) in cases {
+            let mut s = scene();
+            break_it(&mut s);
+            let error = s.validate().expect_err(says);
+            assert!(error.to_string().contains(says), "{says}: {error}");
+            assert!(error.to_string().starts_with("(scene): "), "{error}");
+        }
     }
 }

@@ -13,7 +13,7 @@ use std::sync::Arc;
 
 use glam::{DMat4, DQuat, DVec3};
 
-pub use camera::{Camera, Projection};
+pub use camera::{Camera, Projection, Region};
 
 use crate::mesh::{self, Mesh, NormalOptions, ObjMaterial, ObjModel, ObjPart};
 use crate::shading::{Light, Material, ShadingMethod};
@@ -351,7 +351,8 @@ fn material_key(m: &Material) -> MaterialKey {
     key
 }
 
-/// A validated scene.
+/// A scene: what to render. One read from a file is validated; one built in code is validated
+/// by [`Scene::validate`] (which the renderer calls).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scene {
     /// The file it was read from, if any (mesh paths are relative to it).
@@ -364,6 +365,23 @@ pub struct Scene {
     pub objects: Vec<Object>,
     /// Advice about the scene (the notes' parameter tips it does not follow), one line each.
     pub warnings: Vec<String>,
+}
+
+impl Default for Scene {
+    /// The scene format's defaults: a 512 × 512 black image, the default camera, ambient 0.2,
+    /// no lights and no objects. Add to it in code, then [`Scene::validate`] (the renderer
+    /// validates every scene it prepares).
+    fn default() -> Self {
+        Scene {
+            path: None,
+            image: ImageSettings::default(),
+            camera: Camera::default(),
+            ambient: DVec3::splat(0.2),
+            lights: Vec::new(),
+            objects: Vec::new(),
+            warnings: Vec::new(),
+        }
+    }
 }
 
 impl Scene {
@@ -407,10 +425,18 @@ impl Scene {
             file: self
                 .path
                 .clone()
-                .unwrap_or_else(|| PathBuf::from("<scene built in code>")),
+                .unwrap_or_else(|| PathBuf::from("(scene)")),
             location: None,
             message: format!("{}: {}", e.key, e.message),
         })
+    }
+
+    /// The scene's file as the PNG `Scene` text chunk and messages name it, or "(scene)" for one
+    /// built in code.
+    pub fn label(&self) -> String {
+        self.path
+            .as_ref()
+            .map_or("(scene)".to_string(), |p| p.display().to_string())
     }
 
     /// Applies the command line's overrides of the shading method and the image size.

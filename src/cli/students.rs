@@ -1,0 +1,508 @@
+//! Students' shaders: `render --frag/--vert` and `vkshade grade`.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context as _;
+
+use std::io::Write as _;
+use vkshade::grade::{self as g, HEATMAP_SCALE, PASS_MAX_ABS, PASS_RMSE};
+use vkshade::image::write_png;
+use vkshade::render::Renderer;
+use vkshade::scene::Scene;
+
+use vkshade::gpu::shaders::ShaderStage;
+use vkshade::user_shader::{StageOverrides, StudentPipeline, UserShader, UserShaderError};
+
+use super::{SCHEMA, check_validation, open_device, out, out_json, usage_error};
+
+/// `--frag` / `--vert`: a student's stages in place of vkshade's.
+#[derive(clap::Args)]
+pub struct StudentShaderArgs {
+    /// Your fragment shader (GLSL), compiled at run time against docs/shader-interface.md. It
+    /// replaces fragment_lit.frag, and every object is drawn with Phong shading (fragment-lit);
+    /// with --pipeline gouraud it replaces vertex_lit.frag instead.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["shading", "aov"])]
+    frag: Option<PathBuf>,
+    /// Your vertex shader (GLSL). With --frag it replaces fragment_lit.vert (Phong shading);
+    /// alone it replaces vertex_lit.vert and every object is drawn with Gouraud shading.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["shading", "aov"])]
+    vert: Option<PathBuf>,
+    /// Which pipeline --frag/--vert replace stages of: phong (fragment_lit.vert + .frag) or
+    /// gouraud (vertex_lit.vert + .frag). Default: phong with --frag, gouraud with --vert alone.
+    #[arg(long, value_enum, value_name = "PIPELINE")]
+    pipeline: Option<StudentPipeline>,
+}
+
+/// Compiles the student's stages and forces every object of `scene` to their method.
+pub fn student_stages(
+    subcommand: &str,
+    args: &StudentShaderArgs,
+    scene: &mut Scene,
+) -> anyhow::Result<Option<StageOverrides>> {
+    let stages = compile_student(
+        subcommand,
+        args.vert.as_deref(),
+        args.frag.as_deref(),
+        args.pipeline,
+    )?;
+    if let Some(stages) = &stages {
+        scene.override_with(Some(stages.method), None, None);
+    }
+    Ok(stages)
+}
+
+/// Compiles `vert` and `frag`; a compile error prints as a compiler's (`file:line:col: error: …`
+/// with the source line) before the one-line error.
+fn compile_student(
+    subcommand: &str,
+    vert: Option<&Path>,
+    frag: Option<&Path>,
+    pipeline: Option<StudentPipeline>,
+) -> anyhow::Result<Option<StageOverrides>> {
+    if vert.is_none() && frag.is_none() && pipeline.is_some() {
+        usage_error(
+            subcommand,
+            "--pipeline says which pipeline --frag/--vert replace: name a shader too",
+        );
+    }
+    if vert.is_none() && frag.is_none() {
+        return Ok(None);
+    }
+    let stages = compile_stages(vert, frag, pipeline, |path, message| {
+        let _ = writeln!(std::io::stderr(), "{message}");
+        anyhow::anyhow!("{}: the shader did not compile", path.display())
+    })?;
+    Ok(Some(stages))
+}
+
+/// Compiles `vert` and/or `frag` and checks them against the pipeline
+/// [`StudentPipeline::of`] picks; a compile error becomes `compile_error(file, messages)`, an
+/// interface error one line naming the file.
+fn compile_stages(
+    vert: Option<&Path>,
+    frag: Option<&Path>,
+    pipeline: Option<StudentPipeline>,
+    compile_error: impl Fn(&Path, String) -> anyhow::Error,
+) -> anyhow::Result<StageOverrides> {
+    let compile = |path: &Path, stage| {
+        UserShader::compile(path, stage).map_err(|e| match e {
+            UserShaderError::Compile(message) => compile_error(path, message),
+            other => anyhow::anyhow!("{other}"),
+        })
+    };
+    let vertex = vert.map(|p| compile(p, ShaderStage::Vertex)).transpose()?;
+    let fragment = frag
+        .map(|p| compile(p, ShaderStage::Fragment))
+        .transpose()?;
+    let method = StudentPipeline::of(pipeline, fragment.is_some()).method();
+    // An interface error already names the file: no "vkshade: error: file: error:" twice.
+    StageOverrides::new(method, vertex.as_ref(), fragment.as_ref())
+        .map_err(|e| anyhow::anyhow!("{}", e.to_string().replacen(": error: ", ": ", 1)))
+}
+
+#[derive(clap::Args)]
+#[command(group(clap::ArgGroup::new("stages").required(true).multiple(true).args(["frag", "vert", "submissions"])))]
+pub struct GradeArgs {
+    /// Your fragment shader: graded against fragment_lit.frag (Phong shading), or with
+    /// --pipeline gouraud against vertex_lit.frag.
+    #[arg(long, value_name = "FILE")]
+    frag: Option<PathBuf>,
+    /// Your vertex shader: with --frag against fragment_lit.vert; alone against vertex_lit.vert
+    /// (Gouraud shading).
+    #[arg(long, value_name = "FILE")]
+    vert: Option<PathBuf>,
+    /// Which pipeline your stages replace stages of: phong or gouraud (default: phong with
+    /// --frag, gouraud with --vert alone).
+    #[arg(long, value_enum, value_name = "PIPELINE")]
+    pipeline: Option<StudentPipeline>,
+    /// Grade on the *.toml scenes of this folder instead of the built-in ones (scenes/grade/).
+    #[arg(long, value_name = "DIR")]
+    scenes: Option<PathBuf>,
+    /// Where the difference images of failing scenes go (created when needed).
+    #[arg(
+        short,
+        long,
+        visible_alias = "out",
+        value_name = "DIR",
+        default_value = "grade-out"
+    )]
+    output: PathBuf,
+    /// Pick the Vulkan device whose name contains this (case-insensitive).
+    #[arg(long, value_name = "NAME")]
+    device: Option<String>,
+    /// Print the results as JSON.
+    #[arg(long)]
+    json: bool,
+    /// Print nothing but the verdicts' failures and errors.
+    #[arg(short, long)]
+    quiet: bool,
+    /// Grade a whole class: every sub-folder of DIR is one student's submission (its .frag
+    /// and/or .vert), graded on one device; writes -o DIR/grades.csv and grades.json (with
+    /// --shard I/N: grades-I-of-N.csv and .json) with every student's result per scene. A broken
+    /// submission is reported and the others go on.
+    #[arg(long, value_name = "DIR", conflicts_with_all = ["frag", "vert"])]
+    submissions: Option<PathBuf>,
+    /// With --submissions: grade only shard I of N of them (submission k goes to shard k mod
+    /// N): I/N, env/N or env (docs/cluster.md).
+    #[arg(long, value_name = "I/N", value_parser = super::parse_shard, requires = "submissions")]
+    shard: Option<vkshade::shard::Shard>,
+}
+
+/// What `vkshade grade --json` prints.
+#[derive(serde::Serialize)]
+struct GradeReport<'a> {
+    schema: u32,
+    passed: bool,
+    method: &'static str,
+    replaces: Vec<&'static str>,
+    tolerance: Tolerance,
+    scenes: Vec<SceneReport<'a>>,
+}
+
+#[derive(serde::Serialize)]
+struct Tolerance {
+    max_abs: f64,
+    rmse: f64,
+}
+
+#[derive(serde::Serialize)]
+struct SceneReport<'a> {
+    scene: &'a str,
+    tests: &'a str,
+    passed: bool,
+    rmse: f64,
+    max_abs: f64,
+    mean_abs: f64,
+    worst: [u32; 2],
+    expected_at_worst: [f32; 3],
+    actual_at_worst: [f32; 3],
+    heatmap: Option<String>,
+    signed_difference: Option<String>,
+    hint: Option<&'a str>,
+}
+
+/// Where a failing scene's signed difference image goes.
+fn signed_path(dir: &Path, scene: &str) -> PathBuf {
+    dir.join(format!("{scene}-signed.png"))
+}
+
+/// What `vkshade grade --json` prints when grading could not run (a shader that does not
+/// compile or fit the interface, a missing file, a GPU fault).
+#[derive(serde::Serialize)]
+struct GradeErrorReport {
+    schema: u32,
+    passed: bool,
+    error: String,
+}
+
+pub fn grade(args: GradeArgs) -> anyhow::Result<()> {
+    if let Some(dir) = &args.submissions {
+        return grade_class(&args, dir);
+    }
+    let result = grade_scenes(&args);
+    if args.json
+        && let Err(error) = &result
+        && error.downcast_ref::<ScenesFailed>().is_none()
+    {
+        out_json(&GradeErrorReport {
+            schema: SCHEMA,
+            passed: false,
+            error: super::one_line(error),
+        })?;
+    }
+    result
+}
+
+/// Some scenes failed (their report is printed).
+#[derive(Debug, thiserror::Error)]
+#[error("{failed} of {total} scene(s) failed")]
+struct ScenesFailed {
+    failed: usize,
+    total: usize,
+}
+
+fn grade_scenes(args: &GradeArgs) -> anyhow::Result<()> {
+    let stages = compile_student(
+        "grade",
+        args.vert.as_deref(),
+        args.frag.as_deref(),
+        args.pipeline,
+    )?
+    .context("name a shader with --frag or --vert")?;
+    let scenes = match &args.scenes {
+        Some(dir) => g::scenes_in(dir)?,
+        None => g::builtin_scenes(),
+    };
+    let device = open_device(args.device.as_deref())?;
+    let mut renderer = Renderer::new(&device)?;
+    let mut results = Vec::new();
+    for scene in &scenes {
+        let result = g::grade(&mut renderer, scene, stages)
+            .with_context(|| format!("grading scene {}", scene.name))?;
+        let heatmap = if result.passed {
+            None
+        } else {
+            std::fs::create_dir_all(&args.output)
+                .with_context(|| format!("{}: cannot create the folder", args.output.display()))?;
+            let path = args.output.join(format!("{}-difference.png", result.name));
+            let image = vkshade::image::compare::triptych(
+                &result.expected,
+                &result.actual,
+                &result.stats,
+                HEATMAP_SCALE,
+            )?;
+            write_png(&path, &image, &[])?;
+            let signed = g::signed_difference(&result.expected, &result.actual, HEATMAP_SCALE);
+            write_png(&signed_path(&args.output, &result.name), &signed, &[])?;
+            Some(path)
+        };
+        results.push((result, heatmap));
+    }
+    check_validation(&device)?;
+    let failed = results.iter().filter(|(r, _)| !r.passed).count();
+    let replaced = stages.replaced().join(" + ");
+    if args.json {
+        out_json(&GradeReport {
+            schema: SCHEMA,
+            passed: failed == 0,
+            method: stages.method.name(),
+            replaces: stages.replaced(),
+            tolerance: Tolerance {
+                max_abs: PASS_MAX_ABS,
+                rmse: PASS_RMSE,
+            },
+            scenes: results
+                .iter()
+                .map(|(r, heatmap)| SceneReport {
+                    scene: &r.name,
+                    tests: &r.description,
+                    passed: r.passed,
+                    rmse: r.stats.rmse,
+                    max_abs: r.stats.max_abs,
+                    mean_abs: r.stats.mean_abs,
+                    worst: r.stats.worst,
+                    expected_at_worst: r.expected_at_worst,
+                    actual_at_worst: r.actual_at_worst,
+                    heatmap: heatmap.as_ref().map(|p| p.display().to_string()),
+                    signed_difference: heatmap
+                        .as_ref()
+                        .map(|_| signed_path(&args.output, &r.name).display().to_string()),
+                    hint: r.hint.as_deref(),
+                })
+                .collect(),
+        })?;
+    } else {
+        if !args.quiet {
+            out(&format!(
+                "Grading against {replaced} ({} shading); a scene passes with max |Δ| ≤ {PASS_MAX_ABS:e} and RMSE ≤ {PASS_RMSE:e} (linear float)",
+                stages.method.name()
+            ));
+        }
+        for (r, heatmap) in &results {
+            let figures = format!(
+                "RMSE {:.2e}, max |Δ| {:.2e} at ({}, {})",
+                r.stats.rmse, r.stats.max_abs, r.stats.worst[0], r.stats.worst[1]
+            );
+            if r.passed {
+                if !args.quiet {
+                    out(&format!("PASS {}: {figures}", r.name));
+                }
+                continue;
+            }
+            let rgb = |c: [f32; 3]| format!("({:.4}, {:.4}, {:.4})", c[0], c[1], c[2]);
+            out(&format!(
+                "FAIL {}: {figures}: reference {}, yours {}",
+                r.name,
+                rgb(r.expected_at_worst),
+                rgb(r.actual_at_worst)
+            ));
+            if !r.description.is_empty() {
+                out(&format!("     this scene tests: {}", r.description));
+            }
+            if let Some(hint) = &r.hint {
+                out(&format!("     likely: {hint}"));
+            }
+            if let Some(path) = heatmap {
+                out(&format!(
+                    "     reference | yours | difference: {} (pale yellow = {HEATMAP_SCALE} off); signed: {} (blue: the reference is brighter, orange: yours is)",
+                    path.display(),
+                    signed_path(&args.output, &r.name).display()
+                ));
+            }
+        }
+    }
+    if failed > 0 {
+        return Err(ScenesFailed {
+            failed,
+            total: results.len(),
+        }
+        .into());
+    }
+    if !args.json && !args.quiet {
+        out(&format!("all {} scenes pass", results.len()));
+    }
+    Ok(())
+}
+
+/// One student's result on one scene, a row of `grades.csv`.
+#[derive(serde::Serialize)]
+struct ClassRow {
+    student: String,
+    scene: String,
+    passed: bool,
+    rmse: Option<f64>,
+    max_abs: Option<f64>,
+    hint: Option<String>,
+    /// Why the student's stages could not be graded at all (compile or interface errors).
+    error: Option<String>,
+}
+
+/// What `grade --submissions` writes as grades.json.
+#[derive(serde::Serialize)]
+struct ClassReport<'a> {
+    schema: u32,
+    shard: String,
+    students: usize,
+    passed: usize,
+    rows: &'a [ClassRow],
+}
+
+/// `grade --submissions DIR`: every student's stages on every scene, one device for all.
+fn grade_class(args: &GradeArgs, dir: &Path) -> anyhow::Result<()> {
+    let submissions = g::submissions_in(dir)?;
+    let shard = args.shard.unwrap_or(vkshade::shard::Shard::ALL);
+    let scenes = match &args.scenes {
+        Some(dir) => g::scenes_in(dir)?,
+        None => g::builtin_scenes(),
+    };
+    let device = open_device(args.device.as_deref())?;
+    let mut renderer = Renderer::new(&device)?;
+    let mut rows = Vec::new();
+    let mut passed_students = 0;
+    let mine = shard.select(&submissions);
+    for (_, submission) in &mine {
+        let row = |scene: &str, error: String| ClassRow {
+            student: submission.student.clone(),
+            scene: scene.to_string(),
+            passed: false,
+            rmse: None,
+            max_abs: None,
+            hint: None,
+            error: Some(error),
+        };
+        let stages = match &submission.problem {
+            Some(problem) => Err(anyhow::anyhow!("{problem}")),
+            // The compiler's first message goes into the report, not onto the terminal.
+            None => compile_stages(
+                submission.vertex.as_deref(),
+                submission.fragment.as_deref(),
+                args.pipeline,
+                |path, message| {
+                    let first = message.lines().next().unwrap_or_default().to_string();
+                    anyhow::anyhow!("{}: the shader did not compile: {first}", path.display())
+                },
+            ),
+        };
+        let stages = match stages {
+            Ok(stages) => stages,
+            Err(error) => {
+                let error = super::one_line(&error);
+                if !args.json {
+                    out(&format!("{}: not graded: {error}", submission.student));
+                }
+                rows.extend(scenes.iter().map(|s| row(&s.name, error.clone())));
+                continue;
+            }
+        };
+        let mut all = true;
+        for scene in &scenes {
+            match g::grade(&mut renderer, scene, stages) {
+                Ok(result) => {
+                    all &= result.passed;
+                    if !result.passed {
+                        let out_dir = args.output.join(&submission.student);
+                        std::fs::create_dir_all(&out_dir).with_context(|| {
+                            format!("{}: cannot create the folder", out_dir.display())
+                        })?;
+                        let picture = vkshade::image::compare::triptych(
+                            &result.expected,
+                            &result.actual,
+                            &result.stats,
+                            HEATMAP_SCALE,
+                        )?;
+                        let name = format!("{}-difference.png", result.name);
+                        write_png(&out_dir.join(name), &picture, &[])?;
+                    }
+                    rows.push(ClassRow {
+                        student: submission.student.clone(),
+                        scene: result.name.clone(),
+                        passed: result.passed,
+                        rmse: Some(result.stats.rmse),
+                        max_abs: Some(result.stats.max_abs),
+                        hint: result.hint.clone(),
+                        error: None,
+                    });
+                }
+                Err(error) => {
+                    // A GPU fault on one student's shader is that student's result.
+                    all = false;
+                    rows.push(row(&scene.name, error.to_string()));
+                }
+            }
+        }
+        passed_students += usize::from(all);
+        if !args.json && !args.quiet {
+            let verdict = if all { "PASS" } else { "FAIL" };
+            out(&format!("{verdict} {}", submission.student));
+        }
+    }
+    check_validation(&device)?;
+    std::fs::create_dir_all(&args.output)
+        .with_context(|| format!("{}: cannot create the folder", args.output.display()))?;
+    let report = ClassReport {
+        schema: SCHEMA,
+        shard: shard.to_string(),
+        students: mine.len(),
+        passed: passed_students,
+        rows: &rows,
+    };
+    let (json_name, csv_name) = (
+        shard.file_name("grades", "json"),
+        shard.file_name("grades", "csv"),
+    );
+    vkshade::image::write_file(
+        &args.output.join(&json_name),
+        serde_json::to_string_pretty(&report)?.as_bytes(),
+    )?;
+    vkshade::image::write_file(&args.output.join(&csv_name), class_csv(&rows).as_bytes())?;
+    if args.json {
+        out_json(&report)?;
+    } else if !args.quiet {
+        out(&format!(
+            "{passed_students} of {} student(s) pass every scene; {csv_name} and {json_name} in {}",
+            mine.len(),
+            args.output.display()
+        ));
+    }
+    Ok(())
+}
+
+/// `grades.csv`: one line per student and scene; text fields quoted.
+fn class_csv(rows: &[ClassRow]) -> String {
+    let quote = |s: &str| format!("\"{}\"", s.replace('"', "\"\""));
+    let number = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:.6e}"));
+    let mut out = String::from("student,scene,passed,rmse,max_abs,hint,error\n");
+    for r in rows {
+        out += &format!(
+            "{},{},{},{},{},{},{}\n",
+            quote(&r.student),
+            quote(&r.scene),
+            r.passed,
+            number(r.rmse),
+            number(r.max_abs),
+            quote(r.hint.as_deref().unwrap_or("")),
+            quote(r.error.as_deref().unwrap_or(""))
+        );
+    }
+    out
+}
