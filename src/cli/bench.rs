@@ -272,8 +272,8 @@ fn print_frames(settings: &BenchSettings, device: &Device, rows: &[FrameRow]) {
     out(&format!(
         "Frame times: 8-bit target, median of {} frames after {} warm-up frames, fence-waited wall time \
          (recording, drawing, copy to the readback buffer), on {}\n\n\
-         | mesh | triangles | size | lights | unlit (floor) ms | flat ms | gouraud ms | phong ms | toon + outline ms | gouraud / floor | phong / floor |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|",
+         | mesh | triangles | size | lights | unlit (floor) ms | flat ms | gouraud ms | phong ms | toon + outline ms | flat / floor | gouraud / floor | phong / floor | toon + outline / floor |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|",
         settings.frames,
         settings.warmup,
         device.description()
@@ -282,7 +282,7 @@ fn print_frames(settings: &BenchSettings, device: &Device, rows: &[FrameRow]) {
         let ms: Vec<f64> = chunk.iter().map(|r| r.ms).collect();
         let r = &chunk[0];
         out(&format!(
-            "| {} | {} | {}² | {} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.2} | {:.2} |",
+            "| {} | {} | {}² | {} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.2} | {:.2} | {:.2} | {:.2} |",
             r.mesh,
             r.triangles,
             r.size,
@@ -292,8 +292,10 @@ fn print_frames(settings: &BenchSettings, device: &Device, rows: &[FrameRow]) {
             ms[2],
             ms[3],
             ms[4],
+            ms[1] / ms[0],
             ms[2] / ms[0],
-            ms[3] / ms[0]
+            ms[3] / ms[0],
+            ms[4] / ms[0]
         ));
     }
     if rows.iter().all(|r| r.invocations.is_none()) {
@@ -306,8 +308,8 @@ fn print_frames(settings: &BenchSettings, device: &Device, rows: &[FrameRow]) {
          a compute pass before the draw). Fragment shader runs against the covered \
          pixels: lanes spent per pixel (lavapipe shades pixel groups per triangle, so small \
          triangles waste lanes).\n\n\
-         | mesh | size | vertices | vertex shader runs | runs / vertex | covered pixels | fragment shader runs (phong) | runs / pixel |\n\
-         |---|---|---|---|---|---|---|---|",
+         | mesh | size | vertices | vertex shader runs | runs / vertex | vertex shader runs (flat) | covered pixels | fragment shader runs (phong) | runs / pixel |\n\
+         |---|---|---|---|---|---|---|---|---|",
     );
     let mut seen = std::collections::HashSet::new();
     for chunk in rows.chunks(FrameMode::ALL.len()) {
@@ -321,16 +323,21 @@ fn print_frames(settings: &BenchSettings, device: &Device, rows: &[FrameRow]) {
                 .find(|row| row.mode == mode)
                 .and_then(|row| row.invocations)
         };
-        let (Some(floor), Some(phong)) = (of(FrameMode::Floor), of(FrameMode::Phong)) else {
+        let (Some(floor), Some(flat), Some(phong)) = (
+            of(FrameMode::Floor),
+            of(FrameMode::Flat),
+            of(FrameMode::Phong),
+        ) else {
             continue;
         };
         out(&format!(
-            "| {} | {}² | {} | {} | {:.2} | {} | {} | {:.2} |",
+            "| {} | {}² | {} | {} | {:.2} | {} | {} | {} | {:.2} |",
             r.mesh,
             r.size,
             r.vertices,
             floor.vertex_invocations,
             floor.vertex_invocations as f64 / r.vertices.max(1) as f64,
+            flat.vertex_invocations,
             r.covered_pixels,
             phong.fragment_invocations,
             phong.fragment_invocations as f64 / r.covered_pixels.max(1) as f64,

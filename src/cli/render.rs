@@ -45,9 +45,9 @@ pub struct RenderArgs {
     /// variant that covers each object; the image is the same.
     #[arg(long)]
     all_effects: bool,
-    /// Light Gouraud objects in the vertex shader (shaders/vertex_lit.vert) instead of the compute
-    /// pass that lights each vertex once before the draw (shaders/vertex_lighting.comp); the
-    /// image is the same.
+    /// Light Gouraud and flat objects in the vertex shader (shaders/vertex_lit.vert, flat.vert)
+    /// instead of the compute pass that lights each vertex, or each triangle, once before the
+    /// draw (shaders/vertex_lighting.comp, face_lighting.comp); the image is the same.
     #[arg(long)]
     vertex_shader_lighting: bool,
     /// Print, per object, what the scene uses and which shader variant it got.

@@ -86,6 +86,11 @@ impl Buffer {
         )
     }
 
+    /// A storage buffer holding `data`, which a compute pass reads.
+    pub fn storage(device: &Arc<Device>, data: &[u8]) -> Result<Buffer, GpuError> {
+        Buffer::with_data(device, data, vk::BufferUsageFlags::STORAGE_BUFFER)
+    }
+
     /// An index buffer holding `indices`.
     pub fn indices(device: &Arc<Device>, indices: &[u32]) -> Result<Buffer, GpuError> {
         Buffer::with_data(

@@ -12,8 +12,8 @@ use std::collections::HashMap;
 
 pub use layout::VertexLayout;
 pub use normals::{
-    FALLBACK_NORMAL, FlatMesh, NormalMode, NormalOptions, face_normal, face_normal_f32,
-    flat_shaded, smooth_normals,
+    FALLBACK_NORMAL, FlatFaces, FlatMesh, NormalMode, NormalOptions, face_normal, face_normal_f32,
+    flat_faces, flat_shaded, smooth_normals,
 };
 pub use obj::{
     MAX_LINE_BYTES, MeshError, ObjMaterial, ObjModel, ObjPart, load_obj, parse_mtl, parse_obj_bytes,

@@ -344,8 +344,7 @@ pub fn flat_shaded(positions: &[[f32; 3]], indices: &[u32]) -> FlatMesh {
             continue;
         }
         let p = [0, 1, 2].map(|k| positions[t[k] as usize]);
-        let normal = face_normal_f32(p[0], p[1], p[2]).map_or(FALLBACK_NORMAL, to_f);
-        let centroid = to_f((to_d(p[0]) + to_d(p[1]) + to_d(p[2])) / 3.0);
+        let (centroid, normal) = face(p);
         for pk in p {
             flat.mesh.indices.push(flat.mesh.positions.len() as u32);
             flat.mesh.positions.push(pk);
@@ -356,7 +355,81 @@ pub fn flat_shaded(positions: &[[f32; 3]], indices: &[u32]) -> FlatMesh {
     flat
 }
 
+/// A triangle's centroid (p0 + p1 + p2) / 3, computed in f64, and its face normal
+/// ([`FALLBACK_NORMAL`] for a degenerate triangle): what flat shading lights it with.
+fn face(p: [[f32; 3]; 3]) -> ([f32; 3], [f32; 3]) {
+    let normal = face_normal_f32(p[0], p[1], p[2]).map_or(FALLBACK_NORMAL, to_f);
+    let centroid = to_f((to_d(p[0]) + to_d(p[1]) + to_d(p[2])) / 3.0);
+    (centroid, normal)
+}
+
+/// A mesh for flat shading that keeps its vertices shared: every triangle has a first
+/// ("provoking") vertex of its own, whose value a `flat` varying gives the whole triangle, so the
+/// triangle's one shade can be written there (`shaders/face_lighting.comp`). A corner shared by
+/// several triangles can come first in only one of them, so about as many vertices as triangles
+/// (a closed mesh has about twice as many triangles as vertices), where [`flat_shaded`] gives
+/// three per triangle.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct FlatFaces {
+    /// Vertex t (t < the triangle count) is triangle t's first vertex and no other triangle's
+    /// first; the vertices after them are corners that come first in no triangle.
+    pub positions: Vec<[f32; 3]>,
+    /// The triangles of the input, in its order, each rotated so that its first index is its
+    /// own vertex (a rotation keeps the winding, so the front side stays the front).
+    pub indices: Vec<u32>,
+    /// Per triangle: its centroid and face normal, six floats (the numbers [`flat_shaded`]
+    /// gives its corners).
+    pub faces: Vec<f32>,
+}
+
+/// [`FlatFaces`] of a triangle mesh. Each triangle's first vertex is a corner that no earlier
+/// triangle took first, where it has one, else a copy of its first corner. Triangles with an
+/// out-of-range index, and trailing indices, are dropped (as in [`flat_shaded`]).
+pub fn flat_faces(positions: &[[f32; 3]], indices: &[u32]) -> FlatFaces {
+    let n = positions.len();
+    let triangles: Vec<[u32; 3]> = indices
+        .chunks_exact(3)
+        .filter(|t| t.iter().all(|&i| (i as usize) < n))
+        .map(|t| [t[0], t[1], t[2]])
+        .collect();
+    // `slot[v]`: the new vertex that stands for input vertex v (the triangle that took it first).
+    let mut slot: Vec<Option<u32>> = vec![None; n];
+    let mut flat = FlatFaces::default();
+    let mut first_corner = Vec::with_capacity(triangles.len());
+    for (t, corners) in triangles.iter().enumerate() {
+        let k = (0..3)
+            .find(|&k| slot[corners[k] as usize].is_none())
+            .unwrap_or(0);
+        let v = corners[k] as usize;
+        if slot[v].is_none() {
+            slot[v] = Some(t as u32);
+        }
+        first_corner.push(k);
+        flat.positions.push(positions[v]);
+        let (centroid, normal) = face(corners.map(|i| positions[i as usize]));
+        flat.faces.extend(centroid.into_iter().chain(normal));
+    }
+    for corners in &triangles {
+        for &i in corners {
+            if slot[i as usize].is_none() {
+                slot[i as usize] = Some(flat.positions.len() as u32);
+                flat.positions.push(positions[i as usize]);
+            }
+        }
+    }
+    for (t, (corners, &k)) in triangles.iter().zip(&first_corner).enumerate() {
+        let of = |j: usize| slot[corners[(k + j) % 3] as usize].unwrap_or_default();
+        flat.indices.extend([t as u32, of(1), of(2)]);
+    }
+    flat
+}
+
 impl Mesh {
+    /// This mesh with a first vertex of its own for each triangle ([`flat_faces`]).
+    pub fn flat_faces(&self) -> FlatFaces {
+        flat_faces(&self.positions, &self.indices)
+    }
+
     /// This mesh with its normals recomputed by [`smooth_normals`].
     pub fn with_smooth_normals(&self, options: &NormalOptions) -> Mesh {
         smooth_normals(&self.positions, &self.indices, options)
@@ -372,6 +445,38 @@ impl Mesh {
 mod tests {
     use super::*;
     use proptest::prelude::*;
+
+    #[test]
+    fn every_triangle_gets_a_first_vertex_of_its_own() {
+        let sphere = crate::mesh::uv_sphere(16, 8, 1.0).in_draw_order();
+        let flat = sphere.flat_faces();
+        let triangles = sphere.triangle_count();
+        assert_eq!(flat.indices.len(), sphere.indices.len());
+        // About one vertex per triangle (a closed mesh: about two triangles per vertex).
+        assert!(
+            flat.positions.len() < triangles + triangles / 8,
+            "{}",
+            flat.positions.len()
+        );
+        let unshared = sphere.flat_shaded();
+        for t in 0..triangles {
+            let got = [0, 1, 2].map(|k| flat.indices[3 * t + k]);
+            assert_eq!(got[0] as usize, t, "triangle {t} starts at its own vertex");
+            let corners = got.map(|i| flat.positions[i as usize]);
+            let original = [0, 1, 2].map(|k| unshared.mesh.positions[3 * t + k]);
+            // The same corners, rotated (which keeps the winding).
+            let rotations = [0, 1, 2].map(|r| [0, 1, 2].map(|k| original[(k + r) % 3]));
+            assert!(rotations.contains(&corners), "triangle {t}");
+            assert_eq!(flat.faces[6 * t..6 * t + 3], unshared.centroids[3 * t]);
+            assert_eq!(
+                flat.faces[6 * t + 3..6 * t + 6],
+                unshared.mesh.normals[3 * t]
+            );
+        }
+        // No triangle starts at another's first vertex.
+        let firsts: std::collections::HashSet<u32> = flat.indices.chunks(3).map(|t| t[0]).collect();
+        assert_eq!(firsts.len(), triangles);
+    }
 
     fn close(a: [f32; 3], b: DVec3, tol: f64) -> bool {
         (to_d(a) - b).length() <= tol

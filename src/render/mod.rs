@@ -43,11 +43,13 @@ const PRELIGHT_PUSH_BYTES: u32 = 12;
 /// device, which is destroyed last.
 pub struct Renderer {
     pipelines: HashMap<PipelineKey, Arc<Pipeline>>,
-    /// The compute pipelines that light Gouraud objects' vertices, by module key.
-    prelight_pipelines: HashMap<u32, Arc<Pipeline>>,
+    /// The compute pipelines that light Gouraud objects' vertices and flat objects' triangles,
+    /// by module (stage file and key).
+    prelight_pipelines: HashMap<(&'static str, u32), Arc<Pipeline>>,
     recorder: CommandRecorder,
     pipeline_layout: Arc<PipelineLayout>,
-    /// Sets 0 and 1 as for drawing, 2: the mesh and its shades; push constants for the pass.
+    /// Sets 0 and 1 as for drawing, 2: the mesh (or its triangles) and the shaded vertices; push
+    /// constants for the pass.
     prelight_layout: Arc<PipelineLayout>,
     frame_layout: DescriptorSetLayout,
     object_layout: DescriptorSetLayout,
@@ -118,7 +120,8 @@ impl Renderer {
         &mut self,
         module: &'static VariantModule,
     ) -> Result<Arc<Pipeline>, RenderError> {
-        if let Some(p) = self.prelight_pipelines.get(&module.key) {
+        let id = (module.shader.name, module.key);
+        if let Some(p) = self.prelight_pipelines.get(&id) {
             return Ok(p.clone());
         }
         let pipeline = Arc::new(Pipeline::new_compute(
@@ -126,7 +129,7 @@ impl Renderer {
             &module.shader,
             &self.prelight_layout,
         )?);
-        self.prelight_pipelines.insert(module.key, pipeline.clone());
+        self.prelight_pipelines.insert(id, pipeline.clone());
         Ok(pipeline)
     }
 
@@ -165,7 +168,12 @@ impl Renderer {
             .map(|(part, sets)| Draw {
                 pipeline: &part.pipeline,
                 sets,
-                vertices: part.prelight.as_ref().map_or(&part.vertices, |p| &p.shaded),
+                // A prelit Gouraud draw's vertices are what its pass wrote.
+                vertices: part
+                    .prelight
+                    .as_ref()
+                    .and_then(|p| p.shaded.as_ref())
+                    .unwrap_or(&part.vertices),
                 indices: &part.indices,
                 index_count: part.index_count,
             })

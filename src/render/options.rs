@@ -183,9 +183,9 @@ pub struct RenderOptions {
     /// Students' stages in place of vkshade's, for the objects shaded with their method
     /// (`crate::user_shader`); `None`: vkshade's own shaders everywhere.
     pub user_stages: Option<StageOverrides>,
-    /// Light Gouraud objects in their vertex shader (`vertex_lit.vert`) instead of the compute
-    /// pass that lights each vertex once before the draw (`vertex_lighting.comp`); the image is
-    /// the same.
+    /// Light Gouraud and flat objects in their vertex shader (`vertex_lit.vert`, `flat.vert`)
+    /// instead of the compute pass that lights each vertex, or each triangle, once before the
+    /// draw (`vertex_lighting.comp`, `face_lighting.comp`); the image is the same.
     pub vertex_shader_lighting: bool,
 }
 
@@ -222,7 +222,7 @@ impl RenderOptions {
         }
     }
 
-    /// With Gouraud objects lit in the vertex shader instead of the compute pass.
+    /// With Gouraud and flat objects lit in the vertex shader instead of the compute pass.
     pub fn with_vertex_shader_lighting(self, vertex_shader_lighting: bool) -> Self {
         RenderOptions {
             vertex_shader_lighting,

@@ -1,6 +1,7 @@
 //! Vertices lit before the draw, each once: on the CPU in f64 (the vertex-colors method, "vertex
 //! colors become vertex shades") or, for Gouraud shading, in a compute pass on the GPU
-//! (`shaders/vertex_lighting.comp`).
+//! (`shaders/vertex_lighting.comp`); and flat shading's triangles, each once, in a compute pass
+//! (`shaders/face_lighting.comp`).
 
 use std::sync::Arc;
 
@@ -12,7 +13,8 @@ use crate::mesh::{Mesh, VertexLayout, layout};
 use crate::scene::Object;
 use crate::shading::{Material, ViewLight, reference};
 
-/// The compute pass's workgroup size (`local_size_x` of `vertex_lighting.comp`).
+/// The compute passes' workgroup size (`local_size_x` of `vertex_lighting.comp` and
+/// `face_lighting.comp`).
 const GROUP: u32 = 64;
 
 /// The vertex buffer of a vertex-colors object in `out` (front shades, or front and back):
@@ -60,39 +62,44 @@ pub(crate) fn vertex_colors(
     }
 }
 
-/// A prelit Gouraud draw's compute pass: its output (the draw's vertex buffer) and what it runs.
+/// A prelit draw's compute pass: what it reads and writes, and what it runs.
 pub(crate) struct Prelight {
-    /// The draw's vertices, in the pipeline's shaded layout.
-    pub shaded: Buffer,
-    /// The mesh (in) and `shaded` (out), as storage buffers.
+    /// For Gouraud shading, what the pass writes: the draw's vertices, in the pipeline's shaded
+    /// layout (it reads the part's vertex buffer). `None` for flat shading, whose pass writes the
+    /// shades into the part's own vertex buffer.
+    pub shaded: Option<Buffer>,
+    /// For flat shading, what the pass reads: each triangle's centroid and face normal (held
+    /// here for `set`, which refers to it).
+    #[expect(dead_code, reason = "kept alive for the descriptor set")]
+    pub faces: Option<Buffer>,
+    /// What the pass reads (binding 0) and writes (binding 1), as storage buffers.
     pub set: DescriptorSet,
     pub pipeline: Arc<Pipeline>,
-    pub vertex_count: u32,
-    /// What the pass reads and writes per vertex.
-    pub input: VertexLayout,
-    pub output: VertexLayout,
+    /// The vertices (or triangles) it lights.
+    pub count: u32,
+    /// The floats of one vertex (or triangle) in, and of one vertex out.
+    pub in_floats: u32,
+    pub out_floats: u32,
 }
 
 impl Prelight {
-    /// The pass's push constants: the vertex count and the floats of one vertex in and out.
+    /// The pass's push constants: how many vertices (or triangles), and the floats of one in
+    /// and out.
     pub fn push_constants(&self) -> [u8; 12] {
-        let words = [
-            self.vertex_count,
-            self.input.floats() as u32,
-            self.output.floats() as u32,
-        ];
+        let words = [self.count, self.in_floats, self.out_floats];
         let mut bytes = [0u8; 12];
         bytes.copy_from_slice(bytemuck::cast_slice(&words));
         bytes
     }
 
-    /// The dispatch that lights every vertex, with the frame's and the object's uniforms.
+    /// The dispatch that lights every vertex (or triangle), with the frame's and the object's
+    /// uniforms.
     pub fn dispatch<'a>(&'a self, sets: &'a [&'a DescriptorSet], push: &'a [u8]) -> Dispatch<'a> {
         Dispatch {
             pipeline: &self.pipeline,
             sets,
             push_constants: push,
-            groups: self.vertex_count.div_ceil(GROUP),
+            groups: self.count.div_ceil(GROUP),
         }
     }
 }

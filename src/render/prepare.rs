@@ -82,6 +82,15 @@ pub(crate) fn target_desc(
 }
 
 /// One draw's buffers and uniforms, before its descriptor sets exist.
+struct PrelightUpload {
+    pipeline: Arc<Pipeline>,
+    shaded: Option<Buffer>,
+    faces: Option<Buffer>,
+    count: u32,
+    in_floats: u32,
+    out_floats: u32,
+}
+
 struct Upload {
     vertices: Buffer,
     indices: Buffer,
@@ -89,8 +98,10 @@ struct Upload {
     /// The `Object` and `Material` blocks.
     uniforms: [Buffer; 2],
     pipeline: Arc<Pipeline>,
-    /// A prelit draw's compute pass: its pipeline, output buffer, vertex count and layouts.
-    prelight: Option<(Arc<Pipeline>, Buffer, u32, VertexLayout, VertexLayout)>,
+    /// A prelit draw's compute pass: its pipeline, output buffer, its input when that is not
+    /// the vertex buffer (flat shading's faces), how many vertices or triangles, and the floats
+    /// of one in and out.
+    prelight: Option<PrelightUpload>,
     block: ObjectBlock,
     model: DMat4,
     culled_bounds: Option<Bounds>,
@@ -227,9 +238,25 @@ impl Renderer {
                 let key = key.with_cull(cull_mode(cullable, false));
                 let pipeline = self.pipeline(key, &object.name)?;
                 let layout = key.vertex_layout();
-                // Flat shading draws unshared triangles carrying their face normal and centroid;
-                // the others draw shared vertices, in an order that shades each about once.
-                let (vertex_data, indices) = if object.shading == ShadingMethod::Flat {
+                // Flat shading lit in the vertex shader draws unshared triangles carrying their
+                // face normal and centroid; lit before the draw, it draws a first vertex of
+                // each triangle's own, which its compute pass shades; the others draw shared
+                // vertices. All but the first in an order that shades each vertex about once.
+                let mut faces = None;
+                let (vertex_data, indices) = if key.lights_faces() {
+                    let flat = part.mesh.in_draw_order().flat_faces();
+                    let unlit = vec![[0.0f32; 3]; flat.positions.len()];
+                    let columns: &[&[[f32; 3]]] = if key.has_back_shades() {
+                        &[&flat.positions, &unlit, &unlit]
+                    } else {
+                        &[&flat.positions, &unlit]
+                    };
+                    faces = Some(flat.faces);
+                    (
+                        crate::mesh::layout::interleave(layout, columns),
+                        flat.indices,
+                    )
+                } else if object.shading == ShadingMethod::Flat {
                     let flat = part.mesh.flat_shaded();
                     (flat.interleaved(), flat.mesh.indices)
                 } else {
@@ -260,14 +287,35 @@ impl Renderer {
                 )?;
                 upload.culled_bounds = part_bounds.filter(|_| cullable);
                 if let Some(module) = key.prelight_module() {
-                    let input = VertexLayout::PositionNormal;
-                    let vertex_count = (vertex_data.len() / input.floats()) as u32;
-                    let shaded = Buffer::computed_vertices(
-                        &device,
-                        vertex_count as usize * layout.stride() as usize,
-                    )?;
                     let pipeline = self.prelight_pipeline(module?)?;
-                    upload.prelight = Some((pipeline, shaded, vertex_count, input, layout));
+                    // Both passes read a position (or centroid) and a normal.
+                    let in_floats = VertexLayout::PositionNormal.floats();
+                    upload.prelight = Some(match faces {
+                        // Flat: the pass reads the triangles and shades the part's vertices.
+                        Some(faces) => PrelightUpload {
+                            pipeline,
+                            shaded: None,
+                            count: (faces.len() / in_floats) as u32,
+                            faces: Some(Buffer::storage(&device, bytemuck::cast_slice(&faces))?),
+                            in_floats: in_floats as u32,
+                            out_floats: layout.floats() as u32,
+                        },
+                        // Gouraud: the pass reads the part's vertices and writes the draw's.
+                        None => {
+                            let count = vertex_data.len() / in_floats;
+                            PrelightUpload {
+                                pipeline,
+                                shaded: Some(Buffer::computed_vertices(
+                                    &device,
+                                    count * layout.stride() as usize,
+                                )?),
+                                faces: None,
+                                count: count as u32,
+                                in_floats: in_floats as u32,
+                                out_floats: layout.floats() as u32,
+                            }
+                        }
+                    });
                 }
                 uploads.push(upload);
             }
@@ -310,14 +358,20 @@ impl Renderer {
                 &[&upload.uniforms[0], &upload.uniforms[1]],
             )?;
             let prelight = match upload.prelight {
-                Some((pipeline, shaded, vertex_count, input, output)) => Some(Prelight {
-                    set: pool
-                        .allocate_storage(&self.storage_layout, &[&upload.vertices, &shaded])?,
-                    shaded,
-                    pipeline,
-                    vertex_count,
-                    input,
-                    output,
+                Some(p) => Some(Prelight {
+                    set: pool.allocate_storage(
+                        &self.storage_layout,
+                        &[
+                            p.faces.as_ref().unwrap_or(&upload.vertices),
+                            p.shaded.as_ref().unwrap_or(&upload.vertices),
+                        ],
+                    )?,
+                    shaded: p.shaded,
+                    faces: p.faces,
+                    pipeline: p.pipeline,
+                    count: p.count,
+                    in_floats: p.in_floats,
+                    out_floats: p.out_floats,
                 }),
                 None => None,
             };

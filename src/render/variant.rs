@@ -89,8 +89,10 @@ pub(crate) struct PipelineKey {
     pub variant: VariantKey,
     /// Samples per pixel.
     pub samples: u32,
-    /// Gouraud shading lit before the draw, once per vertex, by `vertex_lighting.comp`; the
-    /// draw then interpolates the shades like the vertex-colors pipeline.
+    /// Lit before the draw in a compute pass: Gouraud shading once per vertex, by
+    /// `vertex_lighting.comp` (the draw then interpolates the shades like the vertex-colors
+    /// pipeline), flat shading once per triangle, by `face_lighting.comp` (which writes the
+    /// shade into the triangle's first vertex; the draw's flat varyings take it from there).
     pub prelit: bool,
     /// The silhouette outline pass (inverted hull) instead of the object's own shading.
     pub outline: bool,
@@ -104,6 +106,8 @@ pub(crate) struct PipelineKey {
 
 /// The compute stage that lights Gouraud objects' vertices before the draw.
 pub(crate) const PRELIGHT_SHADER: &str = "vertex_lighting.comp";
+/// The compute stage that lights flat objects' triangles before the draw.
+pub(crate) const FACE_LIGHTING_SHADER: &str = "face_lighting.comp";
 
 impl PipelineKey {
     /// The key of `object`'s own pipeline in a frame whose lights are `lights`.
@@ -130,7 +134,7 @@ impl PipelineKey {
             aovs: options.aovs,
             variant,
             samples: scene.image.msaa,
-            prelit: object.shading == ShadingMethod::Gouraud
+            prelit: matches!(object.shading, ShadingMethod::Gouraud | ShadingMethod::Flat)
                 && !options.aovs
                 && !options.vertex_shader_lighting
                 && user.is_none(),
@@ -139,6 +143,12 @@ impl PipelineKey {
             mirrored: object.transform.matrix().determinant() < 0.0,
             user,
         }
+    }
+
+    /// Whether the compute pass lights triangles, not vertices: flat shading lit before the
+    /// draw.
+    pub fn lights_faces(self) -> bool {
+        self.prelit && self.method == ShadingMethod::Flat
     }
 
     pub fn with_cull(self, cull: Cull) -> PipelineKey {
@@ -162,11 +172,15 @@ impl PipelineKey {
         }
     }
 
-    /// The compute module that lights a prelit object's vertices.
+    /// The compute module that lights a prelit object's vertices (or triangles).
     pub fn prelight_module(self) -> Option<Result<&'static VariantModule, RenderError>> {
-        self.prelit.then(|| {
-            select(PRELIGHT_SHADER, self.variant).ok_or(RenderError::MissingModule(PRELIGHT_SHADER))
-        })
+        let name = if self.method == ShadingMethod::Flat {
+            FACE_LIGHTING_SHADER
+        } else {
+            PRELIGHT_SHADER
+        };
+        self.prelit
+            .then(|| select(name, self.variant).ok_or(RenderError::MissingModule(name)))
     }
 
     /// The module that lights the object (the compute pass's, for a prelit one) and the
@@ -244,6 +258,7 @@ impl PipelineKey {
             (ShadingMethod::Phong, true) => ("fragment_lit.vert", "fragment_lit_aov.frag"),
             (ShadingMethod::VertexColors, false) => ("vertex_colors.vert", "vertex_lit.frag"),
             (ShadingMethod::VertexColors, true) => return None,
+            (ShadingMethod::Flat, false) if self.prelit => ("flat_faces.vert", "flat.frag"),
             (ShadingMethod::Flat, false) => ("flat.vert", "flat.frag"),
             (ShadingMethod::Flat, true) => return None,
             (ShadingMethod::Toon, false) => ("fragment_lit.vert", "toon.frag"),
@@ -349,7 +364,12 @@ pub fn explain_with(
             };
             let modules = match (key.modules(&object.name), key.prelight_module()) {
                 (Ok((v, f)), Some(Ok(c))) => format!(
-                    "lit once per vertex by {} [{:03x}] before the draw, then modules {} [{:03x}] + {} [{:03x}]",
+                    "lit once per {} by {} [{:03x}] before the draw, then modules {} [{:03x}] + {} [{:03x}]",
+                    if key.lights_faces() {
+                        "triangle"
+                    } else {
+                        "vertex"
+                    },
                     c.shader.name,
                     c.key,
                     v.name,
@@ -398,6 +418,8 @@ mod tests {
             "vertex_lit.vert",
             "flat.vert",
             PRELIGHT_SHADER,
+            FACE_LIGHTING_SHADER,
+            "flat_faces.vert",
         ] {
             let uber = select(name, VariantKey::UBER).expect(name);
             assert_eq!(uber.key(), VariantKey::UBER.restricted_to(uber.relevance()));
