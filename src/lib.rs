@@ -58,6 +58,8 @@ pub mod user_shader;
 pub mod batch;
 #[cfg(feature = "cli")]
 pub mod bench;
+#[cfg(feature = "explore")]
+pub mod explore;
 #[cfg(all(feature = "cli", feature = "study"))]
 pub mod figures;
 #[cfg(all(feature = "cli", feature = "study"))]

@@ -8,6 +8,7 @@ use std::process::ExitCode;
 use clap::{Parser, Subcommand};
 
 use cli::bench::BenchArgs;
+use cli::explore::{EXPLORE_HELP, ExploreArgs};
 use cli::render::{RenderArgs, TurntableArgs};
 use cli::students::GradeArgs;
 use cli::study::StudyArgs;
@@ -77,6 +78,10 @@ enum Command {
     /// bar: `vkshade gallery -o docs/images` regenerates the committed pictures.
     #[command(after_help = EXIT_CODES)]
     Gallery(GalleryArgs),
+    /// Explore the lighting equation in a browser: a local web page with sliders, a split view,
+    /// per-term images, a pixel probe that shows the equation's numbers, and a GLSL editor.
+    #[command(after_help = EXPLORE_HELP)]
+    Explore(ExploreArgs),
     /// List the Vulkan devices, which one vkshade uses, and its key limits.
     #[command(after_help = EXIT_CODES)]
     Info(InfoArgs),
@@ -95,6 +100,7 @@ fn main() -> ExitCode {
         Command::Gallery(args) => cli::tools::gallery(args),
         Command::Diff(args) => return cli::tools::diff(args),
         Command::Study(args) => cli::study::study(args),
+        Command::Explore(args) => cli::explore::explore(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

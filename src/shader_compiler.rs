@@ -56,14 +56,47 @@ pub fn compile_with(
     defines: &[(String, String)],
     builtins: &[(&str, &str)],
 ) -> Result<(Vec<u32>, naga::Module), String> {
+    let text =
+        std::fs::read_to_string(path).map_err(|e| format!("{}: error: {e}", path.display()))?;
+    compile_text(path, &text, stage, defines, builtins, Disk::Beside)
+}
+
+/// Like [`compile_with`] for source text that is not a file (a shader sent to a server): `name`
+/// names it in messages, and its `#include`s are looked for among `builtins` only, so nothing is
+/// read from disk.
+pub fn compile_source(
+    name: &str,
+    text: &str,
+    stage: naga::ShaderStage,
+    defines: &[(String, String)],
+    builtins: &[(&str, &str)],
+) -> Result<(Vec<u32>, naga::Module), String> {
+    compile_text(Path::new(name), text, stage, defines, builtins, Disk::Never)
+}
+
+/// Where includes of a file that is not built in are looked for.
+#[derive(Clone, Copy, PartialEq)]
+enum Disk {
+    /// Beside the including file first, then among the built-ins.
+    Beside,
+    /// Among the built-ins only.
+    Never,
+}
+
+fn compile_text(
+    path: &Path,
+    text: &str,
+    stage: naga::ShaderStage,
+    defines: &[(String, String)],
+    builtins: &[(&str, &str)],
+    disk: Disk,
+) -> Result<(Vec<u32>, naga::Module), String> {
     let mut expanded = Expanded {
         text: String::new(),
         origins: Vec::new(),
     };
     let mut included = Vec::new();
-    let text =
-        std::fs::read_to_string(path).map_err(|e| format!("{}: error: {e}", path.display()))?;
-    expand(path, &text, &mut expanded, &mut included, builtins)?;
+    expand(path, text, &mut expanded, &mut included, builtins, disk)?;
 
     if let Some(missing) = shader_messages::missing_location(&expanded.text) {
         return Err(format_error(&expanded, missing.span, &missing.message));
@@ -153,8 +186,9 @@ fn expand(
     out: &mut Expanded,
     included: &mut Vec<PathBuf>,
     builtins: &[(&str, &str)],
+    disk: Disk,
 ) -> Result<(), String> {
-    let canonical = if is_builtin(path) {
+    let canonical = if is_builtin(path) || disk == Disk::Never {
         path.to_path_buf()
     } else {
         path.canonicalize().unwrap_or_else(|_| path.to_path_buf())
@@ -198,17 +232,18 @@ fn expand(
         };
         let beside = path.parent().unwrap_or(Path::new(".")).join(name);
         let as_builtin = Path::new(BUILTIN_ROOT).join(name);
-        if !is_builtin(path) && !beside.exists() && builtin(builtins, name).is_none() {
+        let from_disk = disk == Disk::Beside && !is_builtin(path);
+        if from_disk && !beside.exists() && builtin(builtins, name).is_none() {
             return Err(cannot(Path::new(name), &not_found(path, name, builtins)));
         }
-        if !is_builtin(path) && beside.exists() {
+        if from_disk && beside.exists() {
             let text = std::fs::read_to_string(&beside).map_err(|e| cannot(&beside, &e))?;
-            expand(&beside, &text, out, included, builtins)?;
+            expand(&beside, &text, out, included, builtins, disk)?;
         } else {
             let text = builtin(builtins, name).ok_or_else(|| {
                 cannot(&as_builtin, &"no such file among vkshade's shader sources")
             })?;
-            expand(&as_builtin, text, out, included, builtins)?;
+            expand(&as_builtin, text, out, included, builtins, disk)?;
         }
     }
     Ok(())

@@ -78,22 +78,64 @@ pub struct UserShader {
 type Resource = (Option<(u32, u32)>, u32, String);
 
 #[cfg(feature = "student-shaders")]
+fn naga_stage(stage: ShaderStage) -> naga::ShaderStage {
+    match stage {
+        ShaderStage::Vertex => naga::ShaderStage::Vertex,
+        ShaderStage::Fragment => naga::ShaderStage::Fragment,
+        ShaderStage::Compute => naga::ShaderStage::Compute,
+    }
+}
+
+/// Every switch of `features.glsl` on: a student's stage is compiled as the uber shader.
+#[cfg(feature = "student-shaders")]
+fn uber_defines() -> Vec<(String, String)> {
+    VariantKey::UBER
+        .defines()
+        .into_iter()
+        .map(|(name, value)| (name.to_string(), value))
+        .collect()
+}
+
+#[cfg(feature = "student-shaders")]
 impl UserShader {
     /// Compiles the GLSL stage at `path` (every `WITH_*` switch on).
     pub fn compile(path: &Path, stage: ShaderStage) -> Result<UserShader, UserShaderError> {
-        let naga_stage = match stage {
-            ShaderStage::Vertex => naga::ShaderStage::Vertex,
-            ShaderStage::Fragment => naga::ShaderStage::Fragment,
-            ShaderStage::Compute => naga::ShaderStage::Compute,
-        };
-        let defines: Vec<(String, String)> = VariantKey::UBER
-            .defines()
-            .into_iter()
-            .map(|(name, value)| (name.to_string(), value))
-            .collect();
-        let (words, module) =
-            shader_compiler::compile_with(path, naga_stage, &defines, BUILTIN_SOURCES)
-                .map_err(UserShaderError::Compile)?;
+        let (words, module) = shader_compiler::compile_with(
+            path,
+            naga_stage(stage),
+            &uber_defines(),
+            BUILTIN_SOURCES,
+        )
+        .map_err(UserShaderError::Compile)?;
+        UserShader::from_module(path, stage, &words, &module)
+    }
+
+    /// Compiles GLSL source text that is no file (a shader sent to `vkshade explore`): `name`
+    /// names it in messages, and its `#include`s find vkshade's embedded shaders only
+    /// ([`BUILTIN_SOURCES`]); nothing is read from disk.
+    pub fn compile_source(
+        name: &str,
+        text: &str,
+        stage: ShaderStage,
+    ) -> Result<UserShader, UserShaderError> {
+        let (words, module) = shader_compiler::compile_source(
+            name,
+            text,
+            naga_stage(stage),
+            &uber_defines(),
+            BUILTIN_SOURCES,
+        )
+        .map_err(UserShaderError::Compile)?;
+        UserShader::from_module(Path::new(name), stage, &words, &module)
+    }
+
+    fn from_module(
+        path: &Path,
+        stage: ShaderStage,
+        words: &[u32],
+        module: &naga::Module,
+    ) -> Result<UserShader, UserShaderError> {
+        let naga_stage = naga_stage(stage);
         let interface_error = |message: String| UserShaderError::Interface {
             file: path.to_path_buf(),
             message,
@@ -106,7 +148,7 @@ impl UserShader {
         let mut inputs = Vec::new();
         for argument in &entry.function.arguments {
             slots(
-                &module,
+                module,
                 argument.ty,
                 argument.binding.as_ref(),
                 argument.name.as_deref(),
@@ -116,7 +158,7 @@ impl UserShader {
         let mut outputs = Vec::new();
         if let Some(result) = &entry.function.result {
             slots(
-                &module,
+                module,
                 result.ty,
                 result.binding.as_ref(),
                 None,

@@ -8,8 +8,14 @@ use ash::vk;
 use super::device::Device;
 use super::error::{GpuError, VkResultExt};
 
-/// How long a submission may take before vkshade gives up on the GPU.
+/// How long a submission may take before vkshade gives up on the GPU (by default: see
+/// [`Device::set_submit_timeout`]).
 pub const GPU_TIMEOUT: Duration = Duration::from_secs(120);
+
+/// The device's submission timeout in nanoseconds, as `vkWaitForFences` takes it.
+fn timeout_ns(device: &Device) -> u64 {
+    u64::try_from(device.submit_timeout().as_nanos()).unwrap_or(u64::MAX)
+}
 
 /// A command pool with one primary command buffer, reset and reused for every submission.
 ///
@@ -84,7 +90,7 @@ impl CommandRecorder {
         if self.pending {
             // The last submission never finished: the buffer may still be in use.
             return Err(GpuError::Timeout(
-                GPU_TIMEOUT.as_secs(),
+                self.device.submit_timeout().as_secs(),
                 "an earlier submission",
             ));
         }
@@ -134,7 +140,7 @@ impl CommandRecorder {
             // An injected fault is reported after the real wait, so that the driver's state is
             // what the fault says (a lost device's work is over; a hung one's is not, see below).
             let waited = d
-                .wait_for_fences(&[self.fence], true, GPU_TIMEOUT.as_nanos() as u64)
+                .wait_for_fences(&[self.fence], true, timeout_ns(&self.device))
                 .and_then(|()| super::fault::check("vkWaitForFences"));
             match waited {
                 Ok(()) => {
@@ -147,7 +153,10 @@ impl CommandRecorder {
                     // The GPU may still use this frame's objects: destroying them would be
                     // undefined behaviour, so from now on they are left to the process's end.
                     self.device.mark_hung();
-                    Err(GpuError::Timeout(GPU_TIMEOUT.as_secs(), "vkWaitForFences"))
+                    Err(GpuError::Timeout(
+                        self.device.submit_timeout().as_secs(),
+                        "vkWaitForFences",
+                    ))
                 }
                 Err(result) => {
                     // After VK_ERROR_DEVICE_LOST objects may be destroyed; after anything else
@@ -296,7 +305,7 @@ impl Drop for CommandRecorder {
         // SAFETY: wait for anything still pending, then the buffer goes with its pool.
         unsafe {
             if self.pending {
-                let timeout = GPU_TIMEOUT.as_nanos() as u64;
+                let timeout = timeout_ns(&self.device);
                 let _ = self
                     .device
                     .raw

@@ -226,6 +226,8 @@ pub struct Device {
     /// A submission did not finish in time: the GPU may still use what it refers to, so the
     /// objects that a command buffer can use, and the device itself, are no longer destroyed.
     hung: std::sync::atomic::AtomicBool,
+    /// How long a submission may take, in nanoseconds ([`Device::set_submit_timeout`]).
+    submit_timeout_ns: std::sync::atomic::AtomicU64,
 }
 
 impl Device {
@@ -273,6 +275,9 @@ impl Device {
             info,
             instance,
             hung: std::sync::atomic::AtomicBool::new(false),
+            submit_timeout_ns: std::sync::atomic::AtomicU64::new(
+                super::GPU_TIMEOUT.as_nanos() as u64
+            ),
         }))
     }
 
@@ -323,6 +328,23 @@ impl Device {
     /// are leaked rather than destroyed while in use.
     pub(crate) fn mark_hung(&self) {
         self.hung.store(true, std::sync::atomic::Ordering::SeqCst);
+    }
+
+    /// How long a submission may run before its wait gives up ([`super::GPU_TIMEOUT`] unless
+    /// [`set_submit_timeout`](Self::set_submit_timeout) changed it).
+    pub fn submit_timeout(&self) -> std::time::Duration {
+        std::time::Duration::from_nanos(
+            self.submit_timeout_ns
+                .load(std::sync::atomic::Ordering::Relaxed),
+        )
+    }
+
+    /// Sets how long later submissions may run: a server that runs shaders it was sent
+    /// (`vkshade explore`) gives up on an endless one in seconds rather than minutes.
+    pub fn set_submit_timeout(&self, timeout: std::time::Duration) {
+        let nanos = u64::try_from(timeout.as_nanos()).unwrap_or(u64::MAX);
+        self.submit_timeout_ns
+            .store(nanos, std::sync::atomic::Ordering::Relaxed);
     }
 
     /// The largest heap's size in bytes: an upper bound for what one render can allocate. For

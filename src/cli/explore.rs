@@ -1,0 +1,67 @@
+//! `vkshade explore`: the arguments, and the lines printed when the server is up.
+
+use std::path::PathBuf;
+
+use vkshade::explore::{DEFAULT_GPU_TIMEOUT, ExploreOptions, Server};
+
+pub const EXPLORE_HELP: &str = "\
+The server prints its URL: open it in a browser on the same machine. The page has sliders for
+the material, the lights, the ambient light, the mesh and the shading method, a split view of two
+methods, the per-term images, a pixel probe (click the image) that shows the equation's numbers
+from the f64 reference beside the GPU's, and a GLSL editor whose shader can shade the view and be
+graded. Its JSON interface (README, \"vkshade explore\"): GET /api/scene; POST /api/render (scene
+overrides with the TOML's keys -> PNG, the frame time in X-Frame-Time-Ms), /api/probe,
+/api/compile, /api/grade, /api/save.
+
+Safety: it listens on 127.0.0.1 unless --listen says otherwise, answers only requests whose Host
+is its own address or localhost, refuses POSTs from other origins, reads no file because of a
+request, and gives up on a GPU submission after --gpu-timeout seconds (that request fails and the
+device is reopened). Ctrl-C stops it.
+
+Examples:
+  vkshade explore                                 the example sphere, on a free port
+  vkshade explore scenes/meshes.toml --port 8080
+  vkshade explore --listen 0.0.0.0 --port 8080    reachable from other machines: trusted networks only";
+
+#[derive(clap::Args)]
+pub struct ExploreArgs {
+    /// The scene to start from (default: the example sphere, scenes/sphere.toml, built in).
+    scene: Option<PathBuf>,
+    /// The port to listen on (default: a free one, printed with the URL).
+    #[arg(long, default_value_t = 0)]
+    port: u16,
+    /// The address to listen on, with or without a port (default: 127.0.0.1, this machine only).
+    #[arg(long, value_name = "ADDR")]
+    listen: Option<String>,
+    /// Give up on a GPU submission after this many seconds (a shader with an endless loop): that
+    /// request fails and the device is reopened.
+    #[arg(long, value_name = "SECONDS", default_value_t = DEFAULT_GPU_TIMEOUT.as_secs(),
+          value_parser = clap::value_parser!(u64).range(1..=600))]
+    gpu_timeout: u64,
+    /// Pick the Vulkan device whose name contains this (case-insensitive).
+    #[arg(long, value_name = "NAME")]
+    device: Option<String>,
+}
+
+pub fn explore(args: ExploreArgs) -> anyhow::Result<()> {
+    let options = ExploreOptions {
+        scene: args.scene,
+        listen: args.listen,
+        port: args.port,
+        device: args.device,
+        gpu_timeout: std::time::Duration::from_secs(args.gpu_timeout),
+        ..ExploreOptions::default()
+    };
+    let server = Server::start(&options)?;
+    super::out(&format!(
+        "vkshade explore: {} on {}",
+        server.scene_label(),
+        server.device()
+    ));
+    super::out(&format!(
+        "open {} in a browser (Ctrl-C stops the server)",
+        server.url()
+    ));
+    server.serve();
+    Ok(())
+}

@@ -1,0 +1,724 @@
+//! The requests: what each route reads, what it does and what it answers.
+
+use std::time::Instant;
+
+use base64::Engine as _;
+use serde::Deserialize;
+use serde_json::{Map, Value, json};
+
+use super::document::{Resolved, SCENE_KEYS};
+use super::engine::{Engine, SOURCE_NAMES};
+use super::{ApiError, State, page, probe};
+use crate::gpu::shaders::ShaderStage;
+use crate::image::{FloatImage, Rendered, Srgb8Image, srgb_encode};
+use crate::render::{Aov, RenderOptions, TargetFormat};
+use crate::scene::Scene;
+use crate::shading::{LightKind, Material, ShadingMethod, SpecularModel};
+use crate::user_shader::{StageOverrides, UserShaderError};
+
+/// An answer: status, body and what the log line adds.
+pub struct Reply {
+    pub status: u16,
+    pub content_type: &'static str,
+    pub body: Vec<u8>,
+    pub headers: Vec<(&'static str, String)>,
+    /// Appended to the request's log line.
+    pub note: String,
+}
+
+impl From<ApiError> for Reply {
+    fn from(error: ApiError) -> Reply {
+        Reply {
+            status: error.status,
+            content_type: "application/json",
+            body: error.json().into_bytes(),
+            headers: Vec::new(),
+            note: format!(": {}", error.message),
+        }
+    }
+}
+
+impl Reply {
+    fn ok(content_type: &'static str, body: impl Into<Vec<u8>>) -> Reply {
+        Reply {
+            status: 200,
+            content_type,
+            body: body.into(),
+            headers: Vec::new(),
+            note: String::new(),
+        }
+    }
+
+    fn json(value: &Value) -> Reply {
+        Reply::ok("application/json", value.to_string())
+    }
+}
+
+/// Routes one request (its origin already checked, its body read).
+pub fn handle(state: &State, method: &tiny_http::Method, path: &str, body: &[u8]) -> Reply {
+    use tiny_http::Method::{Get, Head, Post};
+    let result = match (method, path) {
+        (Get | Head, "/") => Ok(page_reply(page::INDEX_HTML, "text/html; charset=utf-8")),
+        (Get | Head, "/app.js") => Ok(page_reply(page::APP_JS, "text/javascript; charset=utf-8")),
+        (Get | Head, "/style.css") => Ok(page_reply(page::STYLE_CSS, "text/css; charset=utf-8")),
+        (Get | Head, "/api/scene") => Ok(Reply::json(&scene_json(state))),
+        (Post, "/api/render") => render(state, body),
+        (Post, "/api/probe") => probe_pixel(state, body),
+        (Post, "/api/compile") => compile(state, body),
+        (Post, "/api/grade") => grade(state, body),
+        (Post, "/api/save") => save(state, body),
+        (_, "/" | "/app.js" | "/style.css" | "/api/scene") => Err(ApiError::method_not_allowed(
+            format!("{path} answers GET, not {method}"),
+        )),
+        (_, "/api/render" | "/api/probe" | "/api/compile" | "/api/grade" | "/api/save") => Err(
+            ApiError::method_not_allowed(format!("{path} answers POST, not {method}")),
+        ),
+        _ => Err(ApiError::not_found(format!(
+            "no such page: {}",
+            path.chars().take(100).collect::<String>()
+        ))),
+    };
+    result.unwrap_or_else(Reply::from)
+}
+
+fn page_reply(text: &'static str, content_type: &'static str) -> Reply {
+    let mut reply = Reply::ok(content_type, text);
+    // Everything the page uses comes from this server: nothing from the internet.
+    reply.headers.push((
+        "Content-Security-Policy",
+        "default-src 'self'; img-src 'self' blob: data:; style-src 'self'; script-src 'self'; \
+         connect-src 'self'; frame-ancestors 'none'"
+            .to_string(),
+    ));
+    reply
+}
+
+fn lock(state: &State) -> std::sync::MutexGuard<'_, Engine> {
+    // A panic while holding the engine leaves it usable (every operation is self-contained).
+    state.engine.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// The body as a JSON object.
+fn json_object(body: &[u8]) -> Result<Map<String, Value>, ApiError> {
+    if body.is_empty() {
+        return Err(ApiError::bad_request(
+            "the body is empty: send a JSON object",
+        ));
+    }
+    match serde_json::from_slice::<Value>(body) {
+        Ok(Value::Object(map)) => Ok(map),
+        Ok(_) => Err(ApiError::bad_request("the body must be a JSON object")),
+        Err(e) => Err(ApiError::bad_request(format!("malformed JSON: {e}"))),
+    }
+}
+
+/// A request split in two: the scene's sections (overrides), and the request's own keys.
+type Split = (Map<String, Value>, Map<String, Value>);
+
+/// Splits a request into the scene's sections and the request's own `keys`; anything else is an
+/// error naming what the request takes.
+fn split_request(mut request: Map<String, Value>, keys: &[&str]) -> Result<Split, ApiError> {
+    let mut own = Map::new();
+    for key in keys {
+        if let Some(value) = request.remove(*key) {
+            own.insert(key.to_string(), value);
+        }
+    }
+    if let Some(unknown) = request.keys().find(|k| !SCENE_KEYS.contains(&k.as_str())) {
+        let takes = if keys.is_empty() {
+            String::new()
+        } else {
+            format!(", and {}", keys.join(", "))
+        };
+        return Err(ApiError::bad_request(format!(
+            "unknown key `{unknown}`: this request takes the scene's sections ({}){takes}",
+            SCENE_KEYS.join(", ")
+        )));
+    }
+    Ok((request, own))
+}
+
+/// A student's stages as a request gives them: `{"frag": "…", "vert": "…", "pipeline": "…"}`.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ShaderRequest {
+    frag: Option<String>,
+    vert: Option<String>,
+    pipeline: Option<String>,
+}
+
+fn shader_request(value: Option<Value>) -> Result<Option<ShaderRequest>, ApiError> {
+    let Some(value) = value.filter(|v| !v.is_null()) else {
+        return Ok(None);
+    };
+    let request: ShaderRequest =
+        serde_json::from_value(value).map_err(|e| ApiError::bad_request(format!("shader: {e}")))?;
+    if request.frag.is_none() && request.vert.is_none() {
+        return Err(ApiError::bad_request(
+            "shader: give the source of a \"frag\" or a \"vert\" stage (or no shader)",
+        ));
+    }
+    Ok(Some(request))
+}
+
+/// The pipeline a student's stages replace stages of: named, or phong with a fragment stage,
+/// gouraud with a vertex stage alone (as `--frag`/`--vert` and `--pipeline`).
+fn pipeline_method(pipeline: Option<&str>, has_fragment: bool) -> Result<ShadingMethod, ApiError> {
+    match pipeline {
+        Some("phong") => Ok(ShadingMethod::Phong),
+        Some("gouraud") => Ok(ShadingMethod::Gouraud),
+        Some(other) => Err(ApiError::bad_request(format!(
+            "pipeline: \"{other}\" is not a pipeline students' stages replace (phong or gouraud)"
+        ))),
+        None if has_fragment => Ok(ShadingMethod::Phong),
+        None => Ok(ShadingMethod::Gouraud),
+    }
+}
+
+/// A compile or interface error as the page marks it: per error, its file, line, column and
+/// message (line and column null where the error has no place, as an interface mismatch).
+pub fn diagnostics(error: &UserShaderError) -> Vec<Value> {
+    match error {
+        UserShaderError::Compile(text) => {
+            let mut found: Vec<Value> = text.lines().filter_map(diagnostic_line).collect();
+            if found.is_empty() {
+                found.push(json!({ "file": null, "line": null, "column": null, "message": text }));
+            }
+            found
+        }
+        UserShaderError::Interface { file, message } => vec![json!({
+            "file": file.display().to_string(),
+            "line": null,
+            "column": null,
+            "message": message,
+        })],
+    }
+}
+
+/// `file:line:col: error: message` (or `file:line: error:`, `file: error:`) as a diagnostic;
+/// the source line and caret lines that follow each error are not diagnostics.
+fn diagnostic_line(line: &str) -> Option<Value> {
+    let (place, message) = line.split_once(": error: ")?;
+    let mut parts = place.rsplitn(3, ':');
+    let last = parts.next()?;
+    let (file, line_number, column) = match (last.parse::<u64>(), parts.next(), parts.next()) {
+        (Ok(column), Some(line), Some(file)) if line.parse::<u64>().is_ok() => {
+            (file, line.parse::<u64>().ok(), Some(column))
+        }
+        (Ok(line), Some(file), None) => (file, Some(line), None),
+        (Ok(line), Some(first), Some(rest)) => {
+            // "file:with:colons:line"
+            return Some(json!({
+                "file": format!("{rest}:{first}"),
+                "line": line,
+                "column": null,
+                "message": message,
+            }));
+        }
+        _ => (place, None, None),
+    };
+    Some(json!({ "file": file, "line": line_number, "column": column, "message": message }))
+}
+
+/// Compiles the request's stages and checks them against their pipeline.
+fn compile_stages(
+    engine: &mut Engine,
+    request: &ShaderRequest,
+) -> Result<StageOverrides, UserShaderError> {
+    let vertex = request
+        .vert
+        .as_deref()
+        .map(|s| engine.compile(ShaderStage::Vertex, s))
+        .transpose()?;
+    let fragment = request
+        .frag
+        .as_deref()
+        .map(|s| engine.compile(ShaderStage::Fragment, s))
+        .transpose()?;
+    let method = match pipeline_method(request.pipeline.as_deref(), fragment.is_some()) {
+        Ok(method) => method,
+        Err(e) => {
+            return Err(UserShaderError::Interface {
+                file: "pipeline".into(),
+                message: e.message,
+            });
+        }
+    };
+    StageOverrides::new(method, vertex.as_ref(), fragment.as_ref())
+}
+
+/// The request's shader as stages, or a 400 with the first error in one line.
+fn stages_or_error(
+    engine: &mut Engine,
+    request: Option<&ShaderRequest>,
+) -> Result<Option<StageOverrides>, ApiError> {
+    let Some(request) = request else {
+        return Ok(None);
+    };
+    compile_stages(engine, request).map(Some).map_err(|e| {
+        let first = diagnostics(&e)
+            .first()
+            .and_then(|d| {
+                let place = match (d["file"].as_str(), d["line"].as_u64(), d["column"].as_u64()) {
+                    (Some(f), Some(l), Some(c)) => format!("{f}:{l}:{c}: "),
+                    (Some(f), Some(l), None) => format!("{f}:{l}: "),
+                    (Some(f), None, _) => format!("{f}: "),
+                    _ => String::new(),
+                };
+                d["message"].as_str().map(|m| format!("{place}{m}"))
+            })
+            .unwrap_or_else(|| e.to_string());
+        ApiError::bad_request(format!("shader: {first}"))
+    })
+}
+
+/// A request's scene with its own keys: the resolved scene, and the request's keys.
+fn scene_request(
+    state: &State,
+    body: &[u8],
+    keys: &[&str],
+) -> Result<(Resolved, Map<String, Value>), ApiError> {
+    let (overrides, own) = split_request(json_object(body)?, keys)?;
+    Ok((state.start.resolve(&overrides)?, own))
+}
+
+/// A failure of the GPU while a student's shader ran is the shader's (an endless loop, say).
+fn blame_shader(stages: Option<StageOverrides>) -> impl Fn(ApiError) -> ApiError {
+    move |e| {
+        if stages.is_some() && e.status == 504 {
+            ApiError::unprocessable(format!(
+                "the shader did not finish (an endless loop?): {}",
+                e.message
+            ))
+        } else {
+            e
+        }
+    }
+}
+
+/// `POST /api/render`: scene overrides (and `aov`, `shader`) → PNG.
+fn render(state: &State, body: &[u8]) -> Result<Reply, ApiError> {
+    let started = Instant::now();
+    let (resolved, own) = scene_request(state, body, &["aov", "shader"])?;
+    let aov = match own.get("aov") {
+        None | Some(Value::Null) => None,
+        Some(Value::String(name)) if name == "color" => None,
+        Some(Value::String(name)) => Some(Aov::from_name(name).ok_or_else(|| {
+            let names: Vec<&str> = Aov::ALL.iter().map(|a| a.name()).collect();
+            ApiError::bad_request(format!(
+                "aov: \"{name}\" is not a per-term image (color, {})",
+                names.join(", ")
+            ))
+        })?),
+        Some(other) => {
+            return Err(ApiError::bad_request(format!(
+                "aov: expected the name of a per-term image, got {other}"
+            )));
+        }
+    };
+    let shader = shader_request(own.get("shader").cloned())?;
+    let mut scene = resolved.scene;
+    let mut engine = lock(state);
+    let stages = stages_or_error(&mut engine, shader.as_ref())?;
+    if let Some(stages) = stages {
+        scene.override_with(Some(stages.method), None, None);
+    }
+    let scene_ms = ms(started);
+    let frame_started = Instant::now();
+    let options = RenderOptions {
+        aovs: aov.is_some(),
+        user_stages: stages,
+        ..RenderOptions::new(if aov.is_some() {
+            TargetFormat::Float32
+        } else {
+            TargetFormat::Srgb8
+        })
+    };
+    let frame = engine
+        .render(&scene, options)
+        .map_err(blame_shader(stages))?;
+    drop(engine);
+    let frame_ms = ms(frame_started);
+    let encode_started = Instant::now();
+    let image = match (aov, frame.color, frame.aovs) {
+        (Some(aov), _, Some(aovs)) => aov_for_display(aov, &aovs.get(aov)),
+        (None, Rendered::Srgb8(image), _) => image,
+        _ => return Err(ApiError::internal("the frame has not the images asked for")),
+    };
+    let png = encode_png(&image)?;
+    let png_ms = ms(encode_started);
+    let total = ms(started);
+    let mut reply = Reply::ok("image/png", png);
+    reply.headers = vec![
+        ("X-Frame-Time-Ms", format!("{total:.2}")),
+        (
+            "Server-Timing",
+            format!("scene;dur={scene_ms:.2}, render;dur={frame_ms:.2}, png;dur={png_ms:.2}"),
+        ),
+    ];
+    reply.note = format!(" (scene {scene_ms:.1} ms, render {frame_ms:.1} ms, png {png_ms:.1} ms)");
+    Ok(reply)
+}
+
+/// `POST /api/probe`: `{"x", "y"}` and overrides (and `shader`) → the terms at that pixel.
+fn probe_pixel(state: &State, body: &[u8]) -> Result<Reply, ApiError> {
+    let (resolved, own) = scene_request(state, body, &["x", "y", "shader"])?;
+    let coordinate = |key: &str| -> Result<u32, ApiError> {
+        match own.get(key) {
+            None => Err(ApiError::bad_request(format!(
+                "{key}: the probe needs the pixel's \"x\" and \"y\""
+            ))),
+            Some(v) => v
+                .as_u64()
+                .and_then(|v| u32::try_from(v).ok())
+                .ok_or_else(|| {
+                    ApiError::bad_request(format!(
+                        "{key}: expected a pixel index (0, 1, …), got {v}"
+                    ))
+                }),
+        }
+    };
+    let (x, y) = (coordinate("x")?, coordinate("y")?);
+    let shader = shader_request(own.get("shader").cloned())?;
+    let mut scene = resolved.scene;
+    let mut engine = lock(state);
+    let stages = stages_or_error(&mut engine, shader.as_ref())?;
+    if let Some(stages) = stages {
+        scene.override_with(Some(stages.method), None, None);
+    }
+    let result = probe::probe(&mut engine, &scene, (x, y), stages).map_err(blame_shader(stages))?;
+    Ok(Reply::json(&result))
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct CompileRequest {
+    stage: String,
+    source: String,
+    pipeline: Option<String>,
+}
+
+/// `POST /api/compile`: `{"stage": "frag"|"vert", "source"}` → `{"ok": true}` or diagnostics.
+fn compile(state: &State, body: &[u8]) -> Result<Reply, ApiError> {
+    let request: CompileRequest = serde_json::from_value(Value::Object(json_object(body)?))
+        .map_err(|e| ApiError::bad_request(e.to_string()))?;
+    let shader = match request.stage.as_str() {
+        "frag" => ShaderRequest {
+            frag: Some(request.source),
+            vert: None,
+            pipeline: request.pipeline,
+        },
+        "vert" => ShaderRequest {
+            frag: None,
+            vert: Some(request.source),
+            pipeline: request.pipeline,
+        },
+        other => {
+            return Err(ApiError::bad_request(format!(
+                "stage: \"{other}\" is not a stage (frag or vert)"
+            )));
+        }
+    };
+    if let Some(pipeline) = &shader.pipeline {
+        pipeline_method(Some(pipeline), true)?;
+    }
+    let started = Instant::now();
+    let mut engine = lock(state);
+    let result = compile_stages(&mut engine, &shader);
+    drop(engine);
+    let compile_ms = ms(started);
+    let mut reply = Reply::json(&match result {
+        Ok(stages) => json!({
+            "ok": true,
+            "pipeline": stages.method.name(),
+            "replaces": stages.replaced(),
+            "file": if shader.frag.is_some() { SOURCE_NAMES.1 } else { SOURCE_NAMES.0 },
+        }),
+        Err(e) => json!({ "ok": false, "diagnostics": diagnostics(&e) }),
+    });
+    reply.note = format!(" (compiled in {compile_ms:.1} ms)");
+    Ok(reply)
+}
+
+/// `POST /api/grade`: `{"frag", "vert", "pipeline"}` → each grading scene's verdict, figures and
+/// reference | yours | difference image.
+fn grade(state: &State, body: &[u8]) -> Result<Reply, ApiError> {
+    use crate::grade::{self as g, HEATMAP_SCALE, PASS_MAX_ABS, PASS_RMSE};
+    let shader = shader_request(Some(Value::Object(json_object(body)?)))?
+        .ok_or_else(|| ApiError::bad_request("give a \"frag\" or a \"vert\" stage to grade"))?;
+    let mut engine = lock(state);
+    let stages = match compile_stages(&mut engine, &shader) {
+        Ok(stages) => stages,
+        Err(e) => {
+            return Ok(Reply::json(
+                &json!({ "ok": false, "diagnostics": diagnostics(&e) }),
+            ));
+        }
+    };
+    let scenes = g::builtin_scenes();
+    let results = engine
+        .with_renderer(Some(stages), |renderer| {
+            scenes
+                .iter()
+                .map(|scene| g::grade(renderer, scene, stages))
+                .collect::<Result<Vec<_>, _>>()
+        })
+        .map_err(blame_shader(Some(stages)))?;
+    drop(engine);
+    let mut passed = true;
+    let mut out = Vec::new();
+    for r in &results {
+        passed &= r.passed;
+        let image =
+            crate::image::compare::triptych(&r.expected, &r.actual, &r.stats, HEATMAP_SCALE)
+                .map_err(|e| ApiError::internal(e.to_string()))?;
+        let png = encode_png(&image)?;
+        out.push(json!({
+            "scene": r.name,
+            "tests": r.description,
+            "passed": r.passed,
+            "rmse": r.stats.rmse,
+            "max_abs": r.stats.max_abs,
+            "worst": [r.stats.worst[0], r.stats.worst[1]],
+            "expected_at_worst": r.expected_at_worst,
+            "actual_at_worst": r.actual_at_worst,
+            "image": format!(
+                "data:image/png;base64,{}",
+                base64::engine::general_purpose::STANDARD.encode(png)
+            ),
+        }));
+    }
+    let mut reply = Reply::json(&json!({
+        "ok": true,
+        "passed": passed,
+        "pipeline": stages.method.name(),
+        "replaces": stages.replaced(),
+        "tolerance": { "max_abs": PASS_MAX_ABS, "rmse": PASS_RMSE },
+        "heatmap_scale": HEATMAP_SCALE,
+        "scenes": out,
+    }));
+    let failed = results.iter().filter(|r| !r.passed).count();
+    reply.note = format!(" ({failed} of {} scenes failed)", results.len());
+    Ok(reply)
+}
+
+/// `POST /api/save`: overrides → the scene file.
+fn save(state: &State, body: &[u8]) -> Result<Reply, ApiError> {
+    let (resolved, _) = scene_request(state, body, &[])?;
+    let text = state.start.save_toml(&resolved.document)?;
+    let mut reply = Reply::ok("application/toml; charset=utf-8", text);
+    reply.headers.push((
+        "Content-Disposition",
+        "attachment; filename=\"explore-scene.toml\"".to_string(),
+    ));
+    Ok(reply)
+}
+
+/// `GET /api/scene`: the start scene as the page starts from it.
+fn scene_json(state: &State) -> Value {
+    let start = &state.start;
+    let engine = lock(state);
+    let device = engine.description().to_string();
+    drop(engine);
+    json!({
+        "label": start.label,
+        "scene": start.document(),
+        "resolved": resolved_json(&start.scene),
+        "obj_meshes": start.obj_meshes(),
+        "aovs": Aov::ALL.iter().map(|a| a.name()).collect::<Vec<_>>(),
+        "shaders": page::shader_sources(),
+        "limits": {
+            "image": super::MAX_IMAGE_SIZE,
+            "objects": super::MAX_OBJECTS,
+            "triangles": super::MAX_TRIANGLES,
+            "body_bytes": super::MAX_BODY,
+        },
+        "device": device,
+    })
+}
+
+/// Every value of `scene` as it renders (defaults filled in), for the page's controls.
+fn resolved_json(scene: &Scene) -> Value {
+    let material = |m: &Material| {
+        json!({
+            "ka": m.ka.to_array(),
+            "kd": m.kd.to_array(),
+            "ks": m.ks.to_array(),
+            "emission": m.emission.to_array(),
+            "shininess": m.shininess,
+            "specular": match m.specular {
+                SpecularModel::Phong => "phong",
+                SpecularModel::Blinn => "blinn",
+            },
+        })
+    };
+    let lights: Vec<Value> = scene
+        .lights
+        .iter()
+        .map(|l| {
+            json!({
+                "kind": l.kind.name(),
+                "position": l.position.to_array(),
+                "direction": l.direction.to_array(),
+                "intensity": l.intensity.to_array(),
+                "attenuation": l.attenuation.to_array(),
+                "cutoff_deg": l.cutoff_deg,
+                "inner_deg": l.inner_deg,
+                "exponent": l.exponent,
+                "positional": l.kind != LightKind::Directional,
+            })
+        })
+        .collect();
+    let objects: Vec<Value> = scene
+        .objects
+        .iter()
+        .map(|o| {
+            json!({
+                "name": o.name,
+                "material": material(&o.material),
+                "file_materials": o.file_materials && o.part_materials().len() > 1,
+                "shading": o.shading.name(),
+            })
+        })
+        .collect();
+    json!({
+        "image": {
+            "width": scene.image.width,
+            "height": scene.image.height,
+            "msaa": scene.image.msaa,
+            "background": scene.image.background.to_array(),
+        },
+        "ambient": scene.ambient.to_array(),
+        "lights": lights,
+        "objects": objects,
+        "orthographic": scene.camera.is_orthographic(),
+    })
+}
+
+/// A per-term image as the page shows it: colour terms sRGB-encoded as the colour image is;
+/// position and normal as 0.5 + 0.5·v (position scaled by its largest coordinate); the cosines
+/// as grey where positive and blue where negative; object ids in distinct colours. Alpha:
+/// coverage.
+fn aov_for_display(aov: Aov, image: &FloatImage) -> Srgb8Image {
+    let byte = |v: f64| (255.0 * v.clamp(0.0, 1.0)).round() as u8;
+    let largest = image
+        .pixels
+        .iter()
+        .filter(|p| p[3] > 0.0)
+        .flat_map(|p| p[..3].iter().map(|c| c.abs()))
+        .fold(0.0f32, f32::max)
+        .max(f32::MIN_POSITIVE);
+    let pixels = image
+        .pixels
+        .iter()
+        .map(|p| {
+            if p[3] == 0.0 {
+                return [0, 0, 0, 0];
+            }
+            let c = p.map(f64::from);
+            let rgb = match aov {
+                Aov::Emission | Aov::Ambient | Aov::Diffuse | Aov::Specular => [
+                    srgb_encode(c[0].clamp(0.0, 1.0)),
+                    srgb_encode(c[1].clamp(0.0, 1.0)),
+                    srgb_encode(c[2].clamp(0.0, 1.0)),
+                ],
+                Aov::Normal => [0.5 + 0.5 * c[0], 0.5 + 0.5 * c[1], 0.5 + 0.5 * c[2]],
+                Aov::Position => {
+                    let s = 0.5 / f64::from(largest);
+                    [0.5 + s * c[0], 0.5 + s * c[1], 0.5 + s * c[2]]
+                }
+                Aov::NDotL | Aov::RDotV if c[0] >= 0.0 => [c[0], c[0], c[0]],
+                Aov::NDotL | Aov::RDotV => [0.0, 0.0, -c[0]],
+                Aov::ObjectId => {
+                    const PALETTE: [[f64; 3]; 8] = [
+                        [0.90, 0.35, 0.25],
+                        [0.30, 0.65, 0.95],
+                        [0.40, 0.80, 0.35],
+                        [0.95, 0.80, 0.25],
+                        [0.70, 0.45, 0.90],
+                        [0.25, 0.85, 0.80],
+                        [0.95, 0.55, 0.75],
+                        [0.65, 0.65, 0.65],
+                    ];
+                    PALETTE[(c[0].max(0.0) as usize) % PALETTE.len()]
+                }
+            };
+            [byte(rgb[0]), byte(rgb[1]), byte(rgb[2]), 255]
+        })
+        .collect();
+    Srgb8Image {
+        width: image.width,
+        height: image.height,
+        pixels,
+    }
+}
+
+/// An 8-bit image as PNG bytes (fast compression: a slider wants the frame now).
+fn encode_png(image: &Srgb8Image) -> Result<Vec<u8>, ApiError> {
+    let opaque = image.pixels.iter().all(|p| p[3] == 255);
+    let mut out = Vec::new();
+    let mut encoder = png::Encoder::new(&mut out, image.width, image.height);
+    encoder.set_depth(png::BitDepth::Eight);
+    encoder.set_compression(png::Compression::Fast);
+    encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
+    let data: Vec<u8> = if opaque {
+        encoder.set_color(png::ColorType::Rgb);
+        image
+            .pixels
+            .iter()
+            .flat_map(|p| [p[0], p[1], p[2]])
+            .collect()
+    } else {
+        encoder.set_color(png::ColorType::Rgba);
+        image.pixels.iter().flatten().copied().collect()
+    };
+    let png_error = |e: png::EncodingError| ApiError::internal(format!("PNG encoding: {e}"));
+    let mut writer = encoder.write_header().map_err(png_error)?;
+    writer.write_image_data(&data).map_err(png_error)?;
+    writer.finish().map_err(png_error)?;
+    Ok(out)
+}
+
+fn ms(since: Instant) -> f64 {
+    since.elapsed().as_secs_f64() * 1e3
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn diagnostics_from_compiler_messages() {
+        let error = UserShaderError::Compile(
+            "shader.frag:12:5: error: unknown variable `x`\n   12 |     x = 1.0;\n      |     ^\n\
+             <vkshade>/shaders/lighting.glsl:40:1: error: something\nshader.frag: error: no place"
+                .to_string(),
+        );
+        let d = diagnostics(&error);
+        assert_eq!(d.len(), 3, "{d:?}");
+        assert_eq!(d[0]["file"], "shader.frag");
+        assert_eq!(d[0]["line"], 12);
+        assert_eq!(d[0]["column"], 5);
+        assert_eq!(d[0]["message"], "unknown variable `x`");
+        assert_eq!(d[1]["file"], "<vkshade>/shaders/lighting.glsl");
+        assert_eq!(d[1]["line"], 40);
+        assert_eq!(d[2]["line"], Value::Null);
+        assert_eq!(d[2]["message"], "no place");
+    }
+
+    #[test]
+    fn unknown_request_keys_are_named() {
+        let request = json_object(br#"{"image": {}, "colour": 1}"#).unwrap();
+        let e = split_request(request, &["aov"]).err().unwrap();
+        assert!(
+            e.message.starts_with("unknown key `colour`"),
+            "{}",
+            e.message
+        );
+        assert_eq!(e.status, 400);
+        let e = json_object(b"{\"image\": ").err().unwrap();
+        assert!(e.message.starts_with("malformed JSON"), "{}", e.message);
+        let e = json_object(b"[1, 2]").err().unwrap();
+        assert_eq!(e.message, "the body must be a JSON object");
+    }
+}

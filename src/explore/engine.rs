@@ -1,0 +1,209 @@
+//! The GPU side of the server: one device and renderer, students' shaders compiled from the
+//! request's text, and recovery from a submission that never ends.
+//!
+//! Every submission waits at most the server's GPU timeout. A wait that times out (a shader with
+//! an endless loop) or a lost device fails that request; the renderer and its device are then
+//! abandoned (their objects are leaked, not destroyed while the GPU may use them) and a new
+//! device is opened, so that the next request works.
+
+use std::collections::HashMap;
+use std::time::Duration;
+
+use super::ApiError;
+use crate::gpu::shaders::ShaderStage;
+use crate::gpu::{Device, GpuError, InstanceOptions};
+use crate::render::{Frame, RenderError, RenderOptions, Renderer};
+use crate::scene::Scene;
+use crate::user_shader::{StageOverrides, UserShader, UserShaderError};
+
+/// At most this many compiled shaders are remembered (by their text).
+const SHADER_CACHE: usize = 64;
+/// After this many different sets of students' stages the renderer is made anew, which frees
+/// their pipelines (vkshade's own are made again on first use).
+const USER_PIPELINE_SETS: usize = 16;
+
+/// The device, the renderer and what was compiled for it.
+pub struct Engine {
+    instance: InstanceOptions,
+    device_name: Option<String>,
+    timeout: Duration,
+    renderer: Option<Renderer>,
+    /// "llvmpipe (…)": the device in words.
+    description: String,
+    /// By (is a vertex stage, source text).
+    shaders: HashMap<(bool, String), Result<UserShader, UserShaderError>>,
+    /// Students' stage sets the current renderer has pipelines for.
+    user_sets: Vec<StageOverrides>,
+    /// How many times the device was reopened.
+    pub reopened: u32,
+}
+
+impl Engine {
+    /// Opens the device (`device_name`: the one whose name contains it); submissions wait at most
+    /// `timeout`.
+    pub fn open(
+        instance: InstanceOptions,
+        device_name: Option<String>,
+        timeout: Duration,
+    ) -> Result<Engine, GpuError> {
+        let mut engine = Engine {
+            instance,
+            device_name,
+            timeout,
+            renderer: None,
+            description: String::new(),
+            shaders: HashMap::new(),
+            user_sets: Vec::new(),
+            reopened: 0,
+        };
+        engine.reopen()?;
+        Ok(engine)
+    }
+
+    /// The device in words.
+    pub fn description(&self) -> &str {
+        &self.description
+    }
+
+    fn reopen(&mut self) -> Result<(), GpuError> {
+        // A hung device's objects stay alive (leaked) when the renderer goes: see gpu::Device.
+        self.renderer = None;
+        self.user_sets.clear();
+        let device = Device::open(&self.instance, self.device_name.as_deref())?;
+        device.set_submit_timeout(self.timeout);
+        self.description = device.description();
+        self.renderer = Some(Renderer::new(&device)?);
+        Ok(())
+    }
+
+    /// Runs `work` on the renderer. A failed GPU wait or a lost device reopens the device; a
+    /// validation message (with `VKSHADE_VALIDATION=1`) fails the request.
+    fn run<T>(
+        &mut self,
+        work: impl FnOnce(&mut Renderer) -> Result<T, RenderError>,
+    ) -> Result<T, ApiError> {
+        if self.renderer.is_none() {
+            self.reopen()
+                .map_err(|e| ApiError::unavailable(format!("no Vulkan device: {e}")))?;
+        }
+        let renderer = self.renderer.as_mut().expect("opened above");
+        let log = renderer.device().instance.validation_log_handle();
+        let before = log.messages().len();
+        let result = work(renderer);
+        let messages = log.messages();
+        if messages.len() > before {
+            for message in &messages[before..] {
+                eprintln!("vkshade explore: validation: {}", one_line(message));
+            }
+            return Err(ApiError::internal(format!(
+                "the Vulkan validation layer reported {} message(s), the first: {}",
+                messages.len() - before,
+                one_line(&messages[before])
+            )));
+        }
+        match result {
+            Ok(value) => Ok(value),
+            Err(RenderError::Gpu(error)) if abandons_device(&error) => {
+                let reopened = match self.reopen() {
+                    Ok(()) => {
+                        self.reopened += 1;
+                        "the device was reopened".to_string()
+                    }
+                    Err(e) => format!("reopening the device failed too ({e})"),
+                };
+                eprintln!("vkshade explore: {error}; {reopened}");
+                Err(ApiError::gpu_failed(format!("{error}; {reopened}")))
+            }
+            Err(error) => Err(render_error(error)),
+        }
+    }
+
+    /// Renders one frame of `scene`.
+    pub fn render(&mut self, scene: &Scene, options: RenderOptions) -> Result<Frame, ApiError> {
+        if let Some(stages) = options.user_stages {
+            self.note_user_stages(stages);
+        }
+        self.run(|renderer| renderer.render_frame(scene, options))
+    }
+
+    /// Runs `work` (several renders, say) on the renderer, with the same recovery as
+    /// [`render`](Self::render).
+    pub fn with_renderer<T>(
+        &mut self,
+        stages: Option<StageOverrides>,
+        work: impl FnOnce(&mut Renderer) -> Result<T, RenderError>,
+    ) -> Result<T, ApiError> {
+        if let Some(stages) = stages {
+            self.note_user_stages(stages);
+        }
+        self.run(work)
+    }
+
+    /// Makes the renderer anew when it holds pipelines for too many students' shaders.
+    fn note_user_stages(&mut self, stages: StageOverrides) {
+        if self.user_sets.contains(&stages) {
+            return;
+        }
+        if self.user_sets.len() >= USER_PIPELINE_SETS
+            && let Some(renderer) = self.renderer.take()
+        {
+            let device = renderer.device().clone();
+            drop(renderer);
+            self.user_sets.clear();
+            // A renderer that cannot be made now is made (with a new device) by the next run.
+            self.renderer = Renderer::new(&device).ok();
+        }
+        self.user_sets.push(stages);
+    }
+
+    /// A student's stage compiled from `source` (remembered by its text: compiling the same text
+    /// again costs nothing).
+    pub fn compile(
+        &mut self,
+        stage: ShaderStage,
+        source: &str,
+    ) -> Result<UserShader, UserShaderError> {
+        let key = (stage == ShaderStage::Vertex, source.to_string());
+        if let Some(compiled) = self.shaders.get(&key) {
+            return compiled.clone();
+        }
+        if self.shaders.len() >= SHADER_CACHE {
+            self.shaders.clear();
+        }
+        let name = match stage {
+            ShaderStage::Vertex => SOURCE_NAMES.0,
+            _ => SOURCE_NAMES.1,
+        };
+        let compiled = UserShader::compile_source(name, source, stage);
+        self.shaders.insert(key, compiled.clone());
+        compiled
+    }
+}
+
+/// What a submitted vertex and fragment stage are called in messages.
+pub const SOURCE_NAMES: (&str, &str) = ("shader.vert", "shader.frag");
+
+/// Whether a failure leaves the device unusable: a wait that timed out (the GPU may still be
+/// running it) or a lost device.
+fn abandons_device(error: &GpuError) -> bool {
+    matches!(error, GpuError::Timeout(..)) || error.is_device_lost()
+}
+
+/// A render error as a request's answer: the request's fault (400) or the server's (500).
+fn render_error(error: RenderError) -> ApiError {
+    match error {
+        e @ (RenderError::AovUnsupported { .. } | RenderError::AovWithUserShader(_)) => {
+            ApiError::bad_request(format!("aov: {e}"))
+        }
+        e @ (RenderError::ImageTooLarge { .. }
+        | RenderError::OutOfMemory { .. }
+        | RenderError::SamplesUnsupported(_)
+        | RenderError::InvalidMesh { .. }) => ApiError::bad_request(e.to_string()),
+        other => ApiError::internal(other.to_string()),
+    }
+}
+
+/// A validation message on one line.
+fn one_line(message: &str) -> String {
+    message.split_whitespace().collect::<Vec<_>>().join(" ")
+}

@@ -1,0 +1,283 @@
+//! `vkshade explore`: the lighting equation live in a browser.
+//!
+//! A local HTTP server (tiny_http) serves one page — plain HTML, CSS and JavaScript embedded in
+//! the binary ([`page`]), nothing fetched from elsewhere — and a small JSON interface that the
+//! page, tests and scripts use:
+//!
+//! | request | answer |
+//! |---|---|
+//! | `GET /` | the page |
+//! | `GET /api/scene` | the start scene: its TOML as JSON, every value resolved, the shaders to start from |
+//! | `POST /api/render` | scene overrides (the TOML's keys) → `image/png`, the frame time in `X-Frame-Time-Ms` |
+//! | `POST /api/probe` | `{"x", "y"}` and overrides → the equation at that pixel, term by term |
+//! | `POST /api/compile` | `{"stage", "source"}` → `{"ok": true}` or the diagnostics with their lines |
+//! | `POST /api/grade` | `{"frag", "vert", "pipeline"}` → `vkshade grade`'s verdicts and difference images |
+//! | `POST /api/save` | overrides → the scene as TOML that `vkshade render` renders the same |
+//!
+//! Bad requests get a 4xx status and `{"error": "one line"}`; every request is logged on one
+//! line on stderr. Since it is a server: it binds 127.0.0.1 unless told otherwise, refuses a
+//! `Host` that is not its address or `localhost` (DNS rebinding) and a `POST` from another
+//! origin, reads no file because of a request ([`document`]), and survives a shader that never
+//! ends ([`engine`]).
+
+mod api;
+mod document;
+mod engine;
+mod http;
+pub mod page;
+mod probe;
+
+use std::net::{IpAddr, Ipv4Addr, SocketAddr};
+use std::path::PathBuf;
+use std::sync::{Arc, Mutex};
+use std::time::Duration;
+
+pub use document::{MAX_IMAGE_SIZE, MAX_OBJECTS, MAX_TRIANGLES, key_path_at};
+
+use crate::gpu::InstanceOptions;
+
+/// The largest request body, in bytes; a larger one is refused with 413.
+pub const MAX_BODY: usize = 1 << 20;
+
+/// How long a GPU submission may take by default before the request fails and the device is
+/// reopened.
+pub const DEFAULT_GPU_TIMEOUT: Duration = Duration::from_secs(10);
+
+/// What `vkshade explore` was asked for.
+#[derive(Clone, Debug)]
+pub struct ExploreOptions {
+    /// The scene to start from; `None`: the example sphere (`scenes/sphere.toml`, built in).
+    pub scene: Option<PathBuf>,
+    /// The address to listen on (`127.0.0.1` by default), optionally with a port.
+    pub listen: Option<String>,
+    /// The port (0: any free one), unless `listen` names one.
+    pub port: u16,
+    /// The Vulkan device whose name contains this.
+    pub device: Option<String>,
+    /// How long one GPU submission may take.
+    pub gpu_timeout: Duration,
+    /// Threads answering requests.
+    pub threads: usize,
+}
+
+impl Default for ExploreOptions {
+    fn default() -> Self {
+        ExploreOptions {
+            scene: None,
+            listen: None,
+            port: 0,
+            device: None,
+            gpu_timeout: DEFAULT_GPU_TIMEOUT,
+            threads: 4,
+        }
+    }
+}
+
+/// Why the server could not start.
+#[derive(Debug, thiserror::Error)]
+pub enum ExploreError {
+    #[error("{0}")]
+    Scene(String),
+    #[error(transparent)]
+    Gpu(#[from] crate::gpu::GpuError),
+    #[error(
+        "--listen {0}: not an IP address (such as 127.0.0.1, 0.0.0.0 or ::1), with or without a port"
+    )]
+    BadAddress(String),
+    #[error("cannot listen on {address}: {message}")]
+    Listen {
+        address: SocketAddr,
+        message: String,
+    },
+}
+
+/// A request that cannot be answered: an HTTP status and a one-line message.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ApiError {
+    pub status: u16,
+    pub message: String,
+}
+
+impl ApiError {
+    fn new(status: u16, message: impl Into<String>) -> ApiError {
+        let message: String = message.into();
+        // One line, whatever the cause wrote.
+        let message = message.split_whitespace().collect::<Vec<_>>().join(" ");
+        ApiError { status, message }
+    }
+    pub fn bad_request(message: impl Into<String>) -> ApiError {
+        ApiError::new(400, message)
+    }
+    pub fn forbidden(message: impl Into<String>) -> ApiError {
+        ApiError::new(403, message)
+    }
+    pub fn not_found(message: impl Into<String>) -> ApiError {
+        ApiError::new(404, message)
+    }
+    pub fn method_not_allowed(message: impl Into<String>) -> ApiError {
+        ApiError::new(405, message)
+    }
+    pub fn too_large(message: impl Into<String>) -> ApiError {
+        ApiError::new(413, message)
+    }
+    /// A shader that failed on the GPU (did not finish in time): the request's fault.
+    pub fn unprocessable(message: impl Into<String>) -> ApiError {
+        ApiError::new(422, message)
+    }
+    pub fn internal(message: impl Into<String>) -> ApiError {
+        ApiError::new(500, message)
+    }
+    /// The GPU failed (a wait timed out, or the device was lost); the device has been reopened.
+    pub fn gpu_failed(message: impl Into<String>) -> ApiError {
+        ApiError::new(504, message)
+    }
+    pub fn unavailable(message: impl Into<String>) -> ApiError {
+        ApiError::new(503, message)
+    }
+
+    /// The body of the answer: `{"error": "…"}`.
+    pub fn json(&self) -> String {
+        serde_json::json!({ "error": self.message }).to_string()
+    }
+}
+
+/// What the request handlers share.
+struct State {
+    start: document::StartScene,
+    engine: Mutex<engine::Engine>,
+    /// `Host` values (and origins, after `http://`) that are this server.
+    hosts: http::Hosts,
+}
+
+/// A started server: bound, with its device open and its scene loaded.
+pub struct Server {
+    http: Arc<tiny_http::Server>,
+    state: Arc<State>,
+    address: SocketAddr,
+    threads: usize,
+}
+
+impl Server {
+    /// Loads the scene, opens the device and binds the address.
+    pub fn start(options: &ExploreOptions) -> Result<Server, ExploreError> {
+        let start = match &options.scene {
+            Some(path) => document::StartScene::load(path).map_err(ExploreError::Scene)?,
+            None => document::StartScene::example(),
+        };
+        let address = listen_address(options.listen.as_deref(), options.port)?;
+        let engine = engine::Engine::open(
+            InstanceOptions::from_env(),
+            options.device.clone(),
+            options.gpu_timeout,
+        )?;
+        let http = tiny_http::Server::http(address).map_err(|e| ExploreError::Listen {
+            address,
+            message: e.to_string(),
+        })?;
+        let address = http.server_addr().to_ip().unwrap_or(address);
+        Ok(Server {
+            http: Arc::new(http),
+            state: Arc::new(State {
+                start,
+                engine: Mutex::new(engine),
+                hosts: http::Hosts::new(address),
+            }),
+            address,
+            threads: options.threads.max(1),
+        })
+    }
+
+    /// The address the server listens on (with the port it got).
+    pub fn address(&self) -> SocketAddr {
+        self.address
+    }
+
+    /// The page's URL.
+    pub fn url(&self) -> String {
+        let ip = self.address.ip();
+        let host = match ip {
+            _ if ip.is_unspecified() => "127.0.0.1".to_string(),
+            IpAddr::V6(v6) => format!("[{v6}]"),
+            IpAddr::V4(v4) => v4.to_string(),
+        };
+        format!("http://{host}:{}/", self.address.port())
+    }
+
+    /// The scene served, as named on the command line.
+    pub fn scene_label(&self) -> &str {
+        &self.state.start.label
+    }
+
+    /// The Vulkan device in words.
+    pub fn device(&self) -> String {
+        let engine = self.state.engine.lock().unwrap_or_else(|e| e.into_inner());
+        engine.description().to_string()
+    }
+
+    /// Answers requests until the process ends.
+    pub fn serve(self) {
+        let workers: Vec<_> = (0..self.threads)
+            .map(|_| {
+                let http = self.http.clone();
+                let state = self.state.clone();
+                std::thread::spawn(move || {
+                    for request in http.incoming_requests() {
+                        http::answer(&state, request);
+                    }
+                })
+            })
+            .collect();
+        for worker in workers {
+            let _ = worker.join();
+        }
+    }
+}
+
+/// `--listen` and `--port` as a socket address: 127.0.0.1 unless told otherwise.
+fn listen_address(listen: Option<&str>, port: u16) -> Result<SocketAddr, ExploreError> {
+    let Some(listen) = listen else {
+        return Ok(SocketAddr::new(IpAddr::V4(Ipv4Addr::LOCALHOST), port));
+    };
+    if let Ok(address) = listen.parse::<SocketAddr>() {
+        return Ok(address);
+    }
+    let bare = listen.trim_start_matches('[').trim_end_matches(']');
+    bare.parse::<IpAddr>()
+        .map(|ip| SocketAddr::new(ip, port))
+        .map_err(|_| ExploreError::BadAddress(listen.to_string()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn listen_addresses() {
+        assert_eq!(
+            listen_address(None, 8080).unwrap(),
+            "127.0.0.1:8080".parse().unwrap()
+        );
+        assert_eq!(
+            listen_address(Some("0.0.0.0"), 5).unwrap(),
+            "0.0.0.0:5".parse().unwrap()
+        );
+        assert_eq!(
+            listen_address(Some("::1"), 5).unwrap(),
+            "[::1]:5".parse().unwrap()
+        );
+        assert_eq!(
+            listen_address(Some("127.0.0.1:9"), 5).unwrap(),
+            "127.0.0.1:9".parse().unwrap()
+        );
+        assert!(matches!(
+            listen_address(Some("example.com"), 5),
+            Err(ExploreError::BadAddress(_))
+        ));
+    }
+
+    #[test]
+    fn errors_are_one_line_json() {
+        let e = ApiError::bad_request("a\nb  c");
+        assert_eq!(e.json(), r#"{"error":"a b c"}"#);
+    }
+}
