@@ -21,6 +21,9 @@ const explore = {
   lastGrade: null,
   timings: [],       // per image: {frame_ms (server), round_trip_ms, input_to_image_ms}
   doc: null,
+  shown: {},         // per view ("left", "right"): the request body of the image it shows
+  images: {},        // per view: the PNG it shows, as a Blob
+  splitAt: 0.5,
 };
 window.explore = explore;
 
@@ -49,6 +52,7 @@ function el(tag, props, ...children) {
 
 function fmt(v, digits = 5) {
   if (v === null || v === undefined) return "–";
+  if (typeof v === "string") return v;
   if (typeof v === "boolean") return v ? "yes" : "no";
   if (Array.isArray(v)) return v.map((x) => fmt(x, digits)).join(", ");
   if (v === 0) return "0";
@@ -240,6 +244,8 @@ async function pump(view) {
       });
       if (view.url) URL.revokeObjectURL(view.url);
       view.url = url;
+      explore.shown[view.side] = job.body;
+      explore.images[view.side] = blob;
       const now = performance.now();
       const timing = {
         side: view.side,
@@ -270,6 +276,7 @@ function layoutSplit() {
   $("divider").hidden = !on;
   $("split-labels").hidden = !on;
   if (!on) return;
+  explore.splitAt = splitAt;
   const width = $("image-left").clientWidth;
   const x = Math.round(splitAt * width);
   right.style.clipPath = `inset(0 0 0 ${x}px)`;
@@ -392,22 +399,27 @@ function showProbe(p, side) {
     row("N", fmt(p.N)),
     row("V = −P/|P|", fmt(p.V)),
   ]));
-  const lights = p.lights.map((l) => {
-    const cos = l.r_dot_v !== undefined ? ["R", l.R, "R·V", l.r_dot_v] : ["H", l.H, "N·H", l.n_dot_h];
-    return table(`Light ${l.index + 1} (${l.kind})${l.lit ? "" : ": faces away, adds nothing"}`, null, [
-      row("L", fmt(l.L)),
-      row(cos[0], fmt(cos[1])),
-      row("N·L", l.n_dot_l),
-      row(cos[2], cos[3]),
-      ...(l.distance !== undefined ? [row("d", l.distance)] : []),
-      row("f_rad", l.f_rad),
-      row("f_ang", l.f_ang),
-      row("k_d I_l (N·L)", fmt(l.kd_il_n_dot_l)),
-      row(`k_s I_l (${cos[2]})^n`, fmt(l.ks_il_cos_n)),
-      row("f_rad f_ang (…)", fmt(l.contribution)),
-    ]);
-  });
-  body.append(...lights);
+  // One column per light.
+  const cosines = p.lights.map((l) => (l.r_dot_v !== undefined
+    ? { vector: "R", v: l.R, name: "R·V", c: l.r_dot_v }
+    : { vector: "H", v: l.H, name: "N·H", c: l.n_dot_h }));
+  const perLight = (label, f) => row(label, ...p.lights.map((l, i) => cell(f(l, cosines[i]))));
+  const specularName = cosines.every((c) => c.name === cosines[0]?.name) ? cosines[0]?.name || "R·V" : "R·V | N·H";
+  const head = ["", ...p.lights.map((l) => `light ${l.index + 1}: ${l.kind}${l.lit ? "" : " (faces away: adds nothing)"}`)];
+  if (p.lights.length) {
+    body.append(table("Each light", head, [
+      perLight("L", (l) => fmt(l.L)),
+      perLight(cosines.every((c) => c.vector === "R") ? "R" : "R | H", (l, c) => fmt(c.v)),
+      perLight("N·L", (l) => l.n_dot_l),
+      perLight(specularName, (l, c) => c.c),
+      perLight("d", (l) => (l.distance !== undefined ? l.distance : "–")),
+      perLight("f_rad", (l) => l.f_rad),
+      perLight("f_ang", (l) => l.f_ang),
+      perLight("k_d I_l (N·L)", (l) => fmt(l.kd_il_n_dot_l)),
+      perLight(`k_s I_l (${specularName})^n`, (l) => fmt(l.ks_il_cos_n)),
+      perLight("f_rad f_ang (…)", (l) => fmt(l.contribution)),
+    ]));
+  }
   const gpu = p.gpu;
   const terms = [
     ["I_emit", "emission"],

@@ -1,0 +1,518 @@
+//! The explore page in a real browser: headless Chromium driven through WebDriver
+//! (chromedriver), as a person uses it: move the shininess slider and see the image change, save
+//! the scene and have `vkshade render` draw the same image, click a pixel and read the probe's
+//! numbers, drag the split view's divider, type a shader with an error and see it marked on its
+//! line, shade the view with a shader and grade it.
+//!
+//! Needs Debian's `chromium` and `chromium-driver` (`.ci/run` installs them); without them each
+//! test says so and passes without running. `VKSHADE_SCREENSHOTS=1` writes the README's
+//! screenshots into `docs/screenshots/`; every run writes them under
+//! `target/explore-screenshots/`.
+
+mod common;
+mod explore_server;
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Command, Stdio};
+use std::time::{Duration, Instant};
+
+use base64::Engine as _;
+use common::{repo_path, vkshade};
+use explore_server::{Server, agent, decode_png};
+use serde_json::{Value, json};
+
+/// WebDriver's key for element references.
+const ELEMENT: &str = "element-6066-11e4-a52e-4f735466cecf";
+const ARROW_RIGHT: &str = "\u{E014}";
+
+/// An executable on PATH.
+fn on_path(name: &str) -> Option<PathBuf> {
+    std::env::var_os("PATH").and_then(|paths| {
+        std::env::split_paths(&paths)
+            .map(|dir| dir.join(name))
+            .find(|p| p.is_file())
+    })
+}
+
+/// A headless Chromium session through chromedriver; both end when it is dropped.
+struct Browser {
+    driver: Child,
+    url: String,
+    session: String,
+    agent: ureq::Agent,
+    downloads: tempfile::TempDir,
+    _profile: tempfile::TempDir,
+}
+
+impl Browser {
+    /// `None`, after saying why, where Chromium or chromedriver is not installed.
+    fn start() -> Option<Browser> {
+        let (Some(chromium), Some(chromedriver)) = (on_path("chromium"), on_path("chromedriver"))
+        else {
+            eprintln!(
+                "SKIPPED: the browser tests need Chromium and chromedriver \
+                 (apt-get install chromium chromium-driver; .ci/run installs them)"
+            );
+            return None;
+        };
+        let port = std::net::TcpListener::bind("127.0.0.1:0")
+            .and_then(|l| l.local_addr())
+            .expect("a free port")
+            .port();
+        let driver = Command::new(chromedriver)
+            .arg(format!("--port={port}"))
+            .stdout(Stdio::null())
+            .stderr(Stdio::null())
+            .spawn()
+            .expect("start chromedriver");
+        let url = format!("http://127.0.0.1:{port}");
+        let agent = agent();
+        let deadline = Instant::now() + Duration::from_secs(60);
+        while agent.get(&format!("{url}/status")).call().is_err() {
+            assert!(Instant::now() < deadline, "chromedriver did not start");
+            std::thread::sleep(Duration::from_millis(100));
+        }
+        let profile = tempfile::tempdir().unwrap();
+        let downloads = tempfile::tempdir().unwrap();
+        let capabilities = json!({
+            "capabilities": { "alwaysMatch": {
+                "browserName": "chrome",
+                "goog:chromeOptions": {
+                    "binary": chromium,
+                    "args": [
+                        "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
+                        "--no-first-run", "--disable-background-networking",
+                        "--disable-component-update", "--disable-sync",
+                        "--window-size=1400,1200",
+                        format!("--user-data-dir={}", profile.path().display()),
+                    ],
+                    "prefs": {
+                        "download.default_directory": downloads.path(),
+                        "download.prompt_for_download": false,
+                    },
+                },
+            } }
+        });
+        let mut browser = Browser {
+            driver,
+            url,
+            session: String::new(),
+            agent,
+            downloads,
+            _profile: profile,
+        };
+        let created = browser.call("POST", "/session", capabilities);
+        browser.session = created["sessionId"]
+            .as_str()
+            .unwrap_or_else(|| panic!("no session: {created}"))
+            .to_string();
+        // Headless Chromium saves downloads only when told where.
+        browser.command(
+            "POST",
+            "/goog/cdp/execute",
+            json!({ "cmd": "Browser.setDownloadBehavior", "params": {
+                "behavior": "allow", "downloadPath": browser.downloads.path() } }),
+        );
+        Some(browser)
+    }
+
+    /// A WebDriver request; its `value`.
+    fn call(&self, method: &str, path: &str, body: Value) -> Value {
+        let url = format!("{}{path}", self.url);
+        let response = match method {
+            "GET" => self.agent.get(&url).call(),
+            "DELETE" => self.agent.delete(&url).call(),
+            _ => self
+                .agent
+                .post(&url)
+                .header("Content-Type", "application/json")
+                .send(body.to_string()),
+        };
+        let mut response = response.expect("chromedriver answers");
+        let status = response.status().as_u16();
+        let text = response.body_mut().read_to_string().unwrap_or_default();
+        let value: Value = serde_json::from_str(&text).unwrap_or(Value::Null);
+        assert!(status < 400, "WebDriver {method} {path}: {status} {text}");
+        value["value"].clone()
+    }
+
+    /// A request to the session.
+    fn command(&self, method: &str, path: &str, body: Value) -> Value {
+        self.call(method, &format!("/session/{}{path}", self.session), body)
+    }
+
+    fn goto(&self, url: &str) {
+        self.command("POST", "/url", json!({ "url": url }));
+    }
+
+    fn run(&self, script: &str) -> Value {
+        self.command(
+            "POST",
+            "/execute/sync",
+            json!({ "script": script, "args": [] }),
+        )
+    }
+
+    /// Waits until `condition` (a JavaScript expression) is true; panics with `what` after 60 s.
+    fn wait_for(&self, condition: &str, what: &str) {
+        let deadline = Instant::now() + Duration::from_secs(60);
+        while self.run(&format!("return !!({condition});")) != Value::Bool(true) {
+            let error = self.run("return window.explore ? window.explore.lastError : null;");
+            assert!(
+                Instant::now() < deadline,
+                "waited 60 s for {what} ({condition}); the page's last error: {error}"
+            );
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    }
+
+    fn find(&self, css: &str) -> String {
+        let found = self.command(
+            "POST",
+            "/element",
+            json!({ "using": "css selector", "value": css }),
+        );
+        found[ELEMENT].as_str().expect("an element").to_string()
+    }
+
+    fn click(&self, css: &str) {
+        let element = self.find(css);
+        self.command("POST", &format!("/element/{element}/click"), json!({}));
+    }
+
+    fn type_into(&self, css: &str, text: &str) {
+        let element = self.find(css);
+        self.command(
+            "POST",
+            &format!("/element/{element}/value"),
+            json!({ "text": text }),
+        );
+    }
+
+    fn clear(&self, css: &str) {
+        let element = self.find(css);
+        self.command("POST", &format!("/element/{element}/clear"), json!({}));
+    }
+
+    /// The PNG a view of the page shows (`left` or `right`), as the server sent it.
+    fn shown_png(&self, side: &str) -> Vec<u8> {
+        let script = format!(
+            "const done = arguments[arguments.length - 1];
+             const reader = new FileReader();
+             reader.onload = () => done(reader.result);
+             reader.readAsDataURL(window.explore.images[{side:?}]);"
+        );
+        let url = self.command(
+            "POST",
+            "/execute/async",
+            json!({ "script": script, "args": [] }),
+        );
+        let data = url.as_str().expect("a data URL");
+        base64::engine::general_purpose::STANDARD
+            .decode(&data[data.find(',').expect("base64 data") + 1..])
+            .expect("base64")
+    }
+
+    /// A screenshot of the page, under target/ and (with VKSHADE_SCREENSHOTS=1) for the README.
+    fn screenshot(&self, name: &str) {
+        let data = self.command("GET", "/screenshot", Value::Null);
+        let png = base64::engine::general_purpose::STANDARD
+            .decode(data.as_str().expect("base64"))
+            .expect("a PNG");
+        let mut dirs = vec![repo_path("target/explore-screenshots")];
+        if std::env::var("VKSHADE_SCREENSHOTS").is_ok_and(|v| v == "1") {
+            dirs.push(repo_path("docs/screenshots"));
+        }
+        for dir in dirs {
+            std::fs::create_dir_all(&dir).unwrap();
+            std::fs::write(dir.join(name), &png).unwrap();
+        }
+    }
+
+    /// The first file that appears in the downloads folder, once complete.
+    fn downloaded(&self) -> PathBuf {
+        let deadline = Instant::now() + Duration::from_secs(30);
+        loop {
+            let done: Vec<PathBuf> = std::fs::read_dir(self.downloads.path())
+                .unwrap()
+                .flatten()
+                .map(|e| e.path())
+                .filter(|p| p.extension().is_some_and(|e| e == "toml"))
+                .collect();
+            if let Some(file) = done.into_iter().next() {
+                return file;
+            }
+            assert!(Instant::now() < deadline, "nothing was downloaded");
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    }
+}
+
+impl Drop for Browser {
+    fn drop(&mut self) {
+        if !self.session.is_empty() {
+            let url = format!("{}/session/{}", self.url, self.session);
+            let _ = self.agent.delete(&url).call();
+        }
+        let _ = self.driver.kill();
+        let _ = self.driver.wait();
+    }
+}
+
+/// The page of a fresh server, once it shows its first image.
+fn open_page(args: &[&str]) -> Option<(Server, Browser)> {
+    let browser = Browser::start()?;
+    let server = Server::start(args);
+    browser.goto(&format!("{}/", server.base));
+    browser.wait_for(
+        "window.explore && window.explore.renders >= 1",
+        "the first image",
+    );
+    Some((server, browser))
+}
+
+fn render_with_vkshade(scene: &Path) -> vkshade::image::Srgb8Image {
+    let out = scene.with_extension("png");
+    let run = vkshade()
+        .arg("render")
+        .arg(scene)
+        .arg("-o")
+        .arg(&out)
+        .arg("--quiet")
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    vkshade::image::read_png(&out).unwrap()
+}
+
+#[test]
+fn the_shininess_slider_changes_the_image_and_the_saved_scene_renders_the_same() {
+    let Some((server, browser)) = open_page(&[]) else {
+        return;
+    };
+    let before = decode_png(&browser.shown_png("left"));
+    // Eight steps to the right on the shininess slider, as the keyboard moves it.
+    browser.type_into("#shininess", &ARROW_RIGHT.repeat(8));
+    browser.wait_for(
+        "window.explore.shown.left && window.explore.shown.left.materials.orange.shininess === 40",
+        "the image of n = 40",
+    );
+    assert_eq!(
+        browser.run("return document.getElementById('shininess-num').value;"),
+        "40"
+    );
+    let after = decode_png(&browser.shown_png("left"));
+    let changed = before
+        .pixels
+        .iter()
+        .zip(&after.pixels)
+        .filter(|(a, b)| a != b)
+        .count();
+    assert!(changed > 100, "{changed} pixels changed");
+
+    browser.click("#save");
+    let saved = browser.downloaded();
+    let text = std::fs::read_to_string(&saved).unwrap();
+    assert!(text.contains("shininess = 40"), "{text}");
+    let rendered = render_with_vkshade(&saved);
+    assert!(
+        rendered.pixels == after.pixels,
+        "vkshade render of the saved scene is the image the page shows"
+    );
+
+    // How long a change took to reach the screen here (reported, not judged).
+    let timings = browser.run("return window.explore.timings;");
+    eprintln!("explore page timings (validation on, debug or release as built): {timings}");
+    server.assert_no_validation_messages();
+}
+
+#[test]
+fn clicking_a_pixel_shows_the_equation_there_and_the_split_view_divides() {
+    let Some((server, browser)) = open_page(&[]) else {
+        return;
+    };
+    // The centre of the image: the middle of the sphere.
+    browser.click("#image-left");
+    browser.wait_for(
+        "window.explore.probes >= 1",
+        "the probe of the clicked pixel",
+    );
+    let probe = browser.run("return window.explore.lastProbe;");
+    // The element's centre, in whole CSS pixels, is within a pixel of the image's.
+    for key in ["x", "y"] {
+        let at = probe[key].as_i64().unwrap();
+        assert!((at - 256).abs() <= 1, "{key} = {at}");
+    }
+    assert_eq!(
+        browser.run("return document.getElementById('probe-where').textContent;"),
+        format!("({}, {})", probe["x"], probe["y"])
+    );
+    assert_eq!(probe["covered"], true);
+    for i in 0..3 {
+        let d = probe["difference"]["color"][i].as_f64().unwrap();
+        assert!(d.abs() <= 1e-4, "{probe}");
+    }
+    // The numbers are on the page, term by term.
+    let text = browser
+        .run("return document.getElementById('probe-body').textContent;")
+        .as_str()
+        .unwrap()
+        .to_string();
+    for label in [
+        "N·L",
+        "R·V",
+        "f_rad",
+        "f_ang",
+        "k_d I_l (N·L)",
+        "reference (f64)",
+        "GPU − reference",
+    ] {
+        assert!(text.contains(label), "{label} in {text}");
+    }
+    for value in [
+        "fmt(window.explore.lastProbe.lights[0].n_dot_l)",
+        "fmt(window.explore.lastProbe.P)",
+        "fmt(window.explore.lastProbe.reference.sum)",
+    ] {
+        let shown = browser.run(&format!("return {value};"));
+        assert!(text.contains(shown.as_str().unwrap()), "{shown} in {text}");
+    }
+    assert_eq!(
+        browser.run("return document.querySelectorAll('#probe td.off').length;"),
+        0,
+        "every GPU − reference cell is within 1e-4 on a Phong sphere"
+    );
+
+    // Split view: Gouraud | Phong, then drag the divider to the left.
+    browser.click("#split");
+    browser.wait_for(
+        "window.explore.shown.right && window.explore.shown.right.objects[0].shading === 'phong' \
+         && window.explore.shown.left.objects[0].shading === 'gouraud'",
+        "both halves",
+    );
+    let divider = browser.find("#divider");
+    let actions = json!({ "actions": [{
+        "type": "pointer", "id": "mouse", "parameters": { "pointerType": "mouse" },
+        "actions": [
+            { "type": "pointerMove", "origin": { (ELEMENT): divider }, "x": 0, "y": 0 },
+            { "type": "pointerDown", "button": 0 },
+            { "type": "pointerMove", "origin": "pointer", "x": -110, "y": 0, "duration": 200 },
+            { "type": "pointerUp", "button": 0 },
+        ],
+    }] });
+    browser.command("POST", "/actions", actions);
+    let at = browser
+        .run("return window.explore.splitAt;")
+        .as_f64()
+        .unwrap();
+    assert!(at > 0.1 && at < 0.4, "the divider moved to {at}");
+    let clip = browser.run("return document.getElementById('image-right').style.clipPath;");
+    assert!(clip.as_str().unwrap().starts_with("inset("), "{clip}");
+    // Probe the right half: Phong again; then a pixel of the left half, Gouraud.
+    browser.run(
+        "const img = document.getElementById('image-left');
+         const box = img.getBoundingClientRect();
+         document.getElementById('viewport').dispatchEvent(new MouseEvent('click',
+           { clientX: box.left + box.width * 0.2, clientY: box.top + box.height * 0.5, bubbles: true }));",
+    );
+    browser.wait_for(
+        "window.explore.lastProbe.x === 102 && window.explore.lastProbe.object \
+         && window.explore.lastProbe.object.shading === 'gouraud'",
+        "the probe of the Gouraud half",
+    );
+    let probe = browser.run("return window.explore.lastProbe;");
+    let off = (0..3)
+        .map(|i| probe["difference"]["color"][i].as_f64().unwrap().abs())
+        .fold(0.0, f64::max);
+    assert!(
+        off > 1e-4,
+        "Gouraud's interpolated shade is not the equation here: {probe}"
+    );
+    browser.screenshot("explore.png");
+    server.assert_no_validation_messages();
+}
+
+#[test]
+fn a_shader_with_an_error_is_marked_on_its_line_and_a_good_one_shades_the_view() {
+    let Some((server, browser)) = open_page(&[]) else {
+        return;
+    };
+    let broken = "#include \"interface.glsl\"\n\
+                  layout(location = 0) out vec4 out_color;\n\
+                  \n\
+                  void main() {\n\
+                  vec3 c = vec3(1.0, 0.0, 0.0) +;\n\
+                  out_color = vec4(c, 1.0);\n\
+                  }\n";
+    browser.clear("#source");
+    browser.type_into("#source", broken);
+    browser.click("#compile");
+    browser.wait_for("window.explore.compiles >= 1", "the compiler's answer");
+    let diagnostics = browser.run("return window.explore.lastDiagnostics;");
+    assert_eq!(diagnostics[0]["line"], 5, "{diagnostics}");
+    assert_eq!(
+        browser.run("return document.querySelector('#gutter [data-line=\"5\"]').className;"),
+        "err"
+    );
+    assert_eq!(
+        browser.run("return document.querySelector('#marks [data-line=\"5\"]').className;"),
+        "err"
+    );
+    assert_eq!(
+        browser.run("return document.querySelectorAll('#gutter .err').length;"),
+        1
+    );
+    let listed = browser.run("return document.getElementById('diagnostics').textContent;");
+    assert!(
+        listed.as_str().unwrap().contains("shader.frag:5:"),
+        "{listed}"
+    );
+    browser.screenshot("explore-editor.png");
+
+    // Mended: a shader of one colour, which then shades the view.
+    browser.clear("#source");
+    browser.type_into(
+        "#source",
+        "#include \"interface.glsl\"\nlayout(location = 0) out vec4 out_color;\n\
+         void main() { out_color = vec4(1.0, 0.0, 0.0, 1.0); }\n",
+    );
+    browser.click("#compile");
+    browser.wait_for(
+        "window.explore.compiles >= 2 && window.explore.lastDiagnostics.length === 0",
+        "a clean compile",
+    );
+    assert_eq!(
+        browser.run("return document.querySelectorAll('#gutter .err').length;"),
+        0
+    );
+    browser.click("#use-shader");
+    browser.wait_for(
+        "window.explore.shown.left && window.explore.shown.left.shader",
+        "the view shaded by the shader",
+    );
+    let red = decode_png(&browser.shown_png("left"));
+    assert_eq!(red.at(256, 256), [255, 0, 0, 255]);
+
+    browser.click("#grade");
+    browser.wait_for("window.explore.grades >= 1", "the grades");
+    let verdicts = browser.run(
+        "return [...document.querySelectorAll('#grade-results .scene')].map(s => s.textContent);",
+    );
+    let verdicts = verdicts.as_array().unwrap();
+    assert_eq!(verdicts.len(), 4, "{verdicts:?}");
+    assert!(
+        verdicts
+            .iter()
+            .all(|v| v.as_str().unwrap().starts_with("FAIL")),
+        "{verdicts:?}"
+    );
+    assert_eq!(
+        browser.run("return document.querySelectorAll('#grade-results img').length;"),
+        4
+    );
+    server.assert_no_validation_messages();
+}
