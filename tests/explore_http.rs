@@ -770,16 +770,17 @@ fn a_shader_that_never_ends_fails_its_request_and_the_next_request_works() {
     let server = Server::start(&["--gpu-timeout", "2"]);
     let small = r#"{"image": {"width": 128, "height": 128}}"#;
     let before = decode_png(&server.post("/api/render", small).body);
-    // An endless loop (lavapipe's loop limiter ends each loop after 65535 rounds, so its body is
-    // made heavy enough that the frame would still take minutes).
+    // A loop that never ends. (lavapipe's loop limiter ends a loop after 65535 rounds per group
+    // of pixels, so its body is made long enough that the frame would still take many minutes.)
     let endless = "#include \"interface.glsl\"\n\
         layout(location = 0) in vec3 v_position;\n\
         layout(location = 0) out vec4 out_color;\n\
+        #define STEP x = sin(x) * cos(x + 1.0) + sqrt(abs(x) + 1.0);\n\
+        #define STEP8 STEP STEP STEP STEP STEP STEP STEP STEP\n\
         void main() {\n\
             float x = v_position.x;\n\
-            while (true) {\n\
-                for (int i = 0; i < 64; i++) { x = sin(x) * cos(x + 1.0) + sqrt(abs(x) + 1.0); }\n\
-                if (x > 1.0e30) { break; }\n\
+            while (x < 1.0e30) {\n\
+                STEP8 STEP8 STEP8 STEP8 STEP8 STEP8 STEP8 STEP8\n\
             }\n\
             out_color = vec4(x, 0.0, 0.0, 1.0);\n\
         }\n";
@@ -802,10 +803,17 @@ fn a_shader_that_never_ends_fails_its_request_and_the_next_request_works() {
     assert!(decode_png(&after.body).pixels == before.pixels);
     let probe = server.post("/api/probe", r#"{"x": 64, "y": 64}"#);
     assert_eq!(probe.status, 200, "{}", probe.text());
+    // The renderer process that ran it was ended, so its threads no longer run the shader.
+    let log = server.log_when(|l| l.contains("opened the device"));
+    let stopped = log
+        .lines()
+        .find_map(|l| l.strip_prefix("vkshade explore: stopped the renderer process "))
+        .unwrap_or_else(|| panic!("no renderer process was stopped:\n{log}"));
+    let pid: u32 = stopped.split_whitespace().next().unwrap().parse().unwrap();
     assert!(
-        server
-            .log_when(|l| l.contains("the device was reopened"))
-            .contains("the device was reopened")
+        !std::path::Path::new(&format!("/proc/{pid}")).exists(),
+        "the renderer process {pid} that ran the endless shader is gone"
     );
+    assert!(log.contains("a new renderer process"), "{log}");
     server.assert_no_validation_messages();
 }

@@ -41,6 +41,9 @@ pub struct ExploreArgs {
     /// Pick the Vulkan device whose name contains this (case-insensitive).
     #[arg(long, value_name = "NAME")]
     device: Option<String>,
+    /// Run as the server's renderer process (on stdin and stdout; the server starts it).
+    #[arg(long, hide = true)]
+    worker: bool,
 }
 
 pub fn explore(args: ExploreArgs) -> anyhow::Result<()> {
@@ -52,6 +55,9 @@ pub fn explore(args: ExploreArgs) -> anyhow::Result<()> {
         gpu_timeout: std::time::Duration::from_secs(args.gpu_timeout),
         ..ExploreOptions::default()
     };
+    if args.worker {
+        return Ok(vkshade::explore::run_worker(&options)?);
+    }
     let server = Server::start(&options)?;
     super::out(&format!(
         "vkshade explore: {} on {}",

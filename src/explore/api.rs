@@ -8,7 +8,7 @@ use serde_json::{Map, Value, json};
 
 use super::document::{Resolved, SCENE_KEYS};
 use super::engine::{Engine, SOURCE_NAMES};
-use super::{ApiError, State, page, probe};
+use super::{ApiError, WorkerState as State, page, probe};
 use crate::gpu::shaders::ShaderStage;
 use crate::image::{FloatImage, Rendered, Srgb8Image, srgb_encode};
 use crate::render::{Aov, RenderOptions, TargetFormat};
@@ -19,57 +19,97 @@ use crate::user_shader::{StageOverrides, UserShaderError};
 /// An answer: status, body and what the log line adds.
 pub struct Reply {
     pub status: u16,
-    pub content_type: &'static str,
+    pub content_type: String,
     pub body: Vec<u8>,
-    pub headers: Vec<(&'static str, String)>,
+    pub headers: Vec<(String, String)>,
     /// Appended to the request's log line.
     pub note: String,
+    /// The renderer process gave up on its device: the server replaces it.
+    pub abandon: bool,
 }
 
 impl From<ApiError> for Reply {
     fn from(error: ApiError) -> Reply {
         Reply {
             status: error.status,
-            content_type: "application/json",
+            content_type: "application/json".to_string(),
             body: error.json().into_bytes(),
             headers: Vec::new(),
             note: format!(": {}", error.message),
+            abandon: false,
         }
     }
 }
 
 impl Reply {
-    fn ok(content_type: &'static str, body: impl Into<Vec<u8>>) -> Reply {
+    pub fn ok(content_type: &str, body: impl Into<Vec<u8>>) -> Reply {
         Reply {
             status: 200,
-            content_type,
+            content_type: content_type.to_string(),
             body: body.into(),
             headers: Vec::new(),
             note: String::new(),
+            abandon: false,
         }
     }
 
     fn json(value: &Value) -> Reply {
         Reply::ok("application/json", value.to_string())
     }
+
+    /// The reply as a message of the renderer process (its header and body).
+    pub fn into_message(self) -> (Value, Vec<u8>) {
+        let header = json!({
+            "status": self.status,
+            "content_type": self.content_type,
+            "headers": self.headers,
+            "note": self.note,
+            "abandon": self.abandon,
+        });
+        (header, self.body)
+    }
+
+    /// The reply a renderer process's message carries.
+    pub fn from_message(header: &Value, body: Vec<u8>) -> Reply {
+        let text = |key: &str| header[key].as_str().unwrap_or_default().to_string();
+        Reply {
+            status: header["status"]
+                .as_u64()
+                .and_then(|s| u16::try_from(s).ok())
+                .unwrap_or(500),
+            content_type: text("content_type"),
+            body,
+            headers: serde_json::from_value(header["headers"].clone()).unwrap_or_default(),
+            note: text("note"),
+            abandon: header["abandon"] == true,
+        }
+    }
+
+    /// Adds `note` to an error reply's message (and to its log line).
+    pub fn add_to_error(&mut self, note: &str) {
+        if let Ok(Value::Object(mut error)) = serde_json::from_slice::<Value>(&self.body)
+            && let Some(Value::String(message)) = error.get("error")
+        {
+            let message = format!("{message}; {note}");
+            self.note = format!(": {message}");
+            error.insert("error".into(), Value::String(message));
+            self.body = Value::Object(error).to_string().into_bytes();
+        }
+    }
 }
 
-/// Routes one request (its origin already checked, its body read).
-pub fn handle(state: &State, method: &tiny_http::Method, path: &str, body: &[u8]) -> Reply {
-    use tiny_http::Method::{Get, Head, Post};
+/// Routes one request of the JSON interface (its origin already checked, its body read).
+pub fn handle(state: &State, method: &str, path: &str, body: &[u8]) -> Reply {
     let result = match (method, path) {
-        (Get | Head, "/") => Ok(page_reply(page::INDEX_HTML, "text/html; charset=utf-8")),
-        (Get | Head, "/app.js") => Ok(page_reply(page::APP_JS, "text/javascript; charset=utf-8")),
-        (Get | Head, "/style.css") => Ok(page_reply(page::STYLE_CSS, "text/css; charset=utf-8")),
-        (Get | Head, "/api/scene") => Ok(Reply::json(&scene_json(state))),
-        (Post, "/api/render") => render(state, body),
-        (Post, "/api/probe") => probe_pixel(state, body),
-        (Post, "/api/compile") => compile(state, body),
-        (Post, "/api/grade") => grade(state, body),
-        (Post, "/api/save") => save(state, body),
-        (_, "/" | "/app.js" | "/style.css" | "/api/scene") => Err(ApiError::method_not_allowed(
-            format!("{path} answers GET, not {method}"),
-        )),
+        ("GET" | "HEAD", "/api/scene") => Ok(Reply::json(&scene_json(state))),
+        ("POST", "/api/render") => render(state, body),
+        ("POST", "/api/probe") => probe_pixel(state, body),
+        ("POST", "/api/compile") => compile(state, body),
+        ("POST", "/api/grade") => grade(state, body),
+        ("POST", "/api/save") => save(state, body),
+        (_, "/api/scene") => Err(ApiError::method_not_allowed(format!(
+            "{path} answers GET, not {method}"
+        ))),
         (_, "/api/render" | "/api/probe" | "/api/compile" | "/api/grade" | "/api/save") => Err(
             ApiError::method_not_allowed(format!("{path} answers POST, not {method}")),
         ),
@@ -81,11 +121,11 @@ pub fn handle(state: &State, method: &tiny_http::Method, path: &str, body: &[u8]
     result.unwrap_or_else(Reply::from)
 }
 
-fn page_reply(text: &'static str, content_type: &'static str) -> Reply {
+/// One of the page's files, with a policy that lets it use nothing but this server.
+pub fn page_reply(text: &'static str, content_type: &str) -> Reply {
     let mut reply = Reply::ok(content_type, text);
-    // Everything the page uses comes from this server: nothing from the internet.
     reply.headers.push((
-        "Content-Security-Policy",
+        "Content-Security-Policy".to_string(),
         "default-src 'self'; img-src 'self' blob: data:; style-src 'self'; script-src 'self'; \
          connect-src 'self'; frame-ancestors 'none'"
             .to_string(),
@@ -350,9 +390,9 @@ fn render(state: &State, body: &[u8]) -> Result<Reply, ApiError> {
     let total = ms(started);
     let mut reply = Reply::ok("image/png", png);
     reply.headers = vec![
-        ("X-Frame-Time-Ms", format!("{total:.2}")),
+        ("X-Frame-Time-Ms".to_string(), format!("{total:.2}")),
         (
-            "Server-Timing",
+            "Server-Timing".to_string(),
             format!("scene;dur={scene_ms:.2}, render;dur={frame_ms:.2}, png;dur={png_ms:.2}"),
         ),
     ];
@@ -508,7 +548,7 @@ fn save(state: &State, body: &[u8]) -> Result<Reply, ApiError> {
     let text = state.start.save_toml(&resolved.document)?;
     let mut reply = Reply::ok("application/toml; charset=utf-8", text);
     reply.headers.push((
-        "Content-Disposition",
+        "Content-Disposition".to_string(),
         "attachment; filename=\"explore-scene.toml\"".to_string(),
     ));
     Ok(reply)

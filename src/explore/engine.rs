@@ -1,10 +1,11 @@
-//! The GPU side of the server: one device and renderer, students' shaders compiled from the
-//! request's text, and recovery from a submission that never ends.
+//! The GPU side of the renderer process: one device and renderer, and students' shaders compiled
+//! from the request's text.
 //!
 //! Every submission waits at most the server's GPU timeout. A wait that times out (a shader with
-//! an endless loop) or a lost device fails that request; the renderer and its device are then
-//! abandoned (their objects are leaked, not destroyed while the GPU may use them) and a new
-//! device is opened, so that the next request works.
+//! an endless loop) or a lost device fails that request and marks the engine
+//! [`abandoned`](Engine::abandoned): its device may still be running the shader (lavapipe cannot
+//! cancel a draw), so the server ends this process, which stops that work, and starts another,
+//! which opens the device anew ([`super::process`]).
 
 use std::collections::HashMap;
 use std::time::Duration;
@@ -34,8 +35,8 @@ pub struct Engine {
     shaders: HashMap<(bool, String), Result<UserShader, UserShaderError>>,
     /// Students' stage sets the current renderer has pipelines for.
     user_sets: Vec<StageOverrides>,
-    /// How many times the device was reopened.
-    pub reopened: u32,
+    /// A submission did not finish (or the device was lost): this device cannot be used again.
+    abandoned: bool,
 }
 
 impl Engine {
@@ -54,10 +55,16 @@ impl Engine {
             description: String::new(),
             shaders: HashMap::new(),
             user_sets: Vec::new(),
-            reopened: 0,
+            abandoned: false,
         };
         engine.reopen()?;
         Ok(engine)
+    }
+
+    /// Whether a submission timed out or the device was lost: the process must end, and a new
+    /// one open the device.
+    pub fn abandoned(&self) -> bool {
+        self.abandoned
     }
 
     /// The device in words.
@@ -76,12 +83,17 @@ impl Engine {
         Ok(())
     }
 
-    /// Runs `work` on the renderer. A failed GPU wait or a lost device reopens the device; a
+    /// Runs `work` on the renderer. A failed GPU wait or a lost device abandons the engine; a
     /// validation message (with `VKSHADE_VALIDATION=1`) fails the request.
     fn run<T>(
         &mut self,
         work: impl FnOnce(&mut Renderer) -> Result<T, RenderError>,
     ) -> Result<T, ApiError> {
+        if self.abandoned {
+            return Err(ApiError::unavailable(
+                "the device was abandoned after a GPU failure",
+            ));
+        }
         if self.renderer.is_none() {
             self.reopen()
                 .map_err(|e| ApiError::unavailable(format!("no Vulkan device: {e}")))?;
@@ -104,15 +116,8 @@ impl Engine {
         match result {
             Ok(value) => Ok(value),
             Err(RenderError::Gpu(error)) if abandons_device(&error) => {
-                let reopened = match self.reopen() {
-                    Ok(()) => {
-                        self.reopened += 1;
-                        "the device was reopened".to_string()
-                    }
-                    Err(e) => format!("reopening the device failed too ({e})"),
-                };
-                eprintln!("vkshade explore: {error}; {reopened}");
-                Err(ApiError::gpu_failed(format!("{error}; {reopened}")))
+                self.abandoned = true;
+                Err(ApiError::gpu_failed(error.to_string()))
             }
             Err(error) => Err(render_error(error)),
         }

@@ -5,8 +5,8 @@ use std::io::Read;
 use std::net::{IpAddr, SocketAddr};
 use std::time::Instant;
 
-use super::api::{self, Reply};
-use super::{ApiError, MAX_BODY, State};
+use super::api::{Reply, page_reply};
+use super::{ApiError, MAX_BODY, State, page};
 
 /// The `Host` values that name this server: its own address or `localhost`, with its port.
 /// Anything else is refused, so that a page of another site whose name was re-pointed at
@@ -118,24 +118,41 @@ fn read_body(request: &mut tiny_http::Request) -> Result<Vec<u8>, ApiError> {
     Ok(body)
 }
 
+/// The page's own files, answered here; everything else goes to the renderer process.
+fn page_file(path: &str) -> Option<Reply> {
+    Some(match path {
+        "/" => page_reply(page::INDEX_HTML, "text/html; charset=utf-8"),
+        "/app.js" => page_reply(page::APP_JS, "text/javascript; charset=utf-8"),
+        "/style.css" => page_reply(page::STYLE_CSS, "text/css; charset=utf-8"),
+        _ => return None,
+    })
+}
+
 /// Answers one request and logs it.
 pub fn answer(state: &State, mut request: tiny_http::Request) {
     let started = Instant::now();
     let method = request.method().clone();
     let url = request.url().to_string();
     let path = url.split('?').next().unwrap_or_default().to_string();
+    let reads_only = matches!(method, tiny_http::Method::Get | tiny_http::Method::Head);
     let reply = match check_origin(state, &request) {
         Err(e) => Reply::from(e),
-        Ok(()) => {
-            let body = match method {
-                tiny_http::Method::Post => read_body(&mut request),
-                _ => Ok(Vec::new()),
-            };
-            match body {
-                Ok(body) => api::handle(state, &method, &path, &body),
-                Err(e) => Reply::from(e),
+        Ok(()) => match page_file(&path) {
+            Some(file) if reads_only => file,
+            Some(_) => Reply::from(ApiError::method_not_allowed(format!(
+                "{path} answers GET, not {method}"
+            ))),
+            None => {
+                let body = match method {
+                    tiny_http::Method::Post => read_body(&mut request),
+                    _ => Ok(Vec::new()),
+                };
+                match body {
+                    Ok(body) => state.renderer.forward(method.as_str(), &path, &body),
+                    Err(e) => Reply::from(e),
+                }
             }
-        }
+        },
     };
     let status = reply.status;
     let bytes = reply.body.len();
@@ -143,13 +160,13 @@ pub fn answer(state: &State, mut request: tiny_http::Request) {
     let close = status == 413;
     let mut response = tiny_http::Response::from_data(reply.body).with_status_code(status);
     let mut headers = vec![
-        ("Content-Type", reply.content_type.to_string()),
-        ("Cache-Control", "no-store".to_string()),
-        ("X-Content-Type-Options", "nosniff".to_string()),
-        ("Referrer-Policy", "no-referrer".to_string()),
+        ("Content-Type".to_string(), reply.content_type),
+        ("Cache-Control".to_string(), "no-store".to_string()),
+        ("X-Content-Type-Options".to_string(), "nosniff".to_string()),
+        ("Referrer-Policy".to_string(), "no-referrer".to_string()),
     ];
     if close {
-        headers.push(("Connection", "close".to_string()));
+        headers.push(("Connection".to_string(), "close".to_string()));
     }
     headers.extend(reply.headers);
     for (name, value) in headers {

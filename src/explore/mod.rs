@@ -26,15 +26,16 @@ mod engine;
 mod http;
 pub mod page;
 mod probe;
+mod process;
+mod worker;
 
+use std::ffi::OsString;
 use std::net::{IpAddr, Ipv4Addr, SocketAddr};
 use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 pub use document::{MAX_IMAGE_SIZE, MAX_OBJECTS, MAX_TRIANGLES, key_path_at};
-
-use crate::gpu::InstanceOptions;
 
 /// The largest request body, in bytes; a larger one is refused with 413.
 pub const MAX_BODY: usize = 1 << 20;
@@ -58,6 +59,9 @@ pub struct ExploreOptions {
     pub gpu_timeout: Duration,
     /// Threads answering requests.
     pub threads: usize,
+    /// The program run as the renderer process, as `PROGRAM explore --worker …` (default: this
+    /// executable, vkshade's command line).
+    pub program: Option<PathBuf>,
 }
 
 impl Default for ExploreOptions {
@@ -69,6 +73,7 @@ impl Default for ExploreOptions {
             device: None,
             gpu_timeout: DEFAULT_GPU_TIMEOUT,
             threads: 4,
+            program: None,
         }
     }
 }
@@ -89,6 +94,9 @@ pub enum ExploreError {
         address: SocketAddr,
         message: String,
     },
+    /// The renderer process could not start (its own words: the scene's error, say).
+    #[error("{0}")]
+    Renderer(String),
 }
 
 /// A request that cannot be answered: an HTTP status and a one-line message.
@@ -141,49 +149,66 @@ impl ApiError {
     }
 }
 
-/// What the request handlers share.
-struct State {
+/// What the renderer process's request handlers share.
+struct WorkerState {
     start: document::StartScene,
     engine: Mutex<engine::Engine>,
+}
+
+/// What the server's threads share.
+struct State {
+    renderer: process::RenderProcess,
     /// `Host` values (and origins, after `http://`) that are this server.
     hosts: http::Hosts,
 }
 
-/// A started server: bound, with its device open and its scene loaded.
+/// A started server: bound, with its renderer process ready (the scene loaded, the device open).
 pub struct Server {
     http: Arc<tiny_http::Server>,
     state: Arc<State>,
     address: SocketAddr,
     threads: usize,
+    hello: process::Hello,
 }
 
 impl Server {
-    /// Loads the scene, opens the device and binds the address.
+    /// Binds the address and starts the renderer process, which loads the scene and opens the
+    /// device.
     pub fn start(options: &ExploreOptions) -> Result<Server, ExploreError> {
-        let start = match &options.scene {
-            Some(path) => document::StartScene::load(path).map_err(ExploreError::Scene)?,
-            None => document::StartScene::example(),
-        };
         let address = listen_address(options.listen.as_deref(), options.port)?;
-        let engine = engine::Engine::open(
-            InstanceOptions::from_env(),
-            options.device.clone(),
-            options.gpu_timeout,
-        )?;
         let http = tiny_http::Server::http(address).map_err(|e| ExploreError::Listen {
             address,
             message: e.to_string(),
         })?;
         let address = http.server_addr().to_ip().unwrap_or(address);
+        let program = match &options.program {
+            Some(program) => program.clone(),
+            None => std::env::current_exe()
+                .map_err(|e| ExploreError::Renderer(format!("cannot find this program: {e}")))?,
+        };
+        let mut args: Vec<OsString> = vec!["explore".into(), "--worker".into()];
+        if let Some(scene) = &options.scene {
+            args.push(scene.into());
+        }
+        if let Some(device) = &options.device {
+            args.extend(["--device".into(), device.into()]);
+        }
+        let seconds = options.gpu_timeout.as_secs().max(1);
+        args.extend(["--gpu-timeout".into(), seconds.to_string().into()]);
+        // A grade is eight renders; beyond this the renderer process is taken for stuck (in a
+        // shader compiler, say) and replaced.
+        let backstop = Duration::from_secs(seconds * 10 + 60);
+        let (renderer, hello) = process::RenderProcess::start(program, args, backstop)
+            .map_err(ExploreError::Renderer)?;
         Ok(Server {
             http: Arc::new(http),
             state: Arc::new(State {
-                start,
-                engine: Mutex::new(engine),
+                renderer,
                 hosts: http::Hosts::new(address),
             }),
             address,
             threads: options.threads.max(1),
+            hello,
         })
     }
 
@@ -205,13 +230,12 @@ impl Server {
 
     /// The scene served, as named on the command line.
     pub fn scene_label(&self) -> &str {
-        &self.state.start.label
+        &self.hello.label
     }
 
     /// The Vulkan device in words.
-    pub fn device(&self) -> String {
-        let engine = self.state.engine.lock().unwrap_or_else(|e| e.into_inner());
-        engine.description().to_string()
+    pub fn device(&self) -> &str {
+        &self.hello.device
     }
 
     /// Answers requests until the process ends.
@@ -231,6 +255,12 @@ impl Server {
             let _ = worker.join();
         }
     }
+}
+
+/// The renderer process (`vkshade explore --worker`): answers the server's requests on stdin and
+/// stdout until stdin ends.
+pub fn run_worker(options: &ExploreOptions) -> Result<(), ExploreError> {
+    worker::run(options)
 }
 
 /// `--listen` and `--port` as a socket address: 127.0.0.1 unless told otherwise.
