@@ -83,7 +83,7 @@ impl Browser {
                         "--headless", "--no-sandbox", "--disable-gpu", "--disable-quic",
                         "--no-first-run", "--disable-background-networking",
                         "--disable-component-update", "--disable-sync",
-                        "--window-size=1400,1200",
+                        "--window-size=1400,1400",
                         format!("--user-data-dir={}", profile.path().display()),
                     ],
                     "prefs": {
@@ -261,8 +261,13 @@ impl Drop for Browser {
 
 /// The page of a fresh server, once it shows its first image.
 fn open_page(args: &[&str]) -> Option<(Server, Browser)> {
+    open_page_with(args, true)
+}
+
+/// [`open_page`], with the validation layer on or (for timings) off.
+fn open_page_with(args: &[&str], validation: bool) -> Option<(Server, Browser)> {
     let browser = Browser::start()?;
-    let server = Server::start(args);
+    let server = Server::start_with(args, validation);
     browser.goto(&format!("{}/", server.base));
     browser.wait_for(
         "window.explore && window.explore.renders >= 1",
@@ -313,6 +318,41 @@ fn the_shininess_slider_changes_the_image_and_the_saved_scene_renders_the_same()
         .filter(|(a, b)| a != b)
         .count();
     assert!(changed > 100, "{changed} pixels changed");
+
+    // A burst of 40 steps: the last one wins, with one request in flight at a time and no queue
+    // of stale ones (each change waits for the answer to the one before it, then only the
+    // newest is sent).
+    let (inputs, sent) = (
+        browser
+            .run("return window.explore.inputs;")
+            .as_u64()
+            .unwrap(),
+        browser.run("return window.explore.sent;").as_u64().unwrap(),
+    );
+    browser.type_into("#shininess", &ARROW_RIGHT.repeat(40));
+    browser.wait_for(
+        "window.explore.shown.left.materials.orange.shininess === 80",
+        "the image of n = 80",
+    );
+    let inputs = browser
+        .run("return window.explore.inputs;")
+        .as_u64()
+        .unwrap()
+        - inputs;
+    let sent = browser.run("return window.explore.sent;").as_u64().unwrap() - sent;
+    assert_eq!(inputs, 40);
+    assert!(sent <= inputs, "{sent} requests for {inputs} changes");
+    assert_eq!(browser.run("return window.explore.maxInFlight.left;"), 1);
+    let eighty = decode_png(&browser.shown_png("left"));
+    assert!(eighty.pixels != after.pixels);
+    // Back to n = 40 by typing it into the field beside the slider.
+    browser.clear("#shininess-num");
+    browser.type_into("#shininess-num", "40");
+    browser.wait_for(
+        "window.explore.shown.left.materials.orange.shininess === 40",
+        "the image of n = 40 again",
+    );
+    assert!(decode_png(&browser.shown_png("left")).pixels == after.pixels);
 
     browser.click("#save");
     let saved = browser.downloaded();
@@ -515,4 +555,51 @@ fn a_shader_with_an_error_is_marked_on_its_line_and_a_good_one_shades_the_view()
         4
     );
     server.assert_no_validation_messages();
+}
+
+/// The time from a step of the shininess slider to its image on the page, in headless Chromium,
+/// at 512² on the example sphere (Phong, 2 lights, S = 64), the validation layer off: measured
+/// and printed, not judged (README, "vkshade explore"). Run it with
+/// `cargo test --release --test explore_browser -- --ignored --nocapture slider_to_image`.
+#[test]
+#[ignore]
+fn slider_to_image_time_in_the_browser() {
+    let Some((_server, browser)) = open_page_with(&[], false) else {
+        return;
+    };
+    browser.run("window.explore.timings = [];");
+    for step in 1..=60 {
+        browser.type_into("#shininess", ARROW_RIGHT);
+        browser.wait_for(
+            &format!(
+                "window.explore.shown.left.materials.orange.shininess === {}",
+                32 + step
+            ),
+            "the image of the step",
+        );
+    }
+    let timings = browser.run("return window.explore.timings;");
+    let column = |key: &str| {
+        let mut v: Vec<f64> = timings
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|t| t[key].as_f64().unwrap())
+            .collect();
+        v.sort_by(f64::total_cmp);
+        format!(
+            "median {:.1} ms, p90 {:.1} ms, max {:.1} ms ({} images)",
+            v[v.len() / 2],
+            v[v.len() * 9 / 10],
+            v[v.len() - 1],
+            v.len()
+        )
+    };
+    println!(
+        "headless Chromium, 512x512, Phong, 2 lights, S = 64, one slider step at a time:\n  \
+         slider step to image shown: {}\n  request to answer: {}\n  X-Frame-Time-Ms: {}",
+        column("input_to_image_ms"),
+        column("round_trip_ms"),
+        column("frame_ms")
+    );
 }

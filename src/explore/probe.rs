@@ -7,7 +7,10 @@
 //! evaluates exactly what the GPU evaluated, so the terms sum to the GPU's pixel (within float
 //! rounding, ~1e-6); for Gouraud, flat and toon objects the difference is what the method does
 //! differently (shades interpolated from the vertices, one shade per triangle, hard steps).
-//! The probe renders without MSAA, whose resolve would average several surfaces.
+//! The probe renders without MSAA, whose resolve would average several surfaces, and renders only
+//! the probed pixel: a 1 × 1 tile of the image's own projection, whose pixel centre is exactly
+//! where the full image's is (`scene::Region`), so that it costs a few milliseconds however
+//! large the image.
 
 use glam::DVec3;
 use serde_json::{Value, json};
@@ -15,8 +18,8 @@ use serde_json::{Value, json};
 use super::ApiError;
 use super::engine::Engine;
 use crate::image::{FloatImage, Rendered};
-use crate::render::{AovImages, RenderOptions, TargetFormat};
-use crate::scene::Scene;
+use crate::render::{AovImages, Frame, RenderOptions, TargetFormat};
+use crate::scene::{Region, Scene};
 use crate::shading::{LightKind, Material, ShadingMethod, SpecularModel, ViewLight, reference};
 use crate::user_shader::StageOverrides;
 
@@ -43,7 +46,22 @@ pub fn probe(
             )
         });
     let float = RenderOptions::new(TargetFormat::Float32);
-    let shown = engine.render(
+    let pixel = Region {
+        x,
+        y,
+        width: 1,
+        height: 1,
+        full_width: width,
+        full_height: height,
+    };
+    let mut render = |scene: &Scene, options: RenderOptions| -> Result<Frame, ApiError> {
+        engine.with_renderer(options.user_stages, |renderer| {
+            let frame = renderer.prepare_region(scene, options, Some(pixel))?;
+            renderer.draw(&frame)?;
+            Ok(frame.read())
+        })
+    };
+    let shown = render(
         &scene,
         RenderOptions {
             aovs: with_terms,
@@ -62,7 +80,7 @@ pub fn probe(
         _ => {
             let mut phong = scene.clone();
             phong.override_with(Some(ShadingMethod::Phong), None, None);
-            let frame = engine.render(
+            let frame = render(
                 &phong,
                 RenderOptions {
                     aovs: true,
@@ -73,7 +91,8 @@ pub fn probe(
             (aovs, float_image(frame.color))
         }
     };
-    let at = |image: &FloatImage| image.at(x, y);
+    // The 1 × 1 frame's only pixel.
+    let at = |image: &FloatImage| image.at(0, 0);
     let gpu_color = rgb(at(&shown_color));
     let mut result = json!({
         "x": x,
@@ -150,7 +169,7 @@ pub fn probe(
     });
     result["difference"] = json!({ "color": (gpu_color - sum).to_array() });
     if let Some(aovs) = shown.aovs.as_ref().filter(|_| with_terms) {
-        add_gpu_terms(&mut result, aovs, (x, y), &terms);
+        add_gpu_terms(&mut result, aovs, &terms);
     }
     if object.shading == ShadingMethod::Toon && stages.is_none() {
         result["toon"] = toon(&material, &lights, p, n, v);
@@ -160,14 +179,9 @@ pub fn probe(
 }
 
 /// The GPU's own terms at the pixel (from the render as shown), and their differences.
-fn add_gpu_terms(
-    result: &mut Value,
-    aovs: &AovImages,
-    (x, y): (u32, u32),
-    terms: &reference::PhongTerms,
-) {
-    let term = |image: &FloatImage| rgb(image.at(x, y));
-    let cosines = aovs.cosines.at(x, y);
+fn add_gpu_terms(result: &mut Value, aovs: &AovImages, terms: &reference::PhongTerms) {
+    let term = |image: &FloatImage| rgb(image.at(0, 0));
+    let cosines = aovs.cosines.at(0, 0);
     let gpu = [
         ("emission", term(&aovs.emission), terms.emission),
         ("ambient", term(&aovs.ambient), terms.ambient),

@@ -106,7 +106,16 @@ fn answer(response: Result<ureq::http::Response<ureq::Body>, ureq::Error>) -> An
 impl Server {
     /// `vkshade explore ARGS --port 0`, once it has printed its URL.
     pub fn start(args: &[&str]) -> Server {
-        let mut child = vkshade()
+        Server::start_with(args, true)
+    }
+
+    /// [`Server::start`], with the validation layer on or (for timings) off.
+    pub fn start_with(args: &[&str], validation: bool) -> Server {
+        let mut command = vkshade();
+        if !validation {
+            command.env_remove("VKSHADE_VALIDATION");
+        }
+        let mut child = command
             .arg("explore")
             .args(args)
             .args(["--port", "0"])

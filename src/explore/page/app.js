@@ -21,6 +21,10 @@ const explore = {
   lastGrade: null,
   timings: [],       // per image: {frame_ms (server), round_trip_ms, input_to_image_ms}
   doc: null,
+  inputs: 0,         // changes of the scene (each slider step)
+  sent: 0,           // render requests sent
+  inFlight: 0,       // render requests being answered now
+  maxInFlight: {},   // per view: the most requests it ever had in flight at once
   shown: {},         // per view ("left", "right"): the request body of the image it shows
   images: {},        // per view: the PNG it shows, as a Blob
   splitAt: 0.5,
@@ -199,6 +203,7 @@ let firstInput = null; // when the oldest change not yet on screen happened
 
 function changed() {
   explore.doc = doc;
+  explore.inputs += 1;
   if (firstInput === null) firstInput = performance.now();
   clearTimeout(debounce);
   debounce = setTimeout(renderAll, DEBOUNCE_MS);
@@ -224,11 +229,16 @@ async function pump(view) {
       view.pending = null;
       const sent = performance.now();
       let response;
+      explore.sent += 1;
+      view.inFlight = (view.inFlight || 0) + 1;
+      explore.maxInFlight[view.side] = Math.max(explore.maxInFlight[view.side] || 0, view.inFlight);
       try {
         response = await post("/api/render", job.body);
       } catch (e) {
         showError(`the server does not answer (${e.message}): is vkshade explore still running?`);
         continue;
+      } finally {
+        view.inFlight -= 1;
       }
       if (!response.ok) {
         showError(await errorOf(response));
