@@ -416,7 +416,7 @@ fn clicking_a_pixel_shows_the_equation_there_and_the_split_view_divides() {
     for value in [
         "fmt(window.explore.lastProbe.lights[0].n_dot_l)",
         "fmt(window.explore.lastProbe.P)",
-        "fmt(window.explore.lastProbe.reference.sum)",
+        "fmt(window.explore.lastProbe.reference.sum, 4)",
     ] {
         let shown = browser.run(&format!("return {value};"));
         assert!(text.contains(shown.as_str().unwrap()), "{shown} in {text}");

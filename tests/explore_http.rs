@@ -817,3 +817,29 @@ fn a_shader_that_never_ends_fails_its_request_and_the_next_request_works() {
     assert!(log.contains("a new renderer process"), "{log}");
     server.assert_no_validation_messages();
 }
+
+#[test]
+fn a_lost_device_or_a_timed_out_wait_fails_one_request_and_a_new_renderer_process_takes_over() {
+    // Injected faults (README, Reliability): from the second submission (or wait) of each
+    // renderer process on, the call fails; a new process starts counting again.
+    for (fault, says) in [
+        ("vkQueueSubmit2:device-lost@2", "the device was lost"),
+        ("vkWaitForFences:timeout@2", "the GPU did not finish"),
+    ] {
+        let server = Server::start_with_env(&[], true, &[("VKSHADE_FAULT", fault)]);
+        let first = server.post("/api/render", "{}");
+        assert_eq!(first.status, 200, "{fault}: {}", first.text());
+        let failed = server.post("/api/render", "{}");
+        assert_eq!(failed.status, 504, "{fault}: {}", failed.text());
+        let error = failed.error();
+        assert!(error.contains(says), "{fault}: {error}");
+        assert!(
+            error.ends_with("the device was reopened"),
+            "{fault}: {error}"
+        );
+        let again = server.post("/api/render", "{}");
+        assert_eq!(again.status, 200, "{fault}: {}", again.text());
+        assert!(again.body == first.body, "{fault}: the same image");
+        server.assert_no_validation_messages();
+    }
+}

@@ -111,10 +111,17 @@ impl Server {
 
     /// [`Server::start`], with the validation layer on or (for timings) off.
     pub fn start_with(args: &[&str], validation: bool) -> Server {
+        Server::start_with_env(args, validation, &[])
+    }
+
+    /// [`Server::start_with`], with more environment variables (for the server and its renderer
+    /// processes).
+    pub fn start_with_env(args: &[&str], validation: bool, env: &[(&str, &str)]) -> Server {
         let mut command = vkshade();
         if !validation {
             command.env_remove("VKSHADE_VALIDATION");
         }
+        command.envs(env.iter().copied());
         let mut child = command
             .arg("explore")
             .args(args)

@@ -61,8 +61,11 @@ function fmt(v, digits = 5) {
   if (Array.isArray(v)) return v.map((x) => fmt(x, digits)).join(", ");
   if (v === 0) return "0";
   const a = Math.abs(v);
-  if (a >= 1e-3 && a < 1e5) return v.toPrecision(digits).replace(/\.?0+$/, (m) => (m.includes(".") ? "" : m));
-  return v.toExponential(2);
+  if (a >= 1e-3 && a < 1e5) {
+    const s = v.toPrecision(digits);
+    return s.includes(".") ? s.replace(/0+$/, "").replace(/\.$/, "") : s;
+  }
+  return v.toExponential(Math.min(2, digits - 1));
 }
 
 function showError(message) {
@@ -384,7 +387,7 @@ function row(label, ...values) {
 function diffCell(d) {
   if (!d) return cell(null);
   const worst = Math.max(...d.map(Math.abs));
-  return el("td", { class: worst > 1e-4 ? "off" : "good" }, fmt(d, 3));
+  return el("td", { class: worst > 1e-4 ? "off" : "good" }, fmt(d, 2));
 }
 
 function table(caption, head, rows) {
@@ -436,8 +439,8 @@ function showProbe(p, side) {
     ["k_a I_a", "ambient"],
     ["Σ diffuse", "diffuse"],
     ["Σ specular", "specular"],
-  ].map(([label, key]) => row(label, fmt(p.reference[key]), fmt(gpu[key]), diffCell(p.difference[key])));
-  const sum = row("I (sum)", fmt(p.reference.sum), fmt(gpu.color), diffCell(p.difference.color));
+  ].map(([label, key]) => row(label, fmt(p.reference[key], 4), fmt(gpu[key], 4), diffCell(p.difference[key])));
+  const sum = row("I (sum)", fmt(p.reference.sum, 4), fmt(gpu.color, 4), diffCell(p.difference.color));
   sum.className = "sum";
   body.append(table("The equation: f64 reference and GPU", ["term", "reference (f64)", "GPU", "GPU − reference"], [...terms, sum]));
   if (p.toon) {
