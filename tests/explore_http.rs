@@ -843,3 +843,33 @@ fn a_lost_device_or_a_timed_out_wait_fails_one_request_and_a_new_renderer_proces
         server.assert_no_validation_messages();
     }
 }
+
+#[test]
+fn a_scene_that_cannot_be_served_is_one_error_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("bad.toml");
+    std::fs::write(&bad, "[image]\nwidht = 3\n").unwrap();
+    for scene in [bad, dir.path().join("missing.toml")] {
+        let out = vkshade()
+            .arg("explore")
+            .arg(&scene)
+            .args(["--port", "0"])
+            .output()
+            .unwrap();
+        assert_eq!(out.status.code(), Some(1));
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(stderr.lines().count(), 1, "{stderr}");
+        assert!(stderr.starts_with("vkshade: error: "), "{stderr}");
+        assert!(stderr.contains(&scene.display().to_string()), "{stderr}");
+        assert!(
+            out.stdout.is_empty(),
+            "no URL for a server that did not start"
+        );
+    }
+    let out = vkshade()
+        .args(["explore", "--listen", "example.com"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("not an IP address"));
+}

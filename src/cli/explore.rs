@@ -15,26 +15,27 @@ overrides with the TOML's keys -> PNG, the frame time in X-Frame-Time-Ms), /api/
 
 Safety: it listens on 127.0.0.1 unless --listen says otherwise, answers only requests whose Host
 is its own address or localhost, refuses POSTs from other origins, reads no file because of a
-request, and gives up on a GPU submission after --gpu-timeout seconds (that request fails and the
-device is reopened). Ctrl-C stops it.
+request, and gives up on a GPU submission after --gpu-timeout seconds: that request fails, and the
+server replaces its renderer process (which stops the shader) so that the next request works.
+Ctrl-C stops it.
 
 Examples:
   vkshade explore                                 the example sphere, on a free port
   vkshade explore scenes/meshes.toml --port 8080
-  vkshade explore --listen 0.0.0.0 --port 8080    reachable from other machines: trusted networks only";
+  vkshade explore --listen 0.0.0.0 --port 8080    reachable from other machines (trusted networks)";
 
 #[derive(clap::Args)]
 pub struct ExploreArgs {
     /// The scene to start from (default: the example sphere, scenes/sphere.toml, built in).
     scene: Option<PathBuf>,
     /// The port to listen on (default: a free one, printed with the URL).
-    #[arg(long, default_value_t = 0)]
-    port: u16,
+    #[arg(long)]
+    port: Option<u16>,
     /// The address to listen on, with or without a port (default: 127.0.0.1, this machine only).
     #[arg(long, value_name = "ADDR")]
     listen: Option<String>,
     /// Give up on a GPU submission after this many seconds (a shader with an endless loop): that
-    /// request fails and the device is reopened.
+    /// request fails, and a new renderer process opens the device for the next.
     #[arg(long, value_name = "SECONDS", default_value_t = DEFAULT_GPU_TIMEOUT.as_secs(),
           value_parser = clap::value_parser!(u64).range(1..=600))]
     gpu_timeout: u64,
@@ -50,7 +51,7 @@ pub fn explore(args: ExploreArgs) -> anyhow::Result<()> {
     let options = ExploreOptions {
         scene: args.scene,
         listen: args.listen,
-        port: args.port,
+        port: args.port.unwrap_or(0),
         device: args.device,
         gpu_timeout: std::time::Duration::from_secs(args.gpu_timeout),
         ..ExploreOptions::default()

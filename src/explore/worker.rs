@@ -13,15 +13,18 @@ use super::process::{read_message, write_message};
 use super::{ExploreError, ExploreOptions, WorkerState, api};
 use crate::gpu::InstanceOptions;
 
-/// Serves the server's requests on stdin and stdout.
+/// Serves the server's requests on stdin and stdout. A scene or device that cannot be opened is
+/// reported to the server (which reports it to the user), and is an error here only when even
+/// that cannot be done.
 pub fn run(options: &ExploreOptions) -> Result<(), ExploreError> {
     let mut stdout = std::io::stdout().lock();
     let state = match open(options) {
         Ok(state) => state,
-        Err(e) => {
-            let _ = write_message(&mut stdout, json!({ "failed": e.to_string() }), &[]);
-            return Err(e);
-        }
+        // The server says why (with its own exit code); this process need not say it again.
+        Err(e) => match write_message(&mut stdout, json!({ "failed": e.to_string() }), &[]) {
+            Ok(()) => return Ok(()),
+            Err(_) => return Err(e),
+        },
     };
     let device = lock_engine(&state).description().to_string();
     let hello = json!({ "hello": { "label": state.start.label, "device": device } });

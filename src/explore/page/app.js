@@ -93,10 +93,13 @@ async function errorOf(response) {
   }
 }
 
+// A value as a field shows it: six significant digits (0.09, not 0.09000000000000001).
+const shown = (v) => String(Number(Number(v).toPrecision(6)));
+
 // A number control: a slider and a field, kept together.
 function numberControl({ label, id, value, min, max, step, onInput, title }) {
   const range = el("input", { type: "range", min, max, step, value, id: id || "" });
-  const field = el("input", { type: "number", min, max, step, value, id: id ? id + "-num" : "" });
+  const field = el("input", { type: "number", min, max, step, value: shown(value), id: id ? id + "-num" : "" });
   range.addEventListener("input", () => { field.value = range.value; onInput(Number(range.value)); });
   field.addEventListener("input", () => {
     if (field.value === "" || !Number.isFinite(Number(field.value))) return;
@@ -113,7 +116,7 @@ function vectorControl({ label, id, value, min, max, step, onInput, names }) {
   const grid = el("div", { class: "rgb" }, el("span", { class: "label" }, label));
   (names || ["r", "g", "b"]).forEach((name, i) => {
     const range = el("input", { type: "range", min, max, step, value: v[i], id: `${id}-${name}`, title: `${label} ${name}` });
-    const field = el("input", { type: "number", min, max, step, value: v[i], id: `${id}-${name}-num`, "aria-label": `${label} ${name}` });
+    const field = el("input", { type: "number", min, max, step, value: shown(v[i]), id: `${id}-${name}-num`, "aria-label": `${label} ${name}` });
     const update = (x) => { v[i] = x; onInput(v.slice()); };
     range.addEventListener("input", () => { field.value = range.value; update(Number(range.value)); });
     field.addEventListener("input", () => {
