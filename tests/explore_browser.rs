@@ -543,16 +543,23 @@ fn a_shader_with_an_error_is_marked_on_its_line_and_a_good_one_shades_the_view()
         "return [...document.querySelectorAll('#grade-results .scene')].map(s => s.textContent);",
     );
     let verdicts = verdicts.as_array().unwrap();
-    assert_eq!(verdicts.len(), 4, "{verdicts:?}");
+    assert_eq!(
+        verdicts.len(),
+        vkshade::grade::BUILTIN_SCENES.len(),
+        "{verdicts:?}"
+    );
     assert!(
         verdicts
             .iter()
             .all(|v| v.as_str().unwrap().starts_with("FAIL")),
         "{verdicts:?}"
     );
+    // Each failing scene: reference | yours | difference, and the signed difference.
     assert_eq!(
-        browser.run("return document.querySelectorAll('#grade-results img').length;"),
-        4
+        browser
+            .run("return document.querySelectorAll('#grade-results img').length;")
+            .as_u64(),
+        Some(2 * verdicts.len() as u64)
     );
     server.assert_no_validation_messages();
 }

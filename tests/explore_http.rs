@@ -434,7 +434,7 @@ fn a_compiled_shader_shades_the_view_and_grade_judges_it() {
     assert_eq!(correct["ok"], true);
     assert_eq!(correct["passed"], true, "{correct}");
     let scenes = correct["scenes"].as_array().unwrap();
-    assert_eq!(scenes.len(), 4);
+    assert_eq!(scenes.len(), vkshade::grade::BUILTIN_SCENES.len());
     for scene in scenes {
         assert_eq!(scene["passed"], true);
         assert!(
@@ -453,6 +453,14 @@ fn a_compiled_shader_shades_the_view_and_grade_judges_it() {
         .filter(|s| s["passed"] == false)
         .collect();
     assert!(!failed.is_empty());
+    // With the likely mistake named, and the signed difference.
+    assert!(failed.iter().any(|s| s["hint"].is_string()), "{failed:?}");
+    assert!(failed.iter().all(|s| {
+        s["signed"]
+            .as_str()
+            .unwrap()
+            .starts_with("data:image/png;base64,")
+    }));
     // The difference image is reference | yours | difference.
     use base64::Engine as _;
     let data = failed[0]["image"].as_str().unwrap();

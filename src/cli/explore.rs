@@ -2,7 +2,7 @@
 
 use std::path::PathBuf;
 
-use vkshade::explore::{DEFAULT_GPU_TIMEOUT, ExploreOptions, Server};
+use vkshade::explore::{DEFAULT_GPU_TIMEOUT, ExploreError, ExploreOptions, Server};
 
 pub const EXPLORE_HELP: &str = "\
 The server prints its URL: open it in a browser on the same machine. The page has sliders for
@@ -42,7 +42,8 @@ pub struct ExploreArgs {
     /// Pick the Vulkan device whose name contains this (case-insensitive).
     #[arg(long, value_name = "NAME")]
     device: Option<String>,
-    /// Run as the server's renderer process (on stdin and stdout; the server starts it).
+    /// Run as the server's renderer process (its options and requests on stdin; the server starts
+    /// it).
     #[arg(long, hide = true)]
     worker: bool,
 }
@@ -57,9 +58,12 @@ pub fn explore(args: ExploreArgs) -> anyhow::Result<()> {
         ..ExploreOptions::default()
     };
     if args.worker {
-        return Ok(vkshade::explore::run_worker(&options)?);
+        return Ok(vkshade::explore::run_worker()?);
     }
-    let server = Server::start(&options)?;
+    let server = Server::start(&options).map_err(|e| match e {
+        ExploreError::BadAddress(_) => anyhow::anyhow!("--listen {e}"),
+        e => e.into(),
+    })?;
     super::out(&format!(
         "vkshade explore: {} on {}",
         server.scene_label(),

@@ -513,6 +513,20 @@ fn grade(state: &State, body: &[u8]) -> Result<Reply, ApiError> {
             crate::image::compare::triptych(&r.expected, &r.actual, &r.stats, HEATMAP_SCALE)
                 .map_err(|e| ApiError::internal(e.to_string()))?;
         let png = encode_png(&image)?;
+        let data_url = |png: Vec<u8>| {
+            format!(
+                "data:image/png;base64,{}",
+                base64::engine::general_purpose::STANDARD.encode(png)
+            )
+        };
+        // For a failure, the signed difference: blue where the reference is brighter, orange
+        // where the shader is.
+        let signed = if r.passed {
+            None
+        } else {
+            let signed = g::signed_difference(&r.expected, &r.actual, HEATMAP_SCALE);
+            Some(data_url(encode_png(&signed)?))
+        };
         out.push(json!({
             "scene": r.name,
             "tests": r.description,
@@ -522,10 +536,9 @@ fn grade(state: &State, body: &[u8]) -> Result<Reply, ApiError> {
             "worst": [r.stats.worst[0], r.stats.worst[1]],
             "expected_at_worst": r.expected_at_worst,
             "actual_at_worst": r.actual_at_worst,
-            "image": format!(
-                "data:image/png;base64,{}",
-                base64::engine::general_purpose::STANDARD.encode(png)
-            ),
+            "hint": r.hint,
+            "image": data_url(png),
+            "signed": signed,
         }));
     }
     let mut reply = Reply::json(&json!({

@@ -203,7 +203,7 @@ fn render_error(error: RenderError) -> ApiError {
         e @ (RenderError::ImageTooLarge { .. }
         | RenderError::OutOfMemory { .. }
         | RenderError::SamplesUnsupported(_)
-        | RenderError::InvalidMesh { .. }) => ApiError::bad_request(e.to_string()),
+        | RenderError::InvalidScene(_)) => ApiError::bad_request(e.to_string()),
         other => ApiError::internal(other.to_string()),
     }
 }

@@ -59,8 +59,9 @@ pub struct ExploreOptions {
     pub gpu_timeout: Duration,
     /// Threads answering requests.
     pub threads: usize,
-    /// The program run as the renderer process, as `PROGRAM explore --worker …` (default: this
-    /// executable, vkshade's command line).
+    /// The program run as the renderer process, as `PROGRAM explore --worker`, which then reads
+    /// its options and requests on stdin ([`run_worker`]; default: this executable, vkshade's
+    /// command line).
     pub program: Option<PathBuf>,
 }
 
@@ -85,9 +86,7 @@ pub enum ExploreError {
     Scene(String),
     #[error(transparent)]
     Gpu(#[from] crate::gpu::GpuError),
-    #[error(
-        "--listen {0}: not an IP address (such as 127.0.0.1, 0.0.0.0 or ::1), with or without a port"
-    )]
+    #[error("{0}: not an IP address (such as 127.0.0.1, 0.0.0.0 or ::1), with or without a port")]
     BadAddress(String),
     #[error("cannot listen on {address}: {message}")]
     Listen {
@@ -186,20 +185,19 @@ impl Server {
             None => std::env::current_exe()
                 .map_err(|e| ExploreError::Renderer(format!("cannot find this program: {e}")))?,
         };
-        let mut args: Vec<OsString> = vec!["explore".into(), "--worker".into()];
-        if let Some(scene) = &options.scene {
-            args.push(scene.into());
-        }
-        if let Some(device) = &options.device {
-            args.extend(["--device".into(), device.into()]);
-        }
+        let args: Vec<OsString> = vec!["explore".into(), "--worker".into()];
         let seconds = options.gpu_timeout.as_secs().max(1);
-        args.extend(["--gpu-timeout".into(), seconds.to_string().into()]);
+        let worker = worker::WorkerOptions {
+            scene: options.scene.clone(),
+            device: options.device.clone(),
+            gpu_timeout_s: seconds,
+        };
         // A grade is eight renders; beyond this the renderer process is taken for stuck (in a
         // shader compiler, say) and replaced.
         let backstop = Duration::from_secs(seconds * 10 + 60);
-        let (renderer, hello) = process::RenderProcess::start(program, args, backstop)
-            .map_err(ExploreError::Renderer)?;
+        let (renderer, hello) =
+            process::RenderProcess::start(program, args, worker.to_json(), backstop)
+                .map_err(ExploreError::Renderer)?;
         Ok(Server {
             http: Arc::new(http),
             state: Arc::new(State {
@@ -257,10 +255,10 @@ impl Server {
     }
 }
 
-/// The renderer process (`vkshade explore --worker`): answers the server's requests on stdin and
-/// stdout until stdin ends.
-pub fn run_worker(options: &ExploreOptions) -> Result<(), ExploreError> {
-    worker::run(options)
+/// The renderer process (`vkshade explore --worker`): reads what to open from stdin, then answers
+/// the server's requests on stdin and stdout until stdin ends.
+pub fn run_worker() -> Result<(), ExploreError> {
+    worker::run()
 }
 
 /// `--listen` and `--port` as a socket address: 127.0.0.1 unless told otherwise.

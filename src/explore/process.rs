@@ -70,21 +70,25 @@ struct Running {
 pub struct RenderProcess {
     program: PathBuf,
     args: Vec<OsString>,
+    /// The first message each process reads: what to open (see `worker::WorkerOptions`).
+    options: Value,
     /// How long a request may take in all before the process is taken for stuck.
     backstop: Duration,
     running: Mutex<Option<Running>>,
 }
 
 impl RenderProcess {
-    /// Starts `program args…` and waits until it is ready.
+    /// Starts `program args…`, hands it `options` and waits until it is ready.
     pub fn start(
         program: PathBuf,
         args: Vec<OsString>,
+        options: Value,
         backstop: Duration,
     ) -> Result<(RenderProcess, Hello), String> {
         let process = RenderProcess {
             program,
             args,
+            options,
             backstop,
             running: Mutex::new(None),
         };
@@ -110,8 +114,10 @@ impl RenderProcess {
                     self.program.display()
                 )
             })?;
-        let stdin = child.stdin.take().expect("piped");
+        let mut stdin = child.stdin.take().expect("piped");
         let stdout = child.stdout.take().expect("piped");
+        // A process that cannot read its options ends, and says so below.
+        let _ = write_message(&mut stdin, self.options.clone(), &[]);
         let (sender, messages) = channel();
         std::thread::spawn(move || {
             let mut stdout = BufReader::new(stdout);

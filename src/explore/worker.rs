@@ -1,24 +1,52 @@
-//! The renderer process's side (`vkshade explore --worker`): it loads the scene, opens the
-//! device, says hello on stdout, then answers the server's requests from stdin, one at a time,
-//! until stdin ends. See [`super::process`].
+//! The renderer process's side (`vkshade explore --worker`): it reads its options (the first
+//! message on stdin), loads the scene, opens the device, says hello on stdout, then answers the
+//! server's requests from stdin, one at a time, until stdin ends. See [`super::process`].
 
 use std::io::Write;
+use std::path::PathBuf;
 use std::sync::Mutex;
+use std::time::Duration;
 
-use serde_json::json;
+use serde::{Deserialize, Serialize};
+use serde_json::{Value, json};
 
 use super::document::StartScene;
 use super::engine::Engine;
 use super::process::{read_message, write_message};
-use super::{ExploreError, ExploreOptions, WorkerState, api};
+use super::{ExploreError, WorkerState, api};
 use crate::gpu::InstanceOptions;
+
+/// What a renderer process opens: the server's first message.
+#[derive(Serialize, Deserialize)]
+pub struct WorkerOptions {
+    /// The start scene (`None`: the example sphere).
+    pub scene: Option<PathBuf>,
+    /// The device whose name contains this.
+    pub device: Option<String>,
+    /// How long a GPU submission may take, in seconds.
+    pub gpu_timeout_s: u64,
+}
+
+impl WorkerOptions {
+    pub fn to_json(&self) -> Value {
+        serde_json::to_value(self).expect("plain data")
+    }
+}
 
 /// Serves the server's requests on stdin and stdout. A scene or device that cannot be opened is
 /// reported to the server (which reports it to the user), and is an error here only when even
 /// that cannot be done.
-pub fn run(options: &ExploreOptions) -> Result<(), ExploreError> {
+pub fn run() -> Result<(), ExploreError> {
     let mut stdout = std::io::stdout().lock();
-    let state = match open(options) {
+    let mut stdin = std::io::stdin().lock();
+    let options = match read_message(&mut stdin) {
+        Ok(Some((header, _))) => serde_json::from_value::<WorkerOptions>(header)
+            .map_err(|e| ExploreError::Renderer(format!("the renderer's options: {e}"))),
+        _ => Err(ExploreError::Renderer(
+            "the renderer process was given no options".into(),
+        )),
+    };
+    let state = match options.and_then(|options| open(&options)) {
         Ok(state) => state,
         // The server says why (with its own exit code); this process need not say it again.
         Err(e) => match write_message(&mut stdout, json!({ "failed": e.to_string() }), &[]) {
@@ -31,7 +59,6 @@ pub fn run(options: &ExploreOptions) -> Result<(), ExploreError> {
     if write_message(&mut stdout, hello, &[]).is_err() {
         return Ok(());
     }
-    let mut stdin = std::io::stdin().lock();
     // The server ends this process when it wants another; the end of stdin ends it too.
     while let Ok(Some((header, body))) = read_message(&mut stdin) {
         let method = header["method"].as_str().unwrap_or_default();
@@ -47,7 +74,7 @@ pub fn run(options: &ExploreOptions) -> Result<(), ExploreError> {
     Ok(())
 }
 
-fn open(options: &ExploreOptions) -> Result<WorkerState, ExploreError> {
+fn open(options: &WorkerOptions) -> Result<WorkerState, ExploreError> {
     let start = match &options.scene {
         Some(path) => StartScene::load(path).map_err(ExploreError::Scene)?,
         None => StartScene::example(),
@@ -55,7 +82,7 @@ fn open(options: &ExploreOptions) -> Result<WorkerState, ExploreError> {
     let engine = Engine::open(
         InstanceOptions::from_env(),
         options.device.clone(),
-        options.gpu_timeout,
+        Duration::from_secs(options.gpu_timeout_s),
     )?;
     Ok(WorkerState {
         start,

@@ -881,11 +881,17 @@ async function gradeShader() {
   box.replaceChildren(el("p", {}, `${g.passed ? "every scene passes" : "some scenes fail"}: against ${g.replaces.join(" + ")}; ` +
     `a scene passes with max |Δ| ≤ ${g.tolerance.max_abs} and RMSE ≤ ${g.tolerance.rmse} (reference | yours | difference, pale yellow = ${g.heatmap_scale} off)`));
   for (const s of g.scenes) {
-    box.append(el("div", { class: "scene" },
+    const scene = el("div", { class: "scene" },
       el("span", { class: s.passed ? "pass" : "fail" }, s.passed ? "PASS " : "FAIL "),
       `${s.scene}: RMSE ${s.rmse.toExponential(2)}, max |Δ| ${s.max_abs.toExponential(2)} at (${s.worst[0]}, ${s.worst[1]})`,
-      el("div", { class: "note" }, s.tests),
-      el("img", { src: s.image, alt: `${s.scene}: reference, yours, difference` })));
+      el("div", { class: "note" }, s.tests));
+    if (s.hint) scene.append(el("div", { class: "hint-line" }, `likely: ${s.hint}`));
+    scene.append(el("img", { src: s.image, alt: `${s.scene}: reference, yours, difference` }));
+    if (s.signed) {
+      scene.append(el("div", { class: "note" }, "signed: blue where the reference is brighter, orange where yours is"),
+        el("img", { src: s.signed, alt: `${s.scene}: signed difference`, class: "signed" }));
+    }
+    box.append(scene);
   }
 }
 
