@@ -24,6 +24,7 @@ mod api;
 mod document;
 mod engine;
 mod http;
+mod images;
 pub mod page;
 mod probe;
 mod process;
