@@ -62,15 +62,56 @@ pub fn compile_with(
     defines: &[(String, String)],
     builtins: &[(&str, &str)],
 ) -> Result<(Vec<u32>, naga::Module), String> {
+    let text = crate::files::read_to_string(path, crate::files::GLSL)
+        .map_err(|e| format!("{}: error: {e}", shown(path)))?;
+    compile_text(path, &text, stage, defines, builtins, Disk::Beside)
+}
+
+/// Like [`compile_with`] for source text that is not a file (a shader sent to a server): `name`
+/// names it in messages, and its `#include`s are looked for among `builtins` only, so nothing is
+/// read from disk.
+pub fn compile_source(
+    name: &str,
+    text: &str,
+    stage: naga::ShaderStage,
+    defines: &[(String, String)],
+    builtins: &[(&str, &str)],
+) -> Result<(Vec<u32>, naga::Module), String> {
+    compile_text(Path::new(name), text, stage, defines, builtins, Disk::Never)
+}
+
+/// Where includes of a file that is not built in are looked for.
+#[derive(Clone, Copy, PartialEq)]
+enum Disk {
+    /// Beside the including file first, then among the built-ins.
+    Beside,
+    /// Among the built-ins only.
+    Never,
+}
+
+fn compile_text(
+    path: &Path,
+    text: &str,
+    stage: naga::ShaderStage,
+    defines: &[(String, String)],
+    builtins: &[(&str, &str)],
+    disk: Disk,
+) -> Result<(Vec<u32>, naga::Module), String> {
     let mut expanded = Expanded {
         text: String::new(),
         origins: Vec::new(),
     };
     let mut included = Vec::new();
-    let text = crate::files::read_to_string(path, crate::files::GLSL)
-        .map_err(|e| format!("{}: error: {e}", shown(path)))?;
     let root = Root::of(path);
-    expand(path, &text, &root, &mut expanded, &mut included, builtins)?;
+    expand(
+        path,
+        text,
+        &root,
+        &mut expanded,
+        &mut included,
+        builtins,
+        disk,
+    )?;
 
     if let Some(missing) = shader_messages::missing_location(&expanded.text) {
         return Err(format_error(&expanded, missing.span, &missing.message));
@@ -221,8 +262,9 @@ fn expand(
     out: &mut Expanded,
     included: &mut Vec<PathBuf>,
     builtins: &[(&str, &str)],
+    disk: Disk,
 ) -> Result<(), String> {
-    let canonical = if is_builtin(path) {
+    let canonical = if is_builtin(path) || disk == Disk::Never {
         path.to_path_buf()
     } else {
         path.canonicalize().unwrap_or_else(|_| path.to_path_buf())
@@ -273,7 +315,15 @@ fn expand(
             let text =
                 as_builtin.ok_or_else(|| cannot(&"no such file among vkshade's shader sources"))?;
             let at = Path::new(BUILTIN_ROOT).join(name);
-            expand(&at, text, root, out, included, builtins)?;
+            expand(&at, text, root, out, included, builtins, disk)?;
+            continue;
+        }
+        if disk == Disk::Never {
+            // Source sent as text: its includes are vkshade's own only; nothing is read.
+            let text =
+                as_builtin.ok_or_else(|| cannot(&"no such file among vkshade's shader sources"))?;
+            let at = Path::new(BUILTIN_ROOT).join(name);
+            expand(&at, text, root, out, included, builtins, disk)?;
             continue;
         }
         let from = path.parent().unwrap_or(Path::new(""));
@@ -287,7 +337,7 @@ fn expand(
         match as_builtin {
             Some(text) if !exists => {
                 let at = Path::new(BUILTIN_ROOT).join(name);
-                expand(&at, text, root, out, included, builtins)?;
+                expand(&at, text, root, out, included, builtins, disk)?;
             }
             None if !exists => return Err(cannot(&not_found(path, name, builtins))),
             _ => {
@@ -298,7 +348,7 @@ fn expand(
                 }
                 let text = crate::files::read_to_string(&beside, crate::files::GLSL)
                     .map_err(|e| cannot(&e))?;
-                expand(&beside, &text, root, out, included, builtins)?;
+                expand(&beside, &text, root, out, included, builtins, disk)?;
             }
         }
     }
