@@ -12,13 +12,13 @@
 mod common;
 mod explore_server;
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::{Child, Command, Stdio};
 use std::time::{Duration, Instant};
 
 use base64::Engine as _;
-use common::{repo_path, vkshade};
-use explore_server::{Server, agent, decode_png};
+use common::repo_path;
+use explore_server::{Server, agent, decode_png, render_with_vkshade};
 use serde_json::{Value, json};
 
 /// WebDriver's key for element references.
@@ -274,24 +274,6 @@ fn open_page_with(args: &[&str], validation: bool) -> Option<(Server, Browser)> 
         "the first image",
     );
     Some((server, browser))
-}
-
-fn render_with_vkshade(scene: &Path) -> vkshade::image::Srgb8Image {
-    let out = scene.with_extension("png");
-    let run = vkshade()
-        .arg("render")
-        .arg(scene)
-        .arg("-o")
-        .arg(&out)
-        .arg("--quiet")
-        .output()
-        .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
-    vkshade::image::read_png(&out).unwrap()
 }
 
 #[test]

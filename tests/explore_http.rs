@@ -171,21 +171,7 @@ fn a_saved_scene_renders_exactly_what_explore_showed() {
     // Saved elsewhere than the start scene: its OBJ path must still resolve.
     let file = dir.path().join("saved.toml");
     std::fs::write(&file, &saved.body).unwrap();
-    let out = dir.path().join("saved.png");
-    let render = vkshade()
-        .arg("render")
-        .arg(&file)
-        .arg("-o")
-        .arg(&out)
-        .arg("--quiet")
-        .output()
-        .unwrap();
-    assert!(
-        render.status.success(),
-        "{}",
-        String::from_utf8_lossy(&render.stderr)
-    );
-    let rendered = vkshade::image::read_png(&out).unwrap();
+    let rendered = explore_server::render_with_vkshade(&file);
     let shown = decode_png(&shown.body);
     assert_eq!((rendered.width, rendered.height), (320, 200));
     assert!(

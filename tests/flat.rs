@@ -39,19 +39,11 @@ fn the_compute_pass_lights_triangles_as_the_vertex_shader_does() {
     torus.objects[0].two_sided = true;
     torus.objects[0].transform.rotate_deg = DVec3::new(70.0, 0.0, 0.0);
     torus.camera.eye = DVec3::new(0.0, 0.3, 1.1);
-    for (name, scene) in [
+    let scenes = [
         ("sphere", &sphere),
         ("mirrored", &mirrored),
         ("cube", &cube),
         ("two-sided torus", &torus),
-    ] {
-        let explained = vkshade::render::explain(scene, compute).join("\n");
-        assert!(explained.contains("face_lighting.comp"), "{explained}");
-        let a = common::render_float_with(scene, compute);
-        let b = common::render_float_with(scene, vertex_shader);
-        let lit = b.pixels.iter().filter(|p| p[0] > 0.0).count();
-        assert!(lit > 500, "{name}: {lit} lit pixels");
-        let worst = common::max_channel_difference(&a, &b);
-        assert!(worst <= 1e-5, "{name}: the two paths differ by {worst:.2e}");
-    }
+    ];
+    common::assert_paths_agree(&scenes, compute, vertex_shader, "face_lighting.comp");
 }

@@ -240,18 +240,10 @@ fn the_compute_pass_lights_vertices_as_the_vertex_shader_does() {
     two_sided.two_sided = true;
     two_sided.transform.rotate_deg = DVec3::new(0.0, 100.0, 0.0);
     sheet.objects = vec![two_sided];
-    for (name, scene) in [
+    let scenes = [
         ("sphere", &sphere),
         ("mirrored, clamped", &mirrored),
         ("two-sided sheet", &sheet),
-    ] {
-        let explained = vkshade::render::explain(scene, compute).join("\n");
-        assert!(explained.contains("vertex_lighting.comp"), "{explained}");
-        let a = common::render_float_with(scene, compute);
-        let b = common::render_float_with(scene, vertex_shader);
-        let lit = b.pixels.iter().filter(|p| p[0] > 0.0).count();
-        assert!(lit > 500, "{name}: {lit} lit pixels");
-        let worst = common::max_channel_difference(&a, &b);
-        assert!(worst <= 1e-5, "{name}: the two paths differ by {worst:.2e}");
-    }
+    ];
+    common::assert_paths_agree(&scenes, compute, vertex_shader, "vertex_lighting.comp");
 }

@@ -97,6 +97,20 @@ fn uber_words(reason: UberReason) -> String {
     }
 }
 
+/// The summary line of a render: "wrote out.png (512x512, 1 object(s), 2 light(s)) on …", with
+/// `how` after the size (" in tiles of 4096").
+fn wrote(output: &Path, scene: &Scene, how: &str, device: &vkshade::gpu::Device) -> String {
+    format!(
+        "wrote {} ({}x{}{how}, {} object(s), {} light(s)) on {}",
+        output.display(),
+        scene.image.width,
+        scene.image.height,
+        scene.objects.len(),
+        scene.lights.len(),
+        device.info.name
+    )
+}
+
 pub fn render(args: RenderArgs) -> anyhow::Result<()> {
     if args.scenes.len() > 1 || args.output.is_dir() {
         return render_several(args);
@@ -163,14 +177,11 @@ pub fn render(args: RenderArgs) -> anyhow::Result<()> {
         stop_if_asked(1)?;
         if !args.quiet {
             print_warnings(&scene);
-            note(&format!(
-                "wrote {} ({}x{} in tiles of {tile}, {} object(s), {} light(s)) on {}",
-                args.output.display(),
-                scene.image.width,
-                scene.image.height,
-                scene.objects.len(),
-                scene.lights.len(),
-                device.info.name
+            note(&wrote(
+                &args.output,
+                &scene,
+                &format!(" in tiles of {tile}"),
+                &device,
             ));
         }
         return Ok(());
@@ -211,15 +222,7 @@ pub fn render(args: RenderArgs) -> anyhow::Result<()> {
             note(&format!("wrote {}", path.display()));
         }
         print_warnings(&scene);
-        note(&format!(
-            "wrote {} ({}x{}, {} object(s), {} light(s)) on {}",
-            args.output.display(),
-            scene.image.width,
-            scene.image.height,
-            scene.objects.len(),
-            scene.lights.len(),
-            device.info.name
-        ));
+        note(&wrote(&args.output, &scene, "", &device));
     }
     Ok(())
 }

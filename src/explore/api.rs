@@ -14,7 +14,7 @@ use crate::gpu::shaders::ShaderStage;
 use crate::image::Rendered;
 use crate::render::{Aov, RenderOptions, TargetFormat};
 use crate::scene::Scene;
-use crate::shading::{LightKind, Material, ShadingMethod, SpecularModel};
+use crate::shading::{LightKind, ShadingMethod};
 use crate::user_shader::{StageOverrides, UserShaderError};
 
 /// An answer: status, body and what the log line adds.
@@ -337,6 +337,21 @@ fn blame_shader(stages: Option<StageOverrides>) -> impl Fn(ApiError) -> ApiError
     }
 }
 
+/// The request's `shader`, compiled, with every object of `scene` given its shading method; `None`
+/// without one.
+fn shade_with_request(
+    engine: &mut Engine,
+    scene: &mut Scene,
+    own: &serde_json::Map<String, Value>,
+) -> Result<Option<StageOverrides>, ApiError> {
+    let shader = shader_request(own.get("shader").cloned())?;
+    let stages = stages_or_error(engine, shader.as_ref())?;
+    if let Some(stages) = stages {
+        scene.override_with(Some(stages.method), None, None);
+    }
+    Ok(stages)
+}
+
 /// `POST /api/render`: scene overrides (and `aov`, `shader`) → PNG.
 fn render(state: &State, body: &[u8]) -> Result<Reply, ApiError> {
     let started = Instant::now();
@@ -357,13 +372,9 @@ fn render(state: &State, body: &[u8]) -> Result<Reply, ApiError> {
             )));
         }
     };
-    let shader = shader_request(own.get("shader").cloned())?;
     let mut scene = resolved.scene;
     let mut engine = lock(state);
-    let stages = stages_or_error(&mut engine, shader.as_ref())?;
-    if let Some(stages) = stages {
-        scene.override_with(Some(stages.method), None, None);
-    }
+    let stages = shade_with_request(&mut engine, &mut scene, &own)?;
     let scene_ms = ms(started);
     let frame_started = Instant::now();
     let options = RenderOptions {
@@ -420,13 +431,9 @@ fn probe_pixel(state: &State, body: &[u8]) -> Result<Reply, ApiError> {
         }
     };
     let (x, y) = (coordinate("x")?, coordinate("y")?);
-    let shader = shader_request(own.get("shader").cloned())?;
     let mut scene = resolved.scene;
     let mut engine = lock(state);
-    let stages = stages_or_error(&mut engine, shader.as_ref())?;
-    if let Some(stages) = stages {
-        scene.override_with(Some(stages.method), None, None);
-    }
+    let stages = shade_with_request(&mut engine, &mut scene, &own)?;
     let result = probe::probe(&mut engine, &scene, (x, y), stages).map_err(blame_shader(stages))?;
     Ok(Reply::json(&result))
 }
@@ -602,19 +609,7 @@ fn scene_json(state: &State) -> Value {
 
 /// Every value of `scene` as it renders (defaults filled in), for the page's controls.
 fn resolved_json(scene: &Scene) -> Value {
-    let material = |m: &Material| {
-        json!({
-            "ka": m.ka.to_array(),
-            "kd": m.kd.to_array(),
-            "ks": m.ks.to_array(),
-            "emission": m.emission.to_array(),
-            "shininess": m.shininess,
-            "specular": match m.specular {
-                SpecularModel::Phong => "phong",
-                SpecularModel::Blinn => "blinn",
-            },
-        })
-    };
+    let material = probe::material_json;
     let lights: Vec<Value> = scene
         .lights
         .iter()

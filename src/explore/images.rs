@@ -64,26 +64,6 @@ pub fn aov_for_display(aov: Aov, image: &FloatImage) -> Srgb8Image {
 
 /// An 8-bit image as PNG bytes (fast compression: a slider wants the frame now).
 pub fn encode_png(image: &Srgb8Image) -> Result<Vec<u8>, ApiError> {
-    let opaque = image.pixels.iter().all(|p| p[3] == 255);
-    let mut out = Vec::new();
-    let mut encoder = png::Encoder::new(&mut out, image.width, image.height);
-    encoder.set_depth(png::BitDepth::Eight);
-    encoder.set_compression(png::Compression::Fast);
-    encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
-    let data: Vec<u8> = if opaque {
-        encoder.set_color(png::ColorType::Rgb);
-        image
-            .pixels
-            .iter()
-            .flat_map(|p| [p[0], p[1], p[2]])
-            .collect()
-    } else {
-        encoder.set_color(png::ColorType::Rgba);
-        image.pixels.iter().flatten().copied().collect()
-    };
-    let png_error = |e: png::EncodingError| ApiError::internal(format!("PNG encoding: {e}"));
-    let mut writer = encoder.write_header().map_err(png_error)?;
-    writer.write_image_data(&data).map_err(png_error)?;
-    writer.finish().map_err(png_error)?;
-    Ok(out)
+    crate::image::png_bytes(image, crate::image::PngCompression::Fast)
+        .map_err(|e| ApiError::internal(format!("PNG encoding: {e}")))
 }

@@ -320,7 +320,8 @@ fn note(method: ShadingMethod, user_shader: bool) -> String {
     }
 }
 
-fn material_json(m: &Material) -> Value {
+/// A material's values as the page shows them (and the probe reports them).
+pub(super) fn material_json(m: &Material) -> Value {
     json!({
         "ka": m.ka.to_array(),
         "kd": m.kd.to_array(),

@@ -276,10 +276,18 @@ pub fn write_png_with(
     write_atomically(path, |file| encode_png(file, image, text, compression))
 }
 
+/// `image` as the bytes of an 8-bit sRGB PNG (as [`write_png_with`] writes it, without text
+/// chunks), for a reply that is not a file.
+pub fn png_bytes(image: &Srgb8Image, compression: PngCompression) -> Result<Vec<u8>, String> {
+    let mut out = Vec::new();
+    encode_png(&mut out, image, &[], compression)?;
+    Ok(out)
+}
+
 /// Encodes `image` as an 8-bit sRGB PNG into `file` (RGB, alpha dropped when it is opaque
 /// everywhere) with `text` key/value pairs as tEXt chunks.
 fn encode_png(
-    file: &mut File,
+    file: impl std::io::Write,
     image: &Srgb8Image,
     text: &[(&str, String)],
     compression: PngCompression,

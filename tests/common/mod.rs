@@ -104,6 +104,27 @@ pub fn render_float_with(scene: &Scene, options: vkshade::render::RenderOptions)
     }
 }
 
+/// Renders each named scene with `a` and with `b` (float targets) and checks that both light
+/// the scene (more than 500 lit pixels) and agree on every pixel within 1e-5; `explained` must
+/// appear in `a`'s explanation of each scene (the path that `a` takes).
+pub fn assert_paths_agree(
+    scenes: &[(&str, &Scene)],
+    a: vkshade::render::RenderOptions,
+    b: vkshade::render::RenderOptions,
+    explained: &str,
+) {
+    for (name, scene) in scenes {
+        let explanation = vkshade::render::explain(scene, a).join("\n");
+        assert!(explanation.contains(explained), "{explanation}");
+        let first = render_float_with(scene, a);
+        let second = render_float_with(scene, b);
+        let lit = second.pixels.iter().filter(|p| p[0] > 0.0).count();
+        assert!(lit > 500, "{name}: {lit} lit pixels");
+        let worst = max_channel_difference(&first, &second);
+        assert!(worst <= 1e-5, "{name}: the two paths differ by {worst:.2e}");
+    }
+}
+
 /// A float render with the uber shaders (`--all-effects`).
 pub fn render_float_all_effects(scene: &Scene) -> FloatImage {
     let mut r = renderer();

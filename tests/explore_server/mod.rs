@@ -264,3 +264,23 @@ pub fn decode_png(bytes: &[u8]) -> vkshade::image::Srgb8Image {
     std::fs::write(&path, bytes).unwrap();
     vkshade::image::read_png(&path).expect("a PNG")
 }
+
+/// `vkshade render SCENE -o SCENE.png --quiet` (the command line, as a user saves and renders),
+/// read back.
+pub fn render_with_vkshade(scene: &std::path::Path) -> vkshade::image::Srgb8Image {
+    let out = scene.with_extension("png");
+    let run = vkshade()
+        .arg("render")
+        .arg(scene)
+        .arg("-o")
+        .arg(&out)
+        .arg("--quiet")
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    vkshade::image::read_png(&out).unwrap()
+}
