@@ -50,6 +50,12 @@ pub struct RenderArgs {
     /// draw (shaders/vertex_lighting.comp, face_lighting.comp); the image is the same.
     #[arg(long)]
     vertex_shader_lighting: bool,
+    /// Push the outline's hull in the vertex shader (shaders/outline.vert) and draw all of its
+    /// triangles, instead of pushing each vertex once in a compute pass and drawing only the
+    /// triangles that can show (shaders/outline_push.comp, shaders/outline_cull.comp); the image
+    /// is the same.
+    #[arg(long)]
+    outline_vertex_shader: bool,
     /// Print, per object, what the scene uses and which shader variant it got.
     #[arg(long)]
     explain: bool,
@@ -145,7 +151,8 @@ pub fn render(args: RenderArgs) -> anyhow::Result<()> {
         .with_aovs(!aovs.is_empty())
         .with_all_effects(args.all_effects)
         .with_user_stages(student_stages("render", &args.student, &mut scene)?)
-        .with_vertex_shader_lighting(args.vertex_shader_lighting);
+        .with_vertex_shader_lighting(args.vertex_shader_lighting)
+        .with_outline_vertex_shader(args.outline_vertex_shader);
     if args.explain {
         for line in explain_with(&scene, options, uber_words) {
             out(&line);

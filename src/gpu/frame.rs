@@ -1,6 +1,7 @@
 //! One offscreen frame on the GPU: its attachments (colour, multisampled colour, depth) and the
 //! buffer they are read back through, and the recording of a frame into them: compute passes,
-//! a barrier, one dynamic-rendering pass of indexed draws, the copy into the readback buffer.
+//! a barrier, dynamic rendering of indexed draws (interrupted before a draw whose triangles a
+//! compute pass chooses from the depth drawn so far), the copy into the readback buffer.
 
 use std::sync::Arc;
 
@@ -22,6 +23,9 @@ pub struct TargetDesc {
     /// Samples per pixel: 1, or a count the device supports (the samples are averaged into the
     /// attachments that are read back).
     pub samples: u32,
+    /// A copy of the depth that compute passes between draws read ([`CulledIndices`]; single
+    /// sampled only).
+    pub depth_copy: bool,
 }
 
 impl TargetDesc {
@@ -39,7 +43,12 @@ impl TargetDesc {
                 2 * bytes + multisampled(bytes)
             })
             .sum();
-        pixels * (colors + super::resources::DEPTH_BYTES as u64 * samples)
+        let depth_copy = if self.depth_copy && samples == 1 {
+            super::resources::DEPTH_BYTES as u64
+        } else {
+            0
+        };
+        pixels * (colors + super::resources::DEPTH_BYTES as u64 * samples + depth_copy)
     }
 }
 
@@ -50,6 +59,8 @@ pub struct OffscreenTargets {
     /// With multisampling: the multisampled attachments that resolve into `colors`.
     multisampled: Vec<Image>,
     depth: Image,
+    /// The depth as compute passes between draws read it (`TargetDesc::depth_copy`).
+    depth_copy: Option<Buffer>,
     readback: Buffer,
     /// Where each colour attachment's pixels start in `readback`, and how many bytes they take.
     ranges: Vec<(usize, usize)>,
@@ -79,10 +90,24 @@ impl OffscreenTargets {
                 })
                 .collect::<Result<Vec<_>, _>>()?
         };
-        let depth_usage = vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT;
+        // Single-sampled depth may be copied for compute passes between draws (`CulledIndices`).
+        let copied = desc.depth_copy && samples == vk::SampleCountFlags::TYPE_1;
+        let depth_usage = if copied {
+            vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT | vk::ImageUsageFlags::TRANSFER_SRC
+        } else {
+            vk::ImageUsageFlags::DEPTH_STENCIL_ATTACHMENT
+        };
         let depth =
             Image::new_multisampled(device, DEPTH_FORMAT, width, height, depth_usage, samples)?;
         let pixels = width as usize * height as usize;
+        let depth_copy = if copied {
+            Some(Buffer::depth_copy(
+                device,
+                pixels * super::resources::DEPTH_BYTES,
+            )?)
+        } else {
+            None
+        };
         let mut ranges = Vec::new();
         let mut size = 0;
         for (format, _) in &desc.colors {
@@ -94,6 +119,7 @@ impl OffscreenTargets {
             colors,
             multisampled,
             depth,
+            depth_copy,
             readback: Buffer::readback(device, size)?,
             ranges,
             clears: desc.colors.iter().map(|(_, clear)| *clear).collect(),
@@ -108,6 +134,12 @@ impl OffscreenTargets {
 
     pub fn height(&self) -> u32 {
         self.height
+    }
+
+    /// The copy of the depth that compute passes between draws read: one f32 per pixel, row
+    /// after row (with `TargetDesc::depth_copy`).
+    pub(crate) fn depth_copy(&self) -> Option<&Buffer> {
+        self.depth_copy.as_ref()
     }
 
     /// The pixels of colour attachment `index` as the last frame recorded into these targets
@@ -126,6 +158,20 @@ pub struct Draw<'a> {
     pub vertices: &'a Buffer,
     pub indices: &'a Buffer,
     pub index_count: u32,
+    /// Draw only the triangles a compute pass chooses just before (instead of `indices`).
+    pub culled: Option<CulledIndices<'a>>,
+}
+
+/// The indices of a draw chosen by compute passes that run between the draws before it and
+/// this one: the rendering stops, the depth drawn so far is copied into the targets' depth copy,
+/// `passes` run one after the other (each sees what the one before wrote, and the copy), the
+/// last having written `indices` and their number in `command` (a
+/// `VkDrawIndexedIndirectCommand`), and the rendering goes on with the draw. Single-sampled
+/// frames with a depth copy only.
+pub struct CulledIndices<'a> {
+    pub passes: [Dispatch<'a>; 2],
+    pub indices: &'a Buffer,
+    pub command: &'a Buffer,
 }
 
 /// A compute dispatch, run before the frame's draws (which see what it wrote to their vertex
@@ -159,6 +205,24 @@ impl CommandRecorder {
                 )));
             }
         }
+        let culled: Vec<&CulledIndices> = draws.iter().filter_map(|d| d.culled.as_ref()).collect();
+        if !culled.is_empty() && (!targets.multisampled.is_empty() || targets.depth_copy.is_none())
+        {
+            return Err(GpuError::Invalid(
+                "a draw's triangles chosen between draws in a multisampled frame or one without \
+                 a depth copy"
+                    .into(),
+            ));
+        }
+        for pass in culled.iter().flat_map(|c| &c.passes) {
+            let expected = pass.pipeline.layout.push_constant_bytes as usize;
+            if pass.push_constants.len() != expected {
+                return Err(GpuError::Invalid(format!(
+                    "a culling dispatch pushes {} bytes of constants to a layout of {expected}",
+                    pass.push_constants.len()
+                )));
+            }
+        }
         self.submit_and_wait(|d, cb| {
             // SAFETY: `cb` is recording; every object used below is borrowed for the call, and
             // `submit_and_wait` waits for the GPU before returning (a timeout leaks them instead).
@@ -186,43 +250,54 @@ unsafe fn record_dispatches(d: &ash::Device, cb: vk::CommandBuffer, dispatches: 
         return;
     }
     for dispatch in dispatches {
-        let layout = dispatch.pipeline.layout.raw;
         // SAFETY: guaranteed by the caller; the push constants' size was checked.
-        unsafe {
-            d.cmd_bind_pipeline(cb, vk::PipelineBindPoint::COMPUTE, dispatch.pipeline.raw);
-            d.cmd_bind_descriptor_sets(
-                cb,
-                vk::PipelineBindPoint::COMPUTE,
-                layout,
-                0,
-                &raw_sets(dispatch.sets),
-                &[],
-            );
-            if !dispatch.push_constants.is_empty() {
-                d.cmd_push_constants(
-                    cb,
-                    layout,
-                    vk::ShaderStageFlags::COMPUTE,
-                    0,
-                    dispatch.push_constants,
-                );
-            }
-            d.cmd_dispatch(cb, dispatch.groups, 1, 1);
-        }
+        unsafe { record_dispatch(d, cb, dispatch) };
     }
+    // The draws read what the passes wrote as vertices, and so may a culling pass.
     let barrier = [vk::MemoryBarrier2::default()
         .src_stage_mask(S::COMPUTE_SHADER)
         .src_access_mask(A::SHADER_STORAGE_WRITE)
-        .dst_stage_mask(S::VERTEX_ATTRIBUTE_INPUT)
-        .dst_access_mask(A::VERTEX_ATTRIBUTE_READ)];
+        .dst_stage_mask(S::VERTEX_ATTRIBUTE_INPUT | S::COMPUTE_SHADER)
+        .dst_access_mask(A::VERTEX_ATTRIBUTE_READ | A::SHADER_STORAGE_READ)];
     // SAFETY: guaranteed by the caller.
     unsafe {
         d.cmd_pipeline_barrier2(cb, &vk::DependencyInfo::default().memory_barriers(&barrier))
     };
 }
 
-/// Records: attachments into their layouts, one dynamic-rendering pass with `draws`, then the
-/// copy of every colour attachment into the readback buffer, made visible to the host.
+/// Records one dispatch.
+///
+/// # Safety
+/// As [`record_dispatches`]; the push constants' size must match the pipeline's layout.
+unsafe fn record_dispatch(d: &ash::Device, cb: vk::CommandBuffer, dispatch: &Dispatch) {
+    let layout = dispatch.pipeline.layout.raw;
+    // SAFETY: guaranteed by the caller.
+    unsafe {
+        d.cmd_bind_pipeline(cb, vk::PipelineBindPoint::COMPUTE, dispatch.pipeline.raw);
+        d.cmd_bind_descriptor_sets(
+            cb,
+            vk::PipelineBindPoint::COMPUTE,
+            layout,
+            0,
+            &raw_sets(dispatch.sets),
+            &[],
+        );
+        if !dispatch.push_constants.is_empty() {
+            d.cmd_push_constants(
+                cb,
+                layout,
+                vk::ShaderStageFlags::COMPUTE,
+                0,
+                dispatch.push_constants,
+            );
+        }
+        d.cmd_dispatch(cb, dispatch.groups, 1, 1);
+    }
+}
+
+/// Records: attachments into their layouts, dynamic rendering of `draws` (stopped before each
+/// culled draw for its compute pass, then resumed), then the copy of every colour attachment
+/// into the readback buffer, made visible to the host.
 ///
 /// # Safety
 /// `cb` must be recording, and every handle must stay alive until the submission completes.
@@ -238,6 +313,7 @@ unsafe fn record_draws(
         multisampled,
         clears,
         depth,
+        depth_copy,
         readback,
         ranges,
         ..
@@ -269,42 +345,60 @@ unsafe fn record_draws(
             .subresource_range(depth_range),
     );
     let extent = colors[0].extent;
-    let color_attachments: Vec<_> = colors
-        .iter()
-        .zip(clears)
-        .enumerate()
-        .map(|(i, (color, clear))| {
-            let attachment = vk::RenderingAttachmentInfo::default()
-                .image_layout(L::COLOR_ATTACHMENT_OPTIMAL)
-                .load_op(vk::AttachmentLoadOp::CLEAR)
-                .clear_value(vk::ClearValue {
-                    color: vk::ClearColorValue { float32: *clear },
-                });
-            match multisampled.get(i) {
-                // Multisampling: draw into the multisampled image, average it into `color`.
-                Some(ms) => attachment
-                    .image_view(ms.view)
-                    .store_op(vk::AttachmentStoreOp::DONT_CARE)
-                    .resolve_mode(vk::ResolveModeFlags::AVERAGE)
-                    .resolve_image_view(color.view)
-                    .resolve_image_layout(L::COLOR_ATTACHMENT_OPTIMAL),
-                None => attachment
-                    .image_view(color.view)
-                    .store_op(vk::AttachmentStoreOp::STORE),
-            }
-        })
-        .collect();
-    let depth_attachment = vk::RenderingAttachmentInfo::default()
-        .image_view(depth.view)
-        .image_layout(L::DEPTH_ATTACHMENT_OPTIMAL)
-        .load_op(vk::AttachmentLoadOp::CLEAR)
-        .store_op(vk::AttachmentStoreOp::DONT_CARE)
-        .clear_value(vk::ClearValue {
-            depth_stencil: vk::ClearDepthStencilValue {
-                depth: 0.0,
-                stencil: 0,
-            },
-        });
+    // A culled draw interrupts the rendering: what was drawn is stored, then loaded again.
+    let interrupted = draws.iter().any(|draw| draw.culled.is_some());
+    let color_attachments = |load: vk::AttachmentLoadOp| -> Vec<vk::RenderingAttachmentInfo> {
+        colors
+            .iter()
+            .zip(clears)
+            .enumerate()
+            .map(|(i, (color, clear))| {
+                let attachment = vk::RenderingAttachmentInfo::default()
+                    .image_layout(L::COLOR_ATTACHMENT_OPTIMAL)
+                    .load_op(load)
+                    .clear_value(vk::ClearValue {
+                        color: vk::ClearColorValue { float32: *clear },
+                    });
+                match multisampled.get(i) {
+                    // Multisampling: draw into the multisampled image, average it into `color`.
+                    Some(ms) => attachment
+                        .image_view(ms.view)
+                        .store_op(vk::AttachmentStoreOp::DONT_CARE)
+                        .resolve_mode(vk::ResolveModeFlags::AVERAGE)
+                        .resolve_image_view(color.view)
+                        .resolve_image_layout(L::COLOR_ATTACHMENT_OPTIMAL),
+                    None => attachment
+                        .image_view(color.view)
+                        .store_op(vk::AttachmentStoreOp::STORE),
+                }
+            })
+            .collect()
+    };
+    let depth_attachment = |load: vk::AttachmentLoadOp| {
+        vk::RenderingAttachmentInfo::default()
+            .image_view(depth.view)
+            .image_layout(L::DEPTH_ATTACHMENT_OPTIMAL)
+            .load_op(load)
+            .store_op(if interrupted {
+                vk::AttachmentStoreOp::STORE
+            } else {
+                vk::AttachmentStoreOp::DONT_CARE
+            })
+            .clear_value(vk::ClearValue {
+                depth_stencil: vk::ClearDepthStencilValue {
+                    depth: 0.0,
+                    stencil: 0,
+                },
+            })
+    };
+    let (first_colors, first_depth) = (
+        color_attachments(vk::AttachmentLoadOp::CLEAR),
+        depth_attachment(vk::AttachmentLoadOp::CLEAR),
+    );
+    let (resumed_colors, resumed_depth) = (
+        color_attachments(vk::AttachmentLoadOp::LOAD),
+        depth_attachment(vk::AttachmentLoadOp::LOAD),
+    );
     let area = vk::Rect2D {
         offset: vk::Offset2D { x: 0, y: 0 },
         extent,
@@ -312,8 +406,13 @@ unsafe fn record_draws(
     let rendering = vk::RenderingInfo::default()
         .render_area(area)
         .layer_count(1)
-        .color_attachments(&color_attachments)
-        .depth_attachment(&depth_attachment);
+        .color_attachments(&first_colors)
+        .depth_attachment(&first_depth);
+    let resumed = vk::RenderingInfo::default()
+        .render_area(area)
+        .layer_count(1)
+        .color_attachments(&resumed_colors)
+        .depth_attachment(&resumed_depth);
     let viewport = vk::Viewport {
         x: 0.0,
         y: 0.0,
@@ -322,6 +421,73 @@ unsafe fn record_draws(
         min_depth: 0.0,
         max_depth: 1.0,
     };
+    // Around a culled draw's compute passes: the depth drawn so far is copied for them (once an
+    // earlier culled draw's passes have read the copy) and goes back to being the attachment;
+    // the passes see the copy; the colours are loaded again after them; the draw reads the
+    // indices they wrote.
+    let tests = S::EARLY_FRAGMENT_TESTS | S::LATE_FRAGMENT_TESTS;
+    let depth_barrier = |to_copy: bool| {
+        let attachment_access =
+            A::DEPTH_STENCIL_ATTACHMENT_READ | A::DEPTH_STENCIL_ATTACHMENT_WRITE;
+        let barrier = vk::ImageMemoryBarrier2::default()
+            .image(depth.raw)
+            .subresource_range(depth_range);
+        if to_copy {
+            barrier
+                .src_stage_mask(tests)
+                .src_access_mask(A::DEPTH_STENCIL_ATTACHMENT_WRITE)
+                .dst_stage_mask(S::COPY)
+                .dst_access_mask(A::TRANSFER_READ)
+                .old_layout(L::DEPTH_ATTACHMENT_OPTIMAL)
+                .new_layout(L::TRANSFER_SRC_OPTIMAL)
+        } else {
+            barrier
+                .src_stage_mask(S::COPY)
+                .src_access_mask(A::NONE)
+                .dst_stage_mask(tests)
+                .dst_access_mask(attachment_access)
+                .old_layout(L::TRANSFER_SRC_OPTIMAL)
+                .new_layout(L::DEPTH_ATTACHMENT_OPTIMAL)
+        }
+    };
+    let before_copy = [depth_barrier(true)];
+    let copy_read_before = [vk::MemoryBarrier2::default()
+        .src_stage_mask(S::COMPUTE_SHADER)
+        .src_access_mask(A::SHADER_STORAGE_READ)
+        .dst_stage_mask(S::COPY)
+        .dst_access_mask(A::TRANSFER_WRITE)];
+    let after_copy = [depth_barrier(false)];
+    let copy_written = [vk::MemoryBarrier2::default()
+        .src_stage_mask(S::COPY)
+        .src_access_mask(A::TRANSFER_WRITE)
+        .dst_stage_mask(S::COMPUTE_SHADER)
+        .dst_access_mask(A::SHADER_STORAGE_READ)];
+    let depth_copy_region = vk::BufferImageCopy::default()
+        .image_subresource(
+            vk::ImageSubresourceLayers::default()
+                .aspect_mask(vk::ImageAspectFlags::DEPTH)
+                .layer_count(1),
+        )
+        .image_extent(vk::Extent3D {
+            width: extent.width,
+            height: extent.height,
+            depth: 1,
+        });
+    let colors_again = [vk::MemoryBarrier2::default()
+        .src_stage_mask(S::COLOR_ATTACHMENT_OUTPUT)
+        .src_access_mask(A::COLOR_ATTACHMENT_WRITE)
+        .dst_stage_mask(S::COLOR_ATTACHMENT_OUTPUT)
+        .dst_access_mask(A::COLOR_ATTACHMENT_READ | A::COLOR_ATTACHMENT_WRITE)];
+    let pass_to_pass = [vk::MemoryBarrier2::default()
+        .src_stage_mask(S::COMPUTE_SHADER)
+        .src_access_mask(A::SHADER_STORAGE_WRITE)
+        .dst_stage_mask(S::COMPUTE_SHADER)
+        .dst_access_mask(A::SHADER_STORAGE_READ)];
+    let pass_written = [vk::MemoryBarrier2::default()
+        .src_stage_mask(S::COMPUTE_SHADER)
+        .src_access_mask(A::SHADER_STORAGE_WRITE)
+        .dst_stage_mask(S::DRAW_INDIRECT | S::INDEX_INPUT)
+        .dst_access_mask(A::INDIRECT_COMMAND_READ | A::INDEX_READ)];
     let to_transfer: Vec<_> = colors
         .iter()
         .map(|color| {
@@ -353,6 +519,48 @@ unsafe fn record_draws(
         d.cmd_set_viewport(cb, 0, &[viewport]);
         d.cmd_set_scissor(cb, 0, &[area]);
         for draw in draws {
+            if let Some(culled) = &draw.culled {
+                d.cmd_end_rendering(cb);
+                if let Some(copy) = depth_copy {
+                    d.cmd_pipeline_barrier2(
+                        cb,
+                        &vk::DependencyInfo::default()
+                            .memory_barriers(&copy_read_before)
+                            .image_memory_barriers(&before_copy),
+                    );
+                    d.cmd_copy_image_to_buffer(
+                        cb,
+                        depth.raw,
+                        L::TRANSFER_SRC_OPTIMAL,
+                        copy.raw,
+                        &[depth_copy_region],
+                    );
+                    d.cmd_pipeline_barrier2(
+                        cb,
+                        &vk::DependencyInfo::default()
+                            .memory_barriers(&copy_written)
+                            .image_memory_barriers(&after_copy),
+                    );
+                }
+                let [first, second] = &culled.passes;
+                record_dispatch(d, cb, first);
+                d.cmd_pipeline_barrier2(
+                    cb,
+                    &vk::DependencyInfo::default().memory_barriers(&pass_to_pass),
+                );
+                record_dispatch(d, cb, second);
+                d.cmd_pipeline_barrier2(
+                    cb,
+                    &vk::DependencyInfo::default().memory_barriers(&colors_again),
+                );
+                d.cmd_pipeline_barrier2(
+                    cb,
+                    &vk::DependencyInfo::default().memory_barriers(&pass_written),
+                );
+                d.cmd_begin_rendering(cb, &resumed);
+                d.cmd_set_viewport(cb, 0, &[viewport]);
+                d.cmd_set_scissor(cb, 0, &[area]);
+            }
             d.cmd_bind_pipeline(cb, vk::PipelineBindPoint::GRAPHICS, draw.pipeline.raw);
             d.cmd_bind_descriptor_sets(
                 cb,
@@ -363,8 +571,17 @@ unsafe fn record_draws(
                 &[],
             );
             d.cmd_bind_vertex_buffers(cb, 0, &[draw.vertices.raw], &[0]);
-            d.cmd_bind_index_buffer(cb, draw.indices.raw, 0, vk::IndexType::UINT32);
-            d.cmd_draw_indexed(cb, draw.index_count, 1, 0, 0, 0);
+            match &draw.culled {
+                Some(culled) => {
+                    d.cmd_bind_index_buffer(cb, culled.indices.raw, 0, vk::IndexType::UINT32);
+                    let stride = std::mem::size_of::<vk::DrawIndexedIndirectCommand>() as u32;
+                    d.cmd_draw_indexed_indirect(cb, culled.command.raw, 0, 1, stride);
+                }
+                None => {
+                    d.cmd_bind_index_buffer(cb, draw.indices.raw, 0, vk::IndexType::UINT32);
+                    d.cmd_draw_indexed(cb, draw.index_count, 1, 0, 0, 0);
+                }
+            }
         }
         d.cmd_end_rendering(cb);
         d.cmd_pipeline_barrier2(

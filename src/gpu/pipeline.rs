@@ -159,12 +159,12 @@ pub enum FrontFace {
     Clockwise,
 }
 
-/// One vertex binding: `stride` bytes a vertex, with a vec3 of f32 at each (shader location,
-/// byte offset).
+/// One vertex binding: `stride` bytes a vertex, with a vector of f32 at each (shader location,
+/// byte offset, components: 3 or 4).
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
 pub struct VertexInput {
     pub stride: u32,
-    pub attributes: Vec<(u32, u32)>,
+    pub attributes: Vec<(u32, u32, u32)>,
 }
 
 /// What a graphics pipeline draws into and how.
@@ -211,11 +211,15 @@ impl Pipeline {
             .vertex_input
             .attributes
             .iter()
-            .map(|&(location, offset)| {
+            .map(|&(location, offset, components)| {
                 vk::VertexInputAttributeDescription::default()
                     .location(location)
                     .binding(0)
-                    .format(vk::Format::R32G32B32_SFLOAT)
+                    .format(if components == 4 {
+                        vk::Format::R32G32B32A32_SFLOAT
+                    } else {
+                        vk::Format::R32G32B32_SFLOAT
+                    })
                     .offset(offset)
             })
             .collect();

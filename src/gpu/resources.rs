@@ -39,6 +39,10 @@ pub(crate) const DEPTH_FORMAT: vk::Format = vk::Format::D32_SFLOAT;
 /// Bytes per depth sample.
 pub const DEPTH_BYTES: usize = 4;
 
+/// An indexed indirect draw's parameters before a compute pass counts its indices: no index,
+/// one instance (index count, instance count, first index, vertex offset, first instance).
+const INDIRECT_START: [u32; 5] = [0, 1, 0, 0, 0];
+
 /// A buffer in host-visible, host-coherent memory, mapped for its whole life.
 ///
 /// vkshade's uniforms, meshes and readbacks are small enough that one kind of buffer serves them
@@ -91,12 +95,40 @@ impl Buffer {
         Buffer::with_data(device, data, vk::BufferUsageFlags::STORAGE_BUFFER)
     }
 
-    /// An index buffer holding `indices`.
+    /// An index buffer holding `indices`, which a compute pass may also read.
     pub fn indices(device: &Arc<Device>, indices: &[u32]) -> Result<Buffer, GpuError> {
         Buffer::with_data(
             device,
             bytemuck::cast_slice(indices),
-            vk::BufferUsageFlags::INDEX_BUFFER,
+            vk::BufferUsageFlags::INDEX_BUFFER | vk::BufferUsageFlags::STORAGE_BUFFER,
+        )
+    }
+
+    /// An index buffer of `count` indices that a compute pass writes before the draw reads it.
+    pub fn computed_indices(device: &Arc<Device>, count: usize) -> Result<Buffer, GpuError> {
+        Buffer::new_mapped(
+            device,
+            4 * count,
+            vk::BufferUsageFlags::INDEX_BUFFER | vk::BufferUsageFlags::STORAGE_BUFFER,
+        )
+    }
+
+    /// A copy of a frame's depth (`size` bytes) that compute passes read between draws.
+    pub fn depth_copy(device: &Arc<Device>, size: usize) -> Result<Buffer, GpuError> {
+        Buffer::new_mapped(
+            device,
+            size,
+            vk::BufferUsageFlags::STORAGE_BUFFER | vk::BufferUsageFlags::TRANSFER_DST,
+        )
+    }
+
+    /// The parameters of an indexed indirect draw (`VkDrawIndexedIndirectCommand`): one
+    /// instance of no index, until a compute pass writes the index count.
+    pub fn indirect_draw(device: &Arc<Device>) -> Result<Buffer, GpuError> {
+        Buffer::with_data(
+            device,
+            bytemuck::cast_slice(&INDIRECT_START),
+            vk::BufferUsageFlags::INDIRECT_BUFFER | vk::BufferUsageFlags::STORAGE_BUFFER,
         )
     }
 

@@ -4,45 +4,61 @@
 //! Gouraud compute pass gets its strides from it, and students' vertex shaders are checked
 //! against it.
 
-/// One vertex attribute: a `vec3` of f32 at a shader location, as the shaders name it.
+/// One vertex attribute: a `vec3` of f32 at a shader location, as the shaders name it (a `vec4`
+/// for [`CLIP_POSITION`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Attribute {
     pub location: u32,
     /// The name of the vertex shader's input (`in_position`, …).
     pub name: &'static str,
+    /// Its floats: 3, or 4 for a clip-space position.
+    pub components: usize,
 }
 
 pub const POSITION: Attribute = Attribute {
     location: 0,
     name: "in_position",
+    components: 3,
 };
 pub const NORMAL: Attribute = Attribute {
     location: 1,
     name: "in_normal",
+    components: 3,
 };
 pub const SHADE: Attribute = Attribute {
     location: 2,
     name: "in_shade",
+    components: 3,
 };
 pub const BACK_SHADE: Attribute = Attribute {
     location: 3,
     name: "in_back_shade",
+    components: 3,
 };
 /// The flat pipeline's face normal takes the normal's location.
 pub const FACE_NORMAL: Attribute = Attribute {
     location: 1,
     name: "in_face_normal",
+    components: 3,
 };
 pub const CENTROID: Attribute = Attribute {
     location: 4,
     name: "in_centroid",
+    components: 3,
 };
 pub const OUTLINE_NORMAL: Attribute = Attribute {
     location: 5,
     name: "in_outline_normal",
+    components: 3,
+};
+/// A vertex already in clip space (a `vec4`): the outline's hull, pushed in a compute pass.
+pub const CLIP_POSITION: Attribute = Attribute {
+    location: 0,
+    name: "in_clip_position",
+    components: 4,
 };
 
-/// The vertex layouts of vkshade's draws: `vec3` attributes, one after the other.
+/// The vertex layouts of vkshade's draws: `vec3` attributes (one `vec4`), one after the other.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum VertexLayout {
     /// Position only (the unlit raster floor).
@@ -59,6 +75,8 @@ pub enum VertexLayout {
     ShadedTwoSided,
     /// Position and the normal smoothed over welded vertices (the outline's inverted hull).
     Outline,
+    /// The outline's hull pushed in a compute pass: its clip-space position (a `vec4`).
+    ClipPosition,
 }
 
 impl VertexLayout {
@@ -71,12 +89,20 @@ impl VertexLayout {
             VertexLayout::Shaded => &[POSITION, SHADE],
             VertexLayout::ShadedTwoSided => &[POSITION, SHADE, BACK_SHADE],
             VertexLayout::Outline => &[POSITION, OUTLINE_NORMAL],
+            VertexLayout::ClipPosition => &[CLIP_POSITION],
         }
     }
 
     /// The floats of one vertex.
     pub const fn floats(self) -> usize {
-        3 * self.attributes().len()
+        let attributes = self.attributes();
+        let mut floats = 0;
+        let mut i = 0;
+        while i < attributes.len() {
+            floats += attributes[i].components;
+            i += 1;
+        }
+        floats
     }
 
     /// The bytes of one vertex.
@@ -84,11 +110,16 @@ impl VertexLayout {
         4 * self.floats() as u32
     }
 
-    /// Each attribute's byte offset in the vertex, with its location.
-    pub fn offsets(self) -> Vec<(u32, u32)> {
-        (0u32..)
-            .zip(self.attributes())
-            .map(|(i, a)| (a.location, 12 * i))
+    /// Each attribute's location, byte offset in the vertex and components.
+    pub fn offsets(self) -> Vec<(u32, u32, u32)> {
+        let mut offset = 0;
+        self.attributes()
+            .iter()
+            .map(|a| {
+                let at = (a.location, offset, a.components as u32);
+                offset += 4 * a.components as u32;
+                at
+            })
             .collect()
     }
 
@@ -128,7 +159,11 @@ mod tests {
     fn strides_offsets_and_interleaving_agree() {
         assert_eq!(VertexLayout::PositionNormal.stride(), 24);
         assert_eq!(VertexLayout::Flat.floats(), 9);
-        assert_eq!(VertexLayout::Flat.offsets(), vec![(0, 0), (1, 12), (4, 24)]);
+        assert_eq!(
+            VertexLayout::Flat.offsets(),
+            vec![(0, 0, 3), (1, 12, 3), (4, 24, 3)]
+        );
+        assert_eq!(VertexLayout::ClipPosition.stride(), 16);
         let positions = [[1.0, 2.0, 3.0], [4.0, 5.0, 6.0]];
         let normals = [[0.0, 0.0, 1.0], [0.0, 1.0, 0.0]];
         let data = interleave(VertexLayout::PositionNormal, &[&positions, &normals]);

@@ -4,6 +4,7 @@
 //! images; checked against the device's largest heap and the host's available memory, so that a
 //! scene that cannot fit is one line, not the out-of-memory killer.
 
+use crate::gpu::TargetDesc;
 use crate::host;
 use crate::mesh::ICOSPHERE_MAX_SUBDIVISIONS;
 use crate::scene::{MeshSource, Object, Scene};
@@ -136,8 +137,20 @@ pub fn estimate(
         };
         estimate.device_meshes +=
             (data + flat_bytes + parts * DEVICE_BYTES_PER_DRAW) * (1 + outline);
+        // A culled outline (render/outline.rs): its pushed vertices (a vec4 each), the indices
+        // of the triangles chosen and of those kept (at most all of them, twice) and the runs'
+        // counts.
+        if outline == 1 && culls_outlines(scene, options) {
+            estimate.device_meshes +=
+                vertices * 16 + triangles * 28 + parts * DEVICE_BYTES_PER_DRAW;
+        }
     }
-    let desc = target_desc(width, height, options, scene.image.msaa, Default::default());
+    let desc = TargetDesc {
+        // Culled outlines read the depth from a copy.
+        depth_copy: culls_outlines(scene, options)
+            && scene.objects.iter().any(|o| o.outline.is_some()),
+        ..target_desc(width, height, options, scene.image.msaa, Default::default())
+    };
     estimate.device_targets = desc.bytes();
     // The frame read back, and as much again while it is encoded.
     let pixels = u64::from(width) * u64::from(height);
@@ -209,6 +222,12 @@ pub fn check_device_meshes(
     heap: u64,
 ) -> Result<(), RenderError> {
     fits(estimate.device_meshes, heap, &meshes_what(scene), "device")
+}
+
+/// Whether `scene`'s outlines are pushed and culled in compute passes (render/outline.rs) rather
+/// than in the vertex shader: single-sampled images, unless `options` ask for the vertex shader.
+fn culls_outlines(scene: &Scene, options: RenderOptions) -> bool {
+    scene.image.msaa == 1 && !options.outline_vertex_shader
 }
 
 #[cfg(test)]

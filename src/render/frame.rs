@@ -12,6 +12,7 @@ use crate::shading::Light;
 use crate::shading::features::FrameLights;
 use crate::shading::uniforms::{FrameBlock, ObjectBlock};
 
+use super::outline::OutlineCull;
 use super::prelight::Prelight;
 use super::prepare::{Bounds, beyond_near_plane};
 use super::variant::light_order;
@@ -26,8 +27,11 @@ pub(crate) struct PartResources {
     pub uniforms: [Buffer; 2],
     pub set: DescriptorSet,
     pub pipeline: Arc<Pipeline>,
-    /// For a prelit Gouraud draw, the compute pass that lights its vertices.
+    /// For a prelit Gouraud draw, the compute pass that lights its vertices (for a pushed
+    /// outline, the one that pushes them).
     pub prelight: Option<Prelight>,
+    /// For a pushed outline, the pass that chooses the triangles it draws.
+    pub cull: Option<OutlineCull>,
     /// The object's `Object` block and model matrix, to redo its model-view for a new camera.
     pub block: ObjectBlock,
     pub model: DMat4,

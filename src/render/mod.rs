@@ -12,6 +12,7 @@
 pub mod budget;
 mod frame;
 mod options;
+mod outline;
 mod prelight;
 mod prepare;
 pub mod variant;
@@ -44,16 +45,21 @@ const PRELIGHT_PUSH_BYTES: u32 = 12;
 pub struct Renderer {
     pipelines: HashMap<PipelineKey, Arc<Pipeline>>,
     /// The compute pipelines that light Gouraud objects' vertices and flat objects' triangles,
-    /// by module (stage file and key).
+    /// by module (stage file and key), and the outlines' hull pushes.
     prelight_pipelines: HashMap<(&'static str, u32), Arc<Pipeline>>,
+    /// The compute pipelines that choose outlines' triangles and pack them, by stage file.
+    cull_pipelines: HashMap<&'static str, Arc<Pipeline>>,
     recorder: CommandRecorder,
     pipeline_layout: Arc<PipelineLayout>,
     /// Sets 0 and 1 as for drawing, 2: the mesh (or its triangles) and the shaded vertices; push
     /// constants for the pass.
     prelight_layout: Arc<PipelineLayout>,
+    /// Sets 0 and 1 as for drawing, 2: the outline culling pass's buffers and the frame's depth.
+    cull_layout: Arc<PipelineLayout>,
     frame_layout: DescriptorSetLayout,
     object_layout: DescriptorSetLayout,
     storage_layout: DescriptorSetLayout,
+    cull_set_layout: DescriptorSetLayout,
     device: Arc<Device>,
 }
 
@@ -62,21 +68,31 @@ impl Renderer {
         let frame_layout = DescriptorSetLayout::uniform_buffers(device, 1)?;
         let object_layout = DescriptorSetLayout::uniform_buffers(device, 2)?;
         let storage_layout = DescriptorSetLayout::storage_buffers(device, 2)?;
+        let cull_set_layout =
+            DescriptorSetLayout::storage_buffers(device, outline::CULL_STORAGE_BUFFERS)?;
         let pipeline_layout = PipelineLayout::new(device, &[&frame_layout, &object_layout], 0)?;
         let prelight_layout = PipelineLayout::new(
             device,
             &[&frame_layout, &object_layout, &storage_layout],
             PRELIGHT_PUSH_BYTES,
         )?;
+        let cull_layout = PipelineLayout::new(
+            device,
+            &[&frame_layout, &object_layout, &cull_set_layout],
+            outline::CULL_PUSH_BYTES,
+        )?;
         Ok(Renderer {
             pipelines: HashMap::new(),
             prelight_pipelines: HashMap::new(),
+            cull_pipelines: HashMap::new(),
             recorder: CommandRecorder::new(device)?,
             pipeline_layout,
             prelight_layout,
+            cull_layout,
             frame_layout,
             object_layout,
             storage_layout,
+            cull_set_layout,
             device: device.clone(),
         })
     }
@@ -115,7 +131,7 @@ impl Renderer {
         Ok(pipeline)
     }
 
-    /// The compute pipeline of a prelight module, made on first use.
+    /// The compute pipeline of a prelight module (or the outline's push), made on first use.
     pub(crate) fn prelight_pipeline(
         &mut self,
         module: &'static VariantModule,
@@ -130,6 +146,25 @@ impl Renderer {
             &self.prelight_layout,
         )?);
         self.prelight_pipelines.insert(id, pipeline.clone());
+        Ok(pipeline)
+    }
+
+    /// A compute pipeline that chooses outlines' triangles or packs them (`name`:
+    /// [`variant::OUTLINE_CULL_SHADER`] or [`variant::OUTLINE_PACK_SHADER`]), made on first use.
+    pub(crate) fn cull_pipeline(
+        &mut self,
+        name: &'static str,
+    ) -> Result<Arc<Pipeline>, RenderError> {
+        if let Some(p) = self.cull_pipelines.get(name) {
+            return Ok(p.clone());
+        }
+        let shader = variant::find(name).ok_or(RenderError::MissingModule(name))?;
+        let pipeline = Arc::new(Pipeline::new_compute(
+            &self.device,
+            shader,
+            &self.cull_layout,
+        )?);
+        self.cull_pipelines.insert(name, pipeline.clone());
         Ok(pipeline)
     }
 
@@ -161,11 +196,27 @@ impl Renderer {
             .zip(&pushes)
             .map(|(((_, prelight), sets), push)| prelight.dispatch(sets, push))
             .collect();
+        // Outline draws whose triangles a pass chooses just before them.
+        let cull_sets: Vec<Option<[&DescriptorSet; 3]>> = frame
+            .parts
+            .iter()
+            .map(|part| {
+                part.cull
+                    .as_ref()
+                    .map(|cull| [&frame.frame_set, &part.set, &cull.set])
+            })
+            .collect();
+        let cull_pushes: Vec<Option<[u8; outline::CULL_PUSH_BYTES as usize]>> = frame
+            .parts
+            .iter()
+            .map(|part| part.cull.as_ref().map(|cull| cull.push_constants()))
+            .collect();
         let draws: Vec<Draw> = frame
             .parts
             .iter()
             .zip(&draw_sets)
-            .map(|(part, sets)| Draw {
+            .zip(cull_sets.iter().zip(&cull_pushes))
+            .map(|((part, sets), (cull_sets, push))| Draw {
                 pipeline: &part.pipeline,
                 sets,
                 // A prelit Gouraud draw's vertices are what its pass wrote.
@@ -176,9 +227,14 @@ impl Renderer {
                     .unwrap_or(&part.vertices),
                 indices: &part.indices,
                 index_count: part.index_count,
+                culled: match (&part.cull, cull_sets, push) {
+                    (Some(cull), Some(sets), Some(push)) => Some(cull.indices(sets, push)),
+                    _ => None,
+                },
             })
             .collect();
         self.recorder.render(&frame.targets, &dispatches, &draws)?;
+
         Ok(started.elapsed())
     }
 

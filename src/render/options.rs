@@ -187,6 +187,11 @@ pub struct RenderOptions {
     /// instead of the compute pass that lights each vertex, or each triangle, once before the
     /// draw (`vertex_lighting.comp`, `face_lighting.comp`); the image is the same.
     pub vertex_shader_lighting: bool,
+    /// Push the outline's inverted hull in the draw's vertex shader (`outline.vert`) and draw all
+    /// of its triangles, instead of pushing each vertex once in a compute pass
+    /// (`outline_push.comp`) and drawing only the triangles that can show
+    /// (`outline_cull.comp`); the image is the same. (Multisampled images always do this.)
+    pub outline_vertex_shader: bool,
 }
 
 impl RenderOptions {
@@ -198,6 +203,7 @@ impl RenderOptions {
             all_effects: false,
             user_stages: None,
             vertex_shader_lighting: false,
+            outline_vertex_shader: false,
         }
     }
 
@@ -218,6 +224,14 @@ impl RenderOptions {
     pub fn with_user_stages(self, user_stages: Option<StageOverrides>) -> Self {
         RenderOptions {
             user_stages,
+            ..self
+        }
+    }
+
+    /// With the outline's hull pushed in the vertex shader, all of its triangles drawn.
+    pub fn with_outline_vertex_shader(self, outline_vertex_shader: bool) -> Self {
+        RenderOptions {
+            outline_vertex_shader,
             ..self
         }
     }

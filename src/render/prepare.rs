@@ -6,7 +6,9 @@ use std::sync::Arc;
 
 use glam::{DMat4, DVec3};
 
-use crate::gpu::{Buffer, Cull, DescriptorPool, OffscreenTargets, Pipeline, TargetDesc};
+use crate::gpu::{
+    Buffer, Cull, DescriptorPool, FrontFace, GpuError, OffscreenTargets, Pipeline, TargetDesc,
+};
 use crate::mesh::{Mesh, NormalOptions, VertexLayout};
 use crate::scene::{Region, Scene};
 use crate::shading::features::FrameLights;
@@ -15,8 +17,11 @@ use crate::shading::{Material, ShadingMethod};
 
 use super::frame::{PartResources, PreparedFrame};
 use super::options::attachment_formats;
+use super::outline::{CULL_STORAGE_BUFFERS, OutlineCull, RUN};
 use super::prelight::{Prelight, vertex_colors};
-use super::variant::{PipelineKey, light_order};
+use super::variant::{
+    OUTLINE_CULL_SHADER, OUTLINE_PACK_SHADER, OUTLINE_PUSH_SHADER, PipelineKey, light_order, select,
+};
 use super::{RenderError, RenderOptions, Renderer};
 
 /// A mesh's axis-aligned bounding box in model space (lowest and highest corner).
@@ -78,6 +83,7 @@ pub(crate) fn target_desc(
         height,
         colors,
         samples: msaa,
+        depth_copy: false,
     }
 }
 
@@ -91,6 +97,17 @@ struct PrelightUpload {
     out_floats: u32,
 }
 
+/// A pushed outline's culling and packing passes, before their descriptor set exists.
+struct CullUpload {
+    cull: Arc<Pipeline>,
+    pack: Arc<Pipeline>,
+    chosen: Buffer,
+    counts: Buffer,
+    kept: Buffer,
+    command: Buffer,
+    front_is_clockwise: bool,
+}
+
 struct Upload {
     vertices: Buffer,
     indices: Buffer,
@@ -102,6 +119,8 @@ struct Upload {
     /// the vertex buffer (flat shading's faces), how many vertices or triangles, and the floats
     /// of one in and out.
     prelight: Option<PrelightUpload>,
+    /// A pushed outline's culling and packing passes (`OutlineCull`, before its set exists).
+    cull: Option<CullUpload>,
     block: ObjectBlock,
     model: DMat4,
     culled_bounds: Option<Bounds>,
@@ -127,6 +146,7 @@ impl Upload {
             ],
             pipeline,
             prelight: None,
+            cull: None,
             block,
             model,
             culled_bounds: None,
@@ -322,7 +342,7 @@ impl Renderer {
             // The outline pass, drawn after the object: the same triangles with normals averaged
             // over welded positions, so that hard edges (a cube's) leave no gaps in the hull.
             if let Some(outline) = &object.outline {
-                let outline_key = key.outline().with_cull(cull_mode(true, true));
+                let outline_key = key.outline(options).with_cull(cull_mode(true, true));
                 let pipeline = self.pipeline(outline_key, &object.name)?;
                 let block = block.with_outline(outline.width_px, outline.color);
                 for part in &parts {
@@ -330,25 +350,73 @@ impl Renderer {
                         .mesh
                         .with_smooth_normals(&NormalOptions::default())
                         .in_draw_order();
-                    uploads.push(Upload::new(
+                    let input = VertexLayout::Outline;
+                    let mut upload = Upload::new(
                         self,
-                        &smooth.interleaved(outline_key.vertex_layout()),
+                        &smooth.interleaved(input),
                         &smooth.indices,
                         (block, model),
                         &part.material,
                         pipeline.clone(),
-                    )?);
+                    )?;
+                    if outline_key.pushed {
+                        // Pushed once per vertex before the draw, its triangles chosen after the
+                        // object is drawn (render/outline.rs).
+                        let output = outline_key.vertex_layout();
+                        let vertex_count = smooth.positions.len() as u32;
+                        let pushed = Buffer::computed_vertices(
+                            &device,
+                            vertex_count as usize * output.stride() as usize,
+                        )?;
+                        let push = select(OUTLINE_PUSH_SHADER, outline_key.variant)
+                            .ok_or(RenderError::MissingModule(OUTLINE_PUSH_SHADER))?;
+                        let push = self.prelight_pipeline(push)?;
+                        upload.prelight = Some(PrelightUpload {
+                            pipeline: push,
+                            shaded: Some(pushed),
+                            faces: None,
+                            count: vertex_count,
+                            in_floats: input.floats() as u32,
+                            out_floats: output.floats() as u32,
+                        });
+                        let runs = OutlineCull::runs(smooth.indices.len() as u32 / 3) as usize;
+                        upload.cull = Some(CullUpload {
+                            cull: self.cull_pipeline(OUTLINE_CULL_SHADER)?,
+                            pack: self.cull_pipeline(OUTLINE_PACK_SHADER)?,
+                            chosen: Buffer::computed_indices(&device, 3 * RUN as usize * runs)?,
+                            counts: Buffer::computed_indices(&device, runs)?,
+                            kept: Buffer::computed_indices(&device, smooth.indices.len())?,
+                            command: Buffer::indirect_draw(&device)?,
+                            front_is_clockwise: outline_key.front_face() == FrontFace::Clockwise,
+                        });
+                    }
+                    uploads.push(upload);
                 }
             }
         }
 
+        let culled = uploads.iter().filter(|u| u.cull.is_some()).count() as u32;
+        let targets = OffscreenTargets::new(
+            &device,
+            &TargetDesc {
+                // Culled outlines read the depth drawn before them from a copy.
+                depth_copy: culled > 0,
+                ..target_desc(
+                    width,
+                    height,
+                    options,
+                    scene.image.msaa,
+                    scene.image.background,
+                )
+            },
+        )?;
         let part_count = uploads.len() as u32;
         let prelit = uploads.iter().filter(|u| u.prelight.is_some()).count() as u32;
         let pool = DescriptorPool::new(
             &device,
-            1 + part_count + prelit,
+            1 + part_count + prelit + culled,
             1 + 2 * part_count,
-            2 * prelit,
+            2 * prelit + CULL_STORAGE_BUFFERS * culled,
         )?;
         let frame_set = pool.allocate(&self.frame_layout, &[&frame_buffer])?;
         let mut parts = Vec::with_capacity(uploads.len());
@@ -357,6 +425,39 @@ impl Renderer {
                 &self.object_layout,
                 &[&upload.uniforms[0], &upload.uniforms[1]],
             )?;
+            let cull = match (upload.cull, &upload.prelight) {
+                (
+                    Some(c),
+                    Some(PrelightUpload {
+                        shaded: Some(pushed),
+                        ..
+                    }),
+                ) => Some(OutlineCull {
+                    set: pool.allocate_storage(
+                        &self.cull_set_layout,
+                        &[
+                            pushed,
+                            &upload.indices,
+                            &c.chosen,
+                            &c.counts,
+                            &c.kept,
+                            &c.command,
+                            targets.depth_copy().ok_or_else(|| {
+                                GpuError::Invalid("culled outline without a depth copy".into())
+                            })?,
+                        ],
+                    )?,
+                    cull: c.cull,
+                    pack: c.pack,
+                    chosen: c.chosen,
+                    counts: c.counts,
+                    kept: c.kept,
+                    command: c.command,
+                    triangle_count: upload.index_count / 3,
+                    front_is_clockwise: c.front_is_clockwise,
+                }),
+                _ => None,
+            };
             let prelight = match upload.prelight {
                 Some(p) => Some(Prelight {
                     set: pool.allocate_storage(
@@ -383,21 +484,12 @@ impl Renderer {
                 set,
                 pipeline: upload.pipeline,
                 prelight,
+                cull,
                 block: upload.block,
                 model: upload.model,
                 culled_bounds: upload.culled_bounds,
             });
         }
-        let targets = OffscreenTargets::new(
-            &device,
-            &target_desc(
-                width,
-                height,
-                options,
-                scene.image.msaa,
-                scene.image.background,
-            ),
-        )?;
         Ok(PreparedFrame {
             parts,
             frame_set,

@@ -96,6 +96,10 @@ pub(crate) struct PipelineKey {
     pub prelit: bool,
     /// The silhouette outline pass (inverted hull) instead of the object's own shading.
     pub outline: bool,
+    /// The outline's hull pushed before the draw, once per vertex, by `outline_push.comp`, and
+    /// its triangles that can show chosen by `outline_cull.comp` (single-sampled images): the
+    /// draw's vertex stage only passes the pushed vertices on.
+    pub pushed: bool,
     pub cull: Cull,
     /// The object's transform mirrors it (negative determinant): its counter-clockwise triangles
     /// appear clockwise on screen, so clockwise is its front (for culling and `gl_FrontFacing`).
@@ -108,6 +112,12 @@ pub(crate) struct PipelineKey {
 pub(crate) const PRELIGHT_SHADER: &str = "vertex_lighting.comp";
 /// The compute stage that lights flat objects' triangles before the draw.
 pub(crate) const FACE_LIGHTING_SHADER: &str = "face_lighting.comp";
+/// The compute stage that pushes the outline's hull, once per vertex, before the draw.
+pub(crate) const OUTLINE_PUSH_SHADER: &str = "outline_push.comp";
+/// The compute stage that chooses the outline's triangles that can show.
+pub(crate) const OUTLINE_CULL_SHADER: &str = "outline_cull.comp";
+/// The compute stage that packs them for the outline's draw.
+pub(crate) const OUTLINE_PACK_SHADER: &str = "outline_pack.comp";
 
 impl PipelineKey {
     /// The key of `object`'s own pipeline in a frame whose lights are `lights`.
@@ -139,6 +149,7 @@ impl PipelineKey {
                 && !options.vertex_shader_lighting
                 && user.is_none(),
             outline: false,
+            pushed: false,
             cull: Cull::None,
             mirrored: object.transform.matrix().determinant() < 0.0,
             user,
@@ -155,10 +166,12 @@ impl PipelineKey {
         PipelineKey { cull, ..self }
     }
 
-    /// The object's silhouette outline pass.
-    pub fn outline(self) -> PipelineKey {
+    /// The object's silhouette outline pass (`options`: whether its hull is pushed before the
+    /// draw).
+    pub fn outline(self, options: RenderOptions) -> PipelineKey {
         PipelineKey {
             outline: true,
+            pushed: self.samples == 1 && !options.outline_vertex_shader,
             prelit: false,
             ..self
         }
@@ -240,7 +253,11 @@ impl PipelineKey {
     fn stage_files(self) -> Option<(&'static str, &'static str)> {
         if self.outline {
             return Some((
-                "outline.vert",
+                if self.pushed {
+                    "outline_pushed.vert"
+                } else {
+                    "outline.vert"
+                },
                 if self.aovs {
                     "outline_aov.frag"
                 } else {
@@ -271,7 +288,11 @@ impl PipelineKey {
     /// The vertex layout the pipeline's vertex shader reads (`docs/shader-interface.md`).
     pub fn vertex_layout(self) -> VertexLayout {
         if self.outline {
-            return VertexLayout::Outline;
+            return if self.pushed {
+                VertexLayout::ClipPosition
+            } else {
+                VertexLayout::Outline
+            };
         }
         if self.method == ShadingMethod::VertexColors || self.prelit {
             return VertexLayout::shaded(self.has_back_shades());
@@ -395,6 +416,11 @@ pub fn explain_with(
                 String::new()
             };
             let outline = match &object.outline {
+                Some(o) if key.outline(options).pushed => format!(
+                    ", with a {} px outline pass (its hull pushed by {OUTLINE_PUSH_SHADER}, the \
+                     triangles that can show chosen by {OUTLINE_CULL_SHADER})",
+                    o.width_px
+                ),
                 Some(o) => format!(", with a {} px outline pass", o.width_px),
                 None => String::new(),
             };

@@ -1,0 +1,89 @@
+//! The outline's inverted hull before its draw (single-sampled frames): every vertex pushed once
+//! in a compute pass (`shaders/outline_push.comp`, run with the frame's other compute passes, as
+//! a [`Prelight`](super::prelight::Prelight)), then, between the object's draw and the outline's,
+//! the triangles that can show chosen against the depth drawn so far
+//! (`shaders/outline_cull.comp`) and packed for an indirect draw (`shaders/outline_pack.comp`):
+//! lavapipe would otherwise push every vertex on its one geometry
+//! thread and set up, bin and depth-test every triangle of the hull, although only those around
+//! the silhouette change a pixel.
+
+use std::sync::Arc;
+
+use crate::gpu::{Buffer, CulledIndices, DescriptorSet, Dispatch, Pipeline};
+
+/// The triangles one invocation of the culling pass tests (`RUN` in `outline_cull.comp` and
+/// `outline_pack.comp`).
+pub(crate) const RUN: u32 = 64;
+
+/// The culling pass's workgroup size (`local_size_x` of `outline_cull.comp`).
+const GROUP: u32 = 64;
+
+/// Bytes of the passes' push constants: the triangle count and the winding of the front.
+pub(crate) const CULL_PUSH_BYTES: u32 = 8;
+
+/// The storage buffers of the passes' set: the pushed vertices, the hull's indices, `chosen`,
+/// `counts`, `kept`, `command` and the frame's depth copy.
+pub(crate) const CULL_STORAGE_BUFFERS: u32 = 7;
+
+/// An outline draw's culling and packing passes: what they read and write, and what they run.
+pub(crate) struct OutlineCull {
+    /// The pushed vertices, the hull's indices, `chosen`, `counts`, `kept`, `command` and the
+    /// frame's depth copy (storage buffers).
+    pub set: DescriptorSet,
+    /// `outline_cull.comp` and `outline_pack.comp`.
+    pub cull: Arc<Pipeline>,
+    pub pack: Arc<Pipeline>,
+    /// Each run's kept triangles, at the start of the run's place (as many as the hull's).
+    #[expect(dead_code, reason = "kept alive for the descriptor set")]
+    pub chosen: Buffer,
+    /// How many triangles each run keeps.
+    #[expect(dead_code, reason = "kept alive for the descriptor set")]
+    pub counts: Buffer,
+    /// The indices of the triangles that can show, packed (as many as the hull's at most).
+    pub kept: Buffer,
+    /// The draw's `VkDrawIndexedIndirectCommand`: the number of kept indices.
+    pub command: Buffer,
+    pub triangle_count: u32,
+    /// Whether the hull's front faces wind clockwise on screen (a mirroring transform).
+    pub front_is_clockwise: bool,
+}
+
+impl OutlineCull {
+    /// The runs of [`RUN`] triangles the culling pass tests, one per invocation: whole
+    /// workgroups (the last runs may be short, or empty).
+    pub fn runs(triangle_count: u32) -> u32 {
+        triangle_count.div_ceil(RUN * GROUP) * GROUP
+    }
+
+    /// The passes' push constants: the triangle count and the winding of the front.
+    pub fn push_constants(&self) -> [u8; CULL_PUSH_BYTES as usize] {
+        let words = [self.triangle_count, u32::from(self.front_is_clockwise)];
+        let mut bytes = [0u8; CULL_PUSH_BYTES as usize];
+        bytes.copy_from_slice(bytemuck::cast_slice(&words));
+        bytes
+    }
+
+    /// The draw's indices, chosen and packed by the passes with the frame's and the object's
+    /// uniforms.
+    pub fn indices<'a>(
+        &'a self,
+        sets: &'a [&'a DescriptorSet],
+        push: &'a [u8],
+    ) -> CulledIndices<'a> {
+        let pass = |pipeline, groups| Dispatch {
+            pipeline,
+            sets,
+            push_constants: push,
+            groups,
+        };
+        CulledIndices {
+            passes: [
+                pass(&self.cull, Self::runs(self.triangle_count) / GROUP),
+                // One workgroup packs every run.
+                pass(&self.pack, 1),
+            ],
+            indices: &self.kept,
+            command: &self.command,
+        }
+    }
+}
