@@ -5,8 +5,9 @@
 // change no pixel. The rasterizer would find that out too, triangle by triangle and pixel by
 // pixel; on a CPU rasterizer (lavapipe) that costs about as much as drawing the object again,
 // on one thread. This pass tests each triangle once, on every core, against the depth the
-// object left; outline_pack.comp then packs the triangles kept into the draw's index buffer
-// and writes their number for the draw (an indirect draw).
+// object left (each pixel's, and each block's farthest: outline_depth_tiles.comp);
+// outline_pack.comp then packs the triangles kept into the draw's index buffer and writes their
+// number for the draw (an indirect draw).
 //
 // Every test errs on the side of keeping a triangle (the rasterizer then decides as before), so
 // the image is the same: a triangle is left out only when it certainly faces the eye, or when
@@ -54,6 +55,12 @@ layout(set = 2, binding = 6) readonly buffer Depth {
     float at[];
 } depth;
 
+// The farthest depth of each block of TILE x TILE pixels (outline_depth_tiles.comp), block rows
+// from the top, ceil(width / TILE) blocks a row.
+layout(set = 2, binding = 7) readonly buffer Tiles {
+    float farthest[];
+} tiles;
+
 layout(push_constant) uniform Pass {
     uint triangle_count;
     uint front_is_clockwise; // 1: clockwise triangles face the eye (a mirroring transform)
@@ -62,8 +69,11 @@ layout(push_constant) uniform Pass {
 // How far the rasterizer may place a vertex from where it is computed here: it snaps window
 // coordinates to a grid of 1/256 pixel (so by at most 1/512); this allows twice that.
 #define SNAP 0.00390625
-// The most pixels tested for one triangle; larger ones are kept without testing.
-#define MAX_TESTED_PIXELS 64
+// The most pixels tested one by one for a triangle; for larger ones, the blocks of TILE x TILE
+// pixels (outline_depth_tiles.comp), at most MAX_TESTED_TILES of them.
+#define MAX_TESTED_PIXELS 16
+#define TILE 8
+#define MAX_TESTED_TILES 16
 
 // Where a clip-space position lands in the image: x right and y down in pixels, z the depth
 // (Vulkan's viewport transform, minDepth 0, maxDepth 1).
@@ -105,10 +115,37 @@ float depth_margin(vec3 a, vec3 b, vec3 c) {
     return 1e-2 * (nearest - farthest) + 1e-4 * nearest + slope * (4.0 * SNAP + 1e-4 * image) + 1e-7;
 }
 
+// Whether each pixel from `first` to `last` (inclusive) holds a depth nearer than `nearest`.
+bool nearer_at_every_pixel(ivec2 first, ivec2 last, ivec2 size, float nearest) {
+    for (int y = first.y; y <= last.y; y++) {
+        for (int x = first.x; x <= last.x; x++) {
+            if (!(depth.at[y * size.x + x] > nearest)) {
+                return false; // a fragment here might pass
+            }
+        }
+    }
+    return true;
+}
+
+// Whether every pixel of the blocks from `first` to `last` (inclusive; `blocks` a row and
+// column) holds a depth nearer than `nearest`: whether each block's farthest depth does.
+bool nearer_in_every_tile(ivec2 first, ivec2 last, ivec2 blocks, float nearest) {
+    for (int y = first.y; y <= last.y; y++) {
+        for (int x = first.x; x <= last.x; x++) {
+            if (!(tiles.farthest[y * blocks.x + x] > nearest)) {
+                return false; // a fragment in this block might pass
+            }
+        }
+    }
+    return true;
+}
+
 // Whether every pixel the triangle could cover already holds a depth nearer than all of it, so
 // that each of its fragments would fail the depth test (reversed-Z: a fragment passes only where
 // it is nearer, i.e. larger). The pixels tested are those whose centres lie in its bounding box,
-// widened by the snapping; a triangle covering more than MAX_TESTED_PIXELS is kept untested.
+// widened by the snapping: each one for a small triangle (up to MAX_TESTED_PIXELS), else the
+// blocks of TILE x TILE pixels that hold them, by their farthest depth (outline_depth_tiles.comp;
+// up to MAX_TESTED_TILES, larger triangles are kept untested).
 bool hidden(vec3 a, vec3 b, vec3 c) {
     vec2 lo = min(min(a.xy, b.xy), c.xy);
     vec2 hi = max(max(a.xy, b.xy), c.xy);
@@ -120,20 +157,18 @@ bool hidden(vec3 a, vec3 b, vec3 c) {
     if (any(lessThan(last, first))) {
         return true; // no pixel centre of the image: the rasterizer makes no fragment
     }
+    float nearest = max(max(a.z, b.z), c.z) + depth_margin(a, b, c);
     ivec2 extent = last - first + 1;
-    if (extent.x * extent.y > MAX_TESTED_PIXELS) {
+    if (extent.x * extent.y <= MAX_TESTED_PIXELS) {
+        return nearer_at_every_pixel(first, last, size, nearest);
+    }
+    ivec2 first_tile = first / TILE;
+    ivec2 last_tile = last / TILE;
+    ivec2 tile_extent = last_tile - first_tile + 1;
+    if (tile_extent.x * tile_extent.y > MAX_TESTED_TILES) {
         return false;
     }
-    float nearest = max(max(a.z, b.z), c.z) + depth_margin(a, b, c);
-    for (int y = first.y; y <= last.y; y++) {
-        for (int x = first.x; x <= last.x; x++) {
-            float stored = depth.at[y * size.x + x];
-            if (!(stored > nearest)) {
-                return false; // a fragment here might pass
-            }
-        }
-    }
-    return true;
+    return nearer_in_every_tile(first_tile, last_tile, (size + TILE - 1) / TILE, nearest);
 }
 
 // Whether triangle t of the hull could change a pixel: the rasterizer would neither cull it as

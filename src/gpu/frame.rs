@@ -13,6 +13,10 @@ use super::error::GpuError;
 use super::pipeline::{DescriptorSet, Pipeline};
 use super::resources::{Buffer, DEPTH_FORMAT, Format, Image, subresource_range};
 
+/// The pixels along each side of a block of the depth copy (`TILE` in
+/// `shaders/outline_depth_tiles.comp` and `shaders/outline_cull.comp`).
+pub(crate) const DEPTH_TILE: u32 = 8;
+
 /// What a frame renders into.
 #[derive(Clone, Debug, PartialEq)]
 pub struct TargetDesc {
@@ -43,12 +47,16 @@ impl TargetDesc {
                 2 * bytes + multisampled(bytes)
             })
             .sum();
+        let depth = super::resources::DEPTH_BYTES as u64;
+        // The copy, and its blocks' farthest depths (`DEPTH_TILE`).
         let depth_copy = if self.depth_copy && samples == 1 {
-            super::resources::DEPTH_BYTES as u64
+            let blocks = u64::from(self.width.div_ceil(DEPTH_TILE))
+                * u64::from(self.height.div_ceil(DEPTH_TILE));
+            (pixels + blocks) * depth
         } else {
             0
         };
-        pixels * (colors + super::resources::DEPTH_BYTES as u64 * samples + depth_copy)
+        pixels * (colors + depth * samples) + depth_copy
     }
 }
 
@@ -59,8 +67,9 @@ pub struct OffscreenTargets {
     /// With multisampling: the multisampled attachments that resolve into `colors`.
     multisampled: Vec<Image>,
     depth: Image,
-    /// The depth as compute passes between draws read it (`TargetDesc::depth_copy`).
-    depth_copy: Option<Buffer>,
+    /// The depth as compute passes between draws read it (`TargetDesc::depth_copy`), and the
+    /// farthest depth of each block of [`DEPTH_TILE`] × [`DEPTH_TILE`] pixels, which they write.
+    depth_copy: Option<(Buffer, Buffer)>,
     readback: Buffer,
     /// Where each colour attachment's pixels start in `readback`, and how many bytes they take.
     ranges: Vec<(usize, usize)>,
@@ -101,10 +110,11 @@ impl OffscreenTargets {
             Image::new_multisampled(device, DEPTH_FORMAT, width, height, depth_usage, samples)?;
         let pixels = width as usize * height as usize;
         let depth_copy = if copied {
-            Some(Buffer::depth_copy(
-                device,
-                pixels * super::resources::DEPTH_BYTES,
-            )?)
+            let blocks = width.div_ceil(DEPTH_TILE) as usize * height.div_ceil(DEPTH_TILE) as usize;
+            Some((
+                Buffer::depth_copy(device, pixels * super::resources::DEPTH_BYTES)?,
+                Buffer::depth_copy(device, blocks * super::resources::DEPTH_BYTES)?,
+            ))
         } else {
             None
         };
@@ -136,10 +146,11 @@ impl OffscreenTargets {
         self.height
     }
 
-    /// The copy of the depth that compute passes between draws read: one f32 per pixel, row
-    /// after row (with `TargetDesc::depth_copy`).
-    pub(crate) fn depth_copy(&self) -> Option<&Buffer> {
-        self.depth_copy.as_ref()
+    /// The copy of the depth that compute passes between draws read (one f32 per pixel, row
+    /// after row) and the buffer for its blocks' farthest depths (one f32 per block of
+    /// [`DEPTH_TILE`] × [`DEPTH_TILE`] pixels); with `TargetDesc::depth_copy`.
+    pub(crate) fn depth_copy(&self) -> Option<(&Buffer, &Buffer)> {
+        self.depth_copy.as_ref().map(|(copy, tiles)| (copy, tiles))
     }
 
     /// The pixels of colour attachment `index` as the last frame recorded into these targets
@@ -169,7 +180,7 @@ pub struct Draw<'a> {
 /// `VkDrawIndexedIndirectCommand`), and the rendering goes on with the draw. Single-sampled
 /// frames with a depth copy only.
 pub struct CulledIndices<'a> {
-    pub passes: [Dispatch<'a>; 2],
+    pub passes: [Dispatch<'a>; 3],
     pub indices: &'a Buffer,
     pub command: &'a Buffer,
 }
@@ -521,7 +532,7 @@ unsafe fn record_draws(
         for draw in draws {
             if let Some(culled) = &draw.culled {
                 d.cmd_end_rendering(cb);
-                if let Some(copy) = depth_copy {
+                if let Some((copy, _)) = depth_copy {
                     d.cmd_pipeline_barrier2(
                         cb,
                         &vk::DependencyInfo::default()
@@ -542,13 +553,15 @@ unsafe fn record_draws(
                             .image_memory_barriers(&after_copy),
                     );
                 }
-                let [first, second] = &culled.passes;
-                record_dispatch(d, cb, first);
-                d.cmd_pipeline_barrier2(
-                    cb,
-                    &vk::DependencyInfo::default().memory_barriers(&pass_to_pass),
-                );
-                record_dispatch(d, cb, second);
+                for (i, pass) in culled.passes.iter().enumerate() {
+                    if i > 0 {
+                        d.cmd_pipeline_barrier2(
+                            cb,
+                            &vk::DependencyInfo::default().memory_barriers(&pass_to_pass),
+                        );
+                    }
+                    record_dispatch(d, cb, pass);
+                }
                 d.cmd_pipeline_barrier2(
                     cb,
                     &vk::DependencyInfo::default().memory_barriers(&colors_again),

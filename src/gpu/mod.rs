@@ -25,7 +25,7 @@ pub use instance::{Instance, InstanceOptions, ValidationLog};
 
 // What the renderer draws with.
 pub(crate) use commands::CommandRecorder;
-pub(crate) use frame::{CulledIndices, Dispatch, Draw, OffscreenTargets, TargetDesc};
+pub(crate) use frame::{CulledIndices, DEPTH_TILE, Dispatch, Draw, OffscreenTargets, TargetDesc};
 pub(crate) use pipeline::{
     Cull, DescriptorPool, DescriptorSet, DescriptorSetLayout, FrontFace, Pipeline, PipelineDesc,
     PipelineLayout, VertexInput,

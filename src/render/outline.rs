@@ -2,7 +2,7 @@
 //! in a compute pass (`shaders/outline_push.comp`, run with the frame's other compute passes, as
 //! a [`Prelight`](super::prelight::Prelight)), then, between the object's draw and the outline's,
 //! the triangles that can show chosen against the depth drawn so far
-//! (`shaders/outline_cull.comp`) and packed for an indirect draw (`shaders/outline_pack.comp`):
+//! (`shaders/outline_depth_tiles.comp`, `shaders/outline_cull.comp`) and packed for an indirect draw (`shaders/outline_pack.comp`):
 //! lavapipe would otherwise push every vertex on its one geometry
 //! thread and set up, bin and depth-test every triangle of the hull, although only those around
 //! the silhouette change a pixel.
@@ -22,15 +22,18 @@ const GROUP: u32 = 64;
 pub(crate) const CULL_PUSH_BYTES: u32 = 8;
 
 /// The storage buffers of the passes' set: the pushed vertices, the hull's indices, `chosen`,
-/// `counts`, `kept`, `command` and the frame's depth copy.
-pub(crate) const CULL_STORAGE_BUFFERS: u32 = 7;
+/// `counts`, `kept`, `command`, the frame's depth copy and its blocks' farthest depths.
+pub(crate) const CULL_STORAGE_BUFFERS: u32 = 8;
 
 /// An outline draw's culling and packing passes: what they read and write, and what they run.
 pub(crate) struct OutlineCull {
-    /// The pushed vertices, the hull's indices, `chosen`, `counts`, `kept`, `command` and the
-    /// frame's depth copy (storage buffers).
+    /// The pushed vertices, the hull's indices, `chosen`, `counts`, `kept`, `command`, the
+    /// frame's depth copy and its blocks' farthest depths (storage buffers).
     pub set: DescriptorSet,
-    /// `outline_cull.comp` and `outline_pack.comp`.
+    /// `outline_depth_tiles.comp`, `outline_cull.comp` and `outline_pack.comp`.
+    pub tiles: Arc<Pipeline>,
+    /// The blocks of the depth copy (`outline_depth_tiles.comp` runs one invocation each).
+    pub blocks: u32,
     pub cull: Arc<Pipeline>,
     pub pack: Arc<Pipeline>,
     /// Each run's kept triangles, at the start of the run's place (as many as the hull's).
@@ -78,6 +81,7 @@ impl OutlineCull {
         };
         CulledIndices {
             passes: [
+                pass(&self.tiles, self.blocks.div_ceil(GROUP)),
                 pass(&self.cull, Self::runs(self.triangle_count) / GROUP),
                 // One workgroup packs every run.
                 pass(&self.pack, 1),

@@ -7,7 +7,7 @@ use std::sync::Arc;
 use glam::{DMat4, DVec3};
 
 use crate::gpu::{
-    Buffer, Cull, DescriptorPool, FrontFace, GpuError, OffscreenTargets, Pipeline, TargetDesc,
+    Buffer, Cull, DEPTH_TILE, DescriptorPool, FrontFace, OffscreenTargets, Pipeline, TargetDesc,
 };
 use crate::mesh::{Mesh, NormalOptions, VertexLayout};
 use crate::scene::{Region, Scene};
@@ -20,7 +20,8 @@ use super::options::attachment_formats;
 use super::outline::{CULL_STORAGE_BUFFERS, OutlineCull, RUN};
 use super::prelight::{Prelight, vertex_colors};
 use super::variant::{
-    OUTLINE_CULL_SHADER, OUTLINE_PACK_SHADER, OUTLINE_PUSH_SHADER, PipelineKey, light_order, select,
+    OUTLINE_CULL_SHADER, OUTLINE_PACK_SHADER, OUTLINE_PUSH_SHADER, OUTLINE_TILES_SHADER,
+    PipelineKey, light_order, select,
 };
 use super::{RenderError, RenderOptions, Renderer};
 
@@ -99,6 +100,7 @@ struct PrelightUpload {
 
 /// A pushed outline's culling and packing passes, before their descriptor set exists.
 struct CullUpload {
+    tiles: Arc<Pipeline>,
     cull: Arc<Pipeline>,
     pack: Arc<Pipeline>,
     chosen: Buffer,
@@ -381,6 +383,7 @@ impl Renderer {
                         });
                         let runs = OutlineCull::runs(smooth.indices.len() as u32 / 3) as usize;
                         upload.cull = Some(CullUpload {
+                            tiles: self.cull_pipeline(OUTLINE_TILES_SHADER)?,
                             cull: self.cull_pipeline(OUTLINE_CULL_SHADER)?,
                             pack: self.cull_pipeline(OUTLINE_PACK_SHADER)?,
                             chosen: Buffer::computed_indices(&device, 3 * RUN as usize * runs)?,
@@ -425,13 +428,14 @@ impl Renderer {
                 &self.object_layout,
                 &[&upload.uniforms[0], &upload.uniforms[1]],
             )?;
-            let cull = match (upload.cull, &upload.prelight) {
+            let cull = match (upload.cull, &upload.prelight, targets.depth_copy()) {
                 (
                     Some(c),
                     Some(PrelightUpload {
                         shaded: Some(pushed),
                         ..
                     }),
+                    Some((depth_copy, depth_tiles)),
                 ) => Some(OutlineCull {
                     set: pool.allocate_storage(
                         &self.cull_set_layout,
@@ -442,11 +446,12 @@ impl Renderer {
                             &c.counts,
                             &c.kept,
                             &c.command,
-                            targets.depth_copy().ok_or_else(|| {
-                                GpuError::Invalid("culled outline without a depth copy".into())
-                            })?,
+                            depth_copy,
+                            depth_tiles,
                         ],
                     )?,
+                    tiles: c.tiles,
+                    blocks: width.div_ceil(DEPTH_TILE) * height.div_ceil(DEPTH_TILE),
                     cull: c.cull,
                     pack: c.pack,
                     chosen: c.chosen,

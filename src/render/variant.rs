@@ -116,6 +116,8 @@ pub(crate) const FACE_LIGHTING_SHADER: &str = "face_lighting.comp";
 pub(crate) const OUTLINE_PUSH_SHADER: &str = "outline_push.comp";
 /// The compute stage that chooses the outline's triangles that can show.
 pub(crate) const OUTLINE_CULL_SHADER: &str = "outline_cull.comp";
+/// The compute stage that finds the farthest depth of each block of pixels, for the culling.
+pub(crate) const OUTLINE_TILES_SHADER: &str = "outline_depth_tiles.comp";
 /// The compute stage that packs them for the outline's draw.
 pub(crate) const OUTLINE_PACK_SHADER: &str = "outline_pack.comp";
 
