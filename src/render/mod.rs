@@ -47,14 +47,16 @@ pub struct Renderer {
     /// The compute pipelines that light Gouraud objects' vertices and flat objects' triangles,
     /// by module (stage file and key), and the outlines' hull pushes.
     prelight_pipelines: HashMap<(&'static str, u32), Arc<Pipeline>>,
-    /// The compute pipelines that choose outlines' triangles and pack them, by stage file.
+    /// The compute pipelines that find the depth's blocks, choose outlines' triangles and pack
+    /// them, by stage file.
     cull_pipelines: HashMap<&'static str, Arc<Pipeline>>,
     recorder: CommandRecorder,
     pipeline_layout: Arc<PipelineLayout>,
     /// Sets 0 and 1 as for drawing, 2: the mesh (or its triangles) and the shaded vertices; push
     /// constants for the pass.
     prelight_layout: Arc<PipelineLayout>,
-    /// Sets 0 and 1 as for drawing, 2: the outline culling pass's buffers and the frame's depth.
+    /// Sets 0 and 1 as for drawing, 2: the outline culling passes' buffers and the frame's depth
+    /// copy; push constants for the passes.
     cull_layout: Arc<PipelineLayout>,
     frame_layout: DescriptorSetLayout,
     object_layout: DescriptorSetLayout,
@@ -149,7 +151,7 @@ impl Renderer {
         Ok(pipeline)
     }
 
-    /// A compute pipeline that chooses outlines' triangles or packs them (`name`:
+    /// A compute pipeline of the outline's culling (`name`: [`variant::OUTLINE_TILES_SHADER`],
     /// [`variant::OUTLINE_CULL_SHADER`] or [`variant::OUTLINE_PACK_SHADER`]), made on first use.
     pub(crate) fn cull_pipeline(
         &mut self,
