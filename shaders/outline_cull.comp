@@ -64,11 +64,12 @@ layout(set = 2, binding = 7) readonly buffer Tiles {
 layout(push_constant) uniform Pass {
     uint triangle_count;
     uint front_is_clockwise; // 1: clockwise triangles face the eye (a mirroring transform)
+    // How far the rasterizer may place a vertex from where it is computed here: it snaps window
+    // coordinates to a grid (of 1/256 pixel on lavapipe, so by at most 1/512); this allows twice
+    // that (src/render/outline.rs, `snap`).
+    float snap;
 } pass;
 
-// How far the rasterizer may place a vertex from where it is computed here: it snaps window
-// coordinates to a grid of 1/256 pixel (so by at most 1/512); this allows twice that.
-#define SNAP 0.00390625
 // The most pixels tested one by one for a triangle; for larger ones, the blocks of TILE x TILE
 // pixels (outline_depth_tiles.comp), at most MAX_TESTED_TILES of them.
 #define MAX_TESTED_PIXELS 16
@@ -97,7 +98,7 @@ bool certainly_front_facing(vec3 a, vec3 b, vec3 c) {
         area = -area;
     }
     float perimeter = distance(a.xy, b.xy) + distance(b.xy, c.xy) + distance(c.xy, a.xy);
-    return area > 2.0 * SNAP * perimeter + SNAP * SNAP;
+    return area > 2.0 * pass.snap * perimeter + pass.snap * pass.snap;
 }
 
 // The margin by which the depth the rasterizer gives one of the triangle's fragments may exceed
@@ -112,7 +113,7 @@ float depth_margin(vec3 a, vec3 b, vec3 c) {
     float nearest = max(max(a.z, b.z), c.z);
     float farthest = min(min(a.z, b.z), c.z);
     float image = max(frame.viewport.x, frame.viewport.y);
-    return 1e-2 * (nearest - farthest) + 1e-4 * nearest + slope * (4.0 * SNAP + 1e-4 * image) + 1e-7;
+    return 1e-2 * (nearest - farthest) + 1e-4 * nearest + slope * (4.0 * pass.snap + 1e-4 * image) + 1e-7;
 }
 
 // Whether each pixel from `first` to `last` (inclusive) holds a depth nearer than `nearest`.
@@ -149,8 +150,8 @@ bool nearer_in_every_tile(ivec2 first, ivec2 last, ivec2 blocks, float nearest) 
 bool hidden(vec3 a, vec3 b, vec3 c) {
     vec2 lo = min(min(a.xy, b.xy), c.xy);
     vec2 hi = max(max(a.xy, b.xy), c.xy);
-    ivec2 first = ivec2(ceil(lo - 0.5 - SNAP));
-    ivec2 last = ivec2(floor(hi - 0.5 + SNAP));
+    ivec2 first = ivec2(ceil(lo - 0.5 - pass.snap));
+    ivec2 last = ivec2(floor(hi - 0.5 + pass.snap));
     ivec2 size = ivec2(frame.viewport);
     first = max(first, ivec2(0));
     last = min(last, size - 1);

@@ -48,6 +48,7 @@ layout(set = 2, binding = 5) buffer Draw {
 layout(push_constant) uniform Pass {
     uint triangle_count;
     uint front_is_clockwise; // outline_cull.comp's
+    float snap;              // outline_cull.comp's
 } pass;
 
 // Where the triangles kept by runs [0, end) go in `kept`: after all those kept before.

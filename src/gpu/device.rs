@@ -43,6 +43,8 @@ pub struct Limits {
     pub max_bound_descriptor_sets: u32,
     pub max_vertex_input_attributes: u32,
     pub max_fragment_output_attachments: u32,
+    /// The rasterizer snaps window coordinates to 1 / 2^bits of a pixel.
+    pub sub_pixel_precision_bits: u32,
     /// The sample counts colour and depth attachments may both have.
     pub color_sample_counts: Vec<u32>,
     pub depth_sample_counts: Vec<u32>,
@@ -66,6 +68,7 @@ impl Limits {
             max_bound_descriptor_sets: limits.max_bound_descriptor_sets,
             max_vertex_input_attributes: limits.max_vertex_input_attributes,
             max_fragment_output_attachments: limits.max_fragment_output_attachments,
+            sub_pixel_precision_bits: limits.sub_pixel_precision_bits,
             color_sample_counts: counts(limits.framebuffer_color_sample_counts),
             depth_sample_counts: counts(limits.framebuffer_depth_sample_counts),
             timestamps: limits.timestamp_compute_and_graphics == vk::TRUE,

@@ -18,12 +18,21 @@ pub(crate) const RUN: u32 = 64;
 /// The culling pass's workgroup size (`local_size_x` of `outline_cull.comp`).
 const GROUP: u32 = 64;
 
-/// Bytes of the passes' push constants: the triangle count and the winding of the front.
-pub(crate) const CULL_PUSH_BYTES: u32 = 8;
+/// Bytes of the passes' push constants: the triangle count, the winding of the front and the
+/// rasterizer's snapping.
+pub(crate) const CULL_PUSH_BYTES: u32 = 12;
 
 /// The storage buffers of the passes' set: the pushed vertices, the hull's indices, `chosen`,
 /// `counts`, `kept`, `command`, the frame's depth copy and its blocks' farthest depths.
 pub(crate) const CULL_STORAGE_BUFFERS: u32 = 8;
+
+/// How far the rasterizer may move a vertex, in pixels, allowing twice its rounding: it snaps
+/// window coordinates to 1 / 2^`sub_pixel_precision_bits` of a pixel (8 bits on lavapipe: 1/256);
+/// never less than lavapipe's, more on a device that snaps more coarsely.
+pub(crate) fn snap(sub_pixel_precision_bits: u32) -> f32 {
+    let bits = sub_pixel_precision_bits.clamp(1, 8);
+    1.0 / (1u32 << bits) as f32
+}
 
 /// An outline draw's culling and packing passes: what they read and write, and what they run.
 pub(crate) struct OutlineCull {
@@ -49,6 +58,9 @@ pub(crate) struct OutlineCull {
     pub triangle_count: u32,
     /// Whether the hull's front faces wind clockwise on screen (a mirroring transform).
     pub front_is_clockwise: bool,
+    /// How far (in pixels) the rasterizer may move a vertex from where the culling pass computes
+    /// it, with a margin ([`snap`]).
+    pub snap: f32,
 }
 
 impl OutlineCull {
@@ -58,9 +70,14 @@ impl OutlineCull {
         triangle_count.div_ceil(RUN * GROUP) * GROUP
     }
 
-    /// The passes' push constants: the triangle count and the winding of the front.
+    /// The passes' push constants: the triangle count, the winding of the front and the
+    /// snapping.
     pub fn push_constants(&self) -> [u8; CULL_PUSH_BYTES as usize] {
-        let words = [self.triangle_count, u32::from(self.front_is_clockwise)];
+        let words = [
+            self.triangle_count,
+            u32::from(self.front_is_clockwise),
+            self.snap.to_bits(),
+        ];
         let mut bytes = [0u8; CULL_PUSH_BYTES as usize];
         bytes.copy_from_slice(bytemuck::cast_slice(&words));
         bytes
@@ -88,6 +105,28 @@ impl OutlineCull {
             ],
             indices: &self.kept,
             command: &self.command,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_snapping_margin_is_lavapipes_or_coarser() {
+        assert_eq!(snap(8), 1.0 / 256.0);
+        assert_eq!(snap(12), 1.0 / 256.0);
+        assert_eq!(snap(4), 1.0 / 16.0);
+        assert_eq!(snap(0), 0.5);
+    }
+
+    #[test]
+    fn runs_fill_whole_workgroups_and_cover_every_triangle() {
+        for triangles in [0, 1, 64, 4095, 4096, 4097, 327_680] {
+            let runs = OutlineCull::runs(triangles);
+            assert_eq!(runs % GROUP, 0);
+            assert!(runs * RUN >= triangles);
         }
     }
 }

@@ -17,7 +17,7 @@ use crate::shading::{Material, ShadingMethod};
 
 use super::frame::{PartResources, PreparedFrame};
 use super::options::attachment_formats;
-use super::outline::{CULL_STORAGE_BUFFERS, OutlineCull, RUN};
+use super::outline::{self, CULL_STORAGE_BUFFERS, OutlineCull, RUN};
 use super::prelight::{Prelight, vertex_colors};
 use super::variant::{
     OUTLINE_CULL_SHADER, OUTLINE_PACK_SHADER, OUTLINE_PUSH_SHADER, OUTLINE_TILES_SHADER,
@@ -460,6 +460,7 @@ impl Renderer {
                     command: c.command,
                     triangle_count: upload.index_count / 3,
                     front_is_clockwise: c.front_is_clockwise,
+                    snap: outline::snap(device.limits().sub_pixel_precision_bits),
                 }),
                 _ => None,
             };
