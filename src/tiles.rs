@@ -55,7 +55,8 @@ pub fn automatic_tile(
 ) -> Result<Option<u32>, RenderError> {
     let (width, height) = (scene.image.width, scene.image.height);
     let msaa = scene.image.msaa;
-    match renderer.check_size(width, height, options, msaa) {
+    let depth_copy = budget::copies_depth(scene, options);
+    match renderer.check_size(width, height, options, msaa, depth_copy) {
         Ok(()) => return Ok(None),
         Err(RenderError::ImageTooLarge { .. } | RenderError::OutOfMemory { .. }) => {}
         Err(other) => return Err(other),
@@ -63,7 +64,7 @@ pub fn automatic_tile(
     let max = renderer.device().limits().max_image_dimension_2d;
     let mut tile = DEFAULT_TILE.min(max);
     loop {
-        match renderer.check_size(tile.min(width), tile.min(height), options, msaa) {
+        match renderer.check_size(tile.min(width), tile.min(height), options, msaa, depth_copy) {
             Ok(()) => return Ok(Some(tile)),
             Err(e) if tile <= 64 => return Err(e),
             Err(_) => tile /= 2,
@@ -105,7 +106,13 @@ pub fn render_tiled(
     let regions = regions(width, height, tile);
     // Every tile is checked against the device before the first is allocated.
     for r in &regions {
-        renderer.check_size(r.width, r.height, options, scene.image.msaa)?;
+        renderer.check_size(
+            r.width,
+            r.height,
+            options,
+            scene.image.msaa,
+            budget::copies_depth(scene, options),
+        )?;
     }
     let pixel_count = pixels as usize;
     let float = || FloatImage {
@@ -180,7 +187,13 @@ pub fn render_png_streamed(
     budget::check_host(scene, &band)?;
     let regions = regions(width, height, tile);
     for r in &regions {
-        renderer.check_size(r.width, r.height, options, scene.image.msaa)?;
+        renderer.check_size(
+            r.width,
+            r.height,
+            options,
+            scene.image.msaa,
+            budget::copies_depth(scene, options),
+        )?;
     }
     let mut png = crate::image::PngStream::begin(path, width, height, text, compression)?;
     for row in regions.chunk_by(|a, b| a.y == b.y) {

@@ -146,9 +146,7 @@ pub fn estimate(
         }
     }
     let desc = TargetDesc {
-        // Culled outlines read the depth from a copy.
-        depth_copy: culls_outlines(scene, options)
-            && scene.objects.iter().any(|o| o.outline.is_some()),
+        depth_copy: copies_depth(scene, options),
         ..target_desc(width, height, options, scene.image.msaa, Default::default())
     };
     estimate.device_targets = desc.bytes();
@@ -230,6 +228,12 @@ fn culls_outlines(scene: &Scene, options: RenderOptions) -> bool {
     scene.image.msaa == 1 && !options.outline_vertex_shader
 }
 
+/// Whether a frame of `scene` keeps a copy of its depth for the outline passes to read (culled
+/// outlines read the depth drawn before them from a copy): 4 more bytes per pixel.
+pub fn copies_depth(scene: &Scene, options: RenderOptions) -> bool {
+    culls_outlines(scene, options) && scene.objects.iter().any(|o| o.outline.is_some())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -288,5 +292,36 @@ mod tests {
         let e = estimate(&scene, RenderOptions::new(TargetFormat::Srgb8), 64, 64).unwrap_err();
         assert!(e.to_string().contains("objects[0] (huge), a sphere"), "{e}");
         assert!(e.to_string().contains("32-bit indices"), "{e}");
+    }
+
+    #[test]
+    fn the_depth_copy_is_counted_where_outlines_are_culled() {
+        let mut scene = Scene::default();
+        scene
+            .objects
+            .push(Object::new("ball", MeshSource::Cube { size: 1.0 }));
+        let options = RenderOptions::new(TargetFormat::Srgb8);
+        let targets = |scene: &Scene, options| {
+            estimate(scene, options, 64, 64)
+                .map(|e| e.device_targets)
+                .expect("a small scene fits")
+        };
+        let plain = targets(&scene, options);
+        assert!(!copies_depth(&scene, options), "no outline, no copy");
+        scene.objects[0].outline = Some(crate::scene::Outline::default());
+        assert!(copies_depth(&scene, options));
+        // 4 bytes per pixel for the copy, and the 8 x 8 blocks' farthest depths.
+        assert!(
+            targets(&scene, options) >= plain + 64 * 64 * 4,
+            "the copy is counted"
+        );
+        let vertex_shader = options.with_outline_vertex_shader(true);
+        assert!(!copies_depth(&scene, vertex_shader));
+        assert_eq!(targets(&scene, vertex_shader), plain);
+        scene.image.msaa = 4;
+        assert!(
+            !copies_depth(&scene, options),
+            "multisampled outlines are not culled"
+        );
     }
 }

@@ -158,19 +158,25 @@ impl Upload {
 
 impl Renderer {
     /// Checks that a `width` × `height` frame with `msaa` samples per pixel fits the device
-    /// before anything is allocated.
+    /// before anything is allocated; `depth_copy`: the frame keeps a copy of its depth for the
+    /// outline passes ([`budget::copies_depth`](super::budget::copies_depth)).
     pub fn check_size(
         &self,
         width: u32,
         height: u32,
         options: RenderOptions,
         msaa: u32,
+        depth_copy: bool,
     ) -> Result<(), RenderError> {
         let max = self.device().limits().max_image_dimension_2d;
         if width > max || height > max {
             return Err(RenderError::ImageTooLarge { width, height, max });
         }
-        let needed = target_desc(width, height, options, msaa, DVec3::ZERO).bytes();
+        let needed = TargetDesc {
+            depth_copy,
+            ..target_desc(width, height, options, msaa, DVec3::ZERO)
+        }
+        .bytes();
         let heap = self.device().largest_heap();
         if needed > heap {
             return Err(RenderError::OutOfMemory {
@@ -220,7 +226,13 @@ impl Renderer {
         let estimate = super::budget::estimate(scene, options, width, height)?;
         super::budget::check_host(scene, &estimate)?;
         super::budget::check_device_meshes(scene, &estimate, self.device().largest_heap())?;
-        self.check_size(width, height, options, scene.image.msaa)?;
+        self.check_size(
+            width,
+            height,
+            options,
+            scene.image.msaa,
+            super::budget::copies_depth(scene, options),
+        )?;
         self.check_samples(scene.image.msaa)?;
         let device = self.device().clone();
 

@@ -294,7 +294,14 @@ pub fn run(
     // Every size is checked before the first frame: one the device cannot do fails now, not
     // after minutes.
     for &size in &plan.sizes {
-        renderer.check_size(size, size, RenderOptions::new(TargetFormat::Float32), 1)?;
+        // The study's frames have no outline, so no depth copy.
+        renderer.check_size(
+            size,
+            size,
+            RenderOptions::new(TargetFormat::Float32),
+            1,
+            false,
+        )?;
     }
     let settings = BenchSettings {
         size: 0,
