@@ -2,10 +2,10 @@
 //! in a compute pass (`shaders/outline_push.comp`, run with the frame's other compute passes, as
 //! a [`Prelight`](super::prelight::Prelight)), then, between the object's draw and the outline's,
 //! the triangles that can show chosen against the depth drawn so far
-//! (`shaders/outline_depth_tiles.comp`, `shaders/outline_cull.comp`) and packed for an indirect draw (`shaders/outline_pack.comp`):
-//! lavapipe would otherwise push every vertex on its one geometry
-//! thread and set up, bin and depth-test every triangle of the hull, although only those around
-//! the silhouette change a pixel.
+//! (`shaders/outline_depth_tiles.comp`, `shaders/outline_cull.comp`) and packed for an indirect
+//! draw (`shaders/outline_pack.comp`). Without them lavapipe would push every vertex on its one
+//! geometry thread and set up, bin and depth-test every triangle of the hull, although only those
+//! around the silhouette change a pixel.
 
 use std::sync::Arc;
 
