@@ -78,7 +78,8 @@ impl Arena {
         let alloc = vk::MemoryAllocateInfo::default()
             .allocation_size(BLOCK_BYTES)
             .memory_type_index(type_index);
-        // SAFETY: valid device and allocate info; the memory is freed if it cannot be mapped.
+        // SAFETY: valid device and allocate info; the memory is freed if it cannot be mapped, and
+        // the mapping covers the whole allocation of BLOCK_BYTES that is written.
         let block = unsafe {
             let memory = device
                 .allocate_memory(&alloc, None)
@@ -87,11 +88,18 @@ impl Arena {
                 .map_memory(memory, 0, vk::WHOLE_SIZE, vk::MemoryMapFlags::empty())
                 .vk("vkMapMemory")
             {
-                Ok(mapped) => Arc::new(Block {
-                    memory,
-                    mapped: mapped as *mut u8,
-                    device: device.clone(),
-                }),
+                Ok(mapped) => {
+                    // Written once whole, so that all of the block's pages are the process's
+                    // from the start: its memory then moves by whole blocks, not a page at a
+                    // time as buffers fill the block (which a leak check cannot tell from a
+                    // leak).
+                    std::ptr::write_bytes(mapped as *mut u8, 0, BLOCK_BYTES as usize);
+                    Arc::new(Block {
+                        memory,
+                        mapped: mapped as *mut u8,
+                        device: device.clone(),
+                    })
+                }
                 Err(e) => {
                     device.free_memory(memory, None);
                     return Err(e);
