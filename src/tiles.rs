@@ -72,6 +72,20 @@ pub fn automatic_tile(
     }
 }
 
+/// Checks every tile of `regions` against the device before the first is allocated.
+fn check_tiles(
+    renderer: &Renderer,
+    scene: &Scene,
+    options: RenderOptions,
+    regions: &[Region],
+) -> Result<(), RenderError> {
+    let depth_copy = budget::copies_depth(scene, options);
+    for r in regions {
+        renderer.check_size(r.width, r.height, options, scene.image.msaa, depth_copy)?;
+    }
+    Ok(())
+}
+
 /// Renders `scene` as [`Renderer::render_frame`] does, in tiles of at most `tile` pixels, or,
 /// with `None`, directly when it fits the device and in [`automatic_tile`]s when it does not.
 pub fn render(
@@ -104,16 +118,7 @@ pub fn render_tiled(
     budget::check_host(scene, &whole)?;
     let pixels = u64::from(width) * u64::from(height);
     let regions = regions(width, height, tile);
-    // Every tile is checked against the device before the first is allocated.
-    for r in &regions {
-        renderer.check_size(
-            r.width,
-            r.height,
-            options,
-            scene.image.msaa,
-            budget::copies_depth(scene, options),
-        )?;
-    }
+    check_tiles(renderer, scene, options, &regions)?;
     let pixel_count = pixels as usize;
     let float = || FloatImage {
         width,
@@ -186,15 +191,7 @@ pub fn render_png_streamed(
     );
     budget::check_host(scene, &band)?;
     let regions = regions(width, height, tile);
-    for r in &regions {
-        renderer.check_size(
-            r.width,
-            r.height,
-            options,
-            scene.image.msaa,
-            budget::copies_depth(scene, options),
-        )?;
-    }
+    check_tiles(renderer, scene, options, &regions)?;
     let mut png = crate::image::PngStream::begin(path, width, height, text, compression)?;
     for row in regions.chunk_by(|a, b| a.y == b.y) {
         let band_height = row[0].height;
