@@ -473,32 +473,41 @@ unsafe fn record_draws(
         .src_access_mask(A::TRANSFER_WRITE)
         .dst_stage_mask(S::COMPUTE_SHADER)
         .dst_access_mask(A::SHADER_STORAGE_READ)];
-    let depth_copy_region = vk::BufferImageCopy::default()
-        .image_subresource(
-            vk::ImageSubresourceLayers::default()
-                .aspect_mask(vk::ImageAspectFlags::DEPTH)
-                .layer_count(1),
-        )
-        .image_extent(vk::Extent3D {
-            width: extent.width,
-            height: extent.height,
-            depth: 1,
-        });
-    let colors_again = [vk::MemoryBarrier2::default()
-        .src_stage_mask(S::COLOR_ATTACHMENT_OUTPUT)
-        .src_access_mask(A::COLOR_ATTACHMENT_WRITE)
-        .dst_stage_mask(S::COLOR_ATTACHMENT_OUTPUT)
-        .dst_access_mask(A::COLOR_ATTACHMENT_READ | A::COLOR_ATTACHMENT_WRITE)];
+    // The whole image's `aspect` into a buffer from byte `offset` on.
+    let whole_image = |aspect, offset| {
+        vk::BufferImageCopy::default()
+            .buffer_offset(offset)
+            .image_subresource(
+                vk::ImageSubresourceLayers::default()
+                    .aspect_mask(aspect)
+                    .layer_count(1),
+            )
+            .image_extent(vk::Extent3D {
+                width: extent.width,
+                height: extent.height,
+                depth: 1,
+            })
+    };
+    let depth_copy_region = whole_image(vk::ImageAspectFlags::DEPTH, 0);
+    // Before the rendering resumes: the colours drawn so far are loaded again, and the culled
+    // draw reads the indices and the command the passes wrote.
+    let before_resume = [
+        vk::MemoryBarrier2::default()
+            .src_stage_mask(S::COLOR_ATTACHMENT_OUTPUT)
+            .src_access_mask(A::COLOR_ATTACHMENT_WRITE)
+            .dst_stage_mask(S::COLOR_ATTACHMENT_OUTPUT)
+            .dst_access_mask(A::COLOR_ATTACHMENT_READ | A::COLOR_ATTACHMENT_WRITE),
+        vk::MemoryBarrier2::default()
+            .src_stage_mask(S::COMPUTE_SHADER)
+            .src_access_mask(A::SHADER_STORAGE_WRITE)
+            .dst_stage_mask(S::DRAW_INDIRECT | S::INDEX_INPUT)
+            .dst_access_mask(A::INDIRECT_COMMAND_READ | A::INDEX_READ),
+    ];
     let pass_to_pass = [vk::MemoryBarrier2::default()
         .src_stage_mask(S::COMPUTE_SHADER)
         .src_access_mask(A::SHADER_STORAGE_WRITE)
         .dst_stage_mask(S::COMPUTE_SHADER)
         .dst_access_mask(A::SHADER_STORAGE_READ)];
-    let pass_written = [vk::MemoryBarrier2::default()
-        .src_stage_mask(S::COMPUTE_SHADER)
-        .src_access_mask(A::SHADER_STORAGE_WRITE)
-        .dst_stage_mask(S::DRAW_INDIRECT | S::INDEX_INPUT)
-        .dst_access_mask(A::INDIRECT_COMMAND_READ | A::INDEX_READ)];
     let to_transfer: Vec<_> = colors
         .iter()
         .map(|color| {
@@ -564,11 +573,7 @@ unsafe fn record_draws(
                 }
                 d.cmd_pipeline_barrier2(
                     cb,
-                    &vk::DependencyInfo::default().memory_barriers(&colors_again),
-                );
-                d.cmd_pipeline_barrier2(
-                    cb,
-                    &vk::DependencyInfo::default().memory_barriers(&pass_written),
+                    &vk::DependencyInfo::default().memory_barriers(&before_resume),
                 );
                 d.cmd_begin_rendering(cb, &resumed);
                 d.cmd_set_viewport(cb, 0, &[viewport]);
@@ -602,18 +607,7 @@ unsafe fn record_draws(
             &vk::DependencyInfo::default().image_memory_barriers(&to_transfer),
         );
         for (color, &(offset, _)) in colors.iter().zip(ranges) {
-            let copy = vk::BufferImageCopy::default()
-                .buffer_offset(offset as u64)
-                .image_subresource(
-                    vk::ImageSubresourceLayers::default()
-                        .aspect_mask(vk::ImageAspectFlags::COLOR)
-                        .layer_count(1),
-                )
-                .image_extent(vk::Extent3D {
-                    width: extent.width,
-                    height: extent.height,
-                    depth: 1,
-                });
+            let copy = whole_image(vk::ImageAspectFlags::COLOR, offset as u64);
             d.cmd_copy_image_to_buffer(
                 cb,
                 color.raw,

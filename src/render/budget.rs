@@ -223,9 +223,9 @@ pub fn check_device_meshes(
 }
 
 /// Whether `scene`'s outlines are pushed and culled in compute passes (render/outline.rs) rather
-/// than in the vertex shader: single-sampled images, unless `options` ask for the vertex shader.
+/// than in the vertex shader.
 fn culls_outlines(scene: &Scene, options: RenderOptions) -> bool {
-    scene.image.msaa == 1 && !options.outline_vertex_shader
+    super::outline::is_culled(scene.image.msaa, options)
 }
 
 /// Whether a frame of `scene` keeps a copy of its depth for the outline passes to read (culled

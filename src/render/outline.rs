@@ -11,6 +11,8 @@ use std::sync::Arc;
 
 use crate::gpu::{Buffer, CulledIndices, DescriptorSet, Dispatch, Pipeline};
 
+use super::RenderOptions;
+
 /// The triangles one invocation of the culling pass tests (`RUN` in `outline_cull.comp` and
 /// `outline_pack.comp`).
 pub(crate) const RUN: u32 = 64;
@@ -32,6 +34,14 @@ pub(crate) const CULL_STORAGE_BUFFERS: u32 = 8;
 pub(crate) fn snap(sub_pixel_precision_bits: u32) -> f32 {
     let bits = sub_pixel_precision_bits.clamp(1, 8);
     1.0 / (1u32 << bits) as f32
+}
+
+/// Whether an outline's hull is pushed and culled in compute passes rather than in the vertex
+/// shader: in single-sampled images, unless `options` ask for the vertex shader
+/// (`--outline-vertex-shader`). Multisampled images keep the vertex shader: the culling reads a
+/// copy of the depth, and a multisampled image cannot be copied into a buffer.
+pub(crate) fn is_culled(samples: u32, options: RenderOptions) -> bool {
+    samples == 1 && !options.outline_vertex_shader
 }
 
 /// An outline draw's culling and packing passes: what they read and write, and what they run.

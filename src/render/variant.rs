@@ -173,7 +173,7 @@ impl PipelineKey {
     pub fn outline(self, options: RenderOptions) -> PipelineKey {
         PipelineKey {
             outline: true,
-            pushed: self.samples == 1 && !options.outline_vertex_shader,
+            pushed: super::outline::is_culled(self.samples, options),
             prelit: false,
             ..self
         }
