@@ -135,6 +135,41 @@ fn renders_a_linear_float_exr_with_gouraud_and_the_size_given() {
 }
 
 #[test]
+fn outline_vertex_shader_draws_the_same_png_without_the_culling_passes() {
+    let dir = tempfile::tempdir().unwrap();
+    let toon = common::repo_path("scenes/toon.toml");
+    let render = |name: &str, flags: &[&str]| {
+        let out = dir.path().join(name);
+        let result = run(vkshade()
+            .arg("render")
+            .arg(&toon)
+            .arg("-o")
+            .arg(&out)
+            .args(["--width", "160", "--height", "80", "--explain"])
+            .args(flags));
+        assert!(result.status.success(), "{}", stderr(&result));
+        (
+            std::fs::read(&out).unwrap(),
+            String::from_utf8_lossy(&result.stdout).into_owned(),
+        )
+    };
+    let (culled, culled_explained) = render("culled.png", &[]);
+    let (whole, whole_explained) = render("whole.png", &["--outline-vertex-shader"]);
+    assert!(
+        culled_explained.contains("outline_cull.comp"),
+        "{culled_explained}"
+    );
+    assert!(
+        !whole_explained.contains("outline_cull.comp") && whole_explained.contains("outline pass"),
+        "{whole_explained}"
+    );
+    assert!(
+        culled == whole,
+        "the two outline paths wrote different PNGs"
+    );
+}
+
+#[test]
 fn info_lists_lavapipe_and_its_limits() {
     let out = run(vkshade().arg("info"));
     let text = String::from_utf8_lossy(&out.stdout);
