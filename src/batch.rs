@@ -135,12 +135,30 @@ pub fn frame_name(index: usize, frames: usize, extension: &str) -> String {
 }
 
 /// The PNG text chunks vkshade writes.
+///
+/// The text is the same however the scene's path was typed and whether the image was rendered
+/// alone or in a batch (`scene_label` from [`scene_chunk`]), so that the same scene on the same
+/// device gives the same PNG bytes: a golden written by `vkshade test --bless` or copied from
+/// `vkshade render` does not churn.
 pub fn png_text(renderer: &Renderer, scene_label: &str) -> Vec<(&'static str, String)> {
     vec![
         ("Software", format!("vkshade {}", env!("CARGO_PKG_VERSION"))),
         ("Device", renderer.device().description()),
         ("Scene", scene_label.to_string()),
     ]
+}
+
+/// The PNG `Scene` chunk of a scene: its file's name (`sphere.toml`), not the path as typed
+/// (`./scenes/../scenes/sphere.toml` and `scenes/sphere.toml` give the same bytes); "(scene)"
+/// for one built in code.
+pub fn scene_chunk(scene: &Scene) -> String {
+    scene
+        .path
+        .as_ref()
+        .and_then(|p| p.file_name())
+        .map_or("(scene)".to_string(), |name| {
+            name.to_string_lossy().into_owned()
+        })
 }
 
 fn ensure_folder(dir: &Path) -> Result<(), BatchError> {
@@ -160,16 +178,16 @@ pub fn turntable(
     dir: &Path,
     frames: usize,
     shard: Shard,
-    format: TargetFormat,
+    options: RenderOptions,
     compression: PngCompression,
     mut progress: impl FnMut(usize, usize),
 ) -> Result<BatchStats, BatchError> {
     ensure_folder(dir)?;
     let started = Instant::now();
-    let options = RenderOptions::new(format);
+    let format = options.format;
     let mut frame = renderer.prepare(scene, options)?;
     let encoder = Encoder::spawn(compression);
-    let text = png_text(renderer, &scene.label());
+    let text = png_text(renderer, &scene_chunk(scene));
     let extension = if format == TargetFormat::Float32 {
         "exr"
     } else {
@@ -212,11 +230,32 @@ pub fn turntable(
     Ok(stats)
 }
 
+/// One scene of [`render_all`]: what to render, with which stages, into which file (PNG or
+/// EXR by its extension).
+#[derive(Clone, Debug)]
+pub struct Job {
+    pub scene: Scene,
+    /// A student's (or the scene's own) stages in place of vkshade's.
+    pub stages: Option<crate::user_shader::StageOverrides>,
+    pub path: PathBuf,
+}
+
+impl Job {
+    /// `scene` with vkshade's own stages into `path`.
+    pub fn new(scene: Scene, path: PathBuf) -> Job {
+        Job {
+            scene,
+            stages: None,
+            path,
+        }
+    }
+}
+
 /// Renders each scene to its output (PNG or EXR by extension), encoding the previous while
 /// drawing the next.
 pub fn render_all(
     renderer: &mut Renderer,
-    jobs: &[(Scene, PathBuf)],
+    jobs: &[Job],
     compression: PngCompression,
     mut progress: impl FnMut(usize, usize),
 ) -> Result<BatchStats, BatchError> {
@@ -226,7 +265,15 @@ pub fn render_all(
         frames: jobs.len(),
         ..BatchStats::default()
     };
-    for (index, (scene, path)) in jobs.iter().enumerate() {
+    for (
+        index,
+        Job {
+            scene,
+            stages,
+            path,
+        },
+    ) in jobs.iter().enumerate()
+    {
         if crate::interrupt::requested() {
             encoder.finish()?;
             return Err(BatchError::Interrupted {
@@ -236,13 +283,14 @@ pub fn render_all(
         }
         let format = TargetFormat::of_path(path).unwrap_or(TargetFormat::Srgb8);
         let render_started = Instant::now();
-        let image = renderer.render(scene, format)?;
+        let options = RenderOptions::new(format).with_user_stages(*stages);
+        let image = renderer.render_frame(scene, options)?.color;
         stats.render += render_started.elapsed();
         if !encoder.submit(
             image,
             Output {
                 path: path.clone(),
-                text: png_text(renderer, &scene.label()),
+                text: png_text(renderer, &scene_chunk(scene)),
             },
         ) {
             break;

@@ -245,9 +245,12 @@ pub fn render(
         .filter(|(_, wanted)| **wanted)
         .map(|(job, _)| job)
         .partition(|(figure, _)| figure.vertex_stage.is_none());
-    let plain: Vec<(Scene, PathBuf)> = plain.into_iter().map(|(_, job)| job).collect();
-    for (scene, _) in &plain {
-        warnings.extend(scene.warnings.iter().cloned());
+    let plain: Vec<crate::batch::Job> = plain
+        .into_iter()
+        .map(|(_, (scene, path))| crate::batch::Job::new(scene, path))
+        .collect();
+    for job in &plain {
+        warnings.extend(job.scene.warnings.iter().cloned());
     }
     let batch = crate::batch::render_all(renderer, &plain, PngCompression::Best, |done, _| {
         progress(done, total)

@@ -75,6 +75,8 @@ pub mod interrupt;
 pub mod shard;
 #[cfg(feature = "study")]
 pub mod study;
+#[cfg(all(feature = "cli", feature = "student-shaders"))]
+pub mod suite;
 
 use std::sync::Mutex;
 

@@ -12,6 +12,7 @@ use cli::explore::{EXPLORE_HELP, ExploreArgs};
 use cli::render::{RenderArgs, TurntableArgs};
 use cli::students::GradeArgs;
 use cli::study::StudyArgs;
+use cli::test::{TEST_HELP, TestArgs};
 use cli::tools::{CheckArgs, DIFF_HELP, DiffArgs, GalleryArgs, InfoArgs};
 
 const EXIT_CODES: &str = "\
@@ -58,6 +59,10 @@ enum Command {
     /// Render a turntable: the camera orbits its target, one PNG per frame, with a progress bar.
     #[command(after_help = EXIT_CODES)]
     Turntable(TurntableArgs),
+    /// Run a project's golden-image tests: render every scene, compare each with its golden as
+    /// `vkshade diff` does, report (HTML, JUnit, JSON) and bless; exit 0 all pass, 1 a failure.
+    #[command(after_help = TEST_HELP)]
+    Test(TestArgs),
     /// Validate a scene file completely (syntax, keys, references, mesh files) without a device.
     #[command(after_help = EXIT_CODES)]
     Check(CheckArgs),
@@ -99,6 +104,7 @@ fn main() -> ExitCode {
         Command::Grade(args) => cli::students::grade(args),
         Command::Gallery(args) => cli::tools::gallery(args),
         Command::Diff(args) => return cli::tools::diff(args),
+        Command::Test(args) => return cli::test::test(args),
         Command::Study(args) => cli::study::study(args),
         Command::Explore(args) => cli::explore::explore(args),
     };

@@ -497,6 +497,27 @@ impl StageOverrides {
     }
 }
 
+#[cfg(feature = "student-shaders")]
+impl StageOverrides {
+    /// Compiles the stage files (`vertex`, `fragment`; at least one) and checks them against
+    /// the pipeline [`StudentPipeline::of`] picks: what `render --frag/--vert` and a scene's
+    /// `[shaders]` table do.
+    pub fn compile_files(
+        vertex: Option<&Path>,
+        fragment: Option<&Path>,
+        pipeline: Option<StudentPipeline>,
+    ) -> Result<StageOverrides, UserShaderError> {
+        let vertex = vertex
+            .map(|p| UserShader::compile(p, ShaderStage::Vertex))
+            .transpose()?;
+        let fragment = fragment
+            .map(|p| UserShader::compile(p, ShaderStage::Fragment))
+            .transpose()?;
+        let method = StudentPipeline::of(pipeline, fragment.is_some()).method();
+        StageOverrides::new(method, vertex.as_ref(), fragment.as_ref())
+    }
+}
+
 /// The pipelines whose stages students may replace.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[cfg_attr(feature = "cli", derive(clap::ValueEnum))]

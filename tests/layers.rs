@@ -34,6 +34,7 @@ fn allowed(module: &str) -> Option<&'static [&'static str]> {
         "shard",
         "study",
         "explore",
+        "suite",
     ];
     Some(match module {
         "host" | "interrupt" | "shard" | "shading_variant" | "escape" | "files" | "numbers" => &[],
@@ -58,9 +59,8 @@ fn allowed(module: &str) -> Option<&'static [&'static str]> {
             "user_shader",
             "host",
         ],
-        "tiles" | "batch" | "bench" | "figures" | "gallery" | "grade" | "study" | "explore" => {
-            TOOLS
-        }
+        "tiles" | "batch" | "bench" | "figures" | "gallery" | "grade" | "study" | "explore"
+        | "suite" => TOOLS,
         _ => return None,
     })
 }

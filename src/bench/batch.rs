@@ -74,7 +74,7 @@ pub fn batch(
         &dir.join("batch"),
         frames,
         crate::shard::Shard::ALL,
-        TargetFormat::Srgb8,
+        crate::render::RenderOptions::new(TargetFormat::Srgb8),
         PngCompression::Fast,
         |_, _| {},
     )?;

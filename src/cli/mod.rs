@@ -6,6 +6,7 @@ pub mod explore;
 pub mod render;
 pub mod students;
 pub mod study;
+pub mod test;
 pub mod tools;
 
 use std::io::Write as _;

@@ -4,14 +4,14 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{Context as _, bail};
 
-use vkshade::batch::{BatchError, png_text};
+use vkshade::batch::{BatchError, Job, png_text, scene_chunk};
 use vkshade::image::{Encoded, FloatImage, PngCompression, Rendered, write_images};
 use vkshade::render::{Aov, RenderOptions, Renderer, TargetFormat, UberReason, explain_with};
 use vkshade::scene::Scene;
 use vkshade::shading::ShadingMethod;
 use vkshade::shard::Shard;
 
-use super::students::{StudentShaderArgs, student_stages};
+use super::students::{StudentShaderArgs, scene_stages, student_stages};
 use super::{
     check_validation, install_signal_handlers, note, open_device, out, print_warnings,
     progress_bar, usage_error,
@@ -27,7 +27,8 @@ pub struct RenderArgs {
     /// several scenes, a folder (created if missing) that receives SCENE.png for each.
     #[arg(short, long, value_name = "FILE|DIR")]
     output: PathBuf,
-    /// PNG compression: fast (default for several scenes), default, or best.
+    /// PNG compression: fast, default, or best (the same default for one scene and several, so
+    /// that a scene's PNG has the same bytes either way).
     #[arg(long, value_enum)]
     png_compression: Option<PngCompression>,
     #[command(flatten)]
@@ -147,6 +148,7 @@ pub fn render(args: RenderArgs) -> anyhow::Result<()> {
     }
 
     let aovs: Vec<Aov> = args.aov.map(|list| list.0).unwrap_or_default();
+    refuse_overrides_of_scene_stages(&args.overrides, &scene);
     let options = RenderOptions::new(format)
         .with_aovs(!aovs.is_empty())
         .with_all_effects(args.all_effects)
@@ -162,7 +164,7 @@ pub fn render(args: RenderArgs) -> anyhow::Result<()> {
     install_signal_handlers();
     let device = open_device(args.device.as_deref())?;
     let mut renderer = Renderer::new(&device)?;
-    let text = png_text(&renderer, &scene_path.display().to_string());
+    let text = png_text(&renderer, &scene_chunk(&scene));
     let tile = match args.tile {
         Some(tile) => Some(tile),
         None => vkshade::tiles::automatic_tile(&renderer, &scene, options)
@@ -234,6 +236,20 @@ pub fn render(args: RenderArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// `--shading` cannot change the method of a scene that names its own stages (`[shaders]`):
+/// its objects are drawn with the pipeline those stages belong to.
+fn refuse_overrides_of_scene_stages(overrides: &SceneOverrides, scene: &Scene) {
+    if overrides.shading.is_some() && scene.shaders.is_some() {
+        usage_error(
+            "render", // the same flag of `render` and `turntable`
+            &format!(
+                "--shading cannot be combined with {}, whose [shaders] table names its own stages",
+                scene.label()
+            ),
+        );
+    }
+}
+
 /// Stops with [`BatchError::Interrupted`] when a signal asked for it (`written` of one image).
 fn stop_if_asked(written: usize) -> Result<(), BatchError> {
     if vkshade::interrupt::requested() {
@@ -257,6 +273,8 @@ fn render_several(args: RenderArgs) -> anyhow::Result<()> {
     for (_, path) in shard.select(&args.scenes) {
         let mut scene = Scene::load(path)?;
         args.overrides.apply(&mut scene);
+        refuse_overrides_of_scene_stages(&args.overrides, &scene);
+        let stages = student_stages("render", &args.student, &mut scene)?;
         let stem = path
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
@@ -273,7 +291,11 @@ fn render_several(args: RenderArgs) -> anyhow::Result<()> {
                 out(&format!("{}: {line}", path.display()));
             }
         }
-        jobs.push((scene, args.output.join(format!("{stem}.png"))));
+        jobs.push(Job {
+            scene,
+            stages,
+            path: args.output.join(format!("{stem}.png")),
+        });
     }
     std::fs::create_dir_all(&args.output)
         .with_context(|| format!("{}: cannot create the folder", args.output.display()))?;
@@ -281,7 +303,7 @@ fn render_several(args: RenderArgs) -> anyhow::Result<()> {
     let device = open_device(args.device.as_deref())?;
     let mut renderer = Renderer::new(&device)?;
     let bar = progress_bar(jobs.len(), "scenes", args.quiet);
-    let compression = args.png_compression.unwrap_or(PngCompression::Fast);
+    let compression = args.png_compression.unwrap_or_default();
     let stats = vkshade::batch::render_all(&mut renderer, &jobs, compression, |done, _| {
         bar.set_position(done as u64)
     });
@@ -289,8 +311,8 @@ fn render_several(args: RenderArgs) -> anyhow::Result<()> {
     let stats = stats?;
     check_validation(&device)?;
     if !args.quiet {
-        for (scene, _) in &jobs {
-            print_warnings(scene);
+        for job in &jobs {
+            print_warnings(&job.scene);
         }
         note(&format!(
             "wrote {} image(s) to {} in {:.2} s ({:.1} images/s) on {}",
@@ -338,6 +360,8 @@ pub struct TurntableArgs {
 pub fn turntable(args: TurntableArgs) -> anyhow::Result<()> {
     let mut scene = Scene::load(&args.scene)?;
     args.overrides.apply(&mut scene);
+    refuse_overrides_of_scene_stages(&args.overrides, &scene);
+    let stages = scene_stages(&mut scene)?;
     install_signal_handlers();
     let device = open_device(args.device.as_deref())?;
     let mut renderer = Renderer::new(&device)?;
@@ -355,7 +379,7 @@ pub fn turntable(args: TurntableArgs) -> anyhow::Result<()> {
         &args.output,
         frames,
         shard,
-        format,
+        RenderOptions::new(format).with_user_stages(stages),
         args.png_compression,
         |done, _| bar.set_position(done as u64),
     );

@@ -33,7 +33,8 @@ pub struct StudentShaderArgs {
     pipeline: Option<StudentPipeline>,
 }
 
-/// Compiles the student's stages and forces every object of `scene` to their method.
+/// Compiles the student's stages (or, without `--frag`/`--vert`, the scene's own `[shaders]`)
+/// and forces every object of `scene` to their method.
 pub fn student_stages(
     subcommand: &str,
     args: &StudentShaderArgs,
@@ -45,10 +46,23 @@ pub fn student_stages(
         args.frag.as_deref(),
         args.pipeline,
     )?;
-    if let Some(stages) = &stages {
-        scene.override_with(Some(stages.method), None, None);
+    match &stages {
+        Some(stages) => scene.override_with(Some(stages.method), None, None),
+        None => return scene_stages(scene),
     }
     Ok(stages)
+}
+
+/// Compiles the scene's own stages (its `[shaders]` table), if it names any, and forces every
+/// object to their method; a compile error prints as a compiler's before the one-line error.
+pub fn scene_stages(scene: &mut Scene) -> anyhow::Result<Option<StageOverrides>> {
+    vkshade::render::scene_stages(scene).map_err(|e| match e {
+        UserShaderError::Compile(message) => {
+            let _ = writeln!(std::io::stderr(), "{message}");
+            anyhow::anyhow!("{}: its [shaders] did not compile", scene.label())
+        }
+        other => anyhow::anyhow!("{}", other.to_string().replacen(": error: ", ": ", 1)),
+    })
 }
 
 /// Compiles `vert` and `frag`; a compile error prints as a compiler's (`file:line:col: error: …`

@@ -15,6 +15,9 @@ pub struct DeviceInfo {
     pub kind: &'static str,
     pub api_version: String,
     pub driver: String,
+    /// The driver's family, from its `VkDriverId`: one of [`DRIVER_FAMILIES`] (`lavapipe`,
+    /// `swiftshader`, `nvidia`, …). `vkshade test` picks a per-driver golden by it.
+    pub driver_family: &'static str,
     /// Why vkshade cannot use it, if it cannot.
     pub unsuitable: Option<String>,
     pub limits: Limits,
@@ -101,6 +104,41 @@ fn version(v: u32) -> String {
     )
 }
 
+/// The names of the driver families [`DeviceInfo::driver_family`] tells apart; `other` for a
+/// driver none of them names.
+pub const DRIVER_FAMILIES: &[&str] = &[
+    "lavapipe",
+    "swiftshader",
+    "nvidia",
+    "amd",
+    "intel",
+    "apple",
+    "qualcomm",
+    "arm",
+    "imagination",
+    "broadcom",
+    "other",
+];
+
+/// The family of a driver: Mesa's CPU driver, Google's, each GPU vendor's (proprietary and open
+/// drivers of one vendor together: they share the hardware's rasterization rules).
+fn driver_family(id: vk::DriverId) -> &'static str {
+    use vk::DriverId as D;
+    match id {
+        D::MESA_LLVMPIPE => "lavapipe",
+        D::GOOGLE_SWIFTSHADER => "swiftshader",
+        D::NVIDIA_PROPRIETARY | D::MESA_NVK => "nvidia",
+        D::AMD_PROPRIETARY | D::AMD_OPEN_SOURCE | D::MESA_RADV => "amd",
+        D::INTEL_PROPRIETARY_WINDOWS | D::INTEL_OPEN_SOURCE_MESA => "intel",
+        D::MOLTENVK => "apple",
+        D::QUALCOMM_PROPRIETARY | D::MESA_TURNIP => "qualcomm",
+        D::ARM_PROPRIETARY | D::MESA_PANVK => "arm",
+        D::IMAGINATION_PROPRIETARY | D::IMAGINATION_OPEN_SOURCE_MESA => "imagination",
+        D::BROADCOM_PROPRIETARY | D::MESA_V3DV => "broadcom",
+        _ => "other",
+    }
+}
+
 fn describe(instance: &Instance, handle: vk::PhysicalDevice) -> DeviceInfo {
     let raw = &instance.raw;
     let mut driver = vk::PhysicalDeviceDriverProperties::default();
@@ -152,6 +190,7 @@ fn describe(instance: &Instance, handle: vk::PhysicalDevice) -> DeviceInfo {
         kind,
         api_version: version(props.api_version),
         driver: format!("{driver_name} {driver_info}").trim().to_string(),
+        driver_family: driver_family(driver.driver_id),
         unsuitable,
         limits: Limits::of(&props.limits),
         graphics_family,

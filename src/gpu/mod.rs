@@ -19,7 +19,7 @@ pub mod shaders;
 
 // What users of the library see: devices, their limits, errors, validation, statistics.
 pub use commands::{GPU_TIMEOUT, PipelineStatistics};
-pub use device::{Device, DeviceInfo, Limits, list_devices};
+pub use device::{DRIVER_FAMILIES, Device, DeviceInfo, Limits, list_devices};
 pub use error::GpuError;
 pub use instance::{Instance, InstanceOptions, ValidationLog};
 

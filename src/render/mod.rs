@@ -29,6 +29,8 @@ use crate::image::{FloatImage, Rendered, Srgb8Image};
 use crate::scene::Scene;
 
 pub use frame::PreparedFrame;
+#[cfg(feature = "student-shaders")]
+pub use options::scene_stages;
 pub use options::{Aov, AovImages, Frame, RenderError, RenderOptions, TargetFormat};
 pub use variant::{UberReason, chosen_keys, chosen_modules, explain, explain_with};
 

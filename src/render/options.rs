@@ -245,6 +245,30 @@ impl RenderOptions {
     }
 }
 
+/// Compiles the scene's own stages (its `[shaders]` table, [`crate::scene::ShaderFiles`]) and
+/// shades every object with the pipeline they replace stages of, as `render --frag/--vert` do;
+/// `Ok(None)` when the scene names none.
+#[cfg(feature = "student-shaders")]
+pub fn scene_stages(
+    scene: &mut crate::scene::Scene,
+) -> Result<Option<StageOverrides>, crate::user_shader::UserShaderError> {
+    use crate::user_shader::StudentPipeline;
+    let Some(files) = &scene.shaders else {
+        return Ok(None);
+    };
+    let pipeline = files.pipeline.map(|method| match method {
+        ShadingMethod::Gouraud => StudentPipeline::Gouraud,
+        _ => StudentPipeline::Phong,
+    });
+    let stages = StageOverrides::compile_files(
+        files.vertex.as_deref(),
+        files.fragment.as_deref(),
+        pipeline,
+    )?;
+    scene.override_with(Some(stages.method), None, None);
+    Ok(Some(stages))
+}
+
 /// A rendered frame: the colour image and, when asked for, the per-term images.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Frame {

@@ -17,7 +17,7 @@ use toml::Spanned;
 
 use super::{
     Camera, ImageSettings, MeshSource, Normals, Object, Outline, Projection, Scene, SceneError,
-    Transform, limits,
+    ShaderFiles, Transform, limits,
 };
 use crate::mesh::{NormalMode, NormalOptions};
 use crate::shading::{
@@ -178,6 +178,20 @@ struct SceneFile {
     materials: BTreeMap<String, Spanned<MaterialFile>>,
     #[serde(default)]
     objects: Vec<ObjectFile>,
+    shaders: Option<Spanned<ShadersFile>>,
+    /// `[test]`: what `vkshade test` expects of the scene (its tolerance, per-driver goldens).
+    /// The renderer does not read it; `vkshade test` checks it (src/suite/expect.rs).
+    #[allow(dead_code)]
+    test: Option<toml::Table>,
+}
+
+/// `[shaders]`: the scene's own GLSL stages.
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ShadersFile {
+    frag: Option<String>,
+    vert: Option<String>,
+    pipeline: Option<Spanned<String>>,
 }
 
 #[derive(Deserialize, Default)]
@@ -451,6 +465,10 @@ pub(super) fn parse(text: &str, file: &Path) -> Result<Scene, SceneError> {
         });
     }
 
+    let shaders = match &parsed.shaders {
+        None => None,
+        Some(shaders) => Some(parse_shaders(shaders, &at)?),
+    };
     let scene = Scene {
         path: None,
         image,
@@ -459,6 +477,7 @@ pub(super) fn parse(text: &str, file: &Path) -> Result<Scene, SceneError> {
         lights,
         objects,
         warnings,
+        shaders,
     };
     // What involves several values (the lighting equation's bound, how far objects reach, the
     // projection), and everything a scene built in code could get wrong: located at the key's
@@ -514,6 +533,38 @@ fn key_span(parsed: &SceneFile, key: &str) -> Option<Range<usize>> {
         return Some(object.mesh.span());
     }
     None
+}
+
+/// `[shaders]`: paths relative to the scene's folder; at least one stage.
+fn parse_shaders(file: &Spanned<ShadersFile>, at: &Locator) -> Result<ShaderFiles, SceneError> {
+    let shaders = file.get_ref();
+    if shaders.frag.is_none() && shaders.vert.is_none() {
+        return Err(at.error(
+            Some(file.span()),
+            "[shaders] names no stage: give frag = \"FILE.frag\" and/or vert = \"FILE.vert\"",
+        ));
+    }
+    let base = at.file.parent().unwrap_or(Path::new(""));
+    let pipeline = match &shaders.pipeline {
+        None => None,
+        Some(name) => Some(match name.get_ref().as_str() {
+            "phong" => ShadingMethod::Phong,
+            "gouraud" => ShadingMethod::Gouraud,
+            other => {
+                return Err(at.error(
+                    Some(name.span()),
+                    format!(
+                        "pipeline must be \"phong\" or \"gouraud\" (the pipelines whose stages a shader may replace), not \"{other}\""
+                    ),
+                ));
+            }
+        }),
+    };
+    Ok(ShaderFiles {
+        vertex: shaders.vert.as_ref().map(|p| base.join(p)),
+        fragment: shaders.frag.as_ref().map(|p| base.join(p)),
+        pipeline,
+    })
 }
 
 fn parse_camera(file: &CameraFile, at: &Locator) -> Result<Camera, SceneError> {

@@ -365,6 +365,23 @@ pub struct Scene {
     pub objects: Vec<Object>,
     /// Advice about the scene (the notes' parameter tips it does not follow), one line each.
     pub warnings: Vec<String>,
+    /// The scene's own shader stages (its `[shaders]` table), if it names any.
+    pub shaders: Option<ShaderFiles>,
+}
+
+/// A scene's own shader stages, its `[shaders]` table: GLSL files compiled when vkshade runs, in
+/// place of vkshade's stages, as `vkshade render --frag/--vert` compile them (README, "Students'
+/// shaders"). Every object is then shaded with the pipeline they replace stages of.
+#[derive(Clone, Debug, Default, PartialEq)]
+#[non_exhaustive]
+pub struct ShaderFiles {
+    /// `vert = "…"`, resolved against the scene's folder.
+    pub vertex: Option<PathBuf>,
+    /// `frag = "…"`, resolved against the scene's folder.
+    pub fragment: Option<PathBuf>,
+    /// `pipeline = "phong" | "gouraud"`: which pipeline they replace stages of (default: Phong
+    /// with a fragment stage, Gouraud with a vertex stage alone).
+    pub pipeline: Option<ShadingMethod>,
 }
 
 impl Default for Scene {
@@ -380,6 +397,7 @@ impl Default for Scene {
             lights: Vec::new(),
             objects: Vec::new(),
             warnings: Vec::new(),
+            shaders: None,
         }
     }
 }

@@ -35,7 +35,9 @@ mod triptych;
 pub use blobs::Blob;
 pub use flip::FlipStats;
 pub use ssim::ssim;
-pub use triptych::{BLOB_COLOUR, NON_FINITE_COLOUR, difference_map, difference_panel_x, triptych};
+pub use triptych::{
+    BLOB_COLOUR, DRIFT_COLOUR, NON_FINITE_COLOUR, difference_map, difference_panel_x, triptych,
+};
 
 use super::FloatImage;
 

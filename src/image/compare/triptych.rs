@@ -11,6 +11,8 @@ const GUTTER_COLOUR: [u8; 4] = [96, 96, 96, 255];
 pub const NON_FINITE_COLOUR: [u8; 4] = [0, 255, 0, 255];
 /// The frame drawn around each blob that fails the comparison, in every panel.
 pub const BLOB_COLOUR: [u8; 4] = [0, 255, 255, 255];
+/// The frame drawn around the drift window when the drift fails the comparison, in every panel.
+pub const DRIFT_COLOUR: [u8; 4] = [255, 0, 255, 255];
 
 /// Where the difference panel starts in a triptych of images `width` wide.
 pub fn difference_panel_x(width: u32) -> u32 {
@@ -49,7 +51,7 @@ pub fn difference_map(
 
 /// Expected, actual and their [`difference_map`] side by side: the images as a viewer sees them
 /// (linear ones sRGB-encoded), then the difference; the blobs that fail the comparison are
-/// framed in cyan in all three panels.
+/// framed in cyan in all three panels, and the window of a failing drift in magenta.
 pub fn triptych(
     expected: &FloatImage,
     actual: &FloatImage,
@@ -85,15 +87,23 @@ pub fn triptych(
             out.pixels[row + (difference_panel_x(w) + x) as usize] = difference.pixels[i];
         }
     }
-    for blob in &comparison.failing_blobs {
-        // One pixel outside the blob, clipped to the panel.
-        let x0 = blob.x0.saturating_sub(1);
-        let y0 = blob.y0.saturating_sub(1);
-        let x1 = (blob.x1 + 1).min(w - 1);
-        let y1 = (blob.y1 + 1).min(h - 1);
+    let blobs = comparison
+        .failing_blobs
+        .iter()
+        .map(|b| (b.x0, b.y0, b.x1, b.y1, BLOB_COLOUR));
+    let window = super::DRIFT_WINDOW;
+    let drift = comparison
+        .drift
+        .filter(|d| d.value.abs() > comparison.tolerance.max_drift)
+        .map(|d| (d.x, d.y, d.x + window - 1, d.y + window - 1, DRIFT_COLOUR));
+    for (bx0, by0, bx1, by1, colour) in blobs.chain(drift) {
+        // One pixel outside the region, clipped to the panel.
+        let x0 = bx0.saturating_sub(1);
+        let y0 = by0.saturating_sub(1);
+        let x1 = (bx1 + 1).min(w - 1);
+        let y1 = (by1 + 1).min(h - 1);
         for panel in [0, w + GUTTER, difference_panel_x(w)] {
-            let mut set =
-                |x: u32, y: u32| out.pixels[(y * width + panel + x) as usize] = BLOB_COLOUR;
+            let mut set = |x: u32, y: u32| out.pixels[(y * width + panel + x) as usize] = colour;
             for x in x0..=x1 {
                 set(x, y0);
                 set(x, y1);
