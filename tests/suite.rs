@@ -153,6 +153,31 @@ fn the_example_project_passes_and_a_planted_defect_fails_exactly_its_test() {
         std::fs::read(scenes.join("phong_sphere.png")).unwrap(),
         "bless and render wrote different bytes"
     );
+    // `vkshade render` of a scene with [shaders] draws with its own stages, as the test does.
+    let out = vkshade()
+        .current_dir(dir.path())
+        .args(["render", "scenes/banded.toml", "-o"])
+        .arg(&rendered)
+        .output()
+        .unwrap();
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert_eq!(
+        std::fs::read(&rendered).unwrap(),
+        std::fs::read(scenes.join("banded.png")).unwrap(),
+        "render did not use the scene's [shaders]"
+    );
+    let out = vkshade()
+        .current_dir(dir.path())
+        .args(["render", "scenes/banded.toml", "--shading", "flat", "-o"])
+        .arg(&rendered)
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
+    assert!(
+        text(&out.stderr).contains("[shaders]"),
+        "{}",
+        text(&out.stderr)
+    );
 }
 
 #[test]

@@ -603,7 +603,10 @@ fn run_one(
     if bless {
         return blessed(result, &golden.path, &rendered, &text, &reason);
     }
-    let reason = format!("differs from {}: {reason}", crate::escape::path(&golden.path));
+    let reason = format!(
+        "differs from {}: {reason}",
+        crate::escape::path(&golden.path)
+    );
     result.verdict(Verdict::Fail, reason)
 }
 
