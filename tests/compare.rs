@@ -381,10 +381,58 @@ fn defects_are_caught_and_legitimate_variation_passes_as_the_readme_says() {
         std::fs::write(&readme_path, updated).unwrap();
         return;
     }
-    assert_eq!(
-        readme[start..end],
-        made,
+    assert!(
+        tables_agree(&readme[start..end], &made),
         "the README's comparison table is not what this test measures \
          (VKSHADE_BLESS=1 cargo test --test compare rewrites it); it should be:\n{made}"
     );
+}
+
+/// Whether two comparison tables have the same rows and verdicts, and figures that agree
+/// within 5 % (or one unit of their last digit): the renders behind the pairs differ by a
+/// rounding between CPUs (llvmpipe compiles for the host's vector units), which moves a count
+/// by a few pixels, never a verdict.
+fn tables_agree(committed: &str, made: &str) -> bool {
+    let rows = |t: &str| -> Vec<Vec<String>> {
+        t.lines()
+            .map(|l| l.split(" | ").map(str::to_string).collect())
+            .collect()
+    };
+    let (a, b) = (rows(committed), rows(made));
+    a.len() == b.len()
+        && a.iter().zip(&b).all(|(ra, rb)| {
+            ra.len() == rb.len()
+                && ra
+                    .iter()
+                    .zip(rb)
+                    .enumerate()
+                    .all(|(column, (ca, cb))| ca == cb || (column >= 2 && figures_agree(ca, cb)))
+        })
+}
+
+/// `2.8 %` against `2.9 %`, `1037 (545)` against `1030 (545)`, `-4.8e-3` against `-4.7e-3`.
+fn figures_agree(a: &str, b: &str) -> bool {
+    let numbers = |s: &str| -> Vec<f64> {
+        s.split(|c: char| !(c.is_ascii_digit() || "+-.e".contains(c)))
+            .filter_map(|t| t.parse().ok())
+            .collect()
+    };
+    let (na, nb) = (numbers(a), numbers(b));
+    !na.is_empty()
+        && na.len() == nb.len()
+        && na.iter().zip(&nb).all(|(x, y)| {
+            let scale = x.abs().max(y.abs());
+            (x - y).abs() <= 0.05 * scale || (x - y).abs() <= 0.1 + 1e-9 * scale
+        })
+}
+
+#[test]
+fn the_table_check_tolerates_rounding_but_not_a_verdict() {
+    let row = "| a | **mismatch** (blob) | 4.3e-1 | 2.8 % | 1037 (545) | -4.8e-3 |";
+    let near = "| a | **mismatch** (blob) | 4.3e-1 | 2.9 % | 1030 (545) | -4.7e-3 |";
+    let verdict = "| a | match | 4.3e-1 | 2.8 % | 1037 (545) | -4.8e-3 |";
+    let far = "| a | **mismatch** (blob) | 4.3e-1 | 2.8 % | 1337 (545) | -4.8e-3 |";
+    assert!(tables_agree(row, near));
+    assert!(!tables_agree(row, verdict));
+    assert!(!tables_agree(row, far));
 }

@@ -382,3 +382,45 @@ fn goldens_elsewhere_shards_and_the_suite_that_cannot_run() {
         "mine"
     );
 }
+
+#[test]
+fn a_drift_failure_marks_its_window_in_the_report() {
+    let (dir, scenes) = project();
+    // A shift too small for a blob but over the whole sphere: the drift names a window.
+    edit(
+        &scenes.join("phong_sphere.toml"),
+        "kd = [0.6, 0.15, 0.1]",
+        "kd = [0.585, 0.15, 0.1]",
+    );
+    let out = test(dir.path(), &["scenes", "--filter", "phong", "--json"]);
+    assert_eq!(out.status.code(), Some(1), "{}", text(&out.stderr));
+    let json: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let result = &json["results"][0];
+    assert!(
+        result["reason"]
+            .as_str()
+            .unwrap()
+            .contains("on average around"),
+        "{result}"
+    );
+    let drift = &result["comparison"]["drift"];
+    let (x, y) = (
+        drift["x"].as_u64().unwrap() as u32,
+        drift["y"].as_u64().unwrap() as u32,
+    );
+    let triptych = dir
+        .path()
+        .join("vkshade-report")
+        .join(result["triptych"].as_str().unwrap());
+    let picture = vkshade::image::read_png(&triptych).unwrap();
+    let magenta = vkshade::image::compare::DRIFT_COLOUR;
+    // The window's frame is one pixel outside it, in the expected panel.
+    let at = |px: u32, py: u32| picture.pixels[(py * picture.width + px) as usize];
+    assert_eq!(at(x.saturating_sub(1), y.saturating_sub(1)), magenta);
+    assert_eq!(at(x + 8, y + 8), magenta);
+    assert_ne!(
+        at(x + 3, y + 3),
+        magenta,
+        "the window's inside is the image"
+    );
+}
