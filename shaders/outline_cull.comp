@@ -185,7 +185,11 @@ bool can_show(uint t) {
     vec3 a = window_position(c0);
     vec3 b = window_position(c1);
     vec3 c = window_position(c2);
-    return !certainly_front_facing(a, b, c) && !hidden(a, b, c);
+    // (An if, as in main: naga would evaluate both sides of `&&`.)
+    if (certainly_front_facing(a, b, c)) {
+        return false;
+    }
+    return !hidden(a, b, c);
 }
 
 // Tests run r's triangles and writes those kept. The runs of one workgroup interleave: its
@@ -201,7 +205,14 @@ void main() {
     uint run_start = at;
     for (uint k = 0u; k < RUN; k++) {
         uint t = group_first + k * GROUP + lane;
-        if (t < pass.triangle_count && can_show(t)) {
+        // Two ifs, not `t < pass.triangle_count && can_show(t)`: naga's GLSL front end does not
+        // short-circuit `&&` (both sides are evaluated), and can_show(t) past the last triangle
+        // reads past the end of the hull's indices and then anywhere in the pushed vertices
+        // (the validation layer's GPU-assisted mode reports it on lavapipe; SwiftShader crashes).
+        if (t >= pass.triangle_count) {
+            break; // t only grows with k
+        }
+        if (can_show(t)) {
             chosen.indices[at] = mesh.indices[3u * t];
             chosen.indices[at + 1u] = mesh.indices[3u * t + 1u];
             chosen.indices[at + 2u] = mesh.indices[3u * t + 2u];
