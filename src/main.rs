@@ -24,7 +24,9 @@ Exit codes:
 
 Environment:
   VKSHADE_VALIDATION=1     enable VK_LAYER_KHRONOS_validation; any validation error or warning
-                           then fails the command (exit 1)
+                           then fails the command (exit 1); =gpu adds the layer's GPU-assisted
+                           validation (out-of-bounds accesses in shaders)
+  VKSHADE_ROBUST_BUFFERS=1 make the device with robustBufferAccess2 (VK_EXT_robustness2)
   VK_ICD_FILENAMES=FILE    the Vulkan loader's choice of drivers, e.g. lavapipe's
                            /usr/share/vulkan/icd.d/lvp_icd.x86_64.json
   VKSHADE_VULKAN_LIBRARY   load this Vulkan loader instead of the system's libvulkan.so.1

@@ -103,6 +103,7 @@ fn nothing_is_leaked_when_the_device_and_instance_are_destroyed() {
     let options = InstanceOptions {
         validation: true,
         echo_validation: false,
+        ..InstanceOptions::default()
     };
     let device = Device::open(&options, Some("llvmpipe")).expect("lavapipe");
     assert!(device.instance.validating());

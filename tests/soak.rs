@@ -37,6 +37,7 @@ fn soak() {
     let options = InstanceOptions {
         validation: true,
         echo_validation: false,
+        ..InstanceOptions::default()
     };
     let device = Device::open(&options, Some("llvmpipe")).expect("lavapipe");
     let log = device.instance.validation_log_handle();

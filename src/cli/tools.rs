@@ -508,7 +508,9 @@ pub fn info(args: InfoArgs) -> anyhow::Result<()> {
     }
     out(&format!(
         "Validation layer: {}",
-        if instance.validating() {
+        if instance.gpu_assisted() {
+            "on, GPU-assisted"
+        } else if instance.validating() {
             "on"
         } else {
             "off (set VKSHADE_VALIDATION=1 to enable)"

@@ -162,6 +162,26 @@ fn describe(instance: &Instance, handle: vk::PhysicalDevice) -> DeviceInfo {
     }
 }
 
+/// Whether `handle` offers `VK_EXT_robustness2` with `robustBufferAccess2`.
+fn offers_robust_buffer_access2(instance: &Instance, handle: vk::PhysicalDevice) -> bool {
+    let raw = &instance.raw;
+    // SAFETY: `handle` came from this instance.
+    let extensions =
+        unsafe { raw.enumerate_device_extension_properties(handle) }.unwrap_or_default();
+    if !extensions
+        .iter()
+        .any(|e| e.extension_name_as_c_str() == Ok(ash::ext::robustness2::NAME))
+    {
+        return false;
+    }
+    let mut robustness2 = vk::PhysicalDeviceRobustness2FeaturesEXT::default();
+    let mut features2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut robustness2);
+    // SAFETY: as above; the chained struct (of an extension the device offers) outlives the call.
+    unsafe { raw.get_physical_device_features2(handle, &mut features2) };
+    let base = features2.features.robust_buffer_access == vk::TRUE;
+    base && robustness2.robust_buffer_access2 == vk::TRUE
+}
+
 /// Every physical device, and the index of the one [`Device::open`] would pick.
 pub fn list_devices(
     instance: &Instance,
@@ -256,12 +276,30 @@ impl Device {
             .synchronization2(true)
             .maintenance4(true);
         // Pipeline statistics (optional) let the benchmark count shader invocations.
-        let features = vk::PhysicalDeviceFeatures::default()
+        let mut features = vk::PhysicalDeviceFeatures::default()
             .pipeline_statistics_query(info.pipeline_statistics);
-        let create_info = vk::DeviceCreateInfo::default()
+        // robustBufferAccess2 where the instance's options ask for it (a check, not a need).
+        let mut robustness2 = vk::PhysicalDeviceRobustness2FeaturesEXT::default();
+        let robustness2_name = [ash::ext::robustness2::NAME.as_ptr()];
+        let mut create_info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queue_info)
-            .enabled_features(&features)
             .push_next(&mut features13);
+        if instance.robust_buffers {
+            if !offers_robust_buffer_access2(&instance, info.handle) {
+                return Err(GpuError::Environment(format!(
+                    "VKSHADE_ROBUST_BUFFERS asks for robustBufferAccess2 (VK_EXT_robustness2), \
+                     which {} does not offer",
+                    info.name
+                )));
+            }
+            // robustBufferAccess2 requires robustBufferAccess.
+            features = features.robust_buffer_access(true);
+            robustness2 = robustness2.robust_buffer_access2(true);
+            create_info = create_info
+                .enabled_extension_names(&robustness2_name)
+                .push_next(&mut robustness2);
+        }
+        let create_info = create_info.enabled_features(&features);
         // SAFETY: the physical device belongs to `instance`; pointers outlive the call.
         let raw = unsafe { instance.raw.create_device(info.handle, &create_info, None) }
             .vk("vkCreateDevice")?;
@@ -289,6 +327,11 @@ impl Device {
 
     pub fn limits(&self) -> &Limits {
         &self.info.limits
+    }
+
+    /// Whether the device was made with `robustBufferAccess2` (`InstanceOptions::robust_buffers`).
+    pub fn robust_buffers(&self) -> bool {
+        self.instance.robust_buffers
     }
 
     /// "llvmpipe (LLVM 15.0.6, 256 bits) — Mesa 22.3.6" and the like.
@@ -401,6 +444,7 @@ mod tests {
         let options = InstanceOptions {
             validation: true,
             echo_validation: false,
+            ..InstanceOptions::default()
         };
         let device = Device::open(&options, Some("llvmpipe")).expect("lavapipe");
         assert!(

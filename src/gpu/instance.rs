@@ -92,17 +92,45 @@ pub struct InstanceOptions {
     pub validation: bool,
     /// Print validation messages to stderr as they arrive.
     pub echo_validation: bool,
+    /// With `validation`: the layer's GPU-assisted validation too (`VK_EXT_validation_features`'
+    /// `GPU_ASSISTED`, where the layer offers it): every shader is instrumented, and an access
+    /// past the end of a descriptor's buffer is reported (`VUID-vkCmdDispatch-None-02706` and
+    /// the like) after the submission that made it. Slower: pipelines take longer to build.
+    pub gpu_assisted: bool,
+    /// Devices made from this instance enable `robustBufferAccess2` (`VK_EXT_robustness2`): an
+    /// out-of-bounds read of a buffer gives zero and an out-of-bounds write is dropped, on every
+    /// driver alike. For checking that nothing depends on such accesses (the renders must not
+    /// change); opening a device that does not offer it fails.
+    pub robust_buffers: bool,
 }
 
 impl InstanceOptions {
-    /// Validation as the environment asks: `VKSHADE_VALIDATION=1`.
+    /// Validation as the environment asks: `VKSHADE_VALIDATION=1` (or `true`) for the layer,
+    /// `VKSHADE_VALIDATION=gpu` for the layer with GPU-assisted validation;
+    /// `VKSHADE_ROBUST_BUFFERS=1` for [`InstanceOptions::robust_buffers`].
     pub fn from_env() -> Self {
-        let validation = std::env::var("VKSHADE_VALIDATION").is_ok_and(|v| v == "1" || v == "true");
+        let (validation, gpu_assisted) = validation_from_env();
         InstanceOptions {
             validation,
             echo_validation: true,
+            gpu_assisted,
+            robust_buffers: robust_buffers_from_env(),
         }
     }
+}
+
+/// `VKSHADE_VALIDATION`: (the layer, its GPU-assisted validation).
+pub fn validation_from_env() -> (bool, bool) {
+    match std::env::var("VKSHADE_VALIDATION").as_deref() {
+        Ok("1" | "true") => (true, false),
+        Ok("gpu") => (true, true),
+        _ => (false, false),
+    }
+}
+
+/// `VKSHADE_ROBUST_BUFFERS=1` (or `true`).
+pub fn robust_buffers_from_env() -> bool {
+    std::env::var("VKSHADE_ROBUST_BUFFERS").is_ok_and(|v| v == "1" || v == "true")
 }
 
 /// The loader and a headless instance (no surface, no window system).
@@ -115,8 +143,13 @@ pub struct Instance {
     /// keep it past the instance's end (the layer reports leaked objects while the device and the
     /// instance are destroyed): see [`Instance::validation_log_handle`].
     log: Arc<ValidationLog>,
-    /// A warning for the user (the validation layer was asked for but is missing).
+    /// A warning for the user (the validation layer, or its GPU-assisted mode, was asked for
+    /// but is missing).
     pub warning: Option<String>,
+    /// The layer's GPU-assisted validation is on.
+    gpu_assisted: bool,
+    /// Devices enable `robustBufferAccess2` ([`InstanceOptions::robust_buffers`]).
+    pub(crate) robust_buffers: bool,
 }
 
 impl Instance {
@@ -156,6 +189,26 @@ impl Instance {
             }
         }
         let validating = !layers.is_empty();
+        // GPU-assisted validation is one of VK_EXT_validation_features' features, an extension
+        // the layer itself provides.
+        let offers_features = validating && {
+            // SAFETY: a plain query of the loader.
+            unsafe { entry.enumerate_instance_extension_properties(Some(VALIDATION_LAYER)) }
+                .unwrap_or_default()
+                .iter()
+                .any(|e| e.extension_name_as_c_str() == Ok(ash::ext::validation_features::NAME))
+        };
+        if offers_features {
+            extensions.push(ash::ext::validation_features::NAME.as_ptr());
+        }
+        let gpu_assisted = options.gpu_assisted && offers_features;
+        if options.gpu_assisted && validating && !offers_features {
+            warning = Some(
+                "GPU-assisted validation was requested but the validation layer does not offer \
+                 VK_EXT_validation_features; continuing with its other checks"
+                    .to_string(),
+            );
+        }
 
         let log = Arc::new(ValidationLog {
             echo: options.echo_validation,
@@ -173,7 +226,14 @@ impl Instance {
             )
             .pfn_user_callback(Some(debug_callback))
             .user_data(Arc::as_ptr(&log) as *mut c_void);
-        let enabled_features = [vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
+        let mut enabled_features = vec![vk::ValidationFeatureEnableEXT::SYNCHRONIZATION_VALIDATION];
+        if gpu_assisted {
+            // The reserved slot: the layer binds its own descriptor set at the last index.
+            enabled_features.extend([
+                vk::ValidationFeatureEnableEXT::GPU_ASSISTED,
+                vk::ValidationFeatureEnableEXT::GPU_ASSISTED_RESERVE_BINDING_SLOT,
+            ]);
+        }
         let mut validation_features =
             vk::ValidationFeaturesEXT::default().enabled_validation_features(&enabled_features);
 
@@ -226,12 +286,19 @@ impl Instance {
             debug,
             log,
             warning,
+            gpu_assisted,
+            robust_buffers: options.robust_buffers,
         })
     }
 
     /// Whether the validation layer is active.
     pub fn validating(&self) -> bool {
         self.debug.is_some()
+    }
+
+    /// Whether the layer's GPU-assisted validation is on ([`InstanceOptions::gpu_assisted`]).
+    pub fn gpu_assisted(&self) -> bool {
+        self.debug.is_some() && self.gpu_assisted
     }
 
     /// What the validation layer reported so far.

@@ -48,17 +48,42 @@ pub fn repo_path(relative: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join(relative)
 }
 
-/// The test binary's renderer: lavapipe, validation on (messages kept, not printed).
-/// Tests share it; lavapipe already spreads one frame over every core.
+/// The device the in-process tests render on: `VKSHADE_TEST_DEVICE` (a part of its name; CI
+/// runs some tests once more on SwiftShader that way), else lavapipe ("llvmpipe").
+pub fn test_device_name() -> String {
+    std::env::var("VKSHADE_TEST_DEVICE")
+        .ok()
+        .filter(|v| !v.is_empty())
+        .unwrap_or_else(|| "llvmpipe".to_string())
+}
+
+/// The value the subprocess tests give `VKSHADE_VALIDATION`: the caller's `gpu` (the layer's
+/// GPU-assisted validation too), else `1`.
+pub fn validation_setting() -> &'static str {
+    match std::env::var("VKSHADE_VALIDATION").as_deref() {
+        Ok("gpu") => "gpu",
+        _ => "1",
+    }
+}
+
+/// The test binary's renderer: lavapipe (or `VKSHADE_TEST_DEVICE`), validation on (messages
+/// kept, not printed; GPU-assisted too with `VKSHADE_VALIDATION=gpu`, and robustBufferAccess2
+/// with `VKSHADE_ROBUST_BUFFERS=1`). Tests share it; lavapipe already spreads one frame over
+/// every core.
 pub fn renderer() -> MutexGuard<'static, Renderer> {
     static RENDERER: OnceLock<Mutex<Renderer>> = OnceLock::new();
     let renderer = RENDERER.get_or_init(|| {
+        let from_env = InstanceOptions::from_env();
         let options = InstanceOptions {
             validation: true,
             echo_validation: false,
+            gpu_assisted: from_env.gpu_assisted,
+            robust_buffers: from_env.robust_buffers,
         };
-        let device = Device::open(&options, Some("llvmpipe"))
-            .expect("lavapipe (mesa-vulkan-drivers) is needed for the tests");
+        let name = test_device_name();
+        let device = Device::open(&options, Some(&name)).unwrap_or_else(|e| {
+            panic!("the tests need the device {name:?} (lavapipe: mesa-vulkan-drivers): {e}")
+        });
         assert!(
             device.instance.validating(),
             "the tests need the validation layer (apt-get install vulkan-validationlayers)"
@@ -359,7 +384,7 @@ pub fn vkshade() -> std::process::Command {
     let mut command = std::process::Command::new(env!("CARGO_BIN_EXE_vkshade"));
     command
         .env("VK_ICD_FILENAMES", vulkan_icd())
-        .env("VKSHADE_VALIDATION", "1")
+        .env("VKSHADE_VALIDATION", validation_setting())
         .env_remove("VKSHADE_FAULT");
     command
 }
