@@ -11,7 +11,11 @@
 //! shader differs from the reference by float rounding only (measured: 0 to a few 1e-7); each
 //! classic mistake costs at least a few 1e-2 somewhere in some scene.
 
+pub mod class;
+
 use std::path::Path;
+
+pub use class::{Submission, csv_cell, student_label, submissions_in};
 
 use crate::image::FloatImage;
 use crate::image::Srgb8Image;
@@ -114,70 +118,6 @@ pub enum GradeError {
     Render(#[from] RenderError),
 }
 
-/// One student's submission: a folder with a fragment and/or a vertex shader.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub struct Submission {
-    /// The folder's name.
-    pub student: String,
-    pub fragment: Option<std::path::PathBuf>,
-    pub vertex: Option<std::path::PathBuf>,
-    /// Why the folder cannot be graded, if it cannot (no shader, or two of a kind).
-    pub problem: Option<String>,
-}
-
-/// Every sub-folder of `dir` as a [`Submission`], in name order: its `*.frag` and `*.vert`
-/// (at most one of each). A folder without a shader, or with two of a kind, is kept with its
-/// problem, so that it is reported, not skipped.
-pub fn submissions_in(dir: &Path) -> Result<Vec<Submission>, GradeError> {
-    let folder_error = |e: std::io::Error| GradeError::Folder {
-        dir: dir.to_path_buf(),
-        message: e.to_string(),
-    };
-    let mut folders: Vec<_> = std::fs::read_dir(dir)
-        .map_err(folder_error)?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.is_dir())
-        .collect();
-    folders.sort();
-    if folders.is_empty() {
-        return Err(GradeError::NoSubmissions(dir.to_path_buf()));
-    }
-    Ok(folders
-        .into_iter()
-        .map(|folder| {
-            let student = folder
-                .file_name()
-                .map(|n| n.to_string_lossy().into_owned())
-                .unwrap_or_default();
-            let mut files: Vec<_> = std::fs::read_dir(&folder)
-                .map(|d| d.filter_map(|e| e.ok().map(|e| e.path())).collect())
-                .unwrap_or_default();
-            files.sort();
-            let of = |ext: &str| -> Vec<std::path::PathBuf> {
-                files
-                    .iter()
-                    .filter(|p| p.is_file() && p.extension().is_some_and(|e| e == ext))
-                    .cloned()
-                    .collect()
-            };
-            let (frags, verts) = (of("frag"), of("vert"));
-            let problem = match (frags.len(), verts.len()) {
-                (0, 0) => Some("no .frag or .vert file".to_string()),
-                (f, v) if f > 1 || v > 1 => Some(format!(
-                    "{f} .frag and {v} .vert files: at most one of each"
-                )),
-                _ => None,
-            };
-            Submission {
-                student,
-                fragment: frags.into_iter().next(),
-                vertex: verts.into_iter().next(),
-                problem,
-            }
-        })
-        .collect())
-}
-
 /// Every `*.toml` in `dir`, in name order.
 pub fn scenes_in(dir: &Path) -> Result<Vec<GradeScene>, GradeError> {
     let folder_error = |e: std::io::Error| GradeError::Folder {
@@ -234,52 +174,113 @@ pub fn tolerance() -> Tolerance {
     Tolerance::exact(PASS_MAX_ABS, PASS_RMSE)
 }
 
+/// What a scene's grading compares with: the scene with every object forced to one method, and
+/// vkshade's own render of it. The same for every student of that method, so a class renders it
+/// once ([`Reference::new`]) and grades each student against it ([`grade_against`]).
+pub struct Reference {
+    pub method: crate::shading::ShadingMethod,
+    /// The scene, every object shaded with `method`.
+    pub scene: Scene,
+    pub expected: FloatImage,
+    /// The reference's per-term images, rendered when a failure first needs a hint.
+    terms: Option<AovImages>,
+}
+
+/// The options of the reference's renders: float, every effect on.
+fn reference_options() -> RenderOptions {
+    RenderOptions::new(TargetFormat::Float32).with_all_effects(true)
+}
+
+fn float(frame: crate::render::Frame) -> FloatImage {
+    match frame.color {
+        crate::image::Rendered::Float(image) => image,
+        crate::image::Rendered::Srgb8(_) => unreachable!("a float target reads back floats"),
+    }
+}
+
+impl Reference {
+    /// Renders `scene` with vkshade's reference stages of `method`. A scene in which no object
+    /// covers a pixel is an error ([`GradeError::NothingCovered`]): the reference is rendered a
+    /// second time over another background, and a pixel is covered where the two renders agree.
+    pub fn new(
+        renderer: &mut Renderer,
+        scene: &GradeScene,
+        method: crate::shading::ShadingMethod,
+    ) -> Result<Reference, GradeError> {
+        let mut forced = scene.scene.clone();
+        forced.override_with(Some(method), None, None);
+        let expected = float(renderer.render_frame(&forced, reference_options())?);
+        let mut probe = forced.clone();
+        probe.image.background = forced
+            .image
+            .background
+            .map(|c| if c < 0.5 { 1.0 } else { 0.0 });
+        let other_background = float(renderer.render_frame(&probe, reference_options())?);
+        let covered = expected
+            .pixels
+            .iter()
+            .zip(&other_background.pixels)
+            .any(|(a, b)| a[..3] == b[..3]);
+        if !covered {
+            return Err(GradeError::NothingCovered {
+                scene: scene.name.clone(),
+                why: "the reference shows the background everywhere",
+            });
+        }
+        Ok(Reference {
+            method,
+            scene: forced,
+            expected,
+            terms: None,
+        })
+    }
+
+    /// The options of the student's render of this reference's scene.
+    pub fn student_options(stages: StageOverrides) -> RenderOptions {
+        reference_options().with_user_stages(Some(stages))
+    }
+}
+
 /// Renders `scene` with vkshade's reference stages and with `stages`, every object shaded with
-/// `stages.method`, and compares the two float images. A scene in which no object covers a pixel
-/// is an error ([`GradeError::NothingCovered`]): the reference is rendered a second time over
-/// another background, and a pixel is covered where the two renders agree.
+/// `stages.method`, and compares the two float images (see [`Reference::new`] and
+/// [`grade_against`]).
 pub fn grade(
     renderer: &mut Renderer,
     scene: &GradeScene,
     stages: StageOverrides,
 ) -> Result<SceneGrade, GradeError> {
-    let mut forced = scene.scene.clone();
-    forced.override_with(Some(stages.method), None, None);
-    let reference = RenderOptions::new(TargetFormat::Float32).with_all_effects(true);
-    let student = reference.with_user_stages(Some(stages));
-    let float = |frame: crate::render::Frame| match frame.color {
-        crate::image::Rendered::Float(image) => image,
-        crate::image::Rendered::Srgb8(_) => unreachable!("a float target reads back floats"),
-    };
-    let expected = float(renderer.render_frame(&forced, reference)?);
-    let mut probe = forced.clone();
-    probe.image.background = forced
-        .image
-        .background
-        .map(|c| if c < 0.5 { 1.0 } else { 0.0 });
-    let other_background = float(renderer.render_frame(&probe, reference)?);
-    let covered = expected
-        .pixels
-        .iter()
-        .zip(&other_background.pixels)
-        .any(|(a, b)| a[..3] == b[..3]);
-    if !covered {
-        return Err(GradeError::NothingCovered {
-            scene: scene.name.clone(),
-            why: "the reference shows the background everywhere",
-        });
-    }
-    let actual = float(renderer.render_frame(&forced, student)?);
-    let stats = compare::compare(&expected, &actual, Units::Linear, &tolerance())
+    let mut reference = Reference::new(renderer, scene, stages.method)?;
+    grade_against(renderer, scene, &mut reference, stages)
+}
+
+/// Renders `reference`'s scene with `stages` (of the reference's method) and compares it with
+/// the reference's image; a failure's hint reads the reference's per-term images, rendered at the
+/// first failure and kept.
+pub fn grade_against(
+    renderer: &mut Renderer,
+    scene: &GradeScene,
+    reference: &mut Reference,
+    stages: StageOverrides,
+) -> Result<SceneGrade, GradeError> {
+    debug_assert_eq!(stages.method, reference.method);
+    let expected = &reference.expected;
+    let actual =
+        float(renderer.render_frame(&reference.scene, Reference::student_options(stages))?);
+    let stats = compare::compare(expected, &actual, Units::Linear, &tolerance())
         .expect("both renders have the scene's size");
     let passed = stats.passed();
     // The reference's terms, position and normal at every pixel show what the error follows.
     let hint = if passed {
         None
     } else {
-        let with_terms = reference.with_aovs(true);
-        let terms = renderer.render_frame(&forced, with_terms)?.aovs;
-        terms.and_then(|terms| self::hint(&expected, &actual, &terms, &forced))
+        if reference.terms.is_none() {
+            let with_terms = reference_options().with_aovs(true);
+            reference.terms = renderer.render_frame(&reference.scene, with_terms)?.aovs;
+        }
+        reference
+            .terms
+            .as_ref()
+            .and_then(|terms| self::hint(expected, &actual, terms, &reference.scene))
     };
     let rgb = |p: [f32; 4]| [p[0], p[1], p[2]];
     Ok(SceneGrade {
@@ -290,7 +291,7 @@ pub fn grade(
         expected_at_worst: rgb(expected.at(stats.worst[0], stats.worst[1])),
         actual_at_worst: rgb(actual.at(stats.worst[0], stats.worst[1])),
         stats,
-        expected,
+        expected: expected.clone(),
         actual,
     })
 }

@@ -116,9 +116,91 @@ fn compile_text(
     if let Some(missing) = shader_messages::missing_location(&expanded.text) {
         return Err(format_error(&expanded, missing.span, &missing.message));
     }
+    if let Some(at) = too_deep(&expanded.text) {
+        let span = naga::Span::new(at as u32, at as u32 + 1);
+        let message = format!(
+            "brackets nested more than {MAX_NESTING} deep: the compiler's recursion would run out of stack (split the expression with local variables)"
+        );
+        return Err(format_error(&expanded, span, &message));
+    }
     let has_interface = included
         .iter()
         .any(|p| p.file_name().is_some_and(|n| n == "interface.glsl"));
+    // naga's parser recurses once (or more) per level of an expression: it runs on a thread of
+    // its own with a large stack, so a deep expression within MAX_NESTING fits whatever stack
+    // the caller has (a test thread's 2 MiB, say).
+    std::thread::scope(|scope| {
+        std::thread::Builder::new()
+            .name("glsl-compile".into())
+            .stack_size(COMPILE_STACK)
+            .spawn_scoped(scope, || {
+                compile_expanded(path, &expanded, stage, defines, has_interface)
+            })
+            .map_err(|e| {
+                format!(
+                    "{}: error: cannot start the compiler's thread: {e}",
+                    shown(path)
+                )
+            })?
+            .join()
+            .unwrap_or_else(|_| {
+                Err(format!(
+                    "{}: error: the compiler failed (a panic in naga)",
+                    shown(path)
+                ))
+            })
+    })
+}
+
+/// The most brackets (`(`, `[`, `{`) a stage may nest, outside comments.
+pub const MAX_NESTING: usize = 1000;
+
+/// The stack of the compiler's thread: enough for [`MAX_NESTING`] levels of naga's recursion
+/// with room to spare (measured: about 4 KiB per parenthesis in naga 30's front end). Only the
+/// pages used are ever touched.
+const COMPILE_STACK: usize = 256 << 20;
+
+/// The byte offset of the first bracket nested more than [`MAX_NESTING`] deep in `text`, outside
+/// `//` and `/* */` comments, if any.
+fn too_deep(text: &str) -> Option<usize> {
+    let bytes = text.as_bytes();
+    let (mut depth, mut i) = (0usize, 0);
+    while i < bytes.len() {
+        match bytes[i] {
+            b'/' if bytes.get(i + 1) == Some(&b'/') => {
+                while i < bytes.len() && bytes[i] != b'\n' {
+                    i += 1;
+                }
+            }
+            b'/' if bytes.get(i + 1) == Some(&b'*') => {
+                i += 2;
+                while i < bytes.len() && !(bytes[i] == b'*' && bytes.get(i + 1) == Some(&b'/')) {
+                    i += 1;
+                }
+                i += 1;
+            }
+            b'(' | b'[' | b'{' => {
+                depth += 1;
+                if depth > MAX_NESTING {
+                    return Some(i);
+                }
+            }
+            b')' | b']' | b'}' => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+        i += 1;
+    }
+    None
+}
+
+/// Parses, validates and writes one expanded stage.
+fn compile_expanded(
+    path: &Path,
+    expanded: &Expanded,
+    stage: naga::ShaderStage,
+    defines: &[(String, String)],
+    has_interface: bool,
+) -> Result<(Vec<u32>, naga::Module), String> {
     let mut options = glsl::Options::from(stage);
     for (key, value) in defines {
         options.defines.insert(key.clone(), value.clone());
@@ -137,7 +219,7 @@ fn compile_text(
                         e.meta,
                         has_interface,
                     );
-                    format_error(&expanded, explained.span, &explained.message)
+                    format_error(expanded, explained.span, &explained.message)
                 },
             )
         })?;
@@ -148,7 +230,7 @@ fn compile_text(
             if let Some(explained) =
                 shader_messages::validation_error(&expanded.text, &module, &error)
             {
-                return format_error(&expanded, explained.span, &explained.message);
+                return format_error(expanded, explained.span, &explained.message);
             }
             let mut message = error.as_inner().to_string();
             let mut source: &dyn std::error::Error = error.as_inner();
@@ -163,7 +245,7 @@ fn compile_text(
                 .last()
                 .map(|(span, _)| *span)
                 .unwrap_or_default();
-            format_error(&expanded, span, &message)
+            format_error(expanded, span, &message)
         })?;
 
     let mut spv_options = naga::back::spv::Options {

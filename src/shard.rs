@@ -22,6 +22,11 @@ pub enum ShardError {
     OutOfRange { index: usize, count: usize },
     #[error("{0} is not set (or not a number): the shard's index or count comes from it")]
     Environment(&'static str),
+    /// A stepped Slurm array (`--array=0-8:2`) whose task id is not on a step.
+    #[error(
+        "SLURM_ARRAY_TASK_ID {id} is not SLURM_ARRAY_TASK_MIN {min} plus a multiple of SLURM_ARRAY_TASK_STEP {step}"
+    )]
+    OffStep { id: usize, min: usize, step: usize },
 }
 
 impl Shard {
@@ -30,8 +35,10 @@ impl Shard {
 
     /// Reads `I/N`, `env/N` or `env`, taking what `env` names from `var` (the process's
     /// environment, or a map in tests): the index from `JOB_COMPLETION_INDEX` (Kubernetes) or
-    /// `SLURM_ARRAY_TASK_ID` (minus `SLURM_ARRAY_TASK_MIN`, for arrays that do not start at 0);
-    /// the count, for a bare `env`, from `SLURM_ARRAY_TASK_COUNT`.
+    /// `SLURM_ARRAY_TASK_ID` (minus `SLURM_ARRAY_TASK_MIN`, for arrays that do not start at 0,
+    /// divided by `SLURM_ARRAY_TASK_STEP`, for stepped arrays such as `--array=0-8:2`, whose ids
+    /// 0, 2, … 8 are shards 0, 1, … 4); the count, for a bare `env`, from
+    /// `SLURM_ARRAY_TASK_COUNT`.
     pub fn parse(spec: &str, var: impl Fn(&str) -> Option<String>) -> Result<Shard, ShardError> {
         let number = |name: &'static str| -> Result<usize, ShardError> {
             var(name)
@@ -47,8 +54,20 @@ impl Shard {
                 Some(_) => number("SLURM_ARRAY_TASK_MIN")?,
                 None => 0,
             };
-            id.checked_sub(min)
-                .ok_or(ShardError::Environment("SLURM_ARRAY_TASK_MIN"))
+            let step = match var("SLURM_ARRAY_TASK_STEP") {
+                Some(_) => number("SLURM_ARRAY_TASK_STEP")?,
+                None => 1,
+            };
+            if step == 0 {
+                return Err(ShardError::Environment("SLURM_ARRAY_TASK_STEP"));
+            }
+            let offset = id
+                .checked_sub(min)
+                .ok_or(ShardError::Environment("SLURM_ARRAY_TASK_MIN"))?;
+            if offset % step != 0 {
+                return Err(ShardError::OffStep { id, min, step });
+            }
+            Ok(offset / step)
         };
         let syntax = || ShardError::Syntax(spec.to_string());
         let (index, count) = match spec.trim().split_once('/') {
@@ -189,6 +208,63 @@ mod tests {
         assert_eq!(
             Shard::parse("env/4", &broken),
             Err(ShardError::Environment("JOB_COMPLETION_INDEX"))
+        );
+    }
+
+    #[test]
+    fn a_stepped_slurm_array_gives_every_shard_once() {
+        // sbatch --array=0-4:2: tasks 0, 2 and 4, three of them.
+        let shards: Vec<_> = [0, 2, 4]
+            .iter()
+            .map(|id| {
+                let id = id.to_string();
+                let slurm = env(&[
+                    ("SLURM_ARRAY_TASK_ID", id.as_str()),
+                    ("SLURM_ARRAY_TASK_MIN", "0"),
+                    ("SLURM_ARRAY_TASK_MAX", "4"),
+                    ("SLURM_ARRAY_TASK_STEP", "2"),
+                    ("SLURM_ARRAY_TASK_COUNT", "3"),
+                ]);
+                Shard::parse("env", &slurm)
+            })
+            .collect();
+        assert_eq!(
+            shards,
+            (0..3)
+                .map(|index| Ok(Shard { index, count: 3 }))
+                .collect::<Vec<_>>()
+        );
+        // --array=3-9:3 (3, 6, 9) with env/3.
+        let slurm = env(&[
+            ("SLURM_ARRAY_TASK_ID", "9"),
+            ("SLURM_ARRAY_TASK_MIN", "3"),
+            ("SLURM_ARRAY_TASK_STEP", "3"),
+        ]);
+        assert_eq!(
+            Shard::parse("env/3", &slurm),
+            Ok(Shard { index: 2, count: 3 })
+        );
+        let off = env(&[
+            ("SLURM_ARRAY_TASK_ID", "3"),
+            ("SLURM_ARRAY_TASK_STEP", "2"),
+            ("SLURM_ARRAY_TASK_COUNT", "3"),
+        ]);
+        assert_eq!(
+            Shard::parse("env", &off),
+            Err(ShardError::OffStep {
+                id: 3,
+                min: 0,
+                step: 2
+            })
+        );
+        let zero = env(&[
+            ("SLURM_ARRAY_TASK_ID", "3"),
+            ("SLURM_ARRAY_TASK_STEP", "0"),
+            ("SLURM_ARRAY_TASK_COUNT", "3"),
+        ]);
+        assert_eq!(
+            Shard::parse("env", &zero),
+            Err(ShardError::Environment("SLURM_ARRAY_TASK_STEP"))
         );
     }
 }

@@ -2,6 +2,7 @@
 //! and progress, usage errors in the words of the command that was run, and signals.
 
 pub mod bench;
+pub mod class;
 pub mod explore;
 pub mod render;
 pub mod students;

@@ -78,7 +78,7 @@ fn compile_student(
 /// Compiles `vert` and/or `frag` and checks them against the pipeline
 /// [`StudentPipeline::of`] picks; a compile error becomes `compile_error(file, messages)`, an
 /// interface error one line naming the file.
-fn compile_stages(
+pub(super) fn compile_stages(
     vert: Option<&Path>,
     frag: Option<&Path>,
     pipeline: Option<StudentPipeline>,
@@ -101,7 +101,7 @@ fn compile_stages(
 }
 
 #[derive(clap::Args)]
-#[command(group(clap::ArgGroup::new("stages").required(true).multiple(true).args(["frag", "vert", "submissions"])))]
+#[command(group(clap::ArgGroup::new("stages").required(true).multiple(true).args(["frag", "vert", "submissions", "worker"])))]
 pub struct GradeArgs {
     /// Your fragment shader: graded against fragment_lit.frag (Phong shading), or with
     /// --pipeline gouraud against vertex_lit.frag.
@@ -114,10 +114,10 @@ pub struct GradeArgs {
     /// Which pipeline your stages replace stages of: phong or gouraud (default: phong with
     /// --frag, gouraud with --vert alone).
     #[arg(long, value_enum, value_name = "PIPELINE")]
-    pipeline: Option<StudentPipeline>,
+    pub(super) pipeline: Option<StudentPipeline>,
     /// Grade on the *.toml scenes of this folder instead of the built-in ones (scenes/grade/).
     #[arg(long, value_name = "DIR")]
-    scenes: Option<PathBuf>,
+    pub(super) scenes: Option<PathBuf>,
     /// Where the difference images of failing scenes go (created when needed).
     #[arg(
         short,
@@ -126,26 +126,41 @@ pub struct GradeArgs {
         value_name = "DIR",
         default_value = "grade-out"
     )]
-    output: PathBuf,
+    pub(super) output: PathBuf,
     /// Pick the Vulkan device whose name contains this (case-insensitive).
     #[arg(long, value_name = "NAME")]
-    device: Option<String>,
+    pub(super) device: Option<String>,
     /// Print the results as JSON.
     #[arg(long)]
-    json: bool,
+    pub(super) json: bool,
     /// Print nothing but the verdicts' failures and errors.
     #[arg(short, long)]
-    quiet: bool,
+    pub(super) quiet: bool,
     /// Grade a whole class: every sub-folder of DIR is one student's submission (its .frag
-    /// and/or .vert), graded on one device; writes -o DIR/grades.csv and grades.json (with
-    /// --shard I/N: grades-I-of-N.csv and .json) with every student's result per scene. A broken
-    /// submission is reported and the others go on.
+    /// and/or .vert: the student's own regular files, no link out of the folder), each graded
+    /// in a renderer process within --time-limit; writes -o DIR/grades.csv and grades.json
+    /// (with --shard I/N: grades-I-of-N.csv and .json) with every student's result per scene,
+    /// and a failing student's pictures in DIR/pictures/STUDENT/. A broken, endless or crashing
+    /// submission is that student's rows, and the others go on.
     #[arg(long, value_name = "DIR", conflicts_with_all = ["frag", "vert"])]
     submissions: Option<PathBuf>,
     /// With --submissions: grade only shard I of N of them (submission k goes to shard k mod
     /// N): I/N, env/N or env (docs/cluster.md).
     #[arg(long, value_name = "I/N", value_parser = super::parse_shard, requires = "submissions")]
-    shard: Option<vkshade::shard::Shard>,
+    pub(super) shard: Option<vkshade::shard::Shard>,
+    /// With --submissions: the seconds each student's compile, pipelines and renders may take
+    /// (vkshade's reference renders not counted); past it the student's rows say "did not
+    /// compile in N s" or "the GPU did not finish in N s", and the next student is graded by a
+    /// new renderer process.
+    #[arg(long, value_name = "SECONDS", default_value_t = 120,
+          value_parser = clap::value_parser!(u64).range(1..=3600))]
+    pub(super) time_limit: u64,
+    /// Run as the renderer process of --submissions (its submissions on stdin; grade starts it).
+    #[arg(long, hide = true, conflicts_with_all = ["frag", "vert", "submissions"])]
+    worker: bool,
+    /// Students graded by one renderer process before a new one takes over.
+    #[arg(long, hide = true, default_value_t = super::class::STUDENTS_PER_PROCESS)]
+    pub(super) students_per_process: usize,
 }
 
 /// What `vkshade grade --json` prints.
@@ -196,8 +211,11 @@ struct GradeErrorReport {
 }
 
 pub fn grade(args: GradeArgs) -> anyhow::Result<()> {
+    if args.worker {
+        return super::class::worker(&args);
+    }
     if let Some(dir) = &args.submissions {
-        return grade_class(&args, dir);
+        return super::class::grade_class(&args, dir);
     }
     let result = grade_scenes(&args);
     if args.json
@@ -342,167 +360,4 @@ fn grade_scenes(args: &GradeArgs) -> anyhow::Result<()> {
         out(&format!("all {} scenes pass", results.len()));
     }
     Ok(())
-}
-
-/// One student's result on one scene, a row of `grades.csv`.
-#[derive(serde::Serialize)]
-struct ClassRow {
-    student: String,
-    scene: String,
-    passed: bool,
-    rmse: Option<f64>,
-    max_abs: Option<f64>,
-    hint: Option<String>,
-    /// Why the student's stages could not be graded at all (compile or interface errors).
-    error: Option<String>,
-}
-
-/// What `grade --submissions` writes as grades.json.
-#[derive(serde::Serialize)]
-struct ClassReport<'a> {
-    schema: u32,
-    shard: String,
-    students: usize,
-    passed: usize,
-    rows: &'a [ClassRow],
-}
-
-/// `grade --submissions DIR`: every student's stages on every scene, one device for all.
-fn grade_class(args: &GradeArgs, dir: &Path) -> anyhow::Result<()> {
-    let submissions = g::submissions_in(dir)?;
-    let shard = args.shard.unwrap_or(vkshade::shard::Shard::ALL);
-    let scenes = match &args.scenes {
-        Some(dir) => g::scenes_in(dir)?,
-        None => g::builtin_scenes(),
-    };
-    let device = open_device(args.device.as_deref())?;
-    let mut renderer = Renderer::new(&device)?;
-    let mut rows = Vec::new();
-    let mut passed_students = 0;
-    let mine = shard.select(&submissions);
-    for (_, submission) in &mine {
-        let row = |scene: &str, error: String| ClassRow {
-            student: submission.student.clone(),
-            scene: scene.to_string(),
-            passed: false,
-            rmse: None,
-            max_abs: None,
-            hint: None,
-            error: Some(error),
-        };
-        let stages = match &submission.problem {
-            Some(problem) => Err(anyhow::anyhow!("{problem}")),
-            // The compiler's first message goes into the report, not onto the terminal.
-            None => compile_stages(
-                submission.vertex.as_deref(),
-                submission.fragment.as_deref(),
-                args.pipeline,
-                |path, message| {
-                    let first = message.lines().next().unwrap_or_default().to_string();
-                    anyhow::anyhow!("{}: the shader did not compile: {first}", path.display())
-                },
-            ),
-        };
-        let stages = match stages {
-            Ok(stages) => stages,
-            Err(error) => {
-                let error = super::one_line(&error);
-                if !args.json {
-                    out(&format!("{}: not graded: {error}", submission.student));
-                }
-                rows.extend(scenes.iter().map(|s| row(&s.name, error.clone())));
-                continue;
-            }
-        };
-        let mut all = true;
-        for scene in &scenes {
-            match g::grade(&mut renderer, scene, stages) {
-                Ok(result) => {
-                    all &= result.passed;
-                    if !result.passed {
-                        let out_dir = args.output.join(&submission.student);
-                        std::fs::create_dir_all(&out_dir).with_context(|| {
-                            format!("{}: cannot create the folder", out_dir.display())
-                        })?;
-                        let picture = vkshade::image::compare::triptych(
-                            &result.expected,
-                            &result.actual,
-                            &result.stats,
-                            HEATMAP_SCALE,
-                        )?;
-                        let name = format!("{}-difference.png", result.name);
-                        write_png(&out_dir.join(name), &picture, &[])?;
-                    }
-                    rows.push(ClassRow {
-                        student: submission.student.clone(),
-                        scene: result.name.clone(),
-                        passed: result.passed,
-                        rmse: Some(result.stats.rmse),
-                        max_abs: Some(result.stats.max_abs),
-                        hint: result.hint.clone(),
-                        error: None,
-                    });
-                }
-                Err(error) => {
-                    // A GPU fault on one student's shader is that student's result.
-                    all = false;
-                    rows.push(row(&scene.name, error.to_string()));
-                }
-            }
-        }
-        passed_students += usize::from(all);
-        if !args.json && !args.quiet {
-            let verdict = if all { "PASS" } else { "FAIL" };
-            out(&format!("{verdict} {}", submission.student));
-        }
-    }
-    check_validation(&device)?;
-    std::fs::create_dir_all(&args.output)
-        .with_context(|| format!("{}: cannot create the folder", args.output.display()))?;
-    let report = ClassReport {
-        schema: SCHEMA,
-        shard: shard.to_string(),
-        students: mine.len(),
-        passed: passed_students,
-        rows: &rows,
-    };
-    let (json_name, csv_name) = (
-        shard.file_name("grades", "json"),
-        shard.file_name("grades", "csv"),
-    );
-    vkshade::image::write_file(
-        &args.output.join(&json_name),
-        serde_json::to_string_pretty(&report)?.as_bytes(),
-    )?;
-    vkshade::image::write_file(&args.output.join(&csv_name), class_csv(&rows).as_bytes())?;
-    if args.json {
-        out_json(&report)?;
-    } else if !args.quiet {
-        out(&format!(
-            "{passed_students} of {} student(s) pass every scene; {csv_name} and {json_name} in {}",
-            mine.len(),
-            args.output.display()
-        ));
-    }
-    Ok(())
-}
-
-/// `grades.csv`: one line per student and scene; text fields quoted.
-fn class_csv(rows: &[ClassRow]) -> String {
-    let quote = |s: &str| format!("\"{}\"", s.replace('"', "\"\""));
-    let number = |v: Option<f64>| v.map_or(String::new(), |v| format!("{v:.6e}"));
-    let mut out = String::from("student,scene,passed,rmse,max_abs,hint,error\n");
-    for r in rows {
-        out += &format!(
-            "{},{},{},{},{},{},{}\n",
-            quote(&r.student),
-            quote(&r.scene),
-            r.passed,
-            number(r.rmse),
-            number(r.max_abs),
-            quote(r.hint.as_deref().unwrap_or("")),
-            quote(r.error.as_deref().unwrap_or(""))
-        );
-    }
-    out
 }

@@ -10,6 +10,16 @@ use vkshade::shading::ShadingMethod;
 
 use super::{check_validation, note, open_device};
 
+/// The most frames --frames and --warmup take per configuration: a thousand 1024² frames of the
+/// full plan's 63 configurations are already hours on lavapipe.
+const MAX_FRAMES: u32 = 1000;
+
+/// The largest strip.png --merge copies (shard 0's strip of a full study is under 1 MiB).
+const STRIP_LIMIT: vkshade::files::Limit = vkshade::files::Limit {
+    bytes: 256 << 20,
+    what: "image strips",
+};
+
 /// The example scene, built in: `vkshade study` works from any folder.
 const EXAMPLE_SPHERE: &str = include_str!("../../scenes/sphere.toml");
 
@@ -43,11 +53,11 @@ pub struct StudyArgs {
           value_parser = clap::value_parser!(u32).range(1..=16384))]
     sizes: Vec<u32>,
     /// Frames timed per configuration (the median is reported). Default: 15 (--quick: 5).
-    #[arg(long, value_parser = clap::value_parser!(u32).range(1..))]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(1..=MAX_FRAMES as i64))]
     frames: Option<u32>,
     /// Frames drawn first and not timed (lavapipe compiles shaders at the first draw).
     /// Default: 3 (--quick: 2).
-    #[arg(long)]
+    #[arg(long, value_parser = clap::value_parser!(u32).range(0..=MAX_FRAMES as i64))]
     warmup: Option<u32>,
     /// A one-minute version: fewer sizes, tessellations and frames (flags given still win).
     #[arg(long)]
@@ -71,37 +81,50 @@ pub struct StudyArgs {
 
 /// `--merge`: the shards' rows as one study.
 fn merge(args: &StudyArgs) -> anyhow::Result<()> {
+    use vkshade::files::{read, read_to_string};
+    use vkshade::study::{PART_LIMIT, PLAN_FILE, Part};
     let mut parts = Vec::new();
     let mut strip = None;
     for dir in &args.merge {
-        let csv = dir.join("study.csv");
-        parts.push(
-            std::fs::read_to_string(&csv)
-                .with_context(|| format!("{}: cannot read", csv.display()))?,
-        );
+        let text = |name: &str| -> anyhow::Result<String> {
+            let path = dir.join(name);
+            read_to_string(&path, PART_LIMIT)
+                .map_err(|e| anyhow::anyhow!("{}: {e}", vkshade::escape::path(&path)))
+        };
+        parts.push(Part {
+            name: dir.display().to_string(),
+            plan: text(PLAN_FILE)?,
+            csv: text("study.csv")?,
+        });
         if dir.join("strip.png").is_file() {
             strip.get_or_insert_with(|| dir.join("strip.png"));
         }
     }
+    // The scene the parts name, unless --scene names it.
     let scene_name = args
         .scene
         .as_ref()
-        .map_or("scenes/sphere.toml".to_string(), |p| {
-            p.display().to_string()
-        });
+        .map_or(String::new(), |p| p.display().to_string());
     let device = format!(
         "the devices of {} shards (each shard's study.md names its own)",
         parts.len()
     );
     let merged = vkshade::study::merge(&parts, &scene_name, &device)
         .map_err(|e| anyhow::anyhow!("--merge: {e}"))?;
+    let strip = match strip {
+        Some(path) => Some((
+            read(&path, STRIP_LIMIT)
+                .map_err(|e| anyhow::anyhow!("{}: {e}", vkshade::escape::path(&path)))?,
+            path,
+        )),
+        None => None,
+    };
     std::fs::create_dir_all(&args.output)
         .with_context(|| format!("{}: cannot create the folder", args.output.display()))?;
     let mut written = vkshade::study::write_outputs(&merged, &args.output)?;
-    if let Some(strip) = strip {
+    if let Some((bytes, strip)) = strip {
         let to = args.output.join("strip.png");
         if std::fs::canonicalize(&strip).ok() != std::fs::canonicalize(&to).ok() {
-            let bytes = std::fs::read(&strip).with_context(|| strip.display().to_string())?;
             vkshade::image::write_file(&to, &bytes)?;
         }
         written.push(to);

@@ -17,7 +17,8 @@ use rayon::prelude::*;
 
 pub(crate) use output::{FONT_NAME, register_font};
 pub use output::{
-    chart_png, csv, from_csv, from_markdown, markdown, merge, strip_png, write_outputs,
+    PART_LIMIT, PLAN_FILE, Part, PartPlan, chart_png, csv, from_csv, from_markdown, markdown,
+    merge, plan_toml, strip_png, write_outputs,
 };
 
 use crate::bench::{BenchSettings, time_frames_interleaved};

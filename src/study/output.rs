@@ -29,9 +29,8 @@ pub(crate) fn register_font() {
     });
 }
 
-/// Writes the four files into `dir` (which must exist), each atomically; returns their paths.
-/// Writes `study.csv`, `study.md`, `accuracy_vs_time.png` and, when the study has its strip,
-/// `strip.png` into `dir`; the paths written.
+/// Writes `study.csv`, `study.md`, `accuracy_vs_time.png`, [`PLAN_FILE`] and, when the study has
+/// its strip, `strip.png` into `dir` (which must exist), each atomically; the paths written.
 pub fn write_outputs(study: &Study, dir: &Path) -> Result<Vec<PathBuf>, StudyError> {
     let csv_path = dir.join("study.csv");
     write_file(&csv_path, csv(study).as_bytes())?;
@@ -48,7 +47,9 @@ pub fn write_outputs(study: &Study, dir: &Path) -> Result<Vec<PathBuf>, StudyErr
         &chart_png(study).map_err(|e| StudyError::Plot(chart_path.display().to_string(), e))?,
         &text,
     )?;
-    let mut written = vec![csv_path, md_path, chart_path];
+    let plan_path = dir.join(PLAN_FILE);
+    write_file(&plan_path, plan_toml(study).as_bytes())?;
+    let mut written = vec![csv_path, md_path, chart_path, plan_path];
     if !study.strip.is_empty() {
         let strip_path = dir.join("strip.png");
         write_png(
@@ -336,7 +337,14 @@ pub fn chart_png(study: &Study) -> Result<Srgb8Image, String> {
     register_font();
     let (width, height) = (900u32, 600u32);
     let size = study.plan.sizes.iter().copied().max().unwrap_or(0);
-    let rows: Vec<&Row> = study.rows.iter().filter(|r| r.size == size).collect();
+    // A log–log chart shows positive, finite figures only (a study's own are; a row read from a
+    // file is checked by [`from_csv`], and this holds for any other).
+    let rows: Vec<&Row> = study
+        .rows
+        .iter()
+        .filter(|r| r.size == size)
+        .filter(|r| r.wall_ms > 0.0 && r.wall_ms.is_finite() && r.accuracy.rmse.is_finite())
+        .collect();
     let rmse = |r: &Row| r.accuracy.rmse.max(1e-9);
     let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
     for r in &rows {
@@ -437,8 +445,13 @@ pub fn chart_png(study: &Study) -> Result<Srgb8Image, String> {
 /// The values m·10^k (m in `mantissas`) within [lo, hi]: the ticks of a log axis.
 fn log_ticks(lo: f64, hi: f64, mantissas: &[f64]) -> Vec<f64> {
     let mut ticks = Vec::new();
+    // A log axis needs 0 < lo ≤ hi < ∞: anything else has no decades to walk (a zero would never
+    // reach hi, an infinity never end).
+    if !(lo > 0.0 && lo <= hi && hi.is_finite()) {
+        return ticks;
+    }
     let mut decade = 10f64.powf(lo.log10().floor());
-    while decade <= hi {
+    while decade <= hi && decade > 0.0 {
         for m in mantissas {
             let v = m * decade;
             if (lo..=hi).contains(&v) {
@@ -568,15 +581,62 @@ pub fn strip_png(study: &Study) -> Result<Srgb8Image, String> {
     Ok(rgb_to_image(width, height, &buffer))
 }
 
+/// The file beside `study.csv` that says what it measured: the plan (methods, segments, sizes,
+/// frames, warm-up) and the shard, so that `study --merge` can tell a whole set of shards from
+/// an incomplete or mixed one.
+pub const PLAN_FILE: &str = "study-plan.toml";
+
+/// The largest `study.csv` or [`PLAN_FILE`] `study --merge` reads (a full study's CSV is a few KiB).
+pub const PART_LIMIT: crate::files::Limit = crate::files::Limit {
+    bytes: 16 << 20,
+    what: "study files",
+};
+
+/// What [`PLAN_FILE`] holds.
+#[derive(Clone, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct PartPlan {
+    /// This part's shard: configuration k (sizes × segments × methods) is shard k mod `shards`'s.
+    pub shard: usize,
+    pub shards: usize,
+    pub frames: u32,
+    pub warmup: u32,
+    pub methods: Vec<String>,
+    pub segments: Vec<u32>,
+    pub sizes: Vec<u32>,
+    /// The rows this part's study.csv holds.
+    pub rows: usize,
+    pub scene: String,
+}
+
+/// The [`PLAN_FILE`] of `study`.
+pub fn plan_toml(study: &Study) -> String {
+    let plan = &study.plan;
+    let part = PartPlan {
+        shard: plan.shard.index,
+        shards: plan.shard.count,
+        frames: plan.frames,
+        warmup: plan.warmup,
+        methods: plan.methods.iter().map(|m| m.name().to_string()).collect(),
+        segments: plan.segments.clone(),
+        sizes: plan.sizes.clone(),
+        rows: study.rows.len(),
+        scene: study.scene_name.clone(),
+    };
+    let body = toml::to_string(&part).unwrap_or_default();
+    format!("# What study.csv beside this file measured (read by vkshade study --merge).\n{body}")
+}
+
 /// The rows of a `study.csv` (as [`csv`] writes it), and the frames and warm-up they were timed
-/// with.
+/// with (every row must say the same). Every number is checked: whole numbers must fit their
+/// column's type, times must be positive and finite, errors finite and not negative.
 pub fn from_csv(text: &str) -> Result<(Vec<Row>, u32, u32), String> {
     let mut lines = text.lines();
     let header = lines.next().ok_or("an empty file")?;
     if !header.starts_with("shading,segments,rings,triangles,size,frames,warmup,wall_ms,gpu_ms,") {
         return Err("not a study.csv (its header differs)".into());
     }
-    let (mut frames, mut warmup) = (0, 0);
+    let mut settings: Option<(u32, u32)> = None;
     let mut rows = Vec::new();
     for (n, line) in lines.enumerate().filter(|(_, l)| !l.trim().is_empty()) {
         let at = |what: &str| format!("line {}: {what}", n + 2);
@@ -584,107 +644,281 @@ pub fn from_csv(text: &str) -> Result<(Vec<Row>, u32, u32), String> {
         if cells.len() != 16 {
             return Err(at(&format!("{} columns, not 16", cells.len())));
         }
-        let int = |i: usize| -> Result<u64, String> {
-            cells[i]
-                .parse()
-                .map_err(|_| at(&format!("column {} is not a whole number", i + 1)))
+        let u32_at = |i: usize| -> Result<u32, String> {
+            cells[i].parse().map_err(|_| {
+                at(&format!(
+                    "column {} ({}) is not a whole number from 0 to {}",
+                    i + 1,
+                    crate::escape::text(cells[i]),
+                    u32::MAX
+                ))
+            })
         };
-        let float = |i: usize| -> Result<f64, String> {
-            cells[i]
-                .parse()
-                .map_err(|_| at(&format!("column {} is not a number", i + 1)))
+        let count_at = |i: usize| -> Result<usize, String> {
+            cells[i].parse().map_err(|_| {
+                at(&format!(
+                    "column {} ({}) is not a whole number",
+                    i + 1,
+                    crate::escape::text(cells[i])
+                ))
+            })
         };
-        let method = ShadingMethod::from_name(cells[0])
-            .ok_or_else(|| at(&format!("{} is not a shading method", cells[0])))?;
-        frames = int(5)? as u32;
-        warmup = int(6)? as u32;
+        // `positive`: a time (> 0); otherwise an error or a fraction (≥ 0).
+        let float_at = |i: usize, positive: bool| -> Result<f64, String> {
+            let v: f64 = cells[i].parse().map_err(|_| {
+                at(&format!(
+                    "column {} ({}) is not a number",
+                    i + 1,
+                    crate::escape::text(cells[i])
+                ))
+            })?;
+            let fits = v.is_finite() && if positive { v > 0.0 } else { v >= 0.0 };
+            if !fits {
+                let want = if positive {
+                    "a positive finite number"
+                } else {
+                    "a finite number, not negative"
+                };
+                return Err(at(&format!("column {} is {v}, not {want}", i + 1)));
+            }
+            Ok(v)
+        };
+        let method = ShadingMethod::from_name(cells[0]).ok_or_else(|| {
+            at(&format!(
+                "{} is not a shading method",
+                crate::escape::text(cells[0])
+            ))
+        })?;
+        let these = (u32_at(5)?, u32_at(6)?);
+        match settings {
+            Some(first) if first != these => {
+                return Err(at(&format!(
+                    "{} frames after {} warm-up, where the rows above say {} after {}",
+                    these.0, these.1, first.0, first.1
+                )));
+            }
+            _ => settings = Some(these),
+        }
+        let visible_fraction = float_at(14, false)?;
+        if visible_fraction > 1.0 {
+            return Err(at(&format!(
+                "column 15 is {visible_fraction}, not a fraction from 0 to 1"
+            )));
+        }
         rows.push(Row {
             method,
-            segments: int(1)? as u32,
-            rings: int(2)? as u32,
-            triangles: int(3)? as usize,
-            size: int(4)? as u32,
-            wall_ms: float(7)?,
+            segments: u32_at(1)?,
+            rings: u32_at(2)?,
+            triangles: count_at(3)?,
+            size: u32_at(4)?,
+            wall_ms: float_at(7, true)?,
             gpu_ms: if cells[8].is_empty() {
                 None
             } else {
-                Some(float(8)?)
+                Some(float_at(8, true)?)
             },
             accuracy: crate::study::Accuracy {
-                covered_reference: int(9)? as usize,
-                covered_render: int(10)? as usize,
-                compared: int(11)? as usize,
-                rmse: float(12)?,
-                max_abs: float(13)?,
-                visible_fraction: float(14)?,
-                silhouette: int(15)? as usize,
+                covered_reference: count_at(9)?,
+                covered_render: count_at(10)?,
+                compared: count_at(11)?,
+                rmse: float_at(12, false)?,
+                max_abs: float_at(13, false)?,
+                visible_fraction,
+                silhouette: count_at(15)?,
             },
         });
     }
+    let (frames, warmup) = settings.unwrap_or((0, 0));
     Ok((rows, frames, warmup))
 }
 
-/// The study of the `study.csv` texts of shards 0, 1, … N − 1 (in that order), as one run
-/// measures it: every row once, in the run's order (shard i's j-th row is configuration
-/// j·N + i). Their timings come from the machines that measured them (`device` says which);
-/// the image strip is not in a CSV (shard 0 writes it).
-pub fn merge(parts: &[String], scene_name: &str, device: &str) -> Result<Study, String> {
-    let mut rows: Vec<Row> = Vec::new();
-    let (mut frames, mut warmup) = (0, 0);
-    let mut shards = Vec::new();
-    for (i, text) in parts.iter().enumerate() {
-        let (part, f, w) = from_csv(text).map_err(|e| format!("part {}: {e}", i + 1))?;
-        (frames, warmup) = (f, w);
-        shards.push(part.into_iter());
-    }
-    // Round robin over the shards, as configuration k went to shard k mod N.
-    let mut in_order = Vec::new();
-    loop {
-        let before = in_order.len();
-        for shard in &mut shards {
-            in_order.extend(shard.next());
-        }
-        if in_order.len() == before {
-            break;
-        }
-    }
-    {
-        for row in in_order {
-            if rows
-                .iter()
-                .any(|r| (r.method, r.segments, r.size) == (row.method, row.segments, row.size))
-            {
-                return Err(format!(
-                    "{} S={} at {}² is in two parts (the same shard twice?)",
-                    row.method.name(),
-                    row.segments,
-                    row.size
-                ));
-            }
-            rows.push(row);
-        }
-    }
-    // The plan's lists in the order they first appear (the run's order).
-    fn first_seen<T: PartialEq + Copy>(values: impl Iterator<Item = T>) -> Vec<T> {
-        let mut seen = Vec::new();
-        for v in values {
-            if !seen.contains(&v) {
-                seen.push(v);
+/// One shard's folder as `study --merge` reads it: its [`PLAN_FILE`] and its `study.csv`.
+#[derive(Clone, Debug)]
+pub struct Part {
+    /// Where it came from, for messages.
+    pub name: String,
+    pub plan: String,
+    pub csv: String,
+}
+
+/// The configurations of a plan in the run's order (sizes × segments × methods).
+fn configurations(plan: &PartPlan, methods: &[ShadingMethod]) -> Vec<(ShadingMethod, u32, u32)> {
+    let mut all = Vec::new();
+    for &size in &plan.sizes {
+        for &segments in &plan.segments {
+            for &method in methods {
+                all.push((method, segments, size));
             }
         }
-        seen
+    }
+    all
+}
+
+/// The study of the shards' parts, as one run measures it: every row once, in the run's order.
+/// The parts must be one whole set: the same plan and settings (frames, warm-up), each shard
+/// 0 … N − 1 once, and each part holding exactly the configurations its shard measures. Their
+/// timings come from the machines that measured them (`device` says which); the image strip is
+/// not in a CSV (shard 0 writes it).
+pub fn merge(parts: &[Part], scene_name: &str, device: &str) -> Result<Study, String> {
+    let mut read = Vec::new();
+    for part in parts {
+        let name = crate::escape::text(&part.name);
+        let plan: PartPlan = toml::from_str(&part.plan).map_err(|e| {
+            let first = e.to_string();
+            let first = first.lines().next().unwrap_or_default().to_string();
+            format!("{name}: {PLAN_FILE}: {}", crate::escape::text(&first))
+        })?;
+        let (rows, frames, warmup) =
+            from_csv(&part.csv).map_err(|e| format!("{name}: study.csv: {e}"))?;
+        read.push((name.to_string(), plan, rows, frames, warmup));
+    }
+    let Some((first_name, first, ..)) = read.first() else {
+        return Err("no parts to merge".into());
+    };
+    let (first_name, first) = (first_name.clone(), first.clone());
+    let methods = first
+        .methods
+        .iter()
+        .map(|m| {
+            ShadingMethod::from_name(m).ok_or_else(|| {
+                format!(
+                    "{first_name}: {PLAN_FILE}: {} is not a shading method",
+                    crate::escape::text(m)
+                )
+            })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
+    if first.shards == 0 || first.frames == 0 {
+        return Err(format!(
+            "{first_name}: {PLAN_FILE}: {} shards and {} frames: not a study",
+            first.shards, first.frames
+        ));
+    }
+    let all = configurations(&first, &methods);
+    let mut by_shard: Vec<Option<(String, Vec<Row>)>> = vec![None; first.shards.min(all.len())];
+    if by_shard.len() != first.shards {
+        return Err(format!(
+            "{first_name}: {} shards for {} configurations: some shards would have none",
+            first.shards,
+            all.len()
+        ));
+    }
+    for (name, plan, rows, frames, warmup) in read {
+        let same = |a: &PartPlan, b: &PartPlan| {
+            (
+                a.shards,
+                a.frames,
+                a.warmup,
+                &a.methods,
+                &a.segments,
+                &a.sizes,
+            ) == (
+                b.shards,
+                b.frames,
+                b.warmup,
+                &b.methods,
+                &b.segments,
+                &b.sizes,
+            )
+        };
+        if !same(&plan, &first) {
+            return Err(format!(
+                "{name} measured another study than {first_name}: {} shard(s), {} frames after {} warm-up, methods {:?}, segments {:?}, sizes {:?} against {} shard(s), {} frames after {} warm-up, methods {:?}, segments {:?}, sizes {:?}",
+                plan.shards,
+                plan.frames,
+                plan.warmup,
+                plan.methods,
+                plan.segments,
+                plan.sizes,
+                first.shards,
+                first.frames,
+                first.warmup,
+                first.methods,
+                first.segments,
+                first.sizes
+            ));
+        }
+        if !rows.is_empty() && (frames, warmup) != (plan.frames, plan.warmup) {
+            return Err(format!(
+                "{name}: study.csv says {frames} frames after {warmup} warm-up, {PLAN_FILE} {} after {}",
+                plan.frames, plan.warmup
+            ));
+        }
+        let Some(slot) = by_shard.get_mut(plan.shard) else {
+            return Err(format!(
+                "{name}: shard {} of {} does not exist",
+                plan.shard, plan.shards
+            ));
+        };
+        if let Some((other, _)) = slot {
+            return Err(format!(
+                "{name} and {other} are both shard {} of {}",
+                plan.shard, plan.shards
+            ));
+        }
+        let expected: Vec<_> = all
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| k % plan.shards == plan.shard)
+            .map(|(_, c)| *c)
+            .collect();
+        let got: Vec<_> = rows
+            .iter()
+            .map(|r| (r.method, r.segments, r.size))
+            .collect();
+        if got != expected || plan.rows != rows.len() {
+            return Err(format!(
+                "{name}: study.csv holds {} row(s), not the {} configuration(s) shard {} of {} measures (a part cut short or edited?)",
+                rows.len(),
+                expected.len(),
+                plan.shard,
+                plan.shards
+            ));
+        }
+        *slot = Some((name, rows));
+    }
+    let missing: Vec<String> = by_shard
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| s.is_none())
+        .map(|(i, _)| i.to_string())
+        .collect();
+    if !missing.is_empty() {
+        let have: usize = by_shard.iter().flatten().map(|(_, r)| r.len()).sum();
+        return Err(format!(
+            "shard(s) {} of {} missing: the parts hold {have} of the study's {} configurations",
+            missing.join(", "),
+            first.shards,
+            all.len()
+        ));
+    }
+    // Configuration k is row k / N of shard k mod N.
+    let mut shards: Vec<_> = by_shard
+        .into_iter()
+        .flatten()
+        .map(|(_, rows)| rows.into_iter())
+        .collect();
+    let count = shards.len();
+    let mut rows = Vec::with_capacity(all.len());
+    for k in 0..all.len() {
+        rows.extend(shards[k % count].next());
     }
     let plan = StudyPlan {
-        methods: first_seen(rows.iter().map(|r| r.method)),
-        segments: first_seen(rows.iter().map(|r| r.segments)),
-        sizes: first_seen(rows.iter().map(|r| r.size)),
-        frames,
-        warmup,
+        methods,
+        segments: first.segments.clone(),
+        sizes: first.sizes.clone(),
+        frames: first.frames,
+        warmup: first.warmup,
         shard: crate::shard::Shard::ALL,
+    };
+    let scene_name = if scene_name.is_empty() {
+        first.scene.clone()
+    } else {
+        scene_name.to_string()
     };
     Ok(Study {
         plan,
-        scene_name: scene_name.to_string(),
+        scene_name,
         device: device.to_string(),
         rows,
         strip: Vec::new(),
@@ -750,11 +984,20 @@ pub fn from_markdown(text: &str) -> Result<Study, String> {
         };
         let field = |i: usize| cells.get(i).copied().unwrap_or_default();
         let float = |i: usize| {
-            field(i)
+            let v = field(i)
                 .trim_end_matches('%')
                 .trim()
                 .parse::<f64>()
-                .map_err(|e| format!("{line}: column {}: {e}", i + 1))
+                .map_err(|e| format!("{line}: column {}: {e}", i + 1))?;
+            // Times and errors are finite and not negative (the chart's log axes need it).
+            if v.is_finite() && v >= 0.0 {
+                Ok(v)
+            } else {
+                Err(format!(
+                    "{line}: column {}: {v} is not a finite number of at least 0",
+                    i + 1
+                ))
+            }
         };
         let segments = number(field(1).to_string())?;
         if !plan.methods.contains(&method) {
