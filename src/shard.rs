@@ -218,13 +218,14 @@ mod tests {
             .iter()
             .map(|id| {
                 let id = id.to_string();
-                let slurm = env(&[
+                let pairs = [
                     ("SLURM_ARRAY_TASK_ID", id.as_str()),
                     ("SLURM_ARRAY_TASK_MIN", "0"),
                     ("SLURM_ARRAY_TASK_MAX", "4"),
                     ("SLURM_ARRAY_TASK_STEP", "2"),
                     ("SLURM_ARRAY_TASK_COUNT", "3"),
-                ]);
+                ];
+                let slurm = env(&pairs);
                 Shard::parse("env", &slurm)
             })
             .collect();

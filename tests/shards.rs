@@ -263,7 +263,10 @@ fn a_class_is_graded_one_submission_at_a_time_and_in_shards() {
     }
     assert!(csv.contains("did not compile"), "{csv}");
     assert!(csv.contains("no .frag or .vert file"), "{csv}");
-    assert!(whole.join("bob").is_dir(), "bob's difference images");
+    assert!(
+        whole.join("pictures/bob").is_dir(),
+        "bob's difference images"
+    );
     // Two shards into one folder: their rows together are the whole class's.
     let mut lines: Vec<String> = Vec::new();
     let out_dir = dir.path().join("shared");

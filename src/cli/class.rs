@@ -407,7 +407,7 @@ struct Pool {
 
 /// Whether a line of a renderer process's stderr is the Rust runtime's report of a stack
 /// overflow.
-fn is_overflow_line(line: &[u8]) -> bool {
+pub fn is_overflow_line(line: &[u8]) -> bool {
     let line = String::from_utf8_lossy(line);
     line.contains("has overflowed its stack")
         || line.contains("fatal runtime error: stack overflow")
@@ -457,7 +457,7 @@ impl Pool {
                 }
                 if is_overflow_line(&line) {
                     flag.store(true, Ordering::SeqCst);
-                } else {
+                } else if !line.trim_ascii().is_empty() {
                     let _ = std::io::stderr().write_all(&line);
                 }
                 line.clear();

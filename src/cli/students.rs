@@ -68,11 +68,63 @@ fn compile_student(
     if vert.is_none() && frag.is_none() {
         return Ok(None);
     }
+    for (path, stage) in [(vert, "--vert"), (frag, "--frag")] {
+        if let Some(path) = path {
+            compiles_without_crashing(path, stage)?;
+        }
+    }
     let stages = compile_stages(vert, frag, pipeline, |path, message| {
         let _ = writeln!(std::io::stderr(), "{message}");
         anyhow::anyhow!("{}: the shader did not compile", path.display())
     })?;
     Ok(Some(stages))
+}
+
+/// Fails when compiling `path` (as the stage `flag` names) would end the process: naga's parser
+/// and lowering recurse once per level of an expression, so a chain of 400 000 `+` or `-`, or
+/// brackets nested past what the compiler's 256 MiB stack holds, overflow it, and a stack
+/// overflow aborts a Rust process whatever its threads do. So the stage is compiled first in a
+/// child process (`grade --compile-only`, no device), and only when that ends normally here:
+/// the same compile on the same stack never overflows here then.
+fn compiles_without_crashing(path: &Path, flag: &str) -> anyhow::Result<()> {
+    let program = std::env::current_exe().context("cannot find vkshade's own program")?;
+    let output = std::process::Command::new(program)
+        .args(["grade", "--compile-only", flag])
+        .arg(path)
+        .stdin(std::process::Stdio::null())
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .output()
+        .context("cannot start the compiler's process")?;
+    if output.status.code().is_some() {
+        return Ok(());
+    }
+    let overflowed = output
+        .stderr
+        .split(|b| *b == b'\n')
+        .any(super::class::is_overflow_line);
+    if overflowed {
+        anyhow::bail!(
+            "{}: the compiler ran out of stack (an expression nested or chained too deep: split it with local variables)",
+            vkshade::escape::path(path)
+        );
+    }
+    anyhow::bail!(
+        "{}: the compiler crashed ({})",
+        vkshade::escape::path(path),
+        output.status
+    )
+}
+
+/// `grade --compile-only`: compiles the stages and says nothing; only whether the process ends
+/// normally matters ([`compiles_without_crashing`]).
+fn compile_only(args: &GradeArgs) {
+    if let Some(vert) = &args.vert {
+        let _ = UserShader::compile(vert, ShaderStage::Vertex);
+    }
+    if let Some(frag) = &args.frag {
+        let _ = UserShader::compile(frag, ShaderStage::Fragment);
+    }
 }
 
 /// Compiles `vert` and/or `frag` and checks them against the pipeline
@@ -158,6 +210,9 @@ pub struct GradeArgs {
     /// Run as the renderer process of --submissions (its submissions on stdin; grade starts it).
     #[arg(long, hide = true, conflicts_with_all = ["frag", "vert", "submissions"])]
     worker: bool,
+    /// Compile --frag and --vert and say nothing (whether it crashes is what matters).
+    #[arg(long, hide = true, conflicts_with_all = ["submissions", "worker"])]
+    compile_only: bool,
     /// Students graded by one renderer process before a new one takes over.
     #[arg(long, hide = true, default_value_t = super::class::STUDENTS_PER_PROCESS)]
     pub(super) students_per_process: usize,
@@ -213,6 +268,10 @@ struct GradeErrorReport {
 pub fn grade(args: GradeArgs) -> anyhow::Result<()> {
     if args.worker {
         return super::class::worker(&args);
+    }
+    if args.compile_only {
+        compile_only(&args);
+        return Ok(());
     }
     if let Some(dir) = &args.submissions {
         return super::class::grade_class(&args, dir);

@@ -1037,3 +1037,126 @@ pub fn from_markdown(text: &str) -> Result<Study, String> {
         notes: Vec::new(),
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const HEADER: &str = "shading,segments,rings,triangles,size,frames,warmup,wall_ms,gpu_ms,covered_reference,covered_render,compared,rmse,max_abs,visible_fraction,silhouette_pixels\n";
+
+    fn row(method: &str, segments: &str, size: u32, wall_ms: &str, frames: u32) -> String {
+        format!(
+            "{method},{segments},4,64,{size},{frames},2,{wall_ms},,100,100,100,1.0e-3,2.0e-3,0.5,3\n"
+        )
+    }
+
+    /// The parts of a study of flat and phong × S ∈ {8, 16} at 64², in `shards` shards.
+    fn parts(shards: usize, frames_of: impl Fn(usize) -> u32) -> Vec<Part> {
+        let configs = [("flat", 8), ("phong", 8), ("flat", 16), ("phong", 16)];
+        (0..shards)
+            .map(|shard| {
+                let mine: Vec<_> = configs
+                    .iter()
+                    .enumerate()
+                    .filter(|(k, _)| k % shards == shard)
+                    .collect();
+                let mut csv = HEADER.to_string();
+                for (_, (m, s)) in &mine {
+                    csv += &row(m, &s.to_string(), 64, "1.5", frames_of(shard));
+                }
+                let plan = format!(
+                    "shard = {shard}\nshards = {shards}\nframes = {}\nwarmup = 2\nmethods = [\"flat\", \"phong\"]\nsegments = [8, 16]\nsizes = [64]\nrows = {}\nscene = \"s.toml\"\n",
+                    frames_of(shard),
+                    mine.len()
+                );
+                Part {
+                    name: format!("part{shard}"),
+                    plan,
+                    csv,
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_whole_set_of_shards_merges_in_the_runs_order() {
+        let merged = merge(&parts(3, |_| 5), "", "d").unwrap();
+        let order: Vec<_> = merged
+            .rows
+            .iter()
+            .map(|r| (r.method.name(), r.segments))
+            .collect();
+        assert_eq!(
+            order,
+            [("flat", 8), ("phong", 8), ("flat", 16), ("phong", 16)]
+        );
+        assert_eq!(
+            (merged.plan.frames, merged.scene_name.as_str()),
+            (5, "s.toml")
+        );
+        // A merged study is itself one whole part.
+        let again = Part {
+            name: "merged".into(),
+            plan: plan_toml(&merged),
+            csv: csv(&merged),
+        };
+        assert_eq!(merge(&[again], "", "d").unwrap().rows, merged.rows);
+    }
+
+    #[test]
+    fn an_incomplete_or_mixed_set_is_refused() {
+        let mut some = parts(4, |_| 5);
+        some.remove(2);
+        let e = merge(&some, "", "d").unwrap_err();
+        assert!(
+            e.contains("shard(s) 2 of 4 missing: the parts hold 3 of the study's 4"),
+            "{e}"
+        );
+        let e = merge(&parts(2, |i| 5 + i as u32), "", "d").unwrap_err();
+        assert!(e.contains("measured another study"), "{e}");
+        let mut twice = parts(2, |_| 5);
+        twice[1] = twice[0].clone();
+        assert!(merge(&twice, "", "d").unwrap_err().contains("both shard 0"));
+        let mut cut = parts(2, |_| 5);
+        cut[1].csv = cut[1].csv.lines().take(2).collect::<Vec<_>>().join("\n");
+        let e = merge(&cut, "", "d").unwrap_err();
+        assert!(
+            e.contains("part1: study.csv holds 1 row(s), not the 2"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn every_number_is_checked() {
+        for (segments, wall, says) in [
+            (
+                "4294967304",
+                "1.5",
+                "column 2 (4294967304) is not a whole number from 0 to 4294967295",
+            ),
+            ("8", "0", "column 8 is 0, not a positive finite number"),
+            ("8", "inf", "column 8 is inf, not a positive finite number"),
+            ("8", "NaN", "column 8 is NaN, not a positive finite number"),
+            ("8", "-1", "column 8 is -1, not a positive finite number"),
+        ] {
+            let text = HEADER.to_string() + &row("flat", segments, 64, wall, 5);
+            let e = from_csv(&text).unwrap_err();
+            assert!(e.contains(says), "{e}");
+        }
+        let mixed =
+            HEADER.to_string() + &row("flat", "8", 64, "1", 5) + &row("flat", "16", 64, "1", 9);
+        assert!(
+            from_csv(&mixed)
+                .unwrap_err()
+                .contains("9 frames after 2 warm-up")
+        );
+    }
+
+    #[test]
+    fn log_ticks_end_for_any_range() {
+        assert!(log_ticks(0.0, 10.0, &[1.0]).is_empty());
+        assert!(log_ticks(1.0, f64::INFINITY, &[1.0]).is_empty());
+        assert!(log_ticks(f64::NAN, 1.0, &[1.0]).is_empty());
+        assert_eq!(log_ticks(0.5, 20.0, &[1.0]), [1.0, 10.0]);
+    }
+}
