@@ -138,7 +138,7 @@ fn submissions_are_the_students_own_files_and_names_stay_names() {
     // A newline that would forge a verdict, a formula, two names that differ in bytes that are
     // not UTF-8, and a folder named like the run's own output.
     hand_in(&class.join("mallory\nPASS alice"), &wrong);
-    hand_in(&class.join("=HYPERLINK(\"http://x\")"), &correct);
+    hand_in(&class.join("=SUM(A1:A9)"), &correct);
     hand_in(&class.join(OsStr::from_bytes(b"s\xff")), &wrong);
     hand_in(&class.join(OsStr::from_bytes(b"s\xfe")), &wrong);
     hand_in(&class.join("grades.csv"), &wrong);
@@ -170,7 +170,7 @@ fn submissions_are_the_students_own_files_and_names_stay_names() {
     let csv = std::fs::read_to_string(out.join("grades.csv")).unwrap();
     assert!(!csv.contains("TOPSECRET"), "{csv}");
     assert!(csv.contains("out of the student's folder"), "{csv}");
-    assert!(csv.contains("\"'=HYPERLINK(\"\"http://x\"\")\""), "{csv}");
+    assert!(csv.contains("\"'=SUM(A1:A9)\","), "{csv}");
     assert!(!csv.lines().any(|l| l.starts_with("\"=")), "{csv}");
     assert!(csv.contains("\"mallory\\nPASS alice\""), "{csv}");
     let rows = |name: &str| {
