@@ -222,6 +222,14 @@ impl UserShader {
 }
 
 impl UserShader {
+    /// The bytes its compiled module holds (for as long as the process lives): the deflated
+    /// SPIR-V, the name and the module's record.
+    pub fn held_bytes(&self) -> usize {
+        std::mem::size_of::<CompiledShader>()
+            + self.module.name.len()
+            + self.module.deflated_spirv.len()
+    }
+
     fn error(&self, message: String) -> UserShaderError {
         UserShaderError::Interface {
             file: self.file.clone(),

@@ -2,7 +2,10 @@
 
 use std::path::PathBuf;
 
-use vkshade::explore::{DEFAULT_GPU_TIMEOUT, ExploreError, ExploreOptions, Server};
+use vkshade::explore::{
+    DEFAULT_CLIENT_TIMEOUT, DEFAULT_GPU_TIMEOUT, DEFAULT_SHADER_MEMORY, ExploreError,
+    ExploreOptions, Server,
+};
 
 pub const EXPLORE_HELP: &str = "\
 The server prints its URL: open it in a browser on the same machine. The page has sliders for
@@ -14,7 +17,9 @@ overrides with the TOML's keys -> PNG, the frame time in X-Frame-Time-Ms), /api/
 /api/compile, /api/grade, /api/save.
 
 Safety: it listens on 127.0.0.1 unless --listen says otherwise, answers only requests whose Host
-is its own address or localhost, refuses POSTs from other origins, reads no file because of a
+is one of its names (localhost, 127.0.0.1, [::1], the address it listens on; on 0.0.0.0 also this
+machine's addresses and host name; and each --allow-host), refuses POSTs from other origins,
+closes connections whose client is slower than --client-timeout, reads no file because of a
 request, and gives up on a GPU submission after --gpu-timeout seconds: that request fails, and the
 server replaces its renderer process (which stops the shader) so that the next request works.
 Ctrl-C stops it.
@@ -22,7 +27,8 @@ Ctrl-C stops it.
 Examples:
   vkshade explore                                 the example sphere, on a free port
   vkshade explore scenes/meshes.toml --port 8080
-  vkshade explore --listen 0.0.0.0 --port 8080    reachable from other machines (trusted networks)";
+  vkshade explore --listen 0.0.0.0 --port 8080    reachable from other machines (trusted networks)
+  vkshade explore --listen 0.0.0.0 --allow-host lab-pc.example.org    … by that name too";
 
 #[derive(clap::Args)]
 pub struct ExploreArgs {
@@ -39,6 +45,21 @@ pub struct ExploreArgs {
     #[arg(long, value_name = "SECONDS", default_value_t = DEFAULT_GPU_TIMEOUT.as_secs(),
           value_parser = clap::value_parser!(u64).range(1..=600))]
     gpu_timeout: u64,
+    /// Also answer requests whose Host (and POSTs whose Origin) is NAME, a host name or an IP
+    /// address (repeatable): the name other machines reach this one by, behind a proxy say.
+    #[arg(long = "allow-host", value_name = "NAME")]
+    allow_host: Vec<String>,
+    /// Close a connection whose client takes longer than this for a request's header, for its
+    /// body, or to read the answer, or that sits idle between requests this long.
+    #[arg(long, value_name = "SECONDS", default_value_t = DEFAULT_CLIENT_TIMEOUT.as_secs(),
+          value_parser = clap::value_parser!(u64).range(1..=3600))]
+    client_timeout: u64,
+    /// Replace the renderer process once students' shaders compiled in it hold this many MiB
+    /// (a compiled module lives as long as its process).
+    #[arg(long, value_name = "MIB", hide = true,
+          default_value_t = DEFAULT_SHADER_MEMORY >> 20,
+          value_parser = clap::value_parser!(u64).range(1..=65536))]
+    shader_memory_mib: u64,
     /// Pick the Vulkan device whose name contains this (case-insensitive).
     #[arg(long, value_name = "NAME")]
     device: Option<String>,
@@ -55,6 +76,9 @@ pub fn explore(args: ExploreArgs) -> anyhow::Result<()> {
         port: args.port.unwrap_or(0),
         device: args.device,
         gpu_timeout: std::time::Duration::from_secs(args.gpu_timeout),
+        allow_hosts: args.allow_host,
+        client_timeout: std::time::Duration::from_secs(args.client_timeout),
+        shader_memory: args.shader_memory_mib << 20,
         ..ExploreOptions::default()
     };
     if args.worker {
@@ -73,6 +97,6 @@ pub fn explore(args: ExploreArgs) -> anyhow::Result<()> {
         "open {} in a browser (Ctrl-C stops the server)",
         server.url()
     ));
-    server.serve();
+    server.serve()?;
     Ok(())
 }

@@ -27,6 +27,9 @@ pub struct Reply {
     pub note: String,
     /// The renderer process gave up on its device: the server replaces it.
     pub abandon: bool,
+    /// The renderer process holds too many compiled shaders (`Some(bytes)`): the server ends
+    /// it after this answer, which frees them, and the next request starts another.
+    pub retire: Option<u64>,
 }
 
 impl From<ApiError> for Reply {
@@ -38,6 +41,7 @@ impl From<ApiError> for Reply {
             headers: Vec::new(),
             note: format!(": {}", error.message),
             abandon: false,
+            retire: None,
         }
     }
 }
@@ -51,6 +55,7 @@ impl Reply {
             headers: Vec::new(),
             note: String::new(),
             abandon: false,
+            retire: None,
         }
     }
 
@@ -66,6 +71,7 @@ impl Reply {
             "headers": self.headers,
             "note": self.note,
             "abandon": self.abandon,
+            "retire": self.retire,
         });
         (header, self.body)
     }
@@ -83,6 +89,7 @@ impl Reply {
             headers: serde_json::from_value(header["headers"].clone()).unwrap_or_default(),
             note: text("note"),
             abandon: header["abandon"] == true,
+            retire: header["retire"].as_u64(),
         }
     }
 
@@ -116,7 +123,7 @@ pub fn handle(state: &State, method: &str, path: &str, body: &[u8]) -> Reply {
         ),
         _ => Err(ApiError::not_found(format!(
             "no such page: {}",
-            path.chars().take(100).collect::<String>()
+            crate::escape::text(&path.chars().take(100).collect::<String>())
         ))),
     };
     result.unwrap_or_else(Reply::from)

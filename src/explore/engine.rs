@@ -17,8 +17,10 @@ use crate::render::{Frame, RenderError, RenderOptions, Renderer};
 use crate::scene::Scene;
 use crate::user_shader::{StageOverrides, UserShader, UserShaderError};
 
-/// At most this many compiled shaders are remembered (by their text).
+/// At most this many compiled shaders are remembered (by their text) …
 const SHADER_CACHE: usize = 64;
+/// … holding at most this many bytes of source text, modules and messages.
+const SHADER_CACHE_BYTES: usize = 16 << 20;
 /// After this many different sets of students' stages the renderer is made anew, which frees
 /// their pipelines (vkshade's own are made again on first use).
 const USER_PIPELINE_SETS: usize = 16;
@@ -31,8 +33,10 @@ pub struct Engine {
     renderer: Option<Renderer>,
     /// "llvmpipe (…)": the device in words.
     description: String,
-    /// By (is a vertex stage, source text).
-    shaders: HashMap<(bool, String), Result<UserShader, UserShaderError>>,
+    /// Compiled shaders by their text.
+    shaders: ShaderCache,
+    /// Bytes of the modules compiled in this process, which stay until it ends.
+    compiled: u64,
     /// Students' stage sets the current renderer has pipelines for.
     user_sets: Vec<StageOverrides>,
     /// A submission did not finish (or the device was lost): this device cannot be used again.
@@ -53,7 +57,8 @@ impl Engine {
             timeout,
             renderer: None,
             description: String::new(),
-            shaders: HashMap::new(),
+            shaders: ShaderCache::default(),
+            compiled: 0,
             user_sets: Vec::new(),
             abandoned: false,
         };
@@ -65,6 +70,12 @@ impl Engine {
     /// one open the device.
     pub fn abandoned(&self) -> bool {
         self.abandoned
+    }
+
+    /// Bytes of the students' modules compiled in this process (see `user_shader`: they stay
+    /// until the process ends).
+    pub fn compiled_bytes(&self) -> u64 {
+        self.compiled
     }
 
     /// The device in words.
@@ -168,20 +179,60 @@ impl Engine {
         stage: ShaderStage,
         source: &str,
     ) -> Result<UserShader, UserShaderError> {
-        let key = (stage == ShaderStage::Vertex, source.to_string());
-        if let Some(compiled) = self.shaders.get(&key) {
-            return compiled.clone();
-        }
-        if self.shaders.len() >= SHADER_CACHE {
-            self.shaders.clear();
+        if let Some(compiled) = self.shaders.get(stage, source) {
+            return compiled;
         }
         let name = match stage {
             ShaderStage::Vertex => SOURCE_NAMES.0,
             _ => SOURCE_NAMES.1,
         };
         let compiled = UserShader::compile_source(name, source, stage);
-        self.shaders.insert(key, compiled.clone());
+        if let Ok(shader) = &compiled {
+            self.compiled = self.compiled.saturating_add(shader.held_bytes() as u64);
+        }
+        self.shaders.insert(stage, source, compiled.clone());
         compiled
+    }
+}
+
+/// Compile results by (is a vertex stage, source text), at most [`SHADER_CACHE`] of them and
+/// [`SHADER_CACHE_BYTES`] in all (forgotten all at once beyond).
+#[derive(Default)]
+struct ShaderCache {
+    entries: HashMap<(bool, String), Result<UserShader, UserShaderError>>,
+    bytes: usize,
+}
+
+impl ShaderCache {
+    fn get(&self, stage: ShaderStage, source: &str) -> Option<Result<UserShader, UserShaderError>> {
+        self.entries
+            .get(&(stage == ShaderStage::Vertex, source.to_string()))
+            .cloned()
+    }
+
+    fn insert(
+        &mut self,
+        stage: ShaderStage,
+        source: &str,
+        compiled: Result<UserShader, UserShaderError>,
+    ) {
+        let size = source.len()
+            + match &compiled {
+                Ok(shader) => shader.held_bytes(),
+                Err(e) => e.to_string().len(),
+            };
+        if self.entries.len() >= SHADER_CACHE
+            || self.bytes.saturating_add(size) > SHADER_CACHE_BYTES
+        {
+            self.entries.clear();
+            self.bytes = 0;
+        }
+        // One larger than the whole cache is not remembered.
+        if size <= SHADER_CACHE_BYTES {
+            self.bytes += size;
+            self.entries
+                .insert((stage == ShaderStage::Vertex, source.to_string()), compiled);
+        }
     }
 }
 
@@ -201,6 +252,7 @@ fn render_error(error: RenderError) -> ApiError {
             ApiError::bad_request(format!("aov: {e}"))
         }
         e @ (RenderError::ImageTooLarge { .. }
+        | RenderError::TooLarge { .. }
         | RenderError::OutOfMemory { .. }
         | RenderError::SamplesUnsupported(_)
         | RenderError::InvalidScene(_)) => ApiError::bad_request(e.to_string()),

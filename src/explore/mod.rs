@@ -1,6 +1,6 @@
 //! `vkshade explore`: the lighting equation live in a browser.
 //!
-//! A local HTTP server (tiny_http) serves one page — plain HTML, CSS and JavaScript embedded in
+//! A local HTTP server (hyper) serves one page — plain HTML, CSS and JavaScript embedded in
 //! the binary ([`page`]), nothing fetched from elsewhere — and a small JSON interface that the
 //! page, tests and scripts use:
 //!
@@ -16,9 +16,9 @@
 //!
 //! Bad requests get a 4xx status and `{"error": "one line"}`; every request is logged on one
 //! line on stderr. Since it is a server: it binds 127.0.0.1 unless told otherwise, refuses a
-//! `Host` that is not its address or `localhost` (DNS rebinding) and a `POST` from another
-//! origin, reads no file because of a request ([`document`]), and survives a shader that never
-//! ends ([`engine`]).
+//! `Host` that is not one of its names (DNS rebinding) and a `POST` from another origin, bounds
+//! what and how long each client may send ([`http`]), reads no file because of a request
+//! ([`document`]), and survives a shader that never ends ([`engine`]).
 
 mod api;
 mod document;
@@ -45,6 +45,18 @@ pub const MAX_BODY: usize = 1 << 20;
 /// reopened.
 pub const DEFAULT_GPU_TIMEOUT: Duration = Duration::from_secs(10);
 
+/// How long a client may take by default to send a request's head, its body, or to go on
+/// reading an answer; and how long a connection may sit idle between requests.
+pub const DEFAULT_CLIENT_TIMEOUT: Duration = Duration::from_secs(30);
+
+/// How many connections are served at once by default (browsers open at most 6 to a server).
+pub const DEFAULT_MAX_CONNECTIONS: usize = 128;
+
+/// How many bytes of compiled students' shaders a renderer process holds before the server
+/// replaces it (by default): a compiled module lives as long as its process (pipelines refer to
+/// modules as `&'static`, see `user_shader`), so a new process is what frees them.
+pub const DEFAULT_SHADER_MEMORY: u64 = 64 << 20;
+
 /// What `vkshade explore` was asked for.
 #[derive(Clone, Debug)]
 pub struct ExploreOptions {
@@ -58,8 +70,16 @@ pub struct ExploreOptions {
     pub device: Option<String>,
     /// How long one GPU submission may take.
     pub gpu_timeout: Duration,
-    /// Threads answering requests.
-    pub threads: usize,
+    /// Names (or addresses) that the `Host` and `Origin` checks accept besides the loopback
+    /// names, the listening address and, listening on every address, this machine's own.
+    pub allow_hosts: Vec<String>,
+    /// How long a client may take for a request's head, its body, a stalled write of the
+    /// answer, or sit idle between requests.
+    pub client_timeout: Duration,
+    /// Connections served at once.
+    pub max_connections: usize,
+    /// Bytes of compiled students' shaders after which the renderer process is replaced.
+    pub shader_memory: u64,
     /// The program run as the renderer process, as `PROGRAM explore --worker`, which then reads
     /// its options and requests on stdin ([`run_worker`]; default: this executable, vkshade's
     /// command line).
@@ -74,7 +94,10 @@ impl Default for ExploreOptions {
             port: 0,
             device: None,
             gpu_timeout: DEFAULT_GPU_TIMEOUT,
-            threads: 4,
+            allow_hosts: Vec::new(),
+            client_timeout: DEFAULT_CLIENT_TIMEOUT,
+            max_connections: DEFAULT_MAX_CONNECTIONS,
+            shader_memory: DEFAULT_SHADER_MEMORY,
             program: None,
         }
     }
@@ -107,7 +130,7 @@ pub struct ApiError {
 }
 
 impl ApiError {
-    fn new(status: u16, message: impl Into<String>) -> ApiError {
+    pub fn new(status: u16, message: impl Into<String>) -> ApiError {
         let message: String = message.into();
         // One line, whatever the cause wrote.
         let message = message.split_whitespace().collect::<Vec<_>>().join(" ");
@@ -164,10 +187,10 @@ struct State {
 
 /// A started server: bound, with its renderer process ready (the scene loaded, the device open).
 pub struct Server {
-    http: Arc<tiny_http::Server>,
+    listener: std::net::TcpListener,
     state: Arc<State>,
     address: SocketAddr,
-    threads: usize,
+    limits: http::Limits,
     hello: process::Hello,
 }
 
@@ -176,11 +199,13 @@ impl Server {
     /// device.
     pub fn start(options: &ExploreOptions) -> Result<Server, ExploreError> {
         let address = listen_address(options.listen.as_deref(), options.port)?;
-        let http = tiny_http::Server::http(address).map_err(|e| ExploreError::Listen {
+        let listen_error = |e: std::io::Error| ExploreError::Listen {
             address,
             message: e.to_string(),
-        })?;
-        let address = http.server_addr().to_ip().unwrap_or(address);
+        };
+        let listener = std::net::TcpListener::bind(address).map_err(listen_error)?;
+        listener.set_nonblocking(true).map_err(listen_error)?;
+        let address = listener.local_addr().unwrap_or(address);
         let program = match &options.program {
             Some(program) => program.clone(),
             None => std::env::current_exe()
@@ -192,6 +217,7 @@ impl Server {
             scene: options.scene.clone(),
             device: options.device.clone(),
             gpu_timeout_s: seconds,
+            shader_memory: options.shader_memory,
         };
         // A grade is eight renders; beyond this the renderer process is taken for stuck (in a
         // shader compiler, say) and replaced.
@@ -200,13 +226,16 @@ impl Server {
             process::RenderProcess::start(program, args, worker.to_json(), backstop)
                 .map_err(ExploreError::Renderer)?;
         Ok(Server {
-            http: Arc::new(http),
+            listener,
             state: Arc::new(State {
                 renderer,
-                hosts: http::Hosts::new(address),
+                hosts: http::Hosts::of_this_machine(address, &options.allow_hosts),
             }),
             address,
-            threads: options.threads.max(1),
+            limits: http::Limits {
+                client_timeout: options.client_timeout,
+                max_connections: options.max_connections,
+            },
             hello,
         })
     }
@@ -237,22 +266,31 @@ impl Server {
         &self.hello.device
     }
 
-    /// Answers requests until the process ends.
-    pub fn serve(self) {
-        let workers: Vec<_> = (0..self.threads)
-            .map(|_| {
-                let http = self.http.clone();
-                let state = self.state.clone();
-                std::thread::spawn(move || {
-                    for request in http.incoming_requests() {
-                        http::answer(&state, request);
-                    }
-                })
-            })
-            .collect();
-        for worker in workers {
-            let _ = worker.join();
-        }
+    /// Answers requests until the process ends (or fails to start serving: no runtime).
+    pub fn serve(self) -> Result<(), ExploreError> {
+        let address = self.address;
+        let failed = move |e: std::io::Error| ExploreError::Listen {
+            address,
+            message: e.to_string(),
+        };
+        // One thread for every connection's I/O; the requests to the renderer process, which
+        // block, run on the runtime's blocking threads.
+        let runtime = tokio::runtime::Builder::new_current_thread()
+            .enable_io()
+            .enable_time()
+            .build()
+            .map_err(failed)?;
+        let Server {
+            listener,
+            state,
+            limits,
+            ..
+        } = self;
+        runtime.block_on(async move {
+            let listener = tokio::net::TcpListener::from_std(listener).map_err(failed)?;
+            http::serve(listener, state, limits).await;
+            Ok(())
+        })
     }
 }
 

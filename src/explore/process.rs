@@ -7,16 +7,20 @@
 //! timeout's error and marks its reply *abandon*; the server then kills it, which stops that
 //! work, and starts a new one, which opens the device anew, before it answers the client. A
 //! renderer process that crashes or stops answering (the server waits a generous backstop beyond
-//! the GPU timeout) is replaced the same way.
+//! the GPU timeout) is replaced the same way, and the answer says how it ended: a stack overflow
+//! (Rust's runtime says so on stderr, which the server reads and passes on), a signal, an exit
+//! code. A process whose compiled shaders hold too many bytes (they live as long as it does)
+//! asks to be retired: the server ends it after the answer, and the next request starts another.
 //!
 //! Messages on the pipes: one line of JSON (with `body_len`), then that many bytes of body.
 
+use std::collections::VecDeque;
 use std::ffi::OsString;
 use std::io::{BufRead, BufReader, Write};
 use std::path::PathBuf;
-use std::process::{Child, ChildStdin, Command, Stdio};
-use std::sync::Mutex;
+use std::process::{Child, ChildStdin, Command, ExitStatus, Stdio};
 use std::sync::mpsc::{Receiver, RecvTimeoutError, channel};
+use std::sync::{Arc, Mutex};
 use std::time::Duration;
 
 use serde_json::{Value, json};
@@ -64,6 +68,78 @@ struct Running {
     child: Child,
     stdin: ChildStdin,
     messages: Receiver<Message>,
+    /// Its last lines on stderr (which the server writes on its own stderr as they come).
+    stderr: Arc<Mutex<VecDeque<String>>>,
+    /// Ends when its stderr does.
+    stderr_done: Receiver<()>,
+}
+
+/// How many of a renderer process's last stderr lines are kept, to tell how it ended.
+const STDERR_LINES: usize = 32;
+
+/// What Rust's runtime writes when a thread overflows its stack (before it aborts).
+const STACK_OVERFLOW: &str = "has overflowed its stack";
+
+impl Running {
+    /// Ends the process: kills it (it may have ended already).
+    fn end(mut self) {
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+    }
+
+    /// Waits for a process whose stdout ended (it is dying) and says how it ended: "it
+    /// overflowed its stack", "it was killed by signal 11 (SIGSEGV…)", "it exited with code 1";
+    /// one that still runs after 2 s is killed.
+    fn ended(mut self) -> String {
+        let mut status = None;
+        for _ in 0..40 {
+            status = self.child.try_wait().ok().flatten();
+            if status.is_some() {
+                break;
+            }
+            std::thread::sleep(Duration::from_millis(50));
+        }
+        let _ = self.child.kill();
+        let _ = self.child.wait();
+        let Some(status) = status else {
+            return "it stopped answering and was killed".to_string();
+        };
+        // Whatever it wrote before it ended has been passed on once its stderr is closed.
+        let _ = self.stderr_done.recv_timeout(Duration::from_secs(2));
+        let tail = self.stderr.lock().unwrap_or_else(|e| e.into_inner());
+        if tail.iter().any(|line| line.contains(STACK_OVERFLOW)) {
+            return "it overflowed its stack".to_string();
+        }
+        describe_exit(status)
+    }
+}
+
+/// An exit status in words.
+fn describe_exit(status: ExitStatus) -> String {
+    use std::os::unix::process::ExitStatusExt;
+    if let Some(code) = status.code() {
+        return format!("it exited with code {code}");
+    }
+    match status.signal() {
+        Some(signal) => {
+            let (name, what) = match signal {
+                libc::SIGSEGV => ("SIGSEGV", ": a crash, in the driver or the compiler?"),
+                libc::SIGBUS => ("SIGBUS", ": a crash, in the driver?"),
+                libc::SIGILL => ("SIGILL", ": a crash, in the driver?"),
+                libc::SIGFPE => ("SIGFPE", ": a crash, in the driver?"),
+                libc::SIGABRT => ("SIGABRT", ": it aborted"),
+                libc::SIGKILL => ("SIGKILL", ": killed from outside, out of memory?"),
+                libc::SIGTERM => ("SIGTERM", ": stopped from outside"),
+                _ => ("", ""),
+            };
+            if name.is_empty() {
+                format!("it was killed by signal {signal}")
+            } else {
+                format!("it was killed by signal {signal} ({name}{what})")
+            }
+        }
+        None => "it ended".to_string(),
+    }
 }
 
 /// The server's handle on its renderer process, replaced whenever it fails.
@@ -106,7 +182,7 @@ impl RenderProcess {
             .args(&self.args)
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
-            .stderr(Stdio::inherit())
+            .stderr(Stdio::piped())
             .spawn()
             .map_err(|e| {
                 format!(
@@ -116,6 +192,28 @@ impl RenderProcess {
             })?;
         let mut stdin = child.stdin.take().expect("piped");
         let stdout = child.stdout.take().expect("piped");
+        let stderr = child.stderr.take().expect("piped");
+        // Its stderr, passed on line by line (control characters escaped), the last lines kept.
+        let tail = Arc::new(Mutex::new(VecDeque::new()));
+        let (stderr_sender, stderr_done) = channel();
+        let kept = tail.clone();
+        std::thread::spawn(move || {
+            let mut lines = BufReader::new(stderr);
+            let mut line = Vec::new();
+            while matches!(lines.read_until(b'\n', &mut line), Ok(n) if n > 0) {
+                let text = String::from_utf8_lossy(&line);
+                let text = text.trim_end_matches(['\n', '\r']);
+                eprintln!("{}", crate::escape::text(text));
+                let mut kept = kept.lock().unwrap_or_else(|e| e.into_inner());
+                if kept.len() == STDERR_LINES {
+                    kept.pop_front();
+                }
+                kept.push_back(text.chars().take(1000).collect::<String>());
+                drop(kept);
+                line.clear();
+            }
+            let _ = stderr_sender.send(());
+        });
         // A process that cannot read its options ends, and says so below.
         let _ = write_message(&mut stdin, self.options.clone(), &[]);
         let (sender, messages) = channel();
@@ -129,14 +227,15 @@ impl RenderProcess {
                 }
             }
         });
-        let mut running = Running {
+        let running = Running {
             child,
             stdin,
             messages,
+            stderr: tail,
+            stderr_done,
         };
-        let failed = |running: &mut Running, why: String| {
-            let _ = running.child.kill();
-            let _ = running.child.wait();
+        let failed = |running: Running, why: String| {
+            running.end();
             Err(why)
         };
         match running.messages.recv_timeout(Duration::from_secs(300)) {
@@ -153,10 +252,10 @@ impl RenderProcess {
                     .as_str()
                     .unwrap_or("the renderer process did not start")
                     .to_string();
-                failed(&mut running, why)
+                failed(running, why)
             }
             _ => failed(
-                &mut running,
+                running,
                 "the renderer process ended before it was ready (see the lines above)".into(),
             ),
         }
@@ -164,10 +263,9 @@ impl RenderProcess {
 
     /// Ends the running process (if any) and starts another; says what happened, for the reply.
     fn replace(&self, slot: &mut Option<Running>, why: &str) -> String {
-        if let Some(mut old) = slot.take() {
+        if let Some(old) = slot.take() {
             let pid = old.child.id();
-            let _ = old.child.kill();
-            let _ = old.child.wait();
+            old.end();
             eprintln!("vkshade explore: stopped the renderer process {pid} ({why})");
         }
         match self.spawn() {
@@ -206,9 +304,20 @@ impl RenderProcess {
         match running.messages.recv_timeout(self.backstop) {
             Ok(Ok(Some((header, body)))) => {
                 let mut reply = Reply::from_message(&header, body);
-                if header["abandon"] == true {
+                if reply.abandon {
                     let note = self.replace(&mut slot, "its GPU work did not finish");
                     reply.add_to_error(&note);
+                } else if let Some(bytes) = reply.retire
+                    && let Some(old) = slot.take()
+                {
+                    // Its compiled shaders are freed with it; the next request starts another.
+                    let pid = old.child.id();
+                    old.end();
+                    eprintln!(
+                        "vkshade explore: stopped the renderer process {pid} (its compiled \
+                         shaders hold {:.1} MiB, which only a new process frees)",
+                        bytes as f64 / (1 << 20) as f64
+                    );
                 }
                 reply
             }
@@ -220,10 +329,21 @@ impl RenderProcess {
                 )))
             }
             _ => {
+                let pid = running.child.id();
+                let how = slot
+                    .take()
+                    .map_or_else(|| "it had ended".to_string(), Running::ended);
+                eprintln!("vkshade explore: the renderer process {pid} ended: {how}");
                 let note = self.replace(&mut slot, "it ended");
-                Reply::from(ApiError::internal(format!(
-                    "the renderer process ended while answering (a crash of the driver?); {note}"
-                )))
+                let what = if how.contains("overflowed") {
+                    format!(
+                        "the renderer process overflowed its stack while answering {method} \
+                         {path} (a shader nested too deeply for the compiler?)"
+                    )
+                } else {
+                    format!("the renderer process ended while answering {method} {path} ({how})")
+                };
+                Reply::from(ApiError::internal(format!("{what}; {note}")))
             }
         }
     }
@@ -231,9 +351,8 @@ impl RenderProcess {
 
 impl Drop for RenderProcess {
     fn drop(&mut self) {
-        if let Some(mut running) = self.lock().take() {
-            let _ = running.child.kill();
-            let _ = running.child.wait();
+        if let Some(running) = self.lock().take() {
+            running.end();
         }
     }
 }

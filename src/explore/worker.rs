@@ -25,6 +25,8 @@ pub struct WorkerOptions {
     pub device: Option<String>,
     /// How long a GPU submission may take, in seconds.
     pub gpu_timeout_s: u64,
+    /// Bytes of compiled students' shaders after which this process asks to be replaced.
+    pub shader_memory: u64,
 }
 
 impl WorkerOptions {
@@ -46,8 +48,9 @@ pub fn run() -> Result<(), ExploreError> {
             "the renderer process was given no options".into(),
         )),
     };
-    let state = match options.and_then(|options| open(&options)) {
-        Ok(state) => state,
+    let opened = options.and_then(|options| open(&options).map(|state| (options, state)));
+    let (options, state) = match opened {
+        Ok(opened) => opened,
         // The server says why (with its own exit code); this process need not say it again.
         Err(e) => match write_message(&mut stdout, json!({ "failed": e.to_string() }), &[]) {
             Ok(()) => return Ok(()),
@@ -64,7 +67,13 @@ pub fn run() -> Result<(), ExploreError> {
         let method = header["method"].as_str().unwrap_or_default();
         let path = header["path"].as_str().unwrap_or_default();
         let mut reply = api::handle(&state, method, path, &body);
-        reply.abandon = lock_engine(&state).abandoned();
+        let engine = lock_engine(&state);
+        reply.abandon = engine.abandoned();
+        let held = engine.compiled_bytes();
+        drop(engine);
+        if held >= options.shader_memory {
+            reply.retire = Some(held);
+        }
         let (header, body) = reply.into_message();
         if write_message(&mut stdout, header, &body).is_err() {
             break;
