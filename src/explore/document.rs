@@ -313,15 +313,20 @@ fn check_limits(scene: &Scene) -> Result<(), ApiError> {
     Ok(())
 }
 
-/// How many triangles a mesh source makes (before any is built).
+/// How many triangles a mesh source makes (before any is built), at most `u64::MAX`: 2 × a ×
+/// b of two u32s can pass 2⁶⁴, and wrapped it would look small.
 fn triangle_count(mesh: &MeshSource) -> u64 {
+    let grid = |a: u32, b: u32| {
+        2u64.saturating_mul(u64::from(a))
+            .saturating_mul(u64::from(b))
+    };
     match mesh {
         MeshSource::Sphere {
             segments, rings, ..
-        } => 2 * u64::from(*segments) * u64::from(*rings),
+        } => grid(*segments, *rings),
         MeshSource::Torus {
             segments, sides, ..
-        } => 2 * u64::from(*segments) * u64::from(*sides),
+        } => grid(*segments, *sides),
         MeshSource::Icosphere { subdivisions, .. } => {
             20u64.saturating_mul(4u64.saturating_pow(*subdivisions))
         }
@@ -418,6 +423,24 @@ mod tests {
             e.starts_with("objects[0].mesh: the scene would have"),
             "{e}"
         );
+        // 2 × 4294901775 × 2147516409 is 2⁶⁴ + 1900334: wrapped in u64 it was 1.9 M triangles,
+        // under the limit, and the request then failed with a 500.
+        for (a, b, kind) in [
+            (4_294_901_775u32, 2_147_516_409u32, "sphere"),
+            (2_147_516_409, 4_294_901_775, "torus"),
+            (u32::MAX, u32::MAX, "sphere"),
+        ] {
+            let (first, second) = if kind == "sphere" {
+                ("segments", "rings")
+            } else {
+                ("segments", "sides")
+            };
+            let e = error(json!({ "objects": [{ "mesh": { kind: { first: a, second: b } } }] }));
+            assert!(
+                e.starts_with("objects[0].mesh: the scene would have 18446744073709551615"),
+                "{kind} {a} × {b}: {e}"
+            );
+        }
     }
 
     #[test]

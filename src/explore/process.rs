@@ -296,9 +296,14 @@ impl RenderProcess {
         let running = slot.as_mut().expect("started above");
         let request = json!({ "method": method, "path": path });
         if write_message(&mut running.stdin, request, body).is_err() {
-            let note = self.replace(&mut slot, "it had stopped");
+            let pid = running.child.id();
+            let how = slot
+                .take()
+                .map_or_else(|| "it had ended".to_string(), Running::ended);
+            eprintln!("vkshade explore: the renderer process {pid} had ended: {how}");
+            let note = self.replace(&mut slot, "it had ended");
             return Reply::from(ApiError::unavailable(format!(
-                "the renderer process had stopped; {note}: send the request again"
+                "the renderer process had ended ({how}); {note}: send the request again"
             )));
         }
         match running.messages.recv_timeout(self.backstop) {

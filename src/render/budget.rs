@@ -15,23 +15,26 @@ use super::prepare::target_desc;
 use super::{RenderOptions, TargetFormat};
 
 /// The vertices and triangles a mesh source makes (before normals or flat shading change them).
+/// Saturating: (2³² − 1 + 1)² and 2 × (2³² − 1)² pass `u64::MAX`, and wrapped they would look
+/// small.
 pub fn mesh_size(source: &MeshSource) -> (u64, u64) {
-    let grid = |a: u32, b: u32| (u64::from(a) + 1) * (u64::from(b) + 1);
+    let grid = |a: u32, b: u32| (u64::from(a) + 1).saturating_mul(u64::from(b) + 1);
+    let quads = |a: u32, b: u32| {
+        2u64.saturating_mul(u64::from(a))
+            .saturating_mul(u64::from(b))
+    };
     match source {
         MeshSource::Sphere {
             segments, rings, ..
         } => (
             grid(*segments, *rings),
-            2 * u64::from(*segments) * u64::from(rings.saturating_sub(1)),
+            quads(*segments, rings.saturating_sub(1)),
         ),
         MeshSource::Cube { .. } => (24, 12),
         MeshSource::Plane { .. } => (4, 2),
         MeshSource::Torus {
             segments, sides, ..
-        } => (
-            grid(*segments, *sides),
-            2 * u64::from(*segments) * u64::from(*sides),
-        ),
+        } => (grid(*segments, *sides), quads(*segments, *sides)),
         MeshSource::Icosphere { subdivisions, .. } => {
             let faces = 20u64 << (2 * subdivisions.min(&ICOSPHERE_MAX_SUBDIVISIONS));
             (faces / 2 + 2, faces)
@@ -114,10 +117,13 @@ pub fn estimate(
                 limit: format!("at most {MAX_VERTICES} (32-bit indices)"),
             });
         }
-        if 3 * triangles > MAX_VERTICES {
+        if triangles.saturating_mul(3) > MAX_VERTICES {
             return Err(RenderError::TooLarge {
                 what: describe(object, index, vertices),
-                needed: format!("{} indices ({triangles} triangles)", 3 * triangles),
+                needed: format!(
+                    "{} indices ({triangles} triangles)",
+                    triangles.saturating_mul(3)
+                ),
                 limit: format!("at most {MAX_VERTICES} per draw (32-bit indices)"),
             });
         }
@@ -291,6 +297,32 @@ mod tests {
         ));
         let e = estimate(&scene, RenderOptions::new(TargetFormat::Srgb8), 64, 64).unwrap_err();
         assert!(e.to_string().contains("objects[0] (huge), a sphere"), "{e}");
+        assert!(e.to_string().contains("32-bit indices"), "{e}");
+    }
+
+    #[test]
+    fn sizes_that_pass_u64_saturate_instead_of_wrapping() {
+        // (2³²)² vertices wrapped to 0, and 2 × 4294901775 × 2147516408 triangles to a few
+        // million: a sphere that no device can draw looked like a small one.
+        let sphere = |segments, rings| MeshSource::Sphere {
+            segments,
+            rings,
+            radius: 1.0,
+        };
+        assert_eq!(mesh_size(&sphere(u32::MAX, u32::MAX)).0, u64::MAX);
+        assert_eq!(mesh_size(&sphere(4_294_901_775, 2_147_516_410)).1, u64::MAX);
+        let torus = MeshSource::Torus {
+            major: 1.0,
+            minor: 0.3,
+            segments: u32::MAX,
+            sides: u32::MAX,
+        };
+        assert_eq!(mesh_size(&torus), (u64::MAX, u64::MAX));
+        let mut scene = Scene::default();
+        scene
+            .objects
+            .push(Object::new("wrapped", sphere(u32::MAX, u32::MAX)));
+        let e = estimate(&scene, RenderOptions::new(TargetFormat::Srgb8), 64, 64).unwrap_err();
         assert!(e.to_string().contains("32-bit indices"), "{e}");
     }
 

@@ -4,7 +4,8 @@
 #![allow(dead_code)]
 
 use std::io::{BufRead, BufReader, Read};
-use std::process::{Child, Stdio};
+use std::net::TcpStream;
+use std::process::{Child, Command, Stdio};
 use std::sync::{Arc, Mutex};
 use std::time::{Duration, Instant};
 
@@ -122,10 +123,35 @@ impl Server {
             command.env_remove("VKSHADE_VALIDATION");
         }
         command.envs(env.iter().copied());
-        let mut child = command
+        command.arg("explore").args(args).args(["--port", "0"]);
+        Server::spawn(command)
+    }
+
+    /// [`Server::start`] with at most `files` file descriptors open in the server (and its
+    /// renderer processes): `ulimit -n FILES`.
+    pub fn start_with_file_limit(args: &[&str], files: u32) -> Server {
+        let vkshade = vkshade();
+        let mut shell = Command::new("sh");
+        for (name, value) in vkshade.get_envs() {
+            match value {
+                Some(value) => shell.env(name, value),
+                None => shell.env_remove(name),
+            };
+        }
+        shell
+            .arg("-c")
+            .arg("ulimit -n \"$0\" && exec \"$@\"")
+            .arg(files.to_string())
+            .arg(vkshade.get_program())
             .arg("explore")
             .args(args)
-            .args(["--port", "0"])
+            .args(["--port", "0"]);
+        Server::spawn(shell)
+    }
+
+    /// Runs `command` (a `vkshade explore`) until it has printed its URL.
+    fn spawn(mut command: Command) -> Server {
+        let mut child = command
             .stdin(Stdio::null())
             .stdout(Stdio::piped())
             .stderr(Stdio::piped())
@@ -218,6 +244,34 @@ impl Server {
             request = request.header(*name, *value);
         }
         answer(request.call())
+    }
+
+    /// A raw connection to the server (for requests no HTTP client sends), whose reads give up
+    /// after `read_timeout`.
+    pub fn connect(&self, read_timeout: Duration) -> TcpStream {
+        let stream = TcpStream::connect(("127.0.0.1", self.port)).expect("connect");
+        stream.set_read_timeout(Some(read_timeout)).unwrap();
+        stream.set_write_timeout(Some(read_timeout)).unwrap();
+        stream
+    }
+
+    /// `GET path` with a client that waits at most `timeout` for the answer: `None` without one.
+    pub fn get_within(&self, path: &str, timeout: Duration) -> Option<Answer> {
+        let agent: ureq::Agent = ureq::Agent::config_builder()
+            .http_status_as_error(false)
+            .timeout_global(Some(timeout))
+            .build()
+            .into();
+        agent
+            .get(&format!("{}{path}", self.base))
+            .call()
+            .ok()
+            .map(|r| answer(Ok(r)))
+    }
+
+    /// The `Host` header's value that names this server.
+    pub fn host(&self) -> String {
+        format!("127.0.0.1:{}", self.port)
     }
 
     /// What the server wrote on stderr so far.
