@@ -11,8 +11,13 @@
 //!   it will meet: vertex inputs, the varyings between the two stages, the colour output and the
 //!   uniform blocks. A mismatch is an error naming the file, not a validation message.
 //!
-//! A compiled module lives until the process ends (leaked, a few tens of KiB): pipelines refer to
-//! modules as `&'static`, like build.rs's. Compile once, render many scenes with it.
+//! A compiled module lives until the process ends (leaked, a few tens of KiB; a 470 KB source
+//! makes about 0.9 MB): pipelines refer to modules as `&'static`, like build.rs's. Compile once,
+//! render many scenes with it. [`UserShader::held_bytes`] says what a module holds: a process
+//! that compiles without end (`vkshade explore`'s renderer process) is replaced once its modules
+//! pass a share (64 MiB by default), which is what frees them. (Owning the modules instead, an
+//! `Arc`, would make `RenderOptions` and the renderer's pipeline keys, which are `Copy` and hold
+//! the stages, non-`Copy`: a change across the renderer and its callers.)
 
 #[cfg(feature = "student-shaders")]
 use std::path::Path;
