@@ -3,7 +3,7 @@
 //! A FIFO named as a mesh would block `open` until a writer appears, `/dev/zero` would be read
 //! until memory runs out, and a sparse file can claim gigabytes it does not hold. So every file
 //! vkshade reads on the user's behalf (scenes, OBJ and MTL files, students' shaders and their
-//! includes) is opened here: without blocking (`O_NONBLOCK`), then checked on the open handle
+//! includes, images) is opened here: without blocking (`O_NONBLOCK`), then checked on the open handle
 //! (`fstat`, so a path swapped after a check cannot slip through) to be a regular file no larger
 //! than its [`Limit`]; the read itself stops at the limit too (a file that grows while it is read).
 //! Allocation failures are errors, never an abort.
@@ -46,6 +46,14 @@ pub const MTL: Limit = Limit {
 pub const GLSL: Limit = Limit {
     bytes: 4 << 20,
     what: "GLSL files",
+};
+
+/// Image files (`vkshade diff`'s inputs, goldens): 5 GiB, room for the largest image vkshade
+/// decodes stored uncompressed (16384² float RGBA, 4 GiB) and its header. They are decoded as a
+/// stream, with their header's size checked first (`image::read`).
+pub const IMAGE: Limit = Limit {
+    bytes: 5 << 30,
+    what: "image files",
 };
 
 /// Why a file was not read. `Display` is the part of a message after the file's path.

@@ -95,9 +95,17 @@ pub struct DiffArgs {
     /// black = equal, pale yellow = 10 x the threshold; failing blobs framed in cyan, NaN green).
     #[arg(long, value_name = "FILE.png")]
     heatmap: Option<PathBuf>,
+    /// Also compute FLIP's figures (its mean and percentiles; 8-bit images) without a limit on
+    /// them. A limit (--max-flip-mean, --max-flip-p95) computes them too; otherwise FLIP is not
+    /// computed.
+    #[arg(long)]
+    flip: bool,
     /// Print the figures as JSON.
     #[arg(long)]
     json: bool,
+    /// Print nothing but errors (no verdict line; the exit code tells the verdict).
+    #[arg(short, long, conflicts_with = "json")]
+    quiet: bool,
 }
 
 impl DiffArgs {
@@ -190,52 +198,114 @@ fn refuse_overwriting_inputs(output: &Path, inputs: &[&Path]) -> anyhow::Result<
     Ok(())
 }
 
+/// The two images of a diff, in the form they are compared in: both 8-bit when both files are,
+/// else both float (an 8-bit image against a float one: the float one sRGB-encoded).
+enum Pair {
+    Srgb8(vkshade::image::Srgb8Image, vkshade::image::Srgb8Image),
+    Float(vkshade::image::FloatImage, vkshade::image::FloatImage),
+}
+
 /// Whether the images match; an error when they cannot be compared.
 fn diff_images(args: &DiffArgs) -> anyhow::Result<bool> {
-    use vkshade::image::compare;
+    use vkshade::image::{Decoded, ImageHeader, compare};
     if let Some(heatmap) = &args.heatmap {
         refuse_overwriting_inputs(heatmap, &[&args.expected, &args.actual])?;
     }
     // Limits are checked before reading, so that a bad flag is not hidden by a bad file.
     args.tolerance(Units::SrgbEncoded)?;
-    let expected = vkshade::image::read_any(&args.expected)?;
-    let actual = vkshade::image::read_any(&args.actual)?;
-    let (units, expected_image, actual_image) = match (expected.units, actual.units) {
-        (Units::Linear, Units::SrgbEncoded) => (
-            Units::SrgbEncoded,
-            expected.image.srgb_encoded(),
-            actual.image,
-        ),
-        (Units::SrgbEncoded, Units::Linear) => (
-            Units::SrgbEncoded,
-            expected.image,
-            actual.image.srgb_encoded(),
-        ),
-        (units, _) => (units, expected.image, actual.image),
-    };
-    let tolerance = args.tolerance(units)?;
-    let needed = u64::from(expected_image.width)
-        * u64::from(expected_image.height)
-        * compare::BYTES_PER_PIXEL;
+    // Both headers first: the sizes, and the memory the whole comparison needs, are checked
+    // before either image is decoded.
+    let expected = ImageHeader::open(&args.expected)?;
+    let actual = ImageHeader::open(&args.actual)?;
+    if (expected.width, expected.height) != (actual.width, actual.height) {
+        bail!(compare::SizeMismatch(
+            expected.width,
+            expected.height,
+            actual.width,
+            actual.height
+        ));
+    }
+    let pixels = u64::from(expected.width) * u64::from(expected.height);
+    let eight_bit = expected.is_eight_bit() && actual.is_eight_bit();
+    let asks_flip =
+        args.flip || args.max_flip_mean.is_some() || args.max_flip_p95.is_some();
+    let comparing = pixels
+        * if eight_bit {
+            compare::bytes_per_pixel::<u8>()
+        } else {
+            // An 8-bit image compared with a float one gets a float copy.
+            compare::bytes_per_pixel::<f32>() + 16
+        }
+        + if asks_flip {
+            pixels * compare::FLIP_BYTES_PER_PIXEL
+        } else {
+            0
+        };
+    let needed = expected.decode_bytes() + actual.decode_bytes() + comparing;
     if let Some(available) = vkshade::host::available_memory().filter(|&a| needed > a) {
         bail!(
-            "comparing {}x{} images needs {} MiB more, and the host has {} MiB available",
-            expected_image.width,
-            expected_image.height,
+            "comparing {}x{} images needs about {} MiB (decoding both and comparing), and the host \
+             has {} MiB available",
+            expected.width,
+            expected.height,
             vkshade::host::mib(needed),
             vkshade::host::mib(available)
         );
     }
-    let comparison = compare::compare(&expected_image, &actual_image, units, &tolerance)?;
-    if let Some(path) = &args.heatmap {
-        let scale = if tolerance.threshold > 0.0 {
-            10.0 * tolerance.threshold
-        } else {
-            0.1
-        };
-        let picture = compare::triptych(&expected_image, &actual_image, &comparison, scale)?;
-        write_png(path, &picture, &[])?;
+    let (expected_format, actual_format) = (expected.format(), actual.format());
+    let (expected, actual) = rayon::join(|| expected.decode(), || actual.decode());
+    let (expected, actual) = (expected?, actual?);
+    let float = |d: Decoded, units: Units, other: Units| match (d, units, other) {
+        (Decoded::Float(i), Units::Linear, Units::SrgbEncoded) => i.srgb_encoded(),
+        (d, _, _) => d.into_float(),
+    };
+    let (units, pair) = match (expected.pixels, actual.pixels) {
+        (Decoded::Srgb8(e), Decoded::Srgb8(a)) => (Units::SrgbEncoded, Pair::Srgb8(e, a)),
+        (e, a) => {
+            let units = if expected.units == actual.units {
+                expected.units
+            } else {
+                Units::SrgbEncoded
+            };
+            (
+                units,
+                Pair::Float(
+                    float(e, expected.units, actual.units),
+                    float(a, actual.units, expected.units),
+                ),
+            )
+        }
+    };
+    let tolerance = args.tolerance(units)?;
+    let scale = if tolerance.threshold > 0.0 {
+        10.0 * tolerance.threshold
+    } else {
+        0.1
+    };
+    /// Compares, adds FLIP's figures when asked, and draws the heatmap.
+    fn judge<I: compare::CompareImage>(
+        e: &I,
+        a: &I,
+        units: Units,
+        tolerance: &Tolerance,
+        flip: bool,
+        heatmap: Option<(&Path, f64)>,
+    ) -> anyhow::Result<Comparison> {
+        let mut comparison = compare::compare(e, a, units, tolerance)?;
+        if flip {
+            comparison = comparison.with_flip(e, a)?;
+        }
+        if let Some((path, scale)) = heatmap {
+            let picture = compare::triptych(e, a, &comparison, scale)?;
+            write_png(path, &picture, &[])?;
+        }
+        Ok(comparison)
     }
+    let heatmap = args.heatmap.as_deref().map(|p| (p, scale));
+    let comparison = match &pair {
+        Pair::Srgb8(e, a) => judge(e, a, units, &tolerance, args.flip, heatmap)?,
+        Pair::Float(e, a) => judge(e, a, units, &tolerance, args.flip, heatmap)?,
+    };
     if args.json {
         let report = DiffReport {
             schema: DIFF_SCHEMA,
@@ -246,13 +316,13 @@ fn diff_images(args: &DiffArgs) -> anyhow::Result<bool> {
             },
             expected: args.expected.display().to_string(),
             actual: args.actual.display().to_string(),
-            expected_format: expected.format,
-            actual_format: actual.format,
+            expected_format,
+            actual_format,
             heatmap: args.heatmap.as_ref().map(|p| p.display().to_string()),
             comparison: &comparison,
         };
         out_json(&report)?;
-    } else {
+    } else if !args.quiet {
         out(&comparison.verdict());
     }
     Ok(comparison.passed())

@@ -5,7 +5,10 @@ pub mod compare;
 mod read;
 mod write;
 
-pub use read::{AnyImage, MAX_DECODE_PIXELS, read_any, read_exr, read_png};
+pub use read::{
+    AnyImage, Decoded, ImageFile, ImageHeader, MAX_DECODE_PIXELS, read_any, read_exr, read_image,
+    read_png,
+};
 pub use write::{
     Encoded, PngCompression, PngStream, TEMP_SUFFIX, png_bytes, write_exr, write_file,
     write_images, write_png, write_png_with,

@@ -12,21 +12,22 @@ pub struct Blob {
     pub y1: u32,
 }
 
-/// The 8-connected regions of the pixels where `marked` holds, in a `width`-wide row-major grid,
-/// largest first (ties: the first in scan order first).
-pub fn blobs(marked: &[bool], width: usize) -> Vec<Blob> {
+/// The 8-connected regions of the pixels whose flags have the bit `marked`, in a `width`-wide
+/// row-major grid, largest first (ties: the first in scan order first). The bit `seen` is set on
+/// every marked pixel.
+pub fn blobs(flags: &mut [u8], width: usize, marked: u8, seen: u8) -> Vec<Blob> {
     if width == 0 {
         return Vec::new();
     }
-    let height = marked.len() / width;
-    let mut seen = vec![false; marked.len()];
+    let height = flags.len() / width;
     let mut found = Vec::new();
     let mut stack = Vec::new();
-    for start in 0..marked.len() {
-        if !marked[start] || seen[start] {
+    let unseen = |f: u8| f & (marked | seen) == marked;
+    for start in 0..flags.len() {
+        if !unseen(flags[start]) {
             continue;
         }
-        seen[start] = true;
+        flags[start] |= seen;
         stack.push(start);
         let (x, y) = ((start % width) as u32, (start / width) as u32);
         let mut blob = Blob {
@@ -46,8 +47,8 @@ pub fn blobs(marked: &[bool], width: usize) -> Vec<Blob> {
             for ny in y.saturating_sub(1)..=(y + 1).min(height - 1) {
                 for nx in x.saturating_sub(1)..=(x + 1).min(width - 1) {
                     let j = ny * width + nx;
-                    if marked[j] && !seen[j] {
-                        seen[j] = true;
+                    if unseen(flags[j]) {
+                        flags[j] |= seen;
                         stack.push(j);
                     }
                 }
@@ -68,12 +69,12 @@ mod tests {
     fn diagonal_neighbours_join_and_separate_regions_stay_apart() {
         // 5 wide: a diagonal of three, and a lone pixel in the corner.
         #[rustfmt::skip]
-        let marked = [
-            true,  false, false, false, false,
-            false, true,  false, false, false,
-            false, false, true,  false, true,
+        let mut marked = [
+            1, 0, 0, 0, 0,
+            0, 1, 0, 0, 0,
+            0, 0, 1, 0, 1,
         ];
-        let found = blobs(&marked, 5);
+        let found = blobs(&mut marked, 5, 1, 4);
         assert_eq!(found.len(), 2);
         assert_eq!(
             found[0],
@@ -86,6 +87,7 @@ mod tests {
             }
         );
         assert_eq!((found[1].pixels, found[1].x0, found[1].y0), (1, 4, 2));
-        assert!(blobs(&[false; 6], 3).is_empty());
+        assert!(blobs(&mut [0; 6], 3, 1, 4).is_empty());
+        assert_eq!(marked, [5, 0, 0, 0, 0, 0, 5, 0, 0, 0, 0, 0, 5, 0, 5]);
     }
 }

@@ -10,76 +10,120 @@
 //! while smooth shading, however steep, is a line to first order: so the mask marks kinks of more
 //! than T / 2, and a defect painted on steep smooth shading is never excused as an edge.
 
-use crate::image::FloatImage;
+use rayon::prelude::*;
 
-/// The 3 × 3 neighbourhood of (x, y) clipped to the image, as (x, y) pairs.
-fn neighbourhood(width: usize, height: usize, x: usize, y: usize) -> impl Iterator<Item = usize> {
-    let (x0, x1) = (x.saturating_sub(1), (x + 1).min(width - 1));
-    let (y0, y1) = (y.saturating_sub(1), (y + 1).min(height - 1));
-    (y0..=y1).flat_map(move |ny| (x0..=x1).map(move |nx| ny * width + nx))
-}
+use super::pixels::{Channel, Cut, Rows};
 
-/// How far pixel (x, y) departs from a straight line through its neighbours: the largest, over
-/// the four directions through it with a neighbour on both sides and the four channels (RGBA), of
-/// |E(p − d) + E(p + d) − 2 E(p)| / 2. A step of C between two pixels gives C / 2 on both sides of
-/// it (at the image's border, on the inner side: the dilation reaches the border pixel); a ramp
-/// of any slope gives 0, so smooth shading is no edge however steep.
-fn kink(image: &FloatImage, x: usize, y: usize) -> f64 {
-    let (w, h) = (image.width as i64, image.height as i64);
-    let at = |x: i64, y: i64| -> Option<[f32; 4]> {
-        (x >= 0 && y >= 0 && x < w && y < h).then(|| image.pixels[(y * w + x) as usize])
-    };
-    let (x, y) = (x as i64, y as i64);
-    let Some(p) = at(x, y) else { return 0.0 };
-    let mut largest: f64 = 0.0;
-    for (dx, dy) in [(1, 0), (0, 1), (1, 1), (1, -1)] {
-        let (before, after) = (at(x - dx, y - dy), at(x + dx, y + dy));
-        let (Some(a), Some(b)) = (before, after) else {
-            continue;
-        };
-        for c in 0..4 {
-            let departure = (f64::from(a[c]) + f64::from(b[c]) - 2.0 * f64::from(p[c])).abs() / 2.0;
-            if departure.is_finite() {
-                largest = largest.max(departure);
+/// Whether any channel of `p` departs from the line through `a` and `b` by more than `half`:
+/// |a + b − 2p| / 2 > `half` (non-finite departures never count).
+#[inline(always)]
+fn departs<C: Channel>(a: [C; 4], b: [C; 4], p: [C; 4], half: f64, cut: Cut) -> bool {
+    (0..4).any(|c| {
+        if C::EIGHT_BIT {
+            let k = (a[c].step() + b[c].step() - 2 * p[c].step()).abs();
+            if k >= cut.yes {
+                return true;
+            }
+            if k <= cut.no {
+                return false;
             }
         }
+        let departure = (a[c].value() + b[c].value() - 2.0 * p[c].value()).abs() / 2.0;
+        departure.is_finite() && departure > half
+    })
+}
+
+/// The kinks of row `y`: whether pixel (x, y) departs from a straight line through its
+/// neighbours by more than `half` in one of the four directions through it that have a neighbour
+/// on both sides (over the four channels, RGBA), as |E(p − d) + E(p + d) − 2 E(p)| / 2. A step
+/// of C between two pixels gives C / 2 on both sides of it (at the image's border, on the inner
+/// side: the dilation reaches the border pixel); a ramp of any slope gives 0, so smooth shading
+/// is no edge however steep.
+fn kink_row<C: Channel>(image: Rows<C>, y: usize, half: f64, cut: Cut, out: &mut [bool]) {
+    let w = image.width;
+    let cur = image.row(y);
+    let above = (y > 0).then(|| image.row(y - 1));
+    let below = (y + 1 < image.height).then(|| image.row(y + 1));
+    for (x, kink) in out.iter_mut().enumerate() {
+        let p = cur[x];
+        let inner_x = x > 0 && x + 1 < w;
+        let mut found = inner_x && departs(cur[x - 1], cur[x + 1], p, half, cut);
+        if let (false, Some(above), Some(below)) = (found, above, below) {
+            found = departs(above[x], below[x], p, half, cut)
+                || (inner_x
+                    && (departs(above[x - 1], below[x + 1], p, half, cut)
+                        || departs(below[x - 1], above[x + 1], p, half, cut)));
+        }
+        *kink = found;
     }
-    largest
 }
 
-/// The edge mask of `expected`: a pixel is on an edge when some pixel of its 3 × 3 neighbourhood
-/// has a [`kink`] of more than half of `threshold` (a jump of more than `threshold` between
-/// neighbours, or an edge blurred by multisampling), dilated by one pixel.
-pub fn edge_mask(expected: &FloatImage, threshold: f64) -> Vec<bool> {
-    let (w, h) = (expected.width as usize, expected.height as usize);
-    let kinks: Vec<bool> = (0..w * h)
-        .map(|i| kink(expected, i % w, i / w) > threshold / 2.0)
-        .collect();
-    (0..w * h)
-        .map(|i| neighbourhood(w, h, i % w, i / w).any(|j| kinks[j]))
-        .collect()
+/// The pixels with a kink of more than half of `threshold` (a jump of more than `threshold`
+/// between neighbours, or an edge blurred by multisampling); a pixel is on an edge when one of
+/// its 3 × 3 neighbourhood is.
+pub(crate) fn kinks<C: Channel>(expected: Rows<C>, threshold: f64) -> Vec<bool> {
+    let (w, h) = (expected.width, expected.height);
+    let half = threshold / 2.0;
+    let cut = Cut::new(half, 510.0, 510);
+    let mut kinks = vec![false; w * h];
+    if w > 0 {
+        kinks
+            .par_chunks_mut(w)
+            .enumerate()
+            .for_each(|(y, row)| kink_row(expected, y, half, cut, row));
+    }
+    kinks
 }
 
-/// Whether every channel of `actual`'s pixel `i` lies within the range that `expected` holds in
-/// the pixel's 3 × 3 neighbourhood, widened by `threshold`: the value of a surface that is
+/// Whether (x, y) is on an edge: some pixel of its 3 × 3 neighbourhood (clipped to the image)
+/// is a kink.
+#[cfg(test)]
+fn on_edge(kinks: &[bool], w: usize, h: usize, x: usize, y: usize) -> bool {
+    let (x0, x1) = (x.saturating_sub(1), (x + 1).min(w - 1));
+    let (y0, y1) = (y.saturating_sub(1), (y + 1).min(h - 1));
+    (y0..=y1).any(|ny| kinks[ny * w + x0..=ny * w + x1].iter().any(|&k| k))
+}
+
+/// Whether every channel of `actual`'s pixel (x, y) lies within the range that `expected` holds
+/// in the pixel's 3 × 3 neighbourhood, widened by `threshold`: the value of a surface that is
 /// within a pixel, or a blend of such values (a multisampled pixel partly covered).
-pub fn explained(expected: &FloatImage, actual: &FloatImage, i: usize, threshold: f64) -> bool {
-    let (w, h) = (expected.width as usize, expected.height as usize);
-    let a = actual.pixels[i];
+pub(crate) fn explained<C: Channel>(
+    expected: Rows<C>,
+    actual: Rows<C>,
+    x: usize,
+    y: usize,
+    threshold: f64,
+) -> bool {
+    let (w, h) = (expected.width, expected.height);
+    let a = actual.pixels[y * w + x];
+    let (x0, x1) = (x.saturating_sub(1), (x + 1).min(w - 1));
+    let (y0, y1) = (y.saturating_sub(1), (y + 1).min(h - 1));
     (0..4).all(|c| {
-        let (lo, hi) = neighbourhood(w, h, i % w, i / w)
-            .map(|j| f64::from(expected.pixels[j][c]))
+        let (lo, hi) = (y0..=y1)
+            .flat_map(|ny| (x0..=x1).map(move |nx| ny * w + nx))
+            .map(|j| expected.pixels[j][c].value())
             .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), v| {
                 (lo.min(v), hi.max(v))
             });
-        let v = f64::from(a[c]);
+        let v = a[c].value();
         v >= lo - threshold && v <= hi + threshold
     })
+}
+
+/// The edge mask of `expected`: [`on_edge`] for every pixel.
+#[cfg(test)]
+fn edge_mask<C: Channel>(expected: Rows<C>, threshold: f64) -> Vec<bool> {
+    let (w, h) = (expected.width, expected.height);
+    let kinks = kinks(expected, threshold);
+    (0..w * h)
+        .map(|i| on_edge(&kinks, w, h, i % w, i / w))
+        .collect()
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::image::FloatImage;
 
     fn image(width: u32, values: &[f32]) -> FloatImage {
         FloatImage {
@@ -96,12 +140,12 @@ mod tests {
         let row = [
             0.0, 0.0, 0.0, 0.0, 1.0, 1.0, 1.0, 1.0, 1.1, 1.2, 1.3, 1.4, 1.5, 1.6,
         ];
-        let mask = edge_mask(&image(14, &row), 0.01);
+        let mask = edge_mask(Rows::of(&image(14, &row)), 0.01);
         let on: Vec<usize> = (0..14).filter(|&x| mask[x]).collect();
         // The step, and where the ramp starts (a kink); not the ramp itself.
         assert_eq!(on, vec![2, 3, 4, 5, 6, 7, 8]);
         // A step right at the border is an edge on both sides.
-        let mask = edge_mask(&image(4, &[1.0, 0.0, 0.0, 0.0]), 0.01);
+        let mask = edge_mask(Rows::of(&image(4, &[1.0, 0.0, 0.0, 0.0])), 0.01);
         assert_eq!(mask, vec![true, true, true, false]);
     }
 
@@ -110,20 +154,20 @@ mod tests {
         let expected = image(3, &[0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0]);
         let mut actual = expected.clone();
         actual.pixels[4] = [1.0, 1.0, 1.0, 1.0];
-        assert!(explained(&expected, &actual, 4, 0.01));
+        assert!(explained(Rows::of(&expected), Rows::of(&actual), 1, 1, 0.01));
         actual.pixels[4] = [0.5, 0.5, 0.5, 1.0];
         assert!(
-            explained(&expected, &actual, 4, 0.01),
+            explained(Rows::of(&expected), Rows::of(&actual), 1, 1, 0.01),
             "a blend of both sides"
         );
         actual.pixels[4] = [0.0, 1.0, 0.0, 1.0];
         assert!(
-            explained(&expected, &actual, 4, 0.01),
+            explained(Rows::of(&expected), Rows::of(&actual), 1, 1, 0.01),
             "each channel in its range"
         );
         actual.pixels[3] = [2.0, 2.0, 2.0, 1.0];
         assert!(
-            !explained(&expected, &actual, 3, 0.01),
+            !explained(Rows::of(&expected), Rows::of(&actual), 0, 1, 0.01),
             "brighter than anything near"
         );
     }

@@ -6,8 +6,8 @@
 //! sRGB-encoded images, as seen at 67 pixels per degree (a 0.7 m view of a 24-inch 4K monitor,
 //! the paper's default).
 
+use super::pixels::{Channel, CompareImage};
 use super::{Percentiles, SizeMismatch, percentiles};
-use crate::image::FloatImage;
 
 /// FLIP's per-pixel values summarized: their mean and percentiles.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
@@ -17,22 +17,35 @@ pub struct FlipStats {
     pub percentiles: Percentiles,
 }
 
-/// An encoded unit-float image as FLIP's 8-bit RGB input (alpha dropped, NaN as 0).
-fn rgb8(image: &FloatImage) -> nv_flip::FlipImageRgb8 {
+/// About how many bytes a pixel FLIP allocates (its input copies and the reference
+/// implementation's filtered planes; measured at 2048²), for a caller to check before asking for
+/// it on a very large image.
+pub const FLIP_BYTES_PER_PIXEL: u64 = 128;
+
+/// An encoded image as FLIP's 8-bit RGB input (alpha dropped; float values × 255, clamped to
+/// [0, 255] and rounded, NaN as 0).
+fn rgb8<I: CompareImage>(image: &I) -> nv_flip::FlipImageRgb8 {
     let bytes: Vec<u8> = image
-        .pixels
+        .rgba()
         .iter()
+        .take(image.width() as usize * image.height() as usize)
         .flat_map(|p| [p[0], p[1], p[2]])
-        .map(|c| (255.0 * c.clamp(0.0, 1.0)).round() as u8)
+        .map(|c| {
+            if <I::Channel as Channel>::EIGHT_BIT {
+                c.step() as u8
+            } else {
+                (255.0 * c.value().clamp(0.0, 1.0) as f32).round() as u8
+            }
+        })
         .collect();
-    nv_flip::FlipImageRgb8::with_data(image.width, image.height, &bytes)
+    nv_flip::FlipImageRgb8::with_data(image.width(), image.height(), &bytes)
 }
 
-/// The FLIP values of `expected` against `actual`, both sRGB-encoded in [0, 1] (values outside
-/// are clamped, NaN counts as 0), summarized.
-pub fn flip(expected: &FloatImage, actual: &FloatImage) -> Result<FlipStats, SizeMismatch> {
+/// The FLIP values of `expected` against `actual`, both sRGB-encoded (8-bit, or floats in
+/// [0, 1]: values outside are clamped, NaN counts as 0), summarized.
+pub fn flip<I: CompareImage>(expected: &I, actual: &I) -> Result<FlipStats, SizeMismatch> {
     SizeMismatch::check(expected, actual)?;
-    if expected.pixels.is_empty() {
+    if expected.width() == 0 || expected.height() == 0 {
         return Ok(FlipStats {
             mean: 0.0,
             percentiles: Percentiles::default(),
@@ -54,6 +67,7 @@ pub fn flip(expected: &FloatImage, actual: &FloatImage) -> Result<FlipStats, Siz
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::image::FloatImage;
 
     fn flat(value: f32, size: u32) -> FloatImage {
         FloatImage {

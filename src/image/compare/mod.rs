@@ -29,15 +29,18 @@
 mod blobs;
 mod edges;
 mod flip;
+mod pixels;
 mod ssim;
 mod triptych;
 
 pub use blobs::Blob;
-pub use flip::FlipStats;
+pub use flip::{FLIP_BYTES_PER_PIXEL, FlipStats, flip};
+pub use pixels::{Channel, CompareImage};
 pub use ssim::ssim;
 pub use triptych::{BLOB_COLOUR, NON_FINITE_COLOUR, difference_map, difference_panel_x, triptych};
 
-use super::FloatImage;
+use pixels::Rows;
+use rayon::prelude::*;
 
 /// The two images do not have the same size.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -46,11 +49,12 @@ pub struct SizeMismatch(pub u32, pub u32, pub u32, pub u32);
 
 impl SizeMismatch {
     /// An error unless `a` and `b` have the same size.
-    pub fn check(a: &FloatImage, b: &FloatImage) -> Result<(), SizeMismatch> {
-        if (a.width, a.height) == (b.width, b.height) {
+    pub fn check<A: CompareImage, B: CompareImage>(a: &A, b: &B) -> Result<(), SizeMismatch> {
+        let (sa, sb) = ((a.width(), a.height()), (b.width(), b.height()));
+        if sa == sb {
             Ok(())
         } else {
-            Err(SizeMismatch(a.width, a.height, b.width, b.height))
+            Err(SizeMismatch(sa.0, sa.1, sb.0, sb.1))
         }
     }
 }
@@ -212,14 +216,16 @@ pub(crate) fn percentiles(values: &mut [f64]) -> Percentiles {
     if values.is_empty() {
         return Percentiles::default();
     }
-    values.sort_unstable_by(f64::total_cmp);
-    let rank =
-        |p: f64| values[((p * values.len() as f64).ceil() as usize).clamp(1, values.len()) - 1];
+    let n = values.len();
+    let mut rank = |p: f64| {
+        let i = ((p * n as f64).ceil() as usize).clamp(1, n) - 1;
+        *values.select_nth_unstable_by(i, f64::total_cmp).1
+    };
     Percentiles {
         p50: rank(0.50),
         p95: rank(0.95),
         p99: rank(0.99),
-        max: values[values.len() - 1],
+        max: rank(1.0),
     }
 }
 
@@ -245,10 +251,17 @@ pub struct NonFinite {
 /// The side of the drift window, in pixels; a window counts when at least half its pixels are
 /// off the edges and not over.
 pub const DRIFT_WINDOW: u32 = 8;
-/// About how many bytes a pixel [`compare`] allocates besides the two images (the per-pixel
-/// differences and masks, SSIM's blurred planes, FLIP's), for a caller to check before comparing
-/// very large images.
-pub const BYTES_PER_PIXEL: u64 = 8 + 4 + 7 * 8 + 2 * 8 + 3 * 4;
+/// About how many bytes a pixel [`compare`] allocates besides the two images, at most (float
+/// images: a byte each for the edge mask and the pixels' classes, and each pixel's difference for
+/// the percentiles; 8-bit images need only the two bytes), for a caller to check before comparing
+/// very large images. SSIM works in bands of rows (its memory grows with the width); FLIP, when
+/// asked for, needs [`FLIP_BYTES_PER_PIXEL`] more.
+pub const BYTES_PER_PIXEL: u64 = 1 + 1 + 8;
+
+/// [`BYTES_PER_PIXEL`] for images of `C` channels: 2 for 8-bit ones.
+pub fn bytes_per_pixel<C: Channel>() -> u64 {
+    if C::EIGHT_BIT { 2 } else { BYTES_PER_PIXEL }
+}
 /// At most this many failing blobs are listed (largest first) and framed in the triptych.
 const LISTED_BLOBS: usize = 32;
 
@@ -291,7 +304,8 @@ pub struct Comparison {
     pub off_edge_mean_abs: f64,
     pub non_finite: NonFinite,
     pub ssim: f64,
-    /// FLIP, for sRGB-encoded images.
+    /// FLIP, for sRGB-encoded images, when asked for: by a limit of the tolerance, or by
+    /// [`Comparison::with_flip`].
     pub flip: Option<FlipStats>,
     /// Why the images do not match; empty when they do.
     pub failures: Vec<String>,
@@ -300,113 +314,308 @@ pub struct Comparison {
 /// The largest channel difference (RGBA) of two pixels; `None` when either has a non-finite
 /// channel.
 pub fn pixel_difference(p: [f32; 4], q: [f32; 4]) -> Option<f64> {
-    if p.iter().chain(&q).any(|c| !c.is_finite()) {
+    difference(p, q)
+}
+
+/// [`pixel_difference`] for pixels of either kind of channel.
+#[inline(always)]
+pub(crate) fn difference<C: Channel>(p: [C; 4], q: [C; 4]) -> Option<f64> {
+    if !C::EIGHT_BIT && p.iter().chain(&q).any(|c| !c.is_finite()) {
         return None;
     }
     Some(
         (0..4)
-            .map(|c| (f64::from(p[c]) - f64::from(q[c])).abs())
+            .map(|c| (p[c].value() - q[c].value()).abs())
             .fold(0.0, f64::max),
     )
 }
 
-/// Compares `actual` with `expected` under `tolerance`; FLIP is computed for sRGB-encoded units.
-pub fn compare(
-    expected: &FloatImage,
-    actual: &FloatImage,
+/// A pixel's class, for the blobs and the drift.
+const DEFECT: u8 = 1;
+const COUNTED: u8 = 2;
+const SEEN: u8 = 4;
+
+/// What one band of rows measured.
+struct Sums {
+    non_finite: NonFinite,
+    sum_abs: f64,
+    sum_sq: f64,
+    pixels: usize,
+    off_edge_sum: f64,
+    off_edge_pixels: usize,
+    /// The largest difference and the first pixel (in scan order) that has it.
+    max_abs: f64,
+    worst: Option<usize>,
+    edge_pixels: usize,
+    edge_over: usize,
+    off_edge_over: usize,
+    /// 8-bit images: how many pixels have their largest difference between expected value
+    /// `k >> 8` and actual value `k & 255` (the difference is a function of the pair).
+    histogram: Vec<u32>,
+    /// Float images: every pixel's difference.
+    differences: Vec<f64>,
+}
+
+impl Sums {
+    fn new(eight_bit: bool) -> Sums {
+        Sums {
+            non_finite: NonFinite::default(),
+            sum_abs: 0.0,
+            sum_sq: 0.0,
+            pixels: 0,
+            off_edge_sum: 0.0,
+            off_edge_pixels: 0,
+            max_abs: 0.0,
+            worst: None,
+            edge_pixels: 0,
+            edge_over: 0,
+            off_edge_over: 0,
+            histogram: if eight_bit { vec![0; 1 << 16] } else { Vec::new() },
+            differences: Vec::new(),
+        }
+    }
+
+    /// Adds `other`, the band after this one.
+    fn merge(&mut self, other: Sums) {
+        self.non_finite.expected += other.non_finite.expected;
+        self.non_finite.actual += other.non_finite.actual;
+        self.sum_abs += other.sum_abs;
+        self.sum_sq += other.sum_sq;
+        self.pixels += other.pixels;
+        self.off_edge_sum += other.off_edge_sum;
+        self.off_edge_pixels += other.off_edge_pixels;
+        if other.worst.is_some() && (self.worst.is_none() || other.max_abs > self.max_abs) {
+            (self.max_abs, self.worst) = (other.max_abs, other.worst);
+        }
+        self.edge_pixels += other.edge_pixels;
+        self.edge_over += other.edge_over;
+        self.off_edge_over += other.off_edge_over;
+        for (total, count) in self.histogram.iter_mut().zip(&other.histogram) {
+            *total += count;
+        }
+        self.differences.extend(other.differences);
+    }
+
+    /// The percentiles of the pixels' differences.
+    fn percentiles<C: Channel>(&mut self) -> Percentiles {
+        if !C::EIGHT_BIT {
+            return percentiles(&mut self.differences);
+        }
+        let mut values: Vec<(f64, u64)> = self
+            .histogram
+            .iter()
+            .enumerate()
+            .filter(|(_, n)| **n > 0)
+            .map(|(key, &n)| {
+                let (e, a) = ((key >> 8) as u8, (key & 255) as u8);
+                ((e.value() - a.value()).abs(), u64::from(n))
+            })
+            .collect();
+        let total: u64 = values.iter().map(|v| v.1).sum();
+        if total == 0 {
+            return Percentiles::default();
+        }
+        values.sort_unstable_by(|a, b| a.0.total_cmp(&b.0));
+        // The value at 0-based rank r of the sorted differences.
+        let at = |r: u64| {
+            let mut seen = 0;
+            for &(v, n) in &values {
+                seen += n;
+                if r < seen {
+                    return v;
+                }
+            }
+            values[values.len() - 1].0
+        };
+        let rank = |p: f64| at(((p * total as f64).ceil() as u64).clamp(1, total) - 1);
+        Percentiles {
+            p50: rank(0.50),
+            p95: rank(0.95),
+            p99: rank(0.99),
+            max: values[values.len() - 1].0,
+        }
+    }
+}
+
+/// Rows per band of the sweeps that run in parallel: at most about 64 bands.
+fn band_rows(height: usize) -> usize {
+    height.div_ceil(64).max(8)
+}
+
+/// Measures rows `y0..y1`, classifying each pixel into `flags` (the band's part).
+#[allow(clippy::too_many_arguments)]
+fn measure_band<C: Channel>(
+    expected: Rows<C>,
+    actual: Rows<C>,
+    kinks: &[bool],
+    t: f64,
+    y0: usize,
+    flags: &mut [u8],
+) -> Sums {
+    let (w, h) = (expected.width, expected.height);
+    let mut sums = Sums::new(C::EIGHT_BIT);
+    // Whether a kink is in column x of rows y - 1 ..= y + 1.
+    let mut column = vec![false; w];
+    for (r, row_flags) in flags.chunks_mut(w).enumerate() {
+        let y = y0 + r;
+        let (k0, k1) = (y.saturating_sub(1), (y + 1).min(h - 1));
+        column.copy_from_slice(&kinks[k0 * w..(k0 + 1) * w]);
+        for ky in k0 + 1..=k1 {
+            for (c, &k) in column.iter_mut().zip(&kinks[ky * w..(ky + 1) * w]) {
+                *c |= k;
+            }
+        }
+        let (e_row, a_row) = (expected.row(y), actual.row(y));
+        for x in 0..w {
+            let (e, a) = (e_row[x], a_row[x]);
+            if !C::EIGHT_BIT && e.iter().chain(&a).any(|c| !c.is_finite()) {
+                sums.non_finite.expected += usize::from(e.iter().any(|c| !c.is_finite()));
+                sums.non_finite.actual += usize::from(a.iter().any(|c| !c.is_finite()));
+                continue;
+            }
+            let mut signed = [0.0; 4];
+            for c in 0..4 {
+                signed[c] = a[c].value() - e[c].value();
+            }
+            let (mut d, mut largest) = (signed[0].abs(), 0);
+            for (c, s) in signed.iter().enumerate().skip(1) {
+                if s.abs() > d {
+                    (d, largest) = (s.abs(), c);
+                }
+            }
+            if C::EIGHT_BIT {
+                let key = (e[largest].step() as usize) << 8 | a[largest].step() as usize;
+                sums.histogram[key] += 1;
+            } else {
+                sums.differences.push(d);
+            }
+            sums.pixels += 1;
+            let abs = signed[0].abs() + signed[1].abs() + signed[2].abs();
+            sums.sum_abs += abs;
+            sums.sum_sq += signed[0] * signed[0] + signed[1] * signed[1] + signed[2] * signed[2];
+            if sums.worst.is_none() || d > sums.max_abs {
+                (sums.max_abs, sums.worst) = (d, Some(y * w + x));
+            }
+            let edge = column[x.saturating_sub(1)] || column[x] || column[(x + 1).min(w - 1)];
+            if edge {
+                sums.edge_pixels += 1;
+            } else {
+                sums.off_edge_sum += abs;
+                sums.off_edge_pixels += 1;
+            }
+            if d > t {
+                if edge && edges::explained(expected, actual, x, y, t) {
+                    sums.edge_over += 1;
+                } else {
+                    sums.off_edge_over += 1;
+                    row_flags[x] = DEFECT;
+                }
+            } else if !edge {
+                row_flags[x] = COUNTED;
+            }
+        }
+    }
+    sums
+}
+
+/// Compares `actual` with `expected` under `tolerance`. The images are vkshade's
+/// [`FloatImage`](crate::image::FloatImage)s or [`Srgb8Image`](crate::image::Srgb8Image)s, or
+/// the `image` crate's `RgbaImage`s or `Rgba32FImage`s ([`CompareImage`]); `units` says how their
+/// values are to be read ([`Units::SrgbEncoded`] for 8-bit files). An 8-bit image gives the same
+/// figures as its [`to_unit_float`](crate::image::Srgb8Image::to_unit_float) copy, faster.
+///
+/// SSIM is always measured; FLIP only when the tolerance sets one of its limits (see
+/// [`Comparison::with_flip`] for its figures without a limit). The work runs on rayon's threads,
+/// in bands of rows.
+///
+/// ```
+/// use vkshade::image::Srgb8Image;
+/// use vkshade::image::compare::{Tolerance, Units, compare};
+///
+/// let grey = Srgb8Image { width: 4, height: 4, pixels: vec![[128, 128, 128, 255]; 16] };
+/// let mut brighter = grey.clone();
+/// brighter.pixels.iter_mut().for_each(|p| p[0] += 1); // one step of rounding: a match
+/// let comparison = compare(&grey, &brighter, Units::SrgbEncoded, &Tolerance::SRGB8)?;
+/// assert!(comparison.passed(), "{}", comparison.verdict());
+/// # Ok::<(), vkshade::image::compare::SizeMismatch>(())
+/// ```
+pub fn compare<I: CompareImage>(
+    expected: &I,
+    actual: &I,
     units: Units,
     tolerance: &Tolerance,
 ) -> Result<Comparison, SizeMismatch> {
     SizeMismatch::check(expected, actual)?;
-    let (w, h) = (expected.width as usize, expected.height as usize);
+    let (e, a) = (Rows::of(expected), Rows::of(actual));
+    let (w, h) = (e.width, e.height);
     let t = tolerance.threshold;
-    let edges = edges::edge_mask(expected, t);
-
-    let mut non_finite = NonFinite::default();
-    let (mut sum_abs, mut sum_sq, mut pixels) = (0.0, 0.0, 0usize);
-    let (mut off_edge_sum, mut off_edge_pixels) = (0.0, 0usize);
-    let (mut max_abs, mut worst) = (0.0, [0, 0]);
-    let mut differences = Vec::with_capacity(w * h);
-    let mut defect = vec![false; w * h];
-    // The pixels the drift counts: finite, off the edges, not over.
-    let mut counted = vec![false; w * h];
-    let (mut edge_pixels, mut edge_over, mut off_edge_over) = (0, 0, 0);
-    for i in 0..w * h {
-        let (e, a) = (expected.pixels[i], actual.pixels[i]);
-        let Some(d) = pixel_difference(e, a) else {
-            non_finite.expected += usize::from(e.iter().any(|c| !c.is_finite()));
-            non_finite.actual += usize::from(a.iter().any(|c| !c.is_finite()));
-            continue;
-        };
-        pixels += 1;
-        differences.push(d);
-        let signed = [0, 1, 2].map(|c| f64::from(a[c]) - f64::from(e[c]));
-        let abs: f64 = signed.iter().map(|s| s.abs()).sum();
-        sum_abs += abs;
-        sum_sq += signed.iter().map(|s| s * s).sum::<f64>();
-        if d > max_abs || pixels == 1 {
-            max_abs = d;
-            worst = [(i % w) as u32, (i / w) as u32];
-        }
-        if edges[i] {
-            edge_pixels += 1;
-        } else {
-            off_edge_sum += abs;
-            off_edge_pixels += 1;
-        }
-        if d > t {
-            if edges[i] && edges::explained(expected, actual, i, t) {
-                edge_over += 1;
-            } else {
-                off_edge_over += 1;
-                defect[i] = true;
-            }
-        } else if !edges[i] {
-            counted[i] = true;
+    let kinks = edges::kinks(e, t);
+    let mut flags = vec![0u8; w * h];
+    let mut sums = Sums::new(I::Channel::EIGHT_BIT);
+    if w > 0 && h > 0 {
+        let rows = band_rows(h);
+        let bands: Vec<Sums> = flags
+            .par_chunks_mut(rows * w)
+            .enumerate()
+            .map(|(band, chunk)| measure_band(e, a, &kinks, t, band * rows, chunk))
+            .collect();
+        drop(kinks);
+        for band in bands {
+            sums.merge(band);
         }
     }
-    let found = blobs::blobs(&defect, w);
+    let percentiles = sums.percentiles::<I::Channel>();
+    let drift = drift(e, a, &flags);
+    let found = blobs::blobs(&mut flags, w, DEFECT, SEEN);
+    drop(flags);
     let failing_blobs: Vec<Blob> = found
         .iter()
         .filter(|b| b.pixels > tolerance.max_blob)
         .take(LISTED_BLOBS)
         .copied()
         .collect();
+    let pixels = sums.pixels;
     let channels = 3.0 * pixels as f64;
     let ssim = ssim::ssim(expected, actual)?;
+    let asks_flip = tolerance.max_flip_mean.is_some() || tolerance.max_flip_p95.is_some();
     let flip = match units {
-        Units::SrgbEncoded => Some(flip::flip(expected, actual)?),
-        Units::Linear => None,
+        Units::SrgbEncoded if asks_flip => Some(flip::flip(expected, actual)?),
+        _ => None,
     };
+    let worst = sums.worst.unwrap_or(0);
     let mut comparison = Comparison {
-        width: expected.width,
-        height: expected.height,
+        width: expected.width(),
+        height: expected.height(),
         units,
         tolerance: *tolerance,
         pixels,
-        mean_abs: if pixels > 0 { sum_abs / channels } else { 0.0 },
-        rmse: if pixels > 0 {
-            (sum_sq / channels).sqrt()
+        mean_abs: if pixels > 0 {
+            sums.sum_abs / channels
         } else {
             0.0
         },
-        max_abs,
-        worst,
-        percentiles: percentiles(&mut differences),
-        over_threshold: edge_over + off_edge_over,
-        edge_pixels,
-        edge_over,
-        off_edge_over,
+        rmse: if pixels > 0 {
+            (sums.sum_sq / channels).sqrt()
+        } else {
+            0.0
+        },
+        max_abs: sums.max_abs,
+        worst: [(worst % w.max(1)) as u32, (worst / w.max(1)) as u32],
+        percentiles,
+        over_threshold: sums.edge_over + sums.off_edge_over,
+        edge_pixels: sums.edge_pixels,
+        edge_over: sums.edge_over,
+        off_edge_over: sums.off_edge_over,
         blob_count: found.len(),
         largest_blob: found.first().copied(),
         failing_blobs,
-        drift: drift(expected, actual, &counted),
-        off_edge_mean_abs: if off_edge_pixels > 0 {
-            off_edge_sum / (3.0 * off_edge_pixels as f64)
+        drift,
+        off_edge_mean_abs: if sums.off_edge_pixels > 0 {
+            sums.off_edge_sum / (3.0 * sums.off_edge_pixels as f64)
         } else {
             0.0
         },
-        non_finite,
+        non_finite: sums.non_finite,
         ssim,
         flip,
         failures: Vec::new(),
@@ -415,12 +624,13 @@ pub fn compare(
     Ok(comparison)
 }
 
-/// The largest |mean signed difference| of a channel over the `counted` pixels of any window of
+/// The largest |mean signed difference| of a channel over the `COUNTED` pixels of any window of
 /// [`DRIFT_WINDOW`]² pixels (smaller images: the whole width or height) holding at least half
-/// its area of counted pixels. One pass down the rows, keeping each column's sums over the
-/// window's rows, so memory grows with the width only.
-fn drift(expected: &FloatImage, actual: &FloatImage, counted: &[bool]) -> Option<Drift> {
-    let (w, h) = (expected.width as usize, expected.height as usize);
+/// its area of counted pixels; the first such window in scan order among equals. Bands of window
+/// rows in parallel, each going down its rows keeping each column's sums over the window's rows,
+/// so memory grows with the width only.
+fn drift<C: Channel>(expected: Rows<C>, actual: Rows<C>, flags: &[u8]) -> Option<Drift> {
+    let (w, h) = (expected.width, expected.height);
     if w == 0 || h == 0 {
         return None;
     }
@@ -430,11 +640,11 @@ fn drift(expected: &FloatImage, actual: &FloatImage, counted: &[bool]) -> Option
     );
     // Pixel i's contribution: its signed RGB difference and 1, or nothing.
     let term = |i: usize| -> [f64; 4] {
-        if !counted[i] {
+        if flags[i] & COUNTED == 0 {
             return [0.0; 4];
         }
         let (e, a) = (expected.pixels[i], actual.pixels[i]);
-        let d = |c: usize| f64::from(a[c]) - f64::from(e[c]);
+        let d = |c: usize| a[c].value() - e[c].value();
         [d(0), d(1), d(2), 1.0]
     };
     let add = |s: &mut [f64; 4], t: [f64; 4], sign: f64| {
@@ -443,45 +653,76 @@ fn drift(expected: &FloatImage, actual: &FloatImage, counted: &[bool]) -> Option
         }
     };
     let minimum = (ww * wh) as f64 / 2.0;
-    let mut columns = vec![[0.0f64; 4]; w];
-    let mut best: Option<Drift> = None;
-    for y in 0..h {
-        for (x, column) in columns.iter_mut().enumerate() {
-            add(column, term(y * w + x), 1.0);
-            if y >= wh {
-                add(column, term((y - wh) * w + x), -1.0);
-            }
-        }
-        if y + 1 < wh {
-            continue;
-        }
-        let top = (y + 1 - wh) as u32;
-        let mut window = [0.0f64; 4];
-        for x in 0..w {
-            add(&mut window, columns[x], 1.0);
-            if x >= ww {
-                add(&mut window, columns[x - ww], -1.0);
-            }
-            if x + 1 < ww || window[3] < minimum {
-                continue;
-            }
-            for (k, channel) in ["R", "G", "B"].into_iter().enumerate() {
-                let value = window[k] / window[3];
-                if best.is_none_or(|b| value.abs() > b.value.abs()) {
-                    best = Some(Drift {
-                        value,
-                        channel,
-                        x: (x + 1 - ww) as u32,
-                        y: top,
-                    });
+    let tops = h - wh + 1;
+    let per_band = band_rows(tops);
+    let bands: Vec<Option<Drift>> = (0..tops.div_ceil(per_band))
+        .into_par_iter()
+        .map(|band| {
+            let (t0, t1) = (band * per_band, ((band + 1) * per_band).min(tops));
+            let mut columns = vec![[0.0f64; 4]; w];
+            for y in t0..t0 + wh - 1 {
+                for (x, column) in columns.iter_mut().enumerate() {
+                    add(column, term(y * w + x), 1.0);
                 }
             }
+            let mut best: Option<Drift> = None;
+            for top in t0..t1 {
+                let y = top + wh - 1;
+                for (x, column) in columns.iter_mut().enumerate() {
+                    add(column, term(y * w + x), 1.0);
+                    if top > t0 {
+                        add(column, term((top - 1) * w + x), -1.0);
+                    }
+                }
+                let mut window = [0.0f64; 4];
+                for x in 0..w {
+                    add(&mut window, columns[x], 1.0);
+                    if x >= ww {
+                        add(&mut window, columns[x - ww], -1.0);
+                    }
+                    if x + 1 < ww || window[3] < minimum {
+                        continue;
+                    }
+                    for (k, channel) in ["R", "G", "B"].into_iter().enumerate() {
+                        let value = window[k] / window[3];
+                        if best.is_none_or(|b| value.abs() > b.value.abs()) {
+                            best = Some(Drift {
+                                value,
+                                channel,
+                                x: (x + 1 - ww) as u32,
+                                y: top as u32,
+                            });
+                        }
+                    }
+                }
+            }
+            best
+        })
+        .collect();
+    bands.into_iter().flatten().fold(None, |best, d| {
+        if best.is_none_or(|b: Drift| d.value.abs() > b.value.abs()) {
+            Some(d)
+        } else {
+            best
         }
-    }
-    best
+    })
 }
 
 impl Comparison {
+    /// The comparison with FLIP's figures (computed now unless they were; sRGB-encoded images
+    /// only), judged again. `expected` and `actual` must be the images it compared.
+    pub fn with_flip<I: CompareImage>(
+        mut self,
+        expected: &I,
+        actual: &I,
+    ) -> Result<Comparison, SizeMismatch> {
+        if self.flip.is_none() && self.units == Units::SrgbEncoded {
+            self.flip = Some(flip::flip(expected, actual)?);
+            self.failures = self.judge();
+        }
+        Ok(self)
+    }
+
     /// Whether the images match under the tolerance.
     pub fn passed(&self) -> bool {
         self.failures.is_empty()

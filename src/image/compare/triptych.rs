@@ -1,7 +1,10 @@
 //! The picture a person reads a comparison from: expected | actual | difference, side by side.
 
-use super::{Comparison, Units, pixel_difference};
-use crate::image::{FloatImage, Srgb8Image, srgb_encode};
+use rayon::prelude::*;
+
+use super::pixels::{Channel, CompareImage, Rows};
+use super::{Comparison, Units};
+use crate::image::{Srgb8Image, srgb_encode};
 
 /// Columns of mid grey between the panels.
 const GUTTER: u32 = 2;
@@ -20,18 +23,18 @@ pub fn difference_panel_x(width: u32) -> u32 {
 /// Each pixel's largest channel difference in the magma colour map: black where equal, then
 /// purple for the smallest differences to pale yellow at `full_scale` or more; pixels with a
 /// NaN or infinite channel in either image are green.
-pub fn difference_map(
-    expected: &FloatImage,
-    actual: &FloatImage,
+pub fn difference_map<I: CompareImage>(
+    expected: &I,
+    actual: &I,
     full_scale: f64,
 ) -> Result<Srgb8Image, super::SizeMismatch> {
     super::SizeMismatch::check(expected, actual)?;
     let scale = if full_scale > 0.0 { full_scale } else { 1.0 };
-    let pixels = expected
+    let pixels = Rows::of(expected)
         .pixels
-        .iter()
-        .zip(&actual.pixels)
-        .map(|(&e, &a)| match pixel_difference(e, a) {
+        .par_iter()
+        .zip(Rows::of(actual).pixels)
+        .map(|(&e, &a)| match super::difference(e, a) {
             Some(0.0) => [0, 0, 0, 255],
             Some(d) => {
                 let c = colorous::MAGMA.eval_continuous((d / scale).clamp(0.0, 1.0));
@@ -41,8 +44,8 @@ pub fn difference_map(
         })
         .collect();
     Ok(Srgb8Image {
-        width: expected.width,
-        height: expected.height,
+        width: expected.width(),
+        height: expected.height(),
         pixels,
     })
 }
@@ -50,23 +53,27 @@ pub fn difference_map(
 /// Expected, actual and their [`difference_map`] side by side: the images as a viewer sees them
 /// (linear ones sRGB-encoded), then the difference; the blobs that fail the comparison are
 /// framed in cyan in all three panels.
-pub fn triptych(
-    expected: &FloatImage,
-    actual: &FloatImage,
+pub fn triptych<I: CompareImage>(
+    expected: &I,
+    actual: &I,
     comparison: &Comparison,
     full_scale: f64,
 ) -> Result<Srgb8Image, super::SizeMismatch> {
     let difference = difference_map(expected, actual, full_scale)?;
-    let (w, h) = (expected.width, expected.height);
+    let (w, h) = (expected.width(), expected.height());
+    let (shown_expected, shown_actual) = (Rows::of(expected), Rows::of(actual));
     let width = 3 * w + 2 * GUTTER;
     let mut out = Srgb8Image {
         width,
         height: h,
         pixels: vec![GUTTER_COLOUR; (width * h) as usize],
     };
-    let shown = |p: [f32; 4]| -> [u8; 4] {
-        let encode = |c: f32| {
-            let c = f64::from(c);
+    let shown = |p: [I::Channel; 4]| -> [u8; 4] {
+        let encode = |c: I::Channel| {
+            if <I::Channel as Channel>::EIGHT_BIT && comparison.units == Units::SrgbEncoded {
+                return c.step() as u8;
+            }
+            let c = c.value();
             let c = if c.is_finite() { c } else { 0.0 };
             let v = match comparison.units {
                 Units::Linear => srgb_encode(c),
@@ -80,8 +87,8 @@ pub fn triptych(
         for x in 0..w {
             let i = (y * w + x) as usize;
             let row = (y * width) as usize;
-            out.pixels[row + x as usize] = shown(expected.pixels[i]);
-            out.pixels[row + (w + GUTTER + x) as usize] = shown(actual.pixels[i]);
+            out.pixels[row + x as usize] = shown(shown_expected.pixels[i]);
+            out.pixels[row + (w + GUTTER + x) as usize] = shown(shown_actual.pixels[i]);
             out.pixels[row + (difference_panel_x(w) + x) as usize] = difference.pixels[i];
         }
     }
