@@ -2,6 +2,11 @@
 //! target, named after it (`.frame_0042.png.<pid>-<random>.vkshade-tmp`), renamed over the
 //! target only once it is complete; a temporary a killed process left is removed the next time
 //! its target is written. Several files go all or nothing ([`write_images`]).
+//!
+//! An output that exists and is not a regular file is never replaced: a character device
+//! (`/dev/null`, a terminal) or a FIFO or pipe (`/dev/stdout` into a pipe) is written into
+//! directly, as a shell redirection would (no temporary, nothing to rename; a FIFO waits for its
+//! reader); a directory, a block device or a socket is refused.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -13,10 +18,67 @@ use super::{FloatImage, ImageIoError, Srgb8Image, io_error};
 pub const TEMP_SUFFIX: &str = ".vkshade-tmp";
 
 /// A file being written: a temporary beside its target, renamed over it by [`Pending::commit`]
-/// (and removed if dropped before).
+/// (and removed if dropped before); or, for a target that is a device or a FIFO, the target
+/// itself.
 struct Pending {
-    temp: tempfile::NamedTempFile,
+    sink: Sink,
     target: PathBuf,
+}
+
+enum Sink {
+    Temporary(tempfile::NamedTempFile),
+    /// A character device or a FIFO, opened for writing.
+    Stream(File),
+}
+
+impl Sink {
+    fn file(&self) -> &File {
+        match self {
+            Sink::Temporary(t) => t.as_file(),
+            Sink::Stream(f) => f,
+        }
+    }
+
+    fn file_mut(&mut self) -> &mut File {
+        match self {
+            Sink::Temporary(t) => t.as_file_mut(),
+            Sink::Stream(f) => f,
+        }
+    }
+}
+
+/// What is at `path` now, when it is something an output may not replace: `Ok(Some(file))` for a
+/// character device or a FIFO (opened for writing: written into), an error for a directory, a
+/// block device or a socket; `Ok(None)` for a regular file or nothing.
+fn existing_stream(path: &Path) -> Result<Option<File>, ImageIoError> {
+    // Following links: /dev/stdout is one.
+    let Ok(metadata) = std::fs::metadata(path) else {
+        return Ok(None);
+    };
+    let kind = metadata.file_type();
+    if kind.is_file() {
+        return Ok(None);
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if kind.is_char_device() || kind.is_fifo() {
+            let file = std::fs::OpenOptions::new()
+                .write(true)
+                .open(path)
+                .map_err(|e| io_error(path, e))?;
+            return Ok(Some(file));
+        }
+    }
+    let what = if kind.is_dir() {
+        "a directory"
+    } else {
+        "not a regular file, a character device or a FIFO"
+    };
+    Err(io_error(
+        path,
+        format!("is {what}; an output is written to a regular file (or into a device or a FIFO)"),
+    ))
 }
 
 /// The folder a file at `path` is written in.
@@ -58,6 +120,12 @@ fn remove_stale_temporaries(dir: &Path, name: &str) {
 
 impl Pending {
     fn begin(path: &Path) -> Result<Pending, ImageIoError> {
+        if let Some(file) = existing_stream(path)? {
+            return Ok(Pending {
+                sink: Sink::Stream(file),
+                target: path.to_path_buf(),
+            });
+        }
         let dir = folder(path);
         let name = path
             .file_name()
@@ -76,7 +144,7 @@ impl Pending {
                 )
             })?;
         Ok(Pending {
-            temp,
+            sink: Sink::Temporary(temp),
             target: path.to_path_buf(),
         })
     }
@@ -86,15 +154,17 @@ impl Pending {
         &mut self,
         write: impl FnOnce(&mut File) -> Result<(), String>,
     ) -> Result<(), ImageIoError> {
-        write(self.temp.as_file_mut()).map_err(|e| io_error(&self.target, e))?;
+        write(self.sink.file_mut()).map_err(|e| io_error(&self.target, e))?;
         self.seal()
     }
 
     /// Flushes what was written to the disk and gives the file its final mode.
     fn seal(&mut self) -> Result<(), ImageIoError> {
         let path = &self.target;
-        self.temp
-            .as_file_mut()
+        let Sink::Temporary(temp) = &mut self.sink else {
+            return Ok(()); // A device or a FIFO: nothing to sync or to give a mode.
+        };
+        temp.as_file_mut()
             .sync_all()
             .map_err(|e| io_error(path, e))?;
         // Temporary files are private (0600); an image is an ordinary file, so it keeps the mode
@@ -103,20 +173,20 @@ impl Pending {
         {
             use std::os::unix::fs::PermissionsExt;
             let mode = std::fs::metadata(path).map_or(0o644, |m| m.permissions().mode());
-            self.temp
-                .as_file()
+            temp.as_file()
                 .set_permissions(std::fs::Permissions::from_mode(mode))
                 .map_err(|e| io_error(path, e))?;
         }
         Ok(())
     }
 
-    /// Renames the temporary over the target.
+    /// Renames the temporary over the target (a device or a FIFO has had its bytes).
     fn commit(self) -> Result<(), ImageIoError> {
         let target = self.target;
-        self.temp
-            .persist(&target)
-            .map_err(|e| io_error(&target, e.error))?;
+        if let Sink::Temporary(temp) = self.sink {
+            temp.persist(&target)
+                .map_err(|e| io_error(&target, e.error))?;
+        }
         Ok(())
     }
 }
@@ -150,8 +220,8 @@ impl PngStream {
     ) -> Result<PngStream, ImageIoError> {
         let pending = Pending::begin(path)?;
         let file = pending
-            .temp
-            .as_file()
+            .sink
+            .file()
             .try_clone()
             .map_err(|e| io_error(path, e))?;
         let mut encoder = png::Encoder::new(file, width, height);

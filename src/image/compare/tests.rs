@@ -1,4 +1,5 @@
 use super::*;
+use crate::image::{FloatImage, Srgb8Image};
 
 const STEP: f32 = 1.0 / 255.0;
 
@@ -81,6 +82,8 @@ fn equal_images_match_with_zero_figures() {
     assert!(c.passed(), "{}", c.verdict());
     assert_eq!((c.max_abs, c.over_threshold, c.blob_count), (0.0, 0, 0));
     assert!(c.edge_pixels > 0, "the disc has a silhouette");
+    assert_eq!(c.flip, None, "FLIP is computed only when asked for");
+    let c = c.with_flip(&a, &a).unwrap();
     assert_eq!(c.flip.unwrap().mean, 0.0);
     assert!(
         c.verdict().starts_with("match: mean |Δ| 0.000e0"),
@@ -321,4 +324,84 @@ fn the_triptych_shows_both_images_and_frames_the_failing_blob() {
         [0, 255, 0, 255],
         "the actual panel shows the paint"
     );
+}
+
+/// A deterministic 8-bit test picture: a disc on a ramp with noise of a few steps, and
+/// `defects` bright squares.
+fn picture(size: u32, seed: u32, defects: u32) -> Srgb8Image {
+    let mut state = seed.wrapping_mul(2_654_435_761) | 1;
+    let mut noise = move || {
+        state ^= state << 13;
+        state ^= state >> 17;
+        state ^= state << 5;
+        state
+    };
+    let c = size as f32 / 2.0;
+    let mut pixels: Vec<[u8; 4]> = (0..size * size)
+        .map(|i| {
+            let (x, y) = ((i % size) as f32, (i / size) as f32);
+            let inside = (x - c).powi(2) + (y - c).powi(2) <= (size as f32 / 3.0).powi(2);
+            let base = if inside { 150.0 + 40.0 * y / size as f32 } else { 30.0 + x / 8.0 };
+            let n = (noise() % 5) as f32 - 2.0;
+            let v = (base + n).clamp(0.0, 255.0) as u8;
+            [v, v.saturating_add((noise() % 3) as u8), v / 2, 255 - (noise() % 2) as u8]
+        })
+        .collect();
+    for d in 0..defects {
+        let (x0, y0) = (5 + 13 * d % (size - 8), 7 + 29 * d % (size - 8));
+        for y in y0..y0 + 3 {
+            for x in x0..x0 + 3 {
+                pixels[(y * size + x) as usize][0] = 250;
+            }
+        }
+    }
+    Srgb8Image {
+        width: size,
+        height: size,
+        pixels,
+    }
+}
+
+#[test]
+fn an_8_bit_image_gives_the_figures_of_its_float_copy_at_every_threshold() {
+    // Thresholds at whole steps (where the f32 readings decide), between them, and extreme.
+    let thresholds = [0.0, 1.0 / 255.0, 2.0 / 255.0, 2.5 / 255.0, 3.0 / 255.0, 0.5, 1.0];
+    for (seed, defects) in [(1, 0), (2, 3), (3, 12)] {
+        let expected = picture(70, seed, 0);
+        let actual = picture(70, seed + 10, defects);
+        for threshold in thresholds {
+            let tolerance = Tolerance {
+                threshold,
+                min_ssim: Some(0.5),
+                ..Tolerance::SRGB8
+            };
+            let eight = compare(&expected, &actual, Units::SrgbEncoded, &tolerance).unwrap();
+            let float = compare(
+                &expected.to_unit_float(),
+                &actual.to_unit_float(),
+                Units::SrgbEncoded,
+                &tolerance,
+            )
+            .unwrap();
+            assert_eq!(eight, float, "seed {seed}, threshold {threshold}");
+        }
+    }
+}
+
+#[test]
+fn the_image_crate_s_buffers_compare_as_vkshade_s_images() {
+    let expected = picture(40, 5, 0);
+    let actual = picture(40, 6, 2);
+    let buffer = |i: &Srgb8Image| {
+        image::RgbaImage::from_raw(i.width, i.height, i.pixels.concat()).unwrap()
+    };
+    let ours = compare(&expected, &actual, Units::SrgbEncoded, &Tolerance::SRGB8).unwrap();
+    let theirs =
+        compare(&buffer(&expected), &buffer(&actual), Units::SrgbEncoded, &Tolerance::SRGB8)
+            .unwrap();
+    assert_eq!(ours, theirs);
+    let float = |i: &Srgb8Image| image::DynamicImage::ImageRgba8(buffer(i)).into_rgba32f();
+    let floats = compare(&float(&expected), &float(&actual), Units::SrgbEncoded, &Tolerance::SRGB8)
+        .unwrap();
+    assert_eq!(ours, floats);
 }
