@@ -78,7 +78,10 @@ fn case(
     Case {
         what,
         defect,
-        comparison: compare(expected, actual, units, &Tolerance::for_units(units)).unwrap(),
+        // FLIP's mean is a column of the table: asked for here.
+        comparison: compare(expected, actual, units, &Tolerance::for_units(units))
+            .and_then(|c| c.with_flip(expected, actual))
+            .unwrap(),
     }
 }
 

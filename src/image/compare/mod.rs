@@ -39,6 +39,8 @@ pub use pixels::{Channel, CompareImage};
 pub use ssim::ssim;
 pub use triptych::{BLOB_COLOUR, NON_FINITE_COLOUR, difference_map, difference_panel_x, triptych};
 
+use std::sync::atomic::{AtomicU32, Ordering};
+
 use pixels::Rows;
 use rayon::prelude::*;
 
@@ -349,15 +351,10 @@ struct Sums {
     edge_pixels: usize,
     edge_over: usize,
     off_edge_over: usize,
-    /// 8-bit images: how many pixels have their largest difference between expected value
-    /// `k >> 8` and actual value `k & 255` (the difference is a function of the pair).
-    histogram: Vec<u32>,
-    /// Float images: every pixel's difference.
-    differences: Vec<f64>,
 }
 
 impl Sums {
-    fn new(eight_bit: bool) -> Sums {
+    fn new() -> Sums {
         Sums {
             non_finite: NonFinite::default(),
             sum_abs: 0.0,
@@ -370,8 +367,6 @@ impl Sums {
             edge_pixels: 0,
             edge_over: 0,
             off_edge_over: 0,
-            histogram: if eight_bit { vec![0; 1 << 16] } else { Vec::new() },
-            differences: Vec::new(),
         }
     }
 
@@ -390,23 +385,42 @@ impl Sums {
         self.edge_pixels += other.edge_pixels;
         self.edge_over += other.edge_over;
         self.off_edge_over += other.off_edge_over;
-        for (total, count) in self.histogram.iter_mut().zip(&other.histogram) {
-            *total += count;
+    }
+}
+
+/// What the percentiles of the pixels' differences are taken from: for 8-bit images, how many
+/// pixels have their largest difference between expected value `k >> 8` and actual value
+/// `k & 255` (the difference is a function of the pair), filled by the bands in parallel; for
+/// float images, every pixel's difference (NaN for the pixels not compared).
+enum Differences {
+    Histogram(Vec<AtomicU32>),
+    Values(Vec<f64>),
+}
+
+impl Differences {
+    fn new<C: Channel>(pixels: usize) -> Differences {
+        if C::EIGHT_BIT {
+            Differences::Histogram((0..1 << 16).map(|_| AtomicU32::new(0)).collect())
+        } else {
+            Differences::Values(vec![f64::NAN; pixels])
         }
-        self.differences.extend(other.differences);
     }
 
     /// The percentiles of the pixels' differences.
-    fn percentiles<C: Channel>(&mut self) -> Percentiles {
-        if !C::EIGHT_BIT {
-            return percentiles(&mut self.differences);
-        }
-        let mut values: Vec<(f64, u64)> = self
-            .histogram
-            .iter()
+    fn percentiles<C: Channel>(self) -> Percentiles {
+        let histogram = match self {
+            Differences::Values(mut values) => {
+                values.retain(|v| !v.is_nan());
+                return percentiles(&mut values);
+            }
+            Differences::Histogram(h) => h,
+        };
+        let mut values: Vec<(f64, u64)> = histogram
+            .into_iter()
+            .map(AtomicU32::into_inner)
             .enumerate()
-            .filter(|(_, n)| **n > 0)
-            .map(|(key, &n)| {
+            .filter(|(_, n)| *n > 0)
+            .map(|(key, n)| {
                 let (e, a) = ((key >> 8) as u8, (key & 255) as u8);
                 ((e.value() - a.value()).abs(), u64::from(n))
             })
@@ -442,7 +456,9 @@ fn band_rows(height: usize) -> usize {
     height.div_ceil(64).max(8)
 }
 
-/// Measures rows `y0..y1`, classifying each pixel into `flags` (the band's part).
+/// Measures the rows from `y0` that `flags` (the band's part) holds, classifying each pixel
+/// there; each pixel's difference goes into `values` (float images: the band's part) or
+/// `histogram` (8-bit images).
 #[allow(clippy::too_many_arguments)]
 fn measure_band<C: Channel>(
     expected: Rows<C>,
@@ -451,9 +467,16 @@ fn measure_band<C: Channel>(
     t: f64,
     y0: usize,
     flags: &mut [u8],
+    values: &mut [f64],
+    histogram: Option<&[AtomicU32]>,
 ) -> Sums {
     let (w, h) = (expected.width, expected.height);
-    let mut sums = Sums::new(C::EIGHT_BIT);
+    let mut sums = Sums::new();
+    let mut counts = if C::EIGHT_BIT {
+        vec![0u32; 1 << 16]
+    } else {
+        Vec::new()
+    };
     // Whether a kink is in column x of rows y - 1 ..= y + 1.
     let mut column = vec![false; w];
     for (r, row_flags) in flags.chunks_mut(w).enumerate() {
@@ -485,9 +508,9 @@ fn measure_band<C: Channel>(
             }
             if C::EIGHT_BIT {
                 let key = (e[largest].step() as usize) << 8 | a[largest].step() as usize;
-                sums.histogram[key] += 1;
+                counts[key] += 1;
             } else {
-                sums.differences.push(d);
+                values[r * w + x] = d;
             }
             sums.pixels += 1;
             let abs = signed[0].abs() + signed[1].abs() + signed[2].abs();
@@ -512,6 +535,13 @@ fn measure_band<C: Channel>(
                 }
             } else if !edge {
                 row_flags[x] = COUNTED;
+            }
+        }
+    }
+    if let Some(histogram) = histogram {
+        for (total, &n) in histogram.iter().zip(&counts) {
+            if n > 0 {
+                total.fetch_add(n, Ordering::Relaxed);
             }
         }
     }
@@ -551,20 +581,29 @@ pub fn compare<I: CompareImage>(
     let t = tolerance.threshold;
     let kinks = edges::kinks(e, t);
     let mut flags = vec![0u8; w * h];
-    let mut sums = Sums::new(I::Channel::EIGHT_BIT);
+    let mut differences = Differences::new::<I::Channel>(w * h);
+    let mut sums = Sums::new();
     if w > 0 && h > 0 {
         let rows = band_rows(h);
-        let bands: Vec<Sums> = flags
+        let bands = h.div_ceil(rows);
+        let (values, histogram): (Vec<&mut [f64]>, _) = match &mut differences {
+            Differences::Values(v) => (v.chunks_mut(rows * w).collect(), None),
+            Differences::Histogram(h) => ((0..bands).map(|_| &mut [][..]).collect(), Some(&h[..])),
+        };
+        let measured: Vec<Sums> = flags
             .par_chunks_mut(rows * w)
+            .zip(values)
             .enumerate()
-            .map(|(band, chunk)| measure_band(e, a, &kinks, t, band * rows, chunk))
+            .map(|(band, (chunk, values))| {
+                measure_band(e, a, &kinks, t, band * rows, chunk, values, histogram)
+            })
             .collect();
         drop(kinks);
-        for band in bands {
+        for band in measured {
             sums.merge(band);
         }
     }
-    let percentiles = sums.percentiles::<I::Channel>();
+    let percentiles = differences.percentiles::<I::Channel>();
     let drift = drift(e, a, &flags);
     let found = blobs::blobs(&mut flags, w, DEFECT, SEEN);
     drop(flags);
