@@ -226,14 +226,19 @@ fn diff_takes_no_more_memory_than_it_estimates() {
         vkshade::image::ImageHeader::open(&a).unwrap(),
         vkshade::image::ImageHeader::open(&b).unwrap(),
     );
-    let pixels = 1024 * 1024;
     let estimate = ea.decode_bytes()
         + eb.decode_bytes()
-        + pixels * vkshade::image::compare::bytes_per_pixel::<u8>();
+        + vkshade::image::compare::bytes_needed::<u8>(1024, 1024);
     // The process itself (the binary, its libraries, rayon's threads) before any image.
-    let baseline = diff(&[&a, Path::new("/nonexistent.png")], &[]).peak;
+    let baseline = diff(&[Path::new("/nonexistent.png"), &a], &[]).peak;
     let done = diff(&[&a, &b], &[]);
     assert_eq!(done.code, Some(1), "{}", done.stderr);
+    eprintln!(
+        "peak {} KiB, baseline {} KiB, estimate {} KiB",
+        done.peak >> 10,
+        baseline >> 10,
+        estimate >> 10
+    );
     assert!(
         done.peak <= baseline + estimate + (8 << 20),
         "peak {} MiB, baseline {} MiB, estimate {} MiB",

@@ -229,19 +229,24 @@ fn diff_images(args: &DiffArgs) -> anyhow::Result<bool> {
     let eight_bit = expected.is_eight_bit() && actual.is_eight_bit();
     let asks_flip =
         args.flip || args.max_flip_mean.is_some() || args.max_flip_p95.is_some();
-    let comparing = pixels
-        * if eight_bit {
-            compare::bytes_per_pixel::<u8>()
-        } else {
-            // An 8-bit image compared with a float one gets a float copy.
-            compare::bytes_per_pixel::<f32>() + 16
-        }
-        + if asks_flip {
+    let (w, h) = (expected.width, expected.height);
+    let comparing = if eight_bit {
+        compare::bytes_needed::<u8>(w, h)
+    } else {
+        // An 8-bit image compared with a float one gets a float copy.
+        compare::bytes_needed::<f32>(w, h) + 16 * pixels
+    } + if asks_flip {
             pixels * compare::FLIP_BYTES_PER_PIXEL
         } else {
             0
         };
-    let needed = expected.decode_bytes() + actual.decode_bytes() + comparing;
+    // The triptych (three panels, RGBA), its difference panel and the PNG encoder's RGB copy.
+    let drawing = if args.heatmap.is_some() {
+        pixels * (3 * 4 + 4 + 3 * 3)
+    } else {
+        0
+    };
+    let needed = expected.decode_bytes() + actual.decode_bytes() + comparing + drawing;
     if let Some(available) = vkshade::host::available_memory().filter(|&a| needed > a) {
         bail!(
             "comparing {}x{} images needs about {} MiB (decoding both and comparing), and the host \

@@ -17,10 +17,10 @@ pub struct FlipStats {
     pub percentiles: Percentiles,
 }
 
-/// About how many bytes a pixel FLIP allocates (its input copies and the reference
-/// implementation's filtered planes; measured at 2048²), for a caller to check before asking for
-/// it on a very large image.
-pub const FLIP_BYTES_PER_PIXEL: u64 = 128;
+/// About how many bytes a pixel FLIP allocates, at most (its input copies and the reference
+/// implementation's filtered planes: 74 measured at 2048²), for a caller to check before asking
+/// for it on a very large image.
+pub const FLIP_BYTES_PER_PIXEL: u64 = 96;
 
 /// An encoded image as FLIP's 8-bit RGB input (alpha dropped; float values × 255, clamped to
 /// [0, 255] and rounded, NaN as 0).

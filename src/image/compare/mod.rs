@@ -264,6 +264,15 @@ pub const BYTES_PER_PIXEL: u64 = 1 + 1 + 8;
 pub fn bytes_per_pixel<C: Channel>() -> u64 {
     if C::EIGHT_BIT { 2 } else { BYTES_PER_PIXEL }
 }
+
+/// About how many bytes [`compare`] allocates besides the two images for `width` × `height`
+/// images of `C` channels (without FLIP): [`bytes_per_pixel`] a pixel, and what each of rayon's
+/// threads works in (a band of SSIM's blurred rows, a histogram, a row of column sums).
+pub fn bytes_needed<C: Channel>(width: u32, height: u32) -> u64 {
+    let (w, h) = (u64::from(width), u64::from(height));
+    let per_thread = ssim::band_bytes(width) + (1 << 18) + 4 * 8 * w + w;
+    w * h * bytes_per_pixel::<C>() + rayon::current_num_threads() as u64 * per_thread
+}
 /// At most this many failing blobs are listed (largest first) and framed in the triptych.
 const LISTED_BLOBS: usize = 32;
 

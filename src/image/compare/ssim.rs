@@ -11,6 +11,13 @@ const RADIUS: usize = 5;
 /// `RADIUS` rows above and below, so memory follows the width, not the image.
 const BAND: usize = 64;
 
+/// The bytes one band works in, for images `width` wide: its blurred rows (5 planes) and the
+/// vertical pass's row, in `f64`.
+pub(crate) fn band_bytes(width: u32) -> u64 {
+    let w = u64::from(width);
+    ((BAND + 2 * RADIUS) as u64 * 5 + 5 + 2) * w * 8
+}
+
 fn kernel() -> [f64; 2 * RADIUS + 1] {
     let mut k = [0.0; 2 * RADIUS + 1];
     for (i, v) in k.iter_mut().enumerate() {
