@@ -52,7 +52,8 @@ pub fn cgroup_room(proc_self_cgroup: &str, root: &Path) -> Option<u64> {
     let mut least: Option<u64> = None;
     for line in proc_self_cgroup.lines() {
         let mut fields = line.splitn(3, ':');
-        let (Some(id), Some(controllers), Some(path)) = (fields.next(), fields.next(), fields.next())
+        let (Some(id), Some(controllers), Some(path)) =
+            (fields.next(), fields.next(), fields.next())
         else {
             continue;
         };
@@ -137,7 +138,10 @@ mod tests {
         let group = root.path().join("ci/job");
         write(&group.join("memory.max"), "1073741824\n");
         write(&group.join("memory.current"), "536870912\n");
-        write(&group.join("memory.stat"), "anon 1\ninactive_file 268435456\n");
+        write(
+            &group.join("memory.stat"),
+            "anon 1\ninactive_file 268435456\n",
+        );
         // The parent's limit is looser; the root has none ("max").
         write(&root.path().join("ci/memory.max"), "4294967296\n");
         write(&root.path().join("memory.max"), "max\n");
@@ -154,14 +158,23 @@ mod tests {
         let group = root.path().join("memory/docker/abc");
         write(&group.join("memory.limit_in_bytes"), "2147483648\n");
         write(&group.join("memory.usage_in_bytes"), "1073741824\n");
-        write(&group.join("memory.stat"), "cache 5\ntotal_inactive_file 0\n");
+        write(
+            &group.join("memory.stat"),
+            "cache 5\ntotal_inactive_file 0\n",
+        );
         let text = "4:memory:/docker/abc\n3:cpu:/docker/abc\n";
         assert_eq!(super::cgroup_room(text, root.path()), Some(1 << 30));
         // A container sees its own group as the root of the mount.
         let root = tempfile::tempdir().unwrap();
-        write(&root.path().join("memory/memory.limit_in_bytes"), "536870912\n");
+        write(
+            &root.path().join("memory/memory.limit_in_bytes"),
+            "536870912\n",
+        );
         assert_eq!(super::cgroup_room(text, root.path()), Some(512 << 20));
-        write(&root.path().join("memory/memory.limit_in_bytes"), "9223372036854771712\n");
+        write(
+            &root.path().join("memory/memory.limit_in_bytes"),
+            "9223372036854771712\n",
+        );
         assert_eq!(super::cgroup_room(text, root.path()), None);
     }
 }

@@ -71,7 +71,10 @@ fn a_fifo_or_a_device_as_an_image_is_refused_without_blocking() {
     mkfifo(&fifo);
     for (other, says) in [
         (fifo.as_path(), "is a FIFO (named pipe), not a regular file"),
-        (Path::new("/dev/zero"), "is a character device, not a regular file"),
+        (
+            Path::new("/dev/zero"),
+            "is a character device, not a regular file",
+        ),
     ] {
         let done = diff(&[&a, other], &[]);
         assert_unreadable(&done, says);
@@ -89,7 +92,12 @@ fn jpeg(image: &Srgb8Image) -> Vec<u8> {
         .flat_map(|p| [p[0], p[1], p[2]])
         .collect();
     image::codecs::jpeg::JpegEncoder::new_with_quality(&mut bytes, 90)
-        .encode(&rgb, image.width, image.height, image::ExtendedColorType::Rgb8)
+        .encode(
+            &rgb,
+            image.width,
+            image.height,
+            image::ExtendedColorType::Rgb8,
+        )
         .unwrap();
     bytes
 }
@@ -206,7 +214,11 @@ fn a_heatmap_into_a_device_or_a_fifo_is_written_into_and_a_directory_is_refused(
     let done = diff(&[&a, &b], &["--heatmap", fifo.to_str().unwrap()]);
     assert_eq!(done.code, Some(1), "{}", done.stderr);
     let bytes = reader.join().unwrap();
-    assert!(bytes.starts_with(b"\x89PNG\r\n\x1a\n"), "{} bytes", bytes.len());
+    assert!(
+        bytes.starts_with(b"\x89PNG\r\n\x1a\n"),
+        "{} bytes",
+        bytes.len()
+    );
     assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo());
     let folder = dir.path().join("folder.png");
     std::fs::create_dir(&folder).unwrap();

@@ -36,15 +36,19 @@ How images are judged (src/image/compare/, README \"Comparing images\"):
     8 x 8 window is the drift: at most --max-drift, so one step of rounding everywhere passes and
     the two-step shift of a wrong colour fails.
   - The mean |diff| off the edges at most --max-mean; optionally --max-rmse, --min-ssim, and FLIP's
-    mean and 95th percentile (--max-flip-mean, --max-flip-p95; 8-bit images).
+    mean and 95th percentile (--max-flip-mean, --max-flip-p95; 8-bit images). FLIP is computed
+    only when one of those or --flip asks for it.
   - NaN or infinite values, different sizes: never a match.
 Defaults for 8-bit images (units of the encoded value): threshold 2.5/255, drift and mean
 1.5/255. For float images (OpenEXR, Radiance HDR, float TIFF; linear units): threshold 0.01,
 drift and mean 1e-3. An 8-bit image against a float one compares the float one sRGB-encoded.
 
 Formats: PNG (every bit depth and colour type), JPEG, TIFF, WebP, Radiance HDR, OpenEXR, told
-apart by content; at most 268 M pixels (16384 x 16384), and only as much as the host's available
-memory allows (both checked in the header before decoding).
+apart by content; regular files only (a FIFO or a device is refused); at most 268 M pixels
+(16384 x 16384; for OpenEXR, every layer's data window too), and only as much as the host's
+available memory allows (the smaller of MemAvailable and the cgroup's limit), both checked in
+the headers before either image is decoded. A JPEG cut short is unreadable.
+--heatmap writes a regular file atomically, or into a device or FIFO (/dev/null, /dev/stdout).
 
 Exit codes:
   0  the images match (within the tolerance)
@@ -227,8 +231,7 @@ fn diff_images(args: &DiffArgs) -> anyhow::Result<bool> {
     }
     let pixels = u64::from(expected.width) * u64::from(expected.height);
     let eight_bit = expected.is_eight_bit() && actual.is_eight_bit();
-    let asks_flip =
-        args.flip || args.max_flip_mean.is_some() || args.max_flip_p95.is_some();
+    let asks_flip = args.flip || args.max_flip_mean.is_some() || args.max_flip_p95.is_some();
     let (w, h) = (expected.width, expected.height);
     let comparing = if eight_bit {
         compare::bytes_needed::<u8>(w, h)
@@ -236,10 +239,10 @@ fn diff_images(args: &DiffArgs) -> anyhow::Result<bool> {
         // An 8-bit image compared with a float one gets a float copy.
         compare::bytes_needed::<f32>(w, h) + 16 * pixels
     } + if asks_flip {
-            pixels * compare::FLIP_BYTES_PER_PIXEL
-        } else {
-            0
-        };
+        pixels * compare::FLIP_BYTES_PER_PIXEL
+    } else {
+        0
+    };
     // The triptych (three panels, RGBA), its difference panel and the PNG encoder's RGB copy.
     let drawing = if args.heatmap.is_some() {
         pixels * (3 * 4 + 4 + 3 * 3)

@@ -35,7 +35,12 @@ fn check_pixel_count(path: &Path, width: u32, height: u32) -> Result<(), ImageIo
 
 /// An error unless the host has `needed` bytes available ([`crate::host::available_memory`])
 /// to decode a `width` × `height` image.
-fn check_decode_memory(path: &Path, width: u32, height: u32, needed: u64) -> Result<(), ImageIoError> {
+fn check_decode_memory(
+    path: &Path,
+    width: u32,
+    height: u32,
+    needed: u64,
+) -> Result<(), ImageIoError> {
     if let Some(available) = crate::host::available_memory().filter(|&a| needed > a) {
         return Err(io_error(
             path,
@@ -215,7 +220,8 @@ fn check_exr_windows(path: &Path, file: &File) -> Result<(), ImageIoError> {
     reader
         .seek(std::io::SeekFrom::Start(0))
         .map_err(|e| io_error(path, e))?;
-    let meta = exr::meta::MetaData::read_from_buffered(reader, false).map_err(|e| io_error(path, e))?;
+    let meta =
+        exr::meta::MetaData::read_from_buffered(reader, false).map_err(|e| io_error(path, e))?;
     for layer in &meta.headers {
         let too_big = |w: usize| u32::try_from(w).unwrap_or(u32::MAX);
         let data = layer.layer_size;
@@ -324,10 +330,7 @@ impl ImageHeader {
     /// Whether the file holds 8-bit values (decoded as an [`Srgb8Image`]).
     pub fn is_eight_bit(&self) -> bool {
         native_bytes(self.color) <= 4
-            && !matches!(
-                self.color,
-                image::ColorType::L16 | image::ColorType::La16
-            )
+            && !matches!(self.color, image::ColorType::L16 | image::ColorType::La16)
     }
 
     /// The most bytes decoding takes at once: the decoder's buffer and the compact copy
@@ -481,19 +484,19 @@ pub fn read_exr(path: &Path) -> Result<FloatImage, ImageIoError> {
         .no_deep_data()
         .largest_resolution_level()
         .rgba_channels(
-        |resolution, _| FloatImage {
-            width: resolution.width() as u32,
-            height: resolution.height() as u32,
-            pixels: vec![[0.0; 4]; resolution.width() * resolution.height()],
-        },
-        |image: &mut FloatImage, position, (r, g, b, a): (f32, f32, f32, f32)| {
-            let index = position.y() * image.width as usize + position.x();
-            image.pixels[index] = [r, g, b, a];
-        },
-    )
-    .first_valid_layer()
-    .all_attributes()
-    .from_buffered(reader)
-    .map_err(|e| io_error(path, e))?;
+            |resolution, _| FloatImage {
+                width: resolution.width() as u32,
+                height: resolution.height() as u32,
+                pixels: vec![[0.0; 4]; resolution.width() * resolution.height()],
+            },
+            |image: &mut FloatImage, position, (r, g, b, a): (f32, f32, f32, f32)| {
+                let index = position.y() * image.width as usize + position.x();
+                image.pixels[index] = [r, g, b, a];
+            },
+        )
+        .first_valid_layer()
+        .all_attributes()
+        .from_buffered(reader)
+        .map_err(|e| io_error(path, e))?;
     Ok(image.layer_data.channel_data.pixels)
 }

@@ -154,7 +154,13 @@ mod tests {
         let expected = image(3, &[0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0]);
         let mut actual = expected.clone();
         actual.pixels[4] = [1.0, 1.0, 1.0, 1.0];
-        assert!(explained(Rows::of(&expected), Rows::of(&actual), 1, 1, 0.01));
+        assert!(explained(
+            Rows::of(&expected),
+            Rows::of(&actual),
+            1,
+            1,
+            0.01
+        ));
         actual.pixels[4] = [0.5, 0.5, 0.5, 1.0];
         assert!(
             explained(Rows::of(&expected), Rows::of(&actual), 1, 1, 0.01),

@@ -416,7 +416,7 @@ impl Differences {
     }
 
     /// The percentiles of the pixels' differences.
-    fn percentiles<C: Channel>(self) -> Percentiles {
+    fn percentiles(self) -> Percentiles {
         let histogram = match self {
             Differences::Values(mut values) => {
                 values.retain(|v| !v.is_nan());
@@ -612,7 +612,7 @@ pub fn compare<I: CompareImage>(
             sums.merge(band);
         }
     }
-    let percentiles = differences.percentiles::<I::Channel>();
+    let percentiles = differences.percentiles();
     let drift = drift(e, a, &flags);
     let found = blobs::blobs(&mut flags, w, DEFECT, SEEN);
     drop(flags);

@@ -47,7 +47,9 @@ fn blur_row<C: Channel>(
     let [la, lb] = scratch;
     for (values, image) in [(&mut *la, a), (&mut *lb, b)] {
         values.clear();
-        values.extend((0..w + 2 * RADIUS).map(|j| luminance(image[j.saturating_sub(RADIUS).min(w - 1)])));
+        values.extend(
+            (0..w + 2 * RADIUS).map(|j| luminance(image[j.saturating_sub(RADIUS).min(w - 1)])),
+        );
     }
     let (la, lb) = (&la[..], &lb[..]);
     let (mu_a, rest) = out.split_at_mut(w);

@@ -341,10 +341,19 @@ fn picture(size: u32, seed: u32, defects: u32) -> Srgb8Image {
         .map(|i| {
             let (x, y) = ((i % size) as f32, (i / size) as f32);
             let inside = (x - c).powi(2) + (y - c).powi(2) <= (size as f32 / 3.0).powi(2);
-            let base = if inside { 150.0 + 40.0 * y / size as f32 } else { 30.0 + x / 8.0 };
+            let base = if inside {
+                150.0 + 40.0 * y / size as f32
+            } else {
+                30.0 + x / 8.0
+            };
             let n = (noise() % 5) as f32 - 2.0;
             let v = (base + n).clamp(0.0, 255.0) as u8;
-            [v, v.saturating_add((noise() % 3) as u8), v / 2, 255 - (noise() % 2) as u8]
+            [
+                v,
+                v.saturating_add((noise() % 3) as u8),
+                v / 2,
+                255 - (noise() % 2) as u8,
+            ]
         })
         .collect();
     for d in 0..defects {
@@ -365,7 +374,15 @@ fn picture(size: u32, seed: u32, defects: u32) -> Srgb8Image {
 #[test]
 fn an_8_bit_image_gives_the_figures_of_its_float_copy_at_every_threshold() {
     // Thresholds at whole steps (where the f32 readings decide), between them, and extreme.
-    let thresholds = [0.0, 1.0 / 255.0, 2.0 / 255.0, 2.5 / 255.0, 3.0 / 255.0, 0.5, 1.0];
+    let thresholds = [
+        0.0,
+        1.0 / 255.0,
+        2.0 / 255.0,
+        2.5 / 255.0,
+        3.0 / 255.0,
+        0.5,
+        1.0,
+    ];
     for (seed, defects) in [(1, 0), (2, 3), (3, 12)] {
         let expected = picture(70, seed, 0);
         let actual = picture(70, seed + 10, defects);
@@ -392,16 +409,24 @@ fn an_8_bit_image_gives_the_figures_of_its_float_copy_at_every_threshold() {
 fn the_image_crate_s_buffers_compare_as_vkshade_s_images() {
     let expected = picture(40, 5, 0);
     let actual = picture(40, 6, 2);
-    let buffer = |i: &Srgb8Image| {
-        image::RgbaImage::from_raw(i.width, i.height, i.pixels.concat()).unwrap()
-    };
+    let buffer =
+        |i: &Srgb8Image| image::RgbaImage::from_raw(i.width, i.height, i.pixels.concat()).unwrap();
     let ours = compare(&expected, &actual, Units::SrgbEncoded, &Tolerance::SRGB8).unwrap();
-    let theirs =
-        compare(&buffer(&expected), &buffer(&actual), Units::SrgbEncoded, &Tolerance::SRGB8)
-            .unwrap();
+    let theirs = compare(
+        &buffer(&expected),
+        &buffer(&actual),
+        Units::SrgbEncoded,
+        &Tolerance::SRGB8,
+    )
+    .unwrap();
     assert_eq!(ours, theirs);
     let float = |i: &Srgb8Image| image::DynamicImage::ImageRgba8(buffer(i)).into_rgba32f();
-    let floats = compare(&float(&expected), &float(&actual), Units::SrgbEncoded, &Tolerance::SRGB8)
-        .unwrap();
+    let floats = compare(
+        &float(&expected),
+        &float(&actual),
+        Units::SrgbEncoded,
+        &Tolerance::SRGB8,
+    )
+    .unwrap();
     assert_eq!(ours, floats);
 }
