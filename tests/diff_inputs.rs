@@ -259,3 +259,38 @@ fn diff_takes_no_more_memory_than_it_estimates() {
         estimate >> 20
     );
 }
+
+/// `render -o NODE.png` replaced a FIFO with a regular file too (the same writer): a FIFO with a
+/// reader gets the PNG and stays a FIFO. (A directory is `render`'s output folder.)
+#[test]
+fn a_render_into_a_fifo_is_written_into() {
+    use std::os::unix::fs::FileTypeExt;
+    let dir = tempfile::tempdir().unwrap();
+    let fifo = dir.path().join("frame.png");
+    mkfifo(&fifo);
+    let reader = {
+        let fifo = fifo.clone();
+        std::thread::spawn(move || {
+            let mut bytes = Vec::new();
+            std::fs::File::open(&fifo)
+                .unwrap()
+                .read_to_end(&mut bytes)
+                .unwrap();
+            bytes
+        })
+    };
+    let render = |out: &Path| {
+        let mut command = vkshade();
+        command
+            .arg("render")
+            .arg(common::repo_path("scenes/sphere.toml"))
+            .args(["--width", "24", "--height", "16", "-o"])
+            .arg(out);
+        run(command, Duration::from_secs(300))
+    };
+    let done = render(&fifo);
+    assert_eq!(done.code, Some(0), "{}", done.stderr);
+    let bytes = reader.join().unwrap();
+    assert!(bytes.starts_with(b"\x89PNG\r\n\x1a\n"), "{} bytes", bytes.len());
+    assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo());
+}
