@@ -220,6 +220,10 @@ fn a_heatmap_into_a_device_or_a_fifo_is_written_into_and_a_directory_is_refused(
         bytes.len()
     );
     assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo());
+    // With no reader it would block for ever: refused.
+    let done = diff(&[&a, &b], &["--heatmap", fifo.to_str().unwrap()]);
+    assert_unreadable(&done, "is a FIFO that no process reads");
+    assert!(done.took < Duration::from_secs(60));
     let folder = dir.path().join("folder.png");
     std::fs::create_dir(&folder).unwrap();
     let done = diff(&[&a, &b], &["--heatmap", folder.to_str().unwrap()]);
@@ -291,6 +295,10 @@ fn a_render_into_a_fifo_is_written_into() {
     let done = render(&fifo);
     assert_eq!(done.code, Some(0), "{}", done.stderr);
     let bytes = reader.join().unwrap();
-    assert!(bytes.starts_with(b"\x89PNG\r\n\x1a\n"), "{} bytes", bytes.len());
+    assert!(
+        bytes.starts_with(b"\x89PNG\r\n\x1a\n"),
+        "{} bytes",
+        bytes.len()
+    );
     assert!(std::fs::metadata(&fifo).unwrap().file_type().is_fifo());
 }

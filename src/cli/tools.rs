@@ -107,8 +107,9 @@ pub struct DiffArgs {
     /// Print the figures as JSON.
     #[arg(long)]
     json: bool,
-    /// Print nothing but errors (no verdict line; the exit code tells the verdict).
-    #[arg(short, long, conflicts_with = "json")]
+    /// Print nothing but errors (no verdict line; the exit code tells the verdict). With --json,
+    /// the JSON is still printed.
+    #[arg(short, long)]
     quiet: bool,
 }
 

@@ -409,9 +409,23 @@ pub struct AnyImage {
     pub format: &'static str,
 }
 
-/// [`read_image`] with the pixels as floats (8-bit values / 255).
+/// [`read_image`] with the pixels as floats (8-bit values / 255); the host's memory is checked
+/// for the float copy too.
 pub fn read_any(path: &Path) -> Result<AnyImage, ImageIoError> {
-    let file = read_image(path)?;
+    let header = ImageHeader::open(path)?;
+    let pixels = u64::from(header.width) * u64::from(header.height);
+    let copy = if header.is_eight_bit() {
+        16 * pixels
+    } else {
+        0
+    };
+    check_decode_memory(
+        path,
+        header.width,
+        header.height,
+        header.decode_bytes() + copy,
+    )?;
+    let file = header.decode()?;
     Ok(AnyImage {
         image: file.pixels.into_float(),
         units: file.units,

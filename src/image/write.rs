@@ -5,8 +5,8 @@
 //!
 //! An output that exists and is not a regular file is never replaced: a character device
 //! (`/dev/null`, a terminal) or a FIFO or pipe (`/dev/stdout` into a pipe) is written into
-//! directly, as a shell redirection would (no temporary, nothing to rename; a FIFO waits for its
-//! reader); a directory, a block device or a socket is refused.
+//! directly, as a shell redirection would (no temporary, nothing to rename; a FIFO that no process
+//! reads is refused rather than waited for); a directory, a block device or a socket is refused.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -62,6 +62,23 @@ fn existing_stream(path: &Path) -> Result<Option<File>, ImageIoError> {
     #[cfg(unix)]
     {
         use std::os::unix::fs::FileTypeExt;
+        if kind.is_fifo() {
+            // A FIFO with no reader would block `open` for ever: a non-blocking open fails at
+            // once then (ENXIO). With a reader there, the file is opened again, blocking, so
+            // that writes wait for the reader instead of failing when the pipe is full.
+            use std::os::unix::fs::OpenOptionsExt;
+            let probe = std::fs::OpenOptions::new()
+                .write(true)
+                .custom_flags(libc::O_NONBLOCK)
+                .open(path);
+            if let Err(e) = probe {
+                return Err(if e.raw_os_error() == Some(libc::ENXIO) {
+                    io_error(path, "is a FIFO that no process reads")
+                } else {
+                    io_error(path, e)
+                });
+            }
+        }
         if kind.is_char_device() || kind.is_fifo() {
             let file = std::fs::OpenOptions::new()
                 .write(true)
