@@ -36,15 +36,19 @@ How images are judged (src/image/compare/, README \"Comparing images\"):
     8 x 8 window is the drift: at most --max-drift, so one step of rounding everywhere passes and
     the two-step shift of a wrong colour fails.
   - The mean |diff| off the edges at most --max-mean; optionally --max-rmse, --min-ssim, and FLIP's
-    mean and 95th percentile (--max-flip-mean, --max-flip-p95; 8-bit images).
+    mean and 95th percentile (--max-flip-mean, --max-flip-p95; 8-bit images). FLIP is computed
+    only when one of those or --flip asks for it.
   - NaN or infinite values, different sizes: never a match.
 Defaults for 8-bit images (units of the encoded value): threshold 2.5/255, drift and mean
 1.5/255. For float images (OpenEXR, Radiance HDR, float TIFF; linear units): threshold 0.01,
 drift and mean 1e-3. An 8-bit image against a float one compares the float one sRGB-encoded.
 
 Formats: PNG (every bit depth and colour type), JPEG, TIFF, WebP, Radiance HDR, OpenEXR, told
-apart by content; at most 268 M pixels (16384 x 16384), and only as much as the host's available
-memory allows (both checked in the header before decoding).
+apart by content; regular files only (a FIFO or a device is refused); at most 268 M pixels
+(16384 x 16384; for OpenEXR, every layer's data window too), and only as much as the host's
+available memory allows (the smaller of MemAvailable and the cgroup's limit), both checked in
+the headers before either image is decoded. A JPEG cut short is unreadable.
+--heatmap writes a regular file atomically, or into a device or FIFO (/dev/null, /dev/stdout).
 
 Exit codes:
   0  the images match (within the tolerance)
@@ -95,9 +99,18 @@ pub struct DiffArgs {
     /// black = equal, pale yellow = 10 x the threshold; failing blobs framed in cyan, NaN green).
     #[arg(long, value_name = "FILE.png")]
     heatmap: Option<PathBuf>,
+    /// Also compute FLIP's figures (its mean and percentiles; 8-bit images) without a limit on
+    /// them. A limit (--max-flip-mean, --max-flip-p95) computes them too; otherwise FLIP is not
+    /// computed.
+    #[arg(long)]
+    flip: bool,
     /// Print the figures as JSON.
     #[arg(long)]
     json: bool,
+    /// Print nothing but errors (no verdict line; the exit code tells the verdict). With --json,
+    /// the JSON is still printed.
+    #[arg(short, long)]
+    quiet: bool,
 }
 
 impl DiffArgs {
@@ -190,52 +203,118 @@ fn refuse_overwriting_inputs(output: &Path, inputs: &[&Path]) -> anyhow::Result<
     Ok(())
 }
 
+/// The two images of a diff, in the form they are compared in: both 8-bit when both files are,
+/// else both float (an 8-bit image against a float one: the float one sRGB-encoded).
+enum Pair {
+    Srgb8(vkshade::image::Srgb8Image, vkshade::image::Srgb8Image),
+    Float(vkshade::image::FloatImage, vkshade::image::FloatImage),
+}
+
 /// Whether the images match; an error when they cannot be compared.
 fn diff_images(args: &DiffArgs) -> anyhow::Result<bool> {
-    use vkshade::image::compare;
+    use vkshade::image::{Decoded, ImageHeader, compare};
     if let Some(heatmap) = &args.heatmap {
         refuse_overwriting_inputs(heatmap, &[&args.expected, &args.actual])?;
     }
     // Limits are checked before reading, so that a bad flag is not hidden by a bad file.
     args.tolerance(Units::SrgbEncoded)?;
-    let expected = vkshade::image::read_any(&args.expected)?;
-    let actual = vkshade::image::read_any(&args.actual)?;
-    let (units, expected_image, actual_image) = match (expected.units, actual.units) {
-        (Units::Linear, Units::SrgbEncoded) => (
-            Units::SrgbEncoded,
-            expected.image.srgb_encoded(),
-            actual.image,
-        ),
-        (Units::SrgbEncoded, Units::Linear) => (
-            Units::SrgbEncoded,
-            expected.image,
-            actual.image.srgb_encoded(),
-        ),
-        (units, _) => (units, expected.image, actual.image),
+    // Both headers first: the sizes, and the memory the whole comparison needs, are checked
+    // before either image is decoded.
+    let expected = ImageHeader::open(&args.expected)?;
+    let actual = ImageHeader::open(&args.actual)?;
+    if (expected.width, expected.height) != (actual.width, actual.height) {
+        bail!(compare::SizeMismatch(
+            expected.width,
+            expected.height,
+            actual.width,
+            actual.height
+        ));
+    }
+    let pixels = u64::from(expected.width) * u64::from(expected.height);
+    let eight_bit = expected.is_eight_bit() && actual.is_eight_bit();
+    let asks_flip = args.flip || args.max_flip_mean.is_some() || args.max_flip_p95.is_some();
+    let (w, h) = (expected.width, expected.height);
+    let comparing = if eight_bit {
+        compare::bytes_needed::<u8>(w, h)
+    } else {
+        // An 8-bit image compared with a float one gets a float copy.
+        compare::bytes_needed::<f32>(w, h) + 16 * pixels
+    } + if asks_flip {
+        pixels * compare::FLIP_BYTES_PER_PIXEL
+    } else {
+        0
     };
-    let tolerance = args.tolerance(units)?;
-    let needed = u64::from(expected_image.width)
-        * u64::from(expected_image.height)
-        * compare::BYTES_PER_PIXEL;
+    // The triptych (three panels, RGBA), its difference panel and the PNG encoder's RGB copy.
+    let drawing = if args.heatmap.is_some() {
+        pixels * (3 * 4 + 4 + 3 * 3)
+    } else {
+        0
+    };
+    let needed = expected.decode_bytes() + actual.decode_bytes() + comparing + drawing;
     if let Some(available) = vkshade::host::available_memory().filter(|&a| needed > a) {
         bail!(
-            "comparing {}x{} images needs {} MiB more, and the host has {} MiB available",
-            expected_image.width,
-            expected_image.height,
+            "comparing {}x{} images needs about {} MiB (decoding both and comparing), and the host \
+             has {} MiB available",
+            expected.width,
+            expected.height,
             vkshade::host::mib(needed),
             vkshade::host::mib(available)
         );
     }
-    let comparison = compare::compare(&expected_image, &actual_image, units, &tolerance)?;
-    if let Some(path) = &args.heatmap {
-        let scale = if tolerance.threshold > 0.0 {
-            10.0 * tolerance.threshold
-        } else {
-            0.1
-        };
-        let picture = compare::triptych(&expected_image, &actual_image, &comparison, scale)?;
-        write_png(path, &picture, &[])?;
+    let (expected_format, actual_format) = (expected.format(), actual.format());
+    let (expected, actual) = rayon::join(|| expected.decode(), || actual.decode());
+    let (expected, actual) = (expected?, actual?);
+    let float = |d: Decoded, units: Units, other: Units| match (d, units, other) {
+        (Decoded::Float(i), Units::Linear, Units::SrgbEncoded) => i.srgb_encoded(),
+        (d, _, _) => d.into_float(),
+    };
+    let (units, pair) = match (expected.pixels, actual.pixels) {
+        (Decoded::Srgb8(e), Decoded::Srgb8(a)) => (Units::SrgbEncoded, Pair::Srgb8(e, a)),
+        (e, a) => {
+            let units = if expected.units == actual.units {
+                expected.units
+            } else {
+                Units::SrgbEncoded
+            };
+            (
+                units,
+                Pair::Float(
+                    float(e, expected.units, actual.units),
+                    float(a, actual.units, expected.units),
+                ),
+            )
+        }
+    };
+    let tolerance = args.tolerance(units)?;
+    let scale = if tolerance.threshold > 0.0 {
+        10.0 * tolerance.threshold
+    } else {
+        0.1
+    };
+    /// Compares, adds FLIP's figures when asked, and draws the heatmap.
+    fn judge<I: compare::CompareImage>(
+        e: &I,
+        a: &I,
+        units: Units,
+        tolerance: &Tolerance,
+        flip: bool,
+        heatmap: Option<(&Path, f64)>,
+    ) -> anyhow::Result<Comparison> {
+        let mut comparison = compare::compare(e, a, units, tolerance)?;
+        if flip {
+            comparison = comparison.with_flip(e, a)?;
+        }
+        if let Some((path, scale)) = heatmap {
+            let picture = compare::triptych(e, a, &comparison, scale)?;
+            write_png(path, &picture, &[])?;
+        }
+        Ok(comparison)
     }
+    let heatmap = args.heatmap.as_deref().map(|p| (p, scale));
+    let comparison = match &pair {
+        Pair::Srgb8(e, a) => judge(e, a, units, &tolerance, args.flip, heatmap)?,
+        Pair::Float(e, a) => judge(e, a, units, &tolerance, args.flip, heatmap)?,
+    };
     if args.json {
         let report = DiffReport {
             schema: DIFF_SCHEMA,
@@ -246,13 +325,13 @@ fn diff_images(args: &DiffArgs) -> anyhow::Result<bool> {
             },
             expected: args.expected.display().to_string(),
             actual: args.actual.display().to_string(),
-            expected_format: expected.format,
-            actual_format: actual.format,
+            expected_format,
+            actual_format,
             heatmap: args.heatmap.as_ref().map(|p| p.display().to_string()),
             comparison: &comparison,
         };
         out_json(&report)?;
-    } else {
+    } else if !args.quiet {
         out(&comparison.verdict());
     }
     Ok(comparison.passed())
