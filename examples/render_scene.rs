@@ -10,7 +10,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     scene.image.width = 64;
     scene.image.height = 64;
     let mut light = Light::new(LightKind::Directional);
-    light.direction = glam::DVec3::new(-1.0, -1.0, -1.0);
+    light.direction = vkshade::glam::DVec3::new(-1.0, -1.0, -1.0);
     scene.lights.push(light);
     scene.objects.push(Object::new(
         "ball",

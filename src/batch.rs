@@ -41,6 +41,7 @@ pub struct Output {
 
 /// What a batch did and where its time went.
 #[derive(Clone, Copy, Debug, Default)]
+#[non_exhaustive]
 pub struct BatchStats {
     pub frames: usize,
     /// Wall time of the whole batch.

@@ -55,6 +55,7 @@ pub const BUILTIN_SCENES: &[(&str, &str)] = &[
 
 /// One grading scene.
 #[derive(Clone, Debug)]
+#[non_exhaustive]
 pub struct GradeScene {
     /// The file name without `.toml`.
     pub name: String,
@@ -215,6 +216,7 @@ pub fn scenes_in(dir: &Path) -> Result<Vec<GradeScene>, GradeError> {
 
 /// The outcome of one scene.
 #[derive(Clone, Debug)]
+#[non_exhaustive]
 pub struct SceneGrade {
     pub name: String,
     pub description: String,

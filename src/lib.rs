@@ -4,7 +4,8 @@
 //!
 //! [`render_scene`] opens a Vulkan device once per process (a GPU if there is one, else
 //! lavapipe; `VKSHADE_VALIDATION=1` turns the validation layer on) and renders a scene into a
-//! linear float image in memory; [`image::compare`] holds the metrics and tolerances vkshade's
+//! linear float image in memory, [`render_scene_srgb8`] into the 8-bit sRGB image that
+//! `vkshade render … -o OUT.png` writes (the same pixels, on the same device); [`image::compare`] holds the metrics and tolerances vkshade's
 //! own golden tests use. Load a scene with [`scene::Scene::load`], or write one in code:
 //!
 //! ```
@@ -35,8 +36,10 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 //!
-//! For more control (8-bit targets, per-term images, a chosen device, students' shaders) use
-//! [`gpu::Device::open`] and [`render::Renderer`] directly, as [`render_scene`] does.
+//! For more control (per-term images, a chosen device, students' shaders) use
+//! [`gpu::Device::open`] and [`render::Renderer`] directly, as [`render_scene`] does. The
+//! vectors of the public fields are [`glam`]'s, re-exported as `vkshade::glam`. Structs that
+//! will grow are `#[non_exhaustive]`: start from `Default` or their `new` and set fields.
 
 // The layers, bottom up (README, "Architecture"): each knows only those below it.
 pub mod escape;
@@ -53,32 +56,37 @@ pub mod shader_compiler;
 #[cfg(feature = "student-shaders")]
 pub mod shader_messages;
 pub mod shading;
+pub mod shard;
 pub mod tiles;
 pub mod user_shader;
 
 // The tools of the command line (feature `cli`, on by default).
 #[cfg(feature = "cli")]
 pub mod batch;
-#[cfg(feature = "cli")]
+// The study times frames with the benchmarks' loop.
+#[cfg(any(feature = "cli", feature = "study"))]
 pub mod bench;
 #[cfg(feature = "explore")]
 pub mod explore;
 #[cfg(all(feature = "cli", feature = "study"))]
 pub mod figures;
-#[cfg(all(feature = "cli", feature = "study"))]
+// One picture is rendered with a vertex shader of docs/, compiled at run time.
+#[cfg(all(feature = "cli", feature = "study", feature = "student-shaders"))]
 pub mod gallery;
 #[cfg(feature = "cli")]
 pub mod grade;
 #[cfg(feature = "cli")]
 pub mod interrupt;
-#[cfg(feature = "cli")]
-pub mod shard;
 #[cfg(feature = "study")]
 pub mod study;
 
 use std::sync::Mutex;
 
-/// Why [`render_scene`] failed.
+/// The vector and matrix types of the public fields (`DVec3` colours and positions, `DMat4`
+/// transforms): the same `glam` vkshade is built with, so a caller needs no version of its own.
+pub use glam;
+
+/// Why [`render_scene`] or [`render_scene_srgb8`] failed.
 #[derive(Debug, thiserror::Error)]
 #[non_exhaustive]
 pub enum Error {
@@ -86,12 +94,47 @@ pub enum Error {
     Gpu(#[from] gpu::GpuError),
     #[error(transparent)]
     Render(#[from] render::RenderError),
+    /// An image could not be written (not raised by the in-memory renders here).
+    #[error(transparent)]
+    Write(#[from] image::ImageIoError),
+}
+
+impl From<tiles::TileError> for Error {
+    fn from(error: tiles::TileError) -> Self {
+        match error {
+            tiles::TileError::Render(e) => Error::Render(e),
+            tiles::TileError::Write(e) => Error::Write(e),
+        }
+    }
 }
 
 /// Renders `scene` into a linear float image (`R32G32B32A32_SFLOAT`, RGBA, row 0 at the top) with
 /// vkshade's own shaders, on a device opened at the first call and kept for the process
 /// (calls from several threads take turns). A device that cannot be opened is an error each call.
+/// An image larger than the device allows is rendered in tiles, as `vkshade render` does.
 pub fn render_scene(scene: &scene::Scene) -> Result<image::FloatImage, Error> {
+    match render_with_shared_renderer(scene, render::TargetFormat::Float32)? {
+        image::Rendered::Float(image) => Ok(image),
+        image::Rendered::Srgb8(_) => unreachable!("a float target reads back floats"),
+    }
+}
+
+/// Renders `scene` into the 8-bit sRGB image (RGBA, row 0 at the top) that `vkshade render
+/// SCENE -o OUT.png` writes: the same pixels (the PNG drops the alpha channel when it is opaque
+/// everywhere), on the same device as [`render_scene`].
+pub fn render_scene_srgb8(scene: &scene::Scene) -> Result<image::Srgb8Image, Error> {
+    match render_with_shared_renderer(scene, render::TargetFormat::Srgb8)? {
+        image::Rendered::Srgb8(image) => Ok(image),
+        image::Rendered::Float(_) => unreachable!("an sRGB target reads back bytes"),
+    }
+}
+
+/// Renders `scene` into `format` as the command line does (tiled when it must be), on the
+/// process's renderer, opened at the first call.
+fn render_with_shared_renderer(
+    scene: &scene::Scene,
+    format: render::TargetFormat,
+) -> Result<image::Rendered, Error> {
     static RENDERER: Mutex<Option<render::Renderer>> = Mutex::new(None);
     // A panic while rendering leaves the renderer usable.
     let mut guard = RENDERER.lock().unwrap_or_else(|e| e.into_inner());
@@ -102,5 +145,6 @@ pub fn render_scene(scene: &scene::Scene) -> Result<image::FloatImage, Error> {
             empty.insert(render::Renderer::new(&device)?)
         }
     };
-    Ok(renderer.render_float(scene)?)
+    let options = render::RenderOptions::new(format);
+    Ok(tiles::render(renderer, scene, options, None)?.color)
 }

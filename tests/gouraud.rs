@@ -68,22 +68,20 @@ fn lit_scene() -> Scene {
 }
 
 fn material() -> Material {
-    Material {
-        ka: DVec3::new(0.1, 0.1, 0.12),
-        kd: DVec3::new(0.5, 0.4, 0.3),
-        ks: DVec3::new(0.4, 0.4, 0.4),
-        emission: DVec3::new(0.01, 0.0, 0.02),
-        shininess: 12.0,
-        ..Material::default()
-    }
+    let mut material = Material::default();
+    material.ka = DVec3::new(0.1, 0.1, 0.12);
+    material.kd = DVec3::new(0.5, 0.4, 0.3);
+    material.ks = DVec3::new(0.4, 0.4, 0.4);
+    material.emission = DVec3::new(0.01, 0.0, 0.02);
+    material.shininess = 12.0;
+    material
 }
 
 fn object(mesh: MeshSource, shading: ShadingMethod) -> Object {
-    Object {
-        material: material(),
-        shading,
-        ..Object::new("test", mesh)
-    }
+    let mut object = Object::new("test", mesh);
+    object.material = material();
+    object.shading = shading;
+    object
 }
 
 #[test]

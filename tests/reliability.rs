@@ -100,10 +100,7 @@ fn injected_gpu_faults_are_one_line_errors_that_leave_the_output_alone() {
 fn nothing_is_leaked_when_the_device_and_instance_are_destroyed() {
     use vkshade::gpu::{Device, InstanceOptions};
     use vkshade::render::{RenderOptions, Renderer, TargetFormat};
-    let options = InstanceOptions {
-        validation: true,
-        echo_validation: false,
-    };
+    let options = InstanceOptions::default().with_validation(true);
     let device = Device::open(&options, Some("llvmpipe")).expect("lavapipe");
     assert!(device.instance.validating());
     let log = device.instance.validation_log_handle();

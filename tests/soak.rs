@@ -34,10 +34,7 @@ fn mean_ms(times: &[Duration]) -> f64 {
 #[test]
 #[ignore = "1000 frames; run with --ignored"]
 fn soak() {
-    let options = InstanceOptions {
-        validation: true,
-        echo_validation: false,
-    };
+    let options = InstanceOptions::default().with_validation(true);
     let device = Device::open(&options, Some("llvmpipe")).expect("lavapipe");
     let log = device.instance.validation_log_handle();
     let mut renderer = Renderer::new(&device).expect("renderer");

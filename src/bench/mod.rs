@@ -8,6 +8,7 @@
 //!
 //! Every suite's report is `Serialize` (`vkshade bench --json`), with [`SCHEMA`].
 
+#[cfg(feature = "cli")]
 mod batch;
 mod frames;
 mod loading;
@@ -18,6 +19,7 @@ use std::time::Duration;
 use crate::render::{PreparedFrame, RenderError, RenderOptions, Renderer};
 use crate::scene::Scene;
 
+#[cfg(feature = "cli")]
 pub use batch::{BatchReport, StartupReport, batch, startup};
 pub use frames::{FRAME_MESHES, FrameMode, FrameRow, frames};
 pub use loading::{LoadRow, load_timing, loading};

@@ -87,6 +87,7 @@ unsafe extern "system" fn debug_callback(
 
 /// Options for opening Vulkan.
 #[derive(Clone, Debug, Default)]
+#[non_exhaustive]
 pub struct InstanceOptions {
     /// Enable `VK_LAYER_KHRONOS_validation` (with synchronization validation) if installed.
     pub validation: bool,
@@ -95,6 +96,18 @@ pub struct InstanceOptions {
 }
 
 impl InstanceOptions {
+    /// With the validation layer on or off (`validation`).
+    pub fn with_validation(mut self, validation: bool) -> Self {
+        self.validation = validation;
+        self
+    }
+
+    /// With the validation layer's messages printed to stderr as they arrive, or only kept.
+    pub fn with_echo_validation(mut self, echo: bool) -> Self {
+        self.echo_validation = echo;
+        self
+    }
+
     /// Validation as the environment asks: `VKSHADE_VALIDATION=1`.
     pub fn from_env() -> Self {
         let validation = std::env::var("VKSHADE_VALIDATION").is_ok_and(|v| v == "1" || v == "true");

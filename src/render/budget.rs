@@ -60,6 +60,7 @@ const MAX_VERTICES: u64 = u32::MAX as u64;
 
 /// What a render of a scene needs.
 #[derive(Clone, Debug, Default, PartialEq, Eq)]
+#[non_exhaustive]
 pub struct Estimate {
     /// On the host: the meshes as they are built, and the frame read back and encoded.
     pub host: u64,

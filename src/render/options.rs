@@ -106,6 +106,7 @@ impl Aov {
 /// The per-term images of a frame: alpha is 1 where a surface covers the pixel, 0 elsewhere
 /// (where every channel is 0).
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct AovImages {
     pub position: FloatImage,
     pub normal: FloatImage,
@@ -247,6 +248,7 @@ impl RenderOptions {
 
 /// A rendered frame: the colour image and, when asked for, the per-term images.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct Frame {
     pub color: Rendered,
     pub aovs: Option<AovImages>,

@@ -14,6 +14,7 @@ pub enum Projection {
 
 /// Where the eye is and how it sees. Angles in degrees; the image aspect comes from the image size.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct Camera {
     pub eye: DVec3,
     pub target: DVec3,

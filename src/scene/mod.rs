@@ -31,6 +31,7 @@ pub struct SceneError {
 
 /// Size and background of the image.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct ImageSettings {
     pub width: u32,
     pub height: u32,
@@ -208,6 +209,7 @@ impl Transform {
 
 /// One thing in the scene.
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct Object {
     pub name: String,
     pub mesh: MeshSource,
@@ -354,6 +356,7 @@ fn material_key(m: &Material) -> MaterialKey {
 /// A scene: what to render. One read from a file is validated; one built in code is validated
 /// by [`Scene::validate`] (which the renderer calls).
 #[derive(Clone, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct Scene {
     /// The file it was read from, if any (mesh paths are relative to it).
     pub path: Option<PathBuf>,

@@ -74,6 +74,7 @@ pub enum SpecularModel {
 
 /// A material: the reflectance coefficients of the Phong model, per RGB channel (linear).
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct Material {
     /// k_a, ambient reflectance.
     pub ka: DVec3,
@@ -95,6 +96,7 @@ pub struct Material {
 /// exceeds `highlight_threshold`, else the light tone where the diffuse amount
 /// Σ f_rad f_ang lum(I_l) max(N·L, 0) exceeds `threshold`, else the dark tone.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct Toon {
     pub dark: DVec3,
     pub light: DVec3,
@@ -234,6 +236,7 @@ impl LightKind {
 
 /// A light in world space, as the scene file describes it.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[non_exhaustive]
 pub struct Light {
     pub kind: LightKind,
     /// Where a point or spot light is (world space).

@@ -15,6 +15,7 @@ use std::time::{Duration, Instant};
 use glam::DVec3;
 use rayon::prelude::*;
 
+#[cfg(feature = "cli")]
 pub(crate) use output::{FONT_NAME, register_font};
 pub use output::{
     chart_png, csv, from_csv, from_markdown, markdown, merge, strip_png, write_outputs,

@@ -53,10 +53,7 @@ pub fn repo_path(relative: &str) -> PathBuf {
 pub fn renderer() -> MutexGuard<'static, Renderer> {
     static RENDERER: OnceLock<Mutex<Renderer>> = OnceLock::new();
     let renderer = RENDERER.get_or_init(|| {
-        let options = InstanceOptions {
-            validation: true,
-            echo_validation: false,
-        };
+        let options = InstanceOptions::default().with_validation(true);
         let device = Device::open(&options, Some("llvmpipe"))
             .expect("lavapipe (mesa-vulkan-drivers) is needed for the tests");
         assert!(
