@@ -10,6 +10,10 @@
 //!   that a test can check the Rust mirrors against the shaders themselves.
 //!
 //! A broken shader fails `cargo build` with the message above and exit code 1, not a panic.
+//!
+//! It also names the build for `vkshade --version`: `VKSHADE_VERSION` is the package's version
+//! and, in a git checkout, `git describe --tags --always` in brackets (`0.1.0 (2d1e972)`); it is
+//! worked out again only when `HEAD` or the branch it points to moves.
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt::Write as _;
@@ -50,6 +54,7 @@ const AOV_VARIANTS: &[(&str, &str)] = &[
 ];
 
 fn main() {
+    describe_build();
     // VKSHADE_SHADER_DIR lets a test run this script on a folder of broken shaders.
     println!("cargo:rerun-if-env-changed=VKSHADE_SHADER_DIR");
     println!("cargo:rerun-if-changed=src/shading/variant.rs");
@@ -68,6 +73,54 @@ fn main() {
             std::process::exit(1);
         }
     }
+}
+
+/// Sets `VKSHADE_VERSION`: the version, with `git describe --tags --always` where this is a git
+/// checkout (its own `.git`, not an enclosing repository's: a packaged crate unpacked inside
+/// another checkout is not one) and git runs; asks to rerun when HEAD or the branch it names moves.
+fn describe_build() {
+    let root = PathBuf::from(std::env::var_os("CARGO_MANIFEST_DIR").unwrap_or_default());
+    let git = |args: &[&str]| -> Option<String> {
+        let out = std::process::Command::new("git")
+            .args(args)
+            .current_dir(&root)
+            .output()
+            .ok()?;
+        let text = String::from_utf8(out.stdout).ok()?;
+        (out.status.success() && !text.trim().is_empty()).then(|| text.trim().to_string())
+    };
+    let described = if root.join(".git").exists() {
+        git(&["describe", "--tags", "--always"])
+    } else {
+        None
+    };
+    if described.is_some() {
+        // `.git` may be a file (a worktree's): ask git where HEAD and the refs are. Only files
+        // that exist are named (cargo reruns every time for a missing one).
+        let mut watched = Vec::new();
+        let path = |p: String| root.join(p);
+        if let Some(git_dir) = git(&["rev-parse", "--git-dir"]).map(path) {
+            watched.push(git_dir.join("HEAD"));
+        }
+        if let Some(common) = git(&["rev-parse", "--git-common-dir"]).map(path) {
+            if let Some(branch) = git(&["symbolic-ref", "-q", "HEAD"]) {
+                watched.push(common.join(branch));
+            }
+            // A branch's ref moves into packed-refs on `git pack-refs`; tags are there or in
+            // refs/tags.
+            watched.push(common.join("packed-refs"));
+            watched.push(common.join("refs/tags"));
+        }
+        for file in watched.iter().filter(|p| p.exists()) {
+            println!("cargo:rerun-if-changed={}", file.display());
+        }
+    }
+    let version = std::env::var("CARGO_PKG_VERSION").unwrap_or_default();
+    let version = match described {
+        Some(described) => format!("{version} ({described})"),
+        None => version,
+    };
+    println!("cargo:rustc-env=VKSHADE_VERSION={version}");
 }
 
 /// One module to compile: a stage file with a variant key.
@@ -158,6 +211,20 @@ fn build_all(shader_dir: &Path, out_dir: &Path) -> Result<(), String> {
     for path in &entries {
         println!("cargo:rerun-if-changed={}", path.display());
     }
+    // A rerun for another reason (a commit moved the version) with the same inputs keeps the
+    // modules already compiled into OUT_DIR.
+    let stamp = out_dir.join("shaders.stamp");
+    let digest = inputs_digest(&entries);
+    let outputs_exist = ["shaders.rs", "block_layouts.rs"]
+        .iter()
+        .all(|f| out_dir.join(f).is_file());
+    if let Some(digest) = &digest
+        && outputs_exist
+        && std::fs::read_to_string(&stamp).is_ok_and(|s| s == *digest)
+    {
+        return Ok(());
+    }
+    let _ = std::fs::remove_file(&stamp);
     let spv_dir = out_dir.join("shaders");
     std::fs::create_dir_all(&spv_dir).map_err(|e| format!("{}: {e}", spv_dir.display()))?;
 
@@ -311,7 +378,27 @@ fn build_all(shader_dir: &Path, out_dir: &Path) -> Result<(), String> {
         let path = out_dir.join(file);
         std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
     }
+    if let Some(digest) = digest {
+        std::fs::write(&stamp, digest).map_err(|e| format!("{}: {e}", stamp.display()))?;
+    }
     Ok(())
+}
+
+/// A digest of everything the modules are made from: this build script's own executable (which
+/// holds build.rs, the files of src/ it includes, and naga) and every file of the shader folder,
+/// names and bytes; `None` when one cannot be read (then everything is compiled).
+fn inputs_digest(entries: &[PathBuf]) -> Option<String> {
+    use std::hash::{Hash, Hasher};
+    // `DefaultHasher::new()` has fixed keys: the same inputs give the same digest in every run.
+    let mut hasher = std::collections::hash_map::DefaultHasher::new();
+    std::fs::read(std::env::current_exe().ok()?)
+        .ok()?
+        .hash(&mut hasher);
+    for path in entries {
+        path.hash(&mut hasher);
+        std::fs::read(path).ok()?.hash(&mut hasher);
+    }
+    Some(format!("{:016x}", hasher.finish()))
 }
 
 /// Records (member path, offset, size) of every uniform block in `module`.

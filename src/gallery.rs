@@ -191,6 +191,7 @@ pub enum GalleryError {
 
 /// What [`render`] made.
 #[derive(Clone, Debug, Default)]
+#[non_exhaustive]
 pub struct GalleryStats {
     /// Pictures rendered from scenes.
     pub rendered: usize,
@@ -199,6 +200,8 @@ pub struct GalleryStats {
     /// The rendered scenes' warnings (the notes' parameter tips), one line each.
     pub warnings: Vec<String>,
     pub elapsed: std::time::Duration,
+    /// Every file written, in the order written.
+    pub written: Vec<PathBuf>,
 }
 
 /// Renders the figures of [`FIGURES`] that are `shard`'s from the checkout at `root` into `out`
@@ -246,8 +249,10 @@ pub fn render(
         .map(|(job, _)| job)
         .partition(|(figure, _)| figure.vertex_stage.is_none());
     let plain: Vec<(Scene, PathBuf)> = plain.into_iter().map(|(_, job)| job).collect();
-    for (scene, _) in &plain {
+    let mut written = Vec::new();
+    for (scene, path) in &plain {
         warnings.extend(scene.warnings.iter().cloned());
+        written.push(path.clone());
     }
     let batch = crate::batch::render_all(renderer, &plain, PngCompression::Best, |done, _| {
         progress(done, total)
@@ -272,11 +277,13 @@ pub fn render(
             &png_text(renderer, &label),
             PngCompression::Best,
         )?;
+        written.push(path);
         done += 1;
         progress(done, total);
     }
     for figure in &drawn {
         figures::write(figure, root, out)?;
+        written.push(out.join(figure.image));
         done += 1;
         progress(done, total);
     }
@@ -285,6 +292,7 @@ pub fn render(
         drawn: drawn.len(),
         warnings,
         elapsed: started.elapsed(),
+        written,
     })
 }
 

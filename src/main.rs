@@ -10,6 +10,7 @@ use clap::{Parser, Subcommand};
 use cli::bench::BenchArgs;
 use cli::explore::{EXPLORE_HELP, ExploreArgs};
 use cli::render::{RenderArgs, TurntableArgs};
+use cli::shell::{CompletionsArgs, ManArgs};
 use cli::students::GradeArgs;
 use cli::study::StudyArgs;
 use cli::tools::{CheckArgs, DIFF_HELP, DiffArgs, GalleryArgs, InfoArgs};
@@ -33,7 +34,8 @@ Environment:
 #[derive(Parser)]
 #[command(
     name = "vkshade",
-    version,
+    // The version and, built from a git checkout, `git describe` (build.rs).
+    version = env!("VKSHADE_VERSION"),
     about = "Offscreen Vulkan renderer of classic shading (Phong's lighting model, Gouraud and Phong shading)",
     long_about = "vkshade renders scenes described in TOML files to PNG (8-bit sRGB) or EXR (linear float32), \
                   implementing the lighting model of the course notes \"Shading in OpenGL\": \
@@ -85,6 +87,12 @@ enum Command {
     /// List the Vulkan devices, which one vkshade uses, and its key limits.
     #[command(after_help = EXIT_CODES)]
     Info(InfoArgs),
+    /// Print a shell completion script on stdout, e.g. `vkshade completions bash >
+    /// ~/.local/share/bash-completion/completions/vkshade`.
+    Completions(CompletionsArgs),
+    /// Write the man pages (vkshade.1 and vkshade-COMMAND.1) into a folder, e.g. `vkshade man -o
+    /// ~/.local/share/man/man1`.
+    Man(ManArgs),
 }
 
 fn main() -> ExitCode {
@@ -101,6 +109,8 @@ fn main() -> ExitCode {
         Command::Diff(args) => return cli::tools::diff(args),
         Command::Study(args) => cli::study::study(args),
         Command::Explore(args) => cli::explore::explore(args),
+        Command::Completions(args) => cli::shell::completions(args),
+        Command::Man(args) => cli::shell::man(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -42,6 +42,10 @@ pub struct ExploreArgs {
     /// Pick the Vulkan device whose name contains this (case-insensitive).
     #[arg(long, value_name = "NAME")]
     device: Option<String>,
+    /// Print only the page's URL (one line on stdout, for scripts) and errors: no banner, no line
+    /// per request.
+    #[arg(short, long)]
+    quiet: bool,
     /// Run as the server's renderer process (its options and requests on stdin; the server starts
     /// it).
     #[arg(long, hide = true)]
@@ -49,14 +53,13 @@ pub struct ExploreArgs {
 }
 
 pub fn explore(args: ExploreArgs) -> anyhow::Result<()> {
-    let options = ExploreOptions {
-        scene: args.scene,
-        listen: args.listen,
-        port: args.port.unwrap_or(0),
-        device: args.device,
-        gpu_timeout: std::time::Duration::from_secs(args.gpu_timeout),
-        ..ExploreOptions::default()
-    };
+    let mut options = ExploreOptions::default();
+    options.scene = args.scene;
+    options.listen = args.listen;
+    options.port = args.port.unwrap_or(0);
+    options.device = args.device;
+    options.gpu_timeout = std::time::Duration::from_secs(args.gpu_timeout);
+    options.log_requests = !args.quiet;
     if args.worker {
         return Ok(vkshade::explore::run_worker()?);
     }
@@ -64,15 +67,19 @@ pub fn explore(args: ExploreArgs) -> anyhow::Result<()> {
         ExploreError::BadAddress(_) => anyhow::anyhow!("--listen {e}"),
         e => e.into(),
     })?;
-    super::out(&format!(
-        "vkshade explore: {} on {}",
-        server.scene_label(),
-        server.device()
-    ));
-    super::out(&format!(
-        "open {} in a browser (Ctrl-C stops the server)",
-        server.url()
-    ));
+    if args.quiet {
+        super::out(&server.url());
+    } else {
+        super::out(&format!(
+            "vkshade explore: {} on {}",
+            server.scene_label(),
+            server.device()
+        ));
+        super::out(&format!(
+            "open {} in a browser (Ctrl-C stops the server)",
+            server.url()
+        ));
+    }
     server.serve();
     Ok(())
 }

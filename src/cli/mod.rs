@@ -4,21 +4,23 @@
 pub mod bench;
 pub mod explore;
 pub mod render;
+pub mod shell;
 pub mod students;
 pub mod study;
 pub mod tools;
 
-use std::io::Write as _;
+use std::io::{IsTerminal as _, Read as _, Write as _};
+use std::path::Path;
 use std::sync::Arc;
 
-use anyhow::bail;
+use anyhow::{Context as _, bail};
 
 use vkshade::gpu::{Device, Instance, InstanceOptions};
 use vkshade::render::RenderError;
 use vkshade::scene::Scene;
 
 /// The version of the layout of every `--json` report of the command line (check, info, grade,
-/// bench; `diff` has its own, `schema` 2).
+/// bench, render, turntable, gallery, study; `diff` has its own, `schema` 2).
 pub const SCHEMA: u32 = 1;
 
 /// Prints `line` on stderr. A closed or full stderr is ignored: the product of a command (its
@@ -45,6 +47,147 @@ pub fn out(text: &str) {
 /// Prints `value` as pretty JSON on stdout.
 pub fn out_json(value: &impl serde::Serialize) -> anyhow::Result<()> {
     out(&serde_json::to_string_pretty(value)?);
+    Ok(())
+}
+
+/// What a command's `--json` report says of each file it wrote.
+#[derive(serde::Serialize)]
+pub struct Written {
+    pub path: String,
+    /// Its size on disk in bytes (absent when it could not be read back).
+    pub bytes: Option<u64>,
+    /// The image's size in pixels, for images.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub width: Option<u32>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub height: Option<u32>,
+}
+
+impl Written {
+    /// A file, with its size from the file system.
+    pub fn file(path: &Path) -> Written {
+        Written {
+            path: path.display().to_string(),
+            bytes: std::fs::metadata(path).ok().map(|m| m.len()),
+            width: None,
+            height: None,
+        }
+    }
+
+    /// An image of `width` × `height` pixels.
+    pub fn image(path: &Path, width: u32, height: u32) -> Written {
+        Written {
+            width: Some(width),
+            height: Some(height),
+            ..Written::file(path)
+        }
+    }
+}
+
+/// What `render`, `turntable`, `gallery` and `study` print with `--json` when they succeed:
+/// `schema`, `ok`, the device, every file written, the seconds the command took, the scene's
+/// warnings, and the command's own figures (`details`, flattened into the object).
+#[derive(serde::Serialize)]
+pub struct RunReport {
+    pub schema: u32,
+    pub ok: bool,
+    pub device: String,
+    pub written: Vec<Written>,
+    pub seconds: f64,
+    pub warnings: Vec<String>,
+    #[serde(flatten)]
+    pub details: serde_json::Value,
+}
+
+impl RunReport {
+    pub fn new(
+        device: &Device,
+        written: Vec<Written>,
+        started: std::time::Instant,
+        warnings: Vec<String>,
+        details: serde_json::Value,
+    ) -> RunReport {
+        RunReport {
+            schema: SCHEMA,
+            ok: true,
+            device: device.description(),
+            written,
+            seconds: started.elapsed().as_secs_f64(),
+            warnings,
+            details,
+        }
+    }
+}
+
+/// How messages and the PNG `Scene` chunk name the scene at `path` (`(stdin)` for `-`).
+pub fn scene_label(path: &Path) -> String {
+    if is_stdio(path) {
+        STDIN_LABEL.to_string()
+    } else {
+        path.display().to_string()
+    }
+}
+
+/// `--json` on failure: `{"schema": 1, "ok": false, "error": …}` on stdout, and the error
+/// returned as it was (its one line then goes to stderr, as without `--json`).
+pub fn json_failure<T>(json: bool, result: anyhow::Result<T>) -> anyhow::Result<T> {
+    if json && let Err(error) = &result {
+        out_json(&serde_json::json!({ "schema": SCHEMA, "ok": false, "error": one_line(error) }))?;
+    }
+    result
+}
+
+/// The path that stands for stdin or stdout.
+pub fn is_stdio(path: &Path) -> bool {
+    path.as_os_str() == "-"
+}
+
+/// How messages and the PNG `Scene` chunk name a scene read from stdin.
+pub const STDIN_LABEL: &str = "(stdin)";
+
+/// Reads and validates the scene at `path`, or, for `-`, from stdin (its mesh paths then relative
+/// to the current folder, its errors naming `(stdin)`); at most as large as a scene file may be.
+pub fn load_scene(path: &Path) -> anyhow::Result<Scene> {
+    if !is_stdio(path) {
+        return Ok(Scene::load(path)?);
+    }
+    let limit = vkshade::files::SCENE;
+    let mut bytes = Vec::new();
+    std::io::stdin()
+        .lock()
+        .take(limit.bytes + 1)
+        .read_to_end(&mut bytes)
+        .with_context(|| format!("{STDIN_LABEL}: cannot read the scene"))?;
+    if bytes.len() as u64 > limit.bytes {
+        bail!(
+            "{STDIN_LABEL}: cannot read the scene: it is larger than the {} vkshade reads for {}",
+            vkshade::files::bytes(limit.bytes),
+            limit.what
+        );
+    }
+    let text = String::from_utf8(bytes).map_err(|e| {
+        anyhow::anyhow!(
+            "{STDIN_LABEL}: the scene is not UTF-8 text (byte {})",
+            e.utf8_error().valid_up_to()
+        )
+    })?;
+    Ok(Scene::from_toml(&text, STDIN_LABEL)?)
+}
+
+/// Writes `bytes` (an image) to stdout in one piece, refusing a terminal.
+pub fn write_stdout(bytes: &[u8]) -> anyhow::Result<()> {
+    let mut stdout = std::io::stdout().lock();
+    stdout
+        .write_all(bytes)
+        .and_then(|()| stdout.flush())
+        .context("cannot write to stdout")
+}
+
+/// Refuses to write binary data to a terminal (`-o -` without a redirection).
+pub fn refuse_terminal_stdout(what: &str) -> anyhow::Result<()> {
+    if std::io::stdout().is_terminal() {
+        bail!("-o -: refusing to write {what} to a terminal (redirect stdout, or name a file)");
+    }
     Ok(())
 }
 

@@ -1,6 +1,7 @@
 //! `vkshade render` (one scene, or several into a folder) and `vkshade turntable`.
 
 use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 use anyhow::{Context as _, bail};
 
@@ -13,19 +14,22 @@ use vkshade::shard::Shard;
 
 use super::students::{StudentShaderArgs, student_stages};
 use super::{
-    check_validation, install_signal_handlers, note, open_device, out, print_warnings,
-    progress_bar, usage_error,
+    RunReport, Written, check_validation, install_signal_handlers, is_stdio, json_failure,
+    load_scene, note, open_device, out, out_json, print_warnings, progress_bar, scene_label,
+    usage_error,
 };
 
 #[derive(clap::Args)]
 pub struct RenderArgs {
     /// The scene file(s) (TOML). See README.md for the format; scenes/sphere.toml is an example.
-    /// With several scenes, -o names a folder and each image is named after its scene.
+    /// With several scenes, -o names a folder and each image is named after its scene. `-`: one
+    /// scene read from stdin (its mesh paths relative to the current folder).
     #[arg(required = true, num_args = 1..)]
     scenes: Vec<PathBuf>,
-    /// Output image: .png (8-bit sRGB) or .exr (linear float32 RGBA, no tone mapping); or, for
-    /// several scenes, a folder (created if missing) that receives SCENE.png for each.
-    #[arg(short, long, value_name = "FILE|DIR")]
+    /// Output image: .png (8-bit sRGB) or .exr (linear float32 RGBA, no tone mapping), or `-`
+    /// for a PNG on stdout; or, for several scenes, a folder (created if missing) that receives
+    /// SCENE.png for each.
+    #[arg(short, long, value_name = "FILE|DIR|-")]
     output: PathBuf,
     /// PNG compression: fast (default for several scenes), default, or best.
     #[arg(long, value_enum)]
@@ -62,6 +66,10 @@ pub struct RenderArgs {
     /// Print nothing but errors (no warnings, no progress).
     #[arg(short, long)]
     quiet: bool,
+    /// Print what was written (files, sizes), the time, the warnings and the device as JSON on
+    /// stdout instead of the summary line (on failure: `"ok": false` and the error).
+    #[arg(long)]
+    json: bool,
     /// Render in tiles of at most N × N pixels and stitch them (automatic, in tiles of 4096,
     /// for images larger than the device's largest 2D image).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(16..))]
@@ -106,9 +114,12 @@ fn uber_words(reason: UberReason) -> String {
 /// The summary line of a render: "wrote out.png (512x512, 1 object(s), 2 light(s)) on …", with
 /// `how` after the size (" in tiles of 4096").
 fn wrote(output: &Path, scene: &Scene, how: &str, device: &vkshade::gpu::Device) -> String {
+    let shown = match is_stdio(output) {
+        true => "(stdout)".to_string(),
+        false => output.display().to_string(),
+    };
     format!(
-        "wrote {} ({}x{}{how}, {} object(s), {} light(s)) on {}",
-        output.display(),
+        "wrote {shown} ({}x{}{how}, {} object(s), {} light(s)) on {}",
         scene.image.width,
         scene.image.height,
         scene.objects.len(),
@@ -118,6 +129,36 @@ fn wrote(output: &Path, scene: &Scene, how: &str, device: &vkshade::gpu::Device)
 }
 
 pub fn render(args: RenderArgs) -> anyhow::Result<()> {
+    let json = args.json;
+    json_failure(json, render_scenes(args))
+}
+
+/// `-o -`: what cannot go with a PNG on stdout; refuses a terminal.
+fn check_stdout_output(args: &RenderArgs) -> anyhow::Result<()> {
+    if args.scenes.len() > 1 {
+        usage_error("render", "-o - writes one image: name one scene");
+    }
+    if args.aov.is_some() {
+        usage_error(
+            "render",
+            "--aov writes files beside the output: name a file with -o",
+        );
+    }
+    if args.explain || args.json {
+        usage_error(
+            "render",
+            "--explain and --json print on stdout, which -o - fills with the PNG",
+        );
+    }
+    super::refuse_terminal_stdout("a PNG")
+}
+
+fn render_scenes(args: RenderArgs) -> anyhow::Result<()> {
+    let started = Instant::now();
+    let to_stdout = is_stdio(&args.output);
+    if to_stdout {
+        check_stdout_output(&args)?;
+    }
     if args.scenes.len() > 1 || args.output.is_dir() {
         return render_several(args);
     }
@@ -128,13 +169,19 @@ pub fn render(args: RenderArgs) -> anyhow::Result<()> {
         );
     }
     let scene_path = &args.scenes[0];
-    let Some(format) = TargetFormat::of_path(&args.output) else {
+    let label = scene_label(scene_path);
+    let format = match to_stdout {
+        true => Some(TargetFormat::Srgb8),
+        false => TargetFormat::of_path(&args.output),
+    };
+    let Some(format) = format else {
         usage_error(
             "render",
-            "the output must end in .png or .exr (or be a folder, for several scenes)",
+            "the output must end in .png or .exr, or be - for a PNG on stdout (or a folder, for \
+             several scenes)",
         )
     };
-    let mut scene = Scene::load(scene_path)?;
+    let mut scene = load_scene(scene_path)?;
     args.overrides.apply(&mut scene);
     if let Some(dir) = args.output.parent().filter(|d| !d.as_os_str().is_empty())
         && !dir.is_dir()
@@ -162,14 +209,16 @@ pub fn render(args: RenderArgs) -> anyhow::Result<()> {
     install_signal_handlers();
     let device = open_device(args.device.as_deref())?;
     let mut renderer = Renderer::new(&device)?;
-    let text = png_text(&renderer, &scene_path.display().to_string());
+    let text = png_text(&renderer, &label);
     let tile = match args.tile {
         Some(tile) => Some(tile),
         None => vkshade::tiles::automatic_tile(&renderer, &scene, options)
-            .with_context(|| scene_path.display().to_string())?,
+            .with_context(|| label.clone())?,
     };
-    // A tiled PNG goes to the file band by band: host memory holds one band.
-    if let Some(tile) = tile.filter(|_| format == TargetFormat::Srgb8 && aovs.is_empty()) {
+    // A tiled PNG goes to the file band by band: host memory holds one band (on stdout, the
+    // image is written whole once it is complete).
+    let streamed = format == TargetFormat::Srgb8 && aovs.is_empty() && !to_stdout;
+    if let Some(tile) = tile.filter(|_| streamed) {
         vkshade::tiles::render_png_streamed(
             &mut renderer,
             &scene,
@@ -179,9 +228,21 @@ pub fn render(args: RenderArgs) -> anyhow::Result<()> {
             &text,
             args.png_compression.unwrap_or_default(),
         )
-        .with_context(|| scene_path.display().to_string())?;
+        .with_context(|| label.clone())?;
         check_validation(&device)?;
         stop_if_asked(1)?;
+        if args.json {
+            let written = vec![Written::image(
+                &args.output,
+                scene.image.width,
+                scene.image.height,
+            )];
+            let details = serde_json::json!({ "scene": label, "tile": tile });
+            let warnings = scene.warnings.clone();
+            return out_json(&RunReport::new(
+                &device, written, started, warnings, details,
+            ));
+        }
         if !args.quiet {
             print_warnings(&scene);
             note(&wrote(
@@ -194,7 +255,7 @@ pub fn render(args: RenderArgs) -> anyhow::Result<()> {
         return Ok(());
     }
     let frame = vkshade::tiles::render(&mut renderer, &scene, options, tile)
-        .with_context(|| scene_path.display().to_string())?;
+        .with_context(|| label.clone())?;
     check_validation(&device)?;
     stop_if_asked(0)?;
 
@@ -221,8 +282,31 @@ pub fn render(args: RenderArgs) -> anyhow::Result<()> {
             Rendered::Float(image) => Encoded::Exr(image),
         },
     ));
-    write_images(&outputs)?;
+    if to_stdout {
+        let Rendered::Srgb8(image) = &frame.color else {
+            bail!("-o -: only a PNG goes to stdout");
+        };
+        let compression = args.png_compression.unwrap_or_default();
+        let bytes = vkshade::image::png_bytes_with(image, &text, compression)
+            .map_err(|e| anyhow::anyhow!("cannot encode the PNG: {e}"))?;
+        super::write_stdout(&bytes)?;
+    } else {
+        write_images(&outputs)?;
+    }
     stop_if_asked(1)?;
+    if args.json {
+        let (width, height) = (scene.image.width, scene.image.height);
+        let mut written: Vec<Written> = aov_images
+            .iter()
+            .map(|(path, _)| Written::image(path, width, height))
+            .collect();
+        written.push(Written::image(&args.output, width, height));
+        let details = serde_json::json!({ "scene": label, "tile": tile });
+        let warnings = scene.warnings.clone();
+        return out_json(&RunReport::new(
+            &device, written, started, warnings, details,
+        ));
+    }
     // Advice (the notes' parameter tips) once the picture exists; an error stays one line.
     if !args.quiet {
         for (path, _) in &aov_images {
@@ -245,6 +329,13 @@ fn stop_if_asked(written: usize) -> Result<(), BatchError> {
 /// `vkshade render a.toml b.toml … -o DIR`: every scene into DIR/<scene>.png, rendering one
 /// while the previous is encoded.
 fn render_several(args: RenderArgs) -> anyhow::Result<()> {
+    let started = Instant::now();
+    if args.scenes.iter().any(|p| is_stdio(p)) {
+        usage_error(
+            "render",
+            "a scene from stdin (-) renders alone: name one scene and an image file",
+        );
+    }
     if args.aov.is_some() {
         usage_error(
             "render",
@@ -288,6 +379,20 @@ fn render_several(args: RenderArgs) -> anyhow::Result<()> {
     bar.finish_and_clear();
     let stats = stats?;
     check_validation(&device)?;
+    if args.json {
+        let written = jobs
+            .iter()
+            .map(|(scene, path)| Written::image(path, scene.image.width, scene.image.height))
+            .collect();
+        let warnings = jobs.iter().flat_map(|(s, _)| s.warnings.clone()).collect();
+        let details = serde_json::json!({
+            "images": stats.frames,
+            "images_per_second": stats.frames_per_second(),
+        });
+        return out_json(&RunReport::new(
+            &device, written, started, warnings, details,
+        ));
+    }
     if !args.quiet {
         for (scene, _) in &jobs {
             print_warnings(scene);
@@ -306,7 +411,7 @@ fn render_several(args: RenderArgs) -> anyhow::Result<()> {
 
 #[derive(clap::Args)]
 pub struct TurntableArgs {
-    /// The scene file (TOML).
+    /// The scene file (TOML), or `-` to read it from stdin.
     scene: PathBuf,
     /// The folder (created if missing) that receives frame_0000.png, frame_0001.png, …
     #[arg(short, long, value_name = "DIR")]
@@ -328,6 +433,10 @@ pub struct TurntableArgs {
     /// Print nothing but errors (no progress bar).
     #[arg(short, long)]
     quiet: bool,
+    /// Print the frames written (files, sizes), the times and the device as JSON on stdout
+    /// instead of the summary line (on failure: `"ok": false` and the error).
+    #[arg(long)]
+    json: bool,
     /// Render only shard I of N of the frames (frame k goes to shard k mod N): I/N, env/N (I from
     /// JOB_COMPLETION_INDEX or SLURM_ARRAY_TASK_ID) or env (Slurm's index and count);
     /// docs/cluster.md.
@@ -336,7 +445,12 @@ pub struct TurntableArgs {
 }
 
 pub fn turntable(args: TurntableArgs) -> anyhow::Result<()> {
-    let mut scene = Scene::load(&args.scene)?;
+    json_failure(args.json, render_turntable(&args))
+}
+
+fn render_turntable(args: &TurntableArgs) -> anyhow::Result<()> {
+    let started = Instant::now();
+    let mut scene = load_scene(&args.scene)?;
     args.overrides.apply(&mut scene);
     install_signal_handlers();
     let device = open_device(args.device.as_deref())?;
@@ -362,12 +476,33 @@ pub fn turntable(args: TurntableArgs) -> anyhow::Result<()> {
     bar.finish_and_clear();
     // A render error belongs to the scene; an interruption or an output problem does not.
     let stats = stats.map_err(|e| match e {
-        e @ BatchError::Render(_) => {
-            anyhow::Error::new(e).context(args.scene.display().to_string())
-        }
+        e @ BatchError::Render(_) => anyhow::Error::new(e).context(scene_label(&args.scene)),
         e => anyhow::Error::new(e),
     })?;
     check_validation(&device)?;
+    if args.json {
+        let extension = if args.exr { "exr" } else { "png" };
+        let written = shard
+            .select(0..frames)
+            .into_iter()
+            .map(|(_, index)| {
+                let path = args
+                    .output
+                    .join(vkshade::batch::frame_name(index, frames, extension));
+                Written::image(&path, scene.image.width, scene.image.height)
+            })
+            .collect();
+        let details = serde_json::json!({
+            "frames": stats.frames,
+            "frames_per_second": stats.frames_per_second(),
+            "render_seconds": stats.render.as_secs_f64(),
+            "encode_seconds": stats.encode.as_secs_f64(),
+        });
+        let warnings = scene.warnings.clone();
+        return out_json(&RunReport::new(
+            &device, written, started, warnings, details,
+        ));
+    }
     if !args.quiet {
         note(&format!(
             "wrote {} frames to {} in {:.2} s ({:.1} frames/s; rendering {:.2} s, encoding {:.2} s, overlapped) on {}",

@@ -8,7 +8,9 @@ use vkshade::render::Renderer;
 use vkshade::scene::Scene;
 use vkshade::shading::ShadingMethod;
 
-use super::{check_validation, note, open_device};
+use super::{
+    RunReport, SCHEMA, Written, check_validation, json_failure, note, open_device, out_json,
+};
 
 /// The example scene, built in: `vkshade study` works from any folder.
 const EXAMPLE_SPHERE: &str = include_str!("../../scenes/sphere.toml");
@@ -58,6 +60,10 @@ pub struct StudyArgs {
     /// No progress bar and no summary, only errors.
     #[arg(short, long)]
     quiet: bool,
+    /// Print the files written (with their sizes), the configurations, the time and the device
+    /// as JSON on stdout instead of the summary (on failure: `"ok": false` and the error).
+    #[arg(long)]
+    json: bool,
     /// Measure only shard I of N of the configurations (configuration k, sizes × segments ×
     /// methods, goes to shard k mod N; shard 0 also makes the image strip): I/N, env/N or env;
     /// merge the shards' folders with --merge (docs/cluster.md).
@@ -71,6 +77,7 @@ pub struct StudyArgs {
 
 /// `--merge`: the shards' rows as one study.
 fn merge(args: &StudyArgs) -> anyhow::Result<()> {
+    let started = std::time::Instant::now();
     let mut parts = Vec::new();
     let mut strip = None;
     for dir in &args.merge {
@@ -106,6 +113,17 @@ fn merge(args: &StudyArgs) -> anyhow::Result<()> {
         }
         written.push(to);
     }
+    if args.json {
+        return out_json(&RunReport {
+            schema: SCHEMA,
+            ok: true,
+            device,
+            written: written.iter().map(|p| Written::file(p)).collect(),
+            seconds: started.elapsed().as_secs_f64(),
+            warnings: Vec::new(),
+            details: serde_json::json!({ "configurations": merged.rows.len(), "merged": args.merge.len() }),
+        });
+    }
     if !args.quiet {
         note(&format!("merged {} configurations", merged.rows.len()));
         for path in written {
@@ -116,11 +134,16 @@ fn merge(args: &StudyArgs) -> anyhow::Result<()> {
 }
 
 pub fn study(args: StudyArgs) -> anyhow::Result<()> {
+    json_failure(args.json, run_study(&args))
+}
+
+fn run_study(args: &StudyArgs) -> anyhow::Result<()> {
     use std::io::IsTerminal as _;
     use vkshade::study::{self, StudyPlan};
     if !args.merge.is_empty() {
-        return merge(&args);
+        return merge(args);
     }
+    let started = std::time::Instant::now();
 
     let (scene, scene_name) = match &args.scene {
         Some(path) => (Scene::load(path)?, path.display().to_string()),
@@ -184,6 +207,17 @@ pub fn study(args: StudyArgs) -> anyhow::Result<()> {
     let result = result?;
     check_validation(&device)?;
     let written = study::write_outputs(&result, &args.output)?;
+    if args.json {
+        let details = serde_json::json!({
+            "configurations": result.rows.len(),
+            "measured_seconds": result.total.as_secs_f64(),
+        });
+        let written = written.iter().map(|p| Written::file(p)).collect();
+        let warnings = scene.warnings.clone();
+        return out_json(&RunReport::new(
+            &device, written, started, warnings, details,
+        ));
+    }
     if !args.quiet {
         note(&format!(
             "{} configurations in {:.1} s on {}",

@@ -9,7 +9,6 @@ use vkshade::gpu::{DeviceInfo, Instance, InstanceOptions, list_devices};
 use vkshade::image::compare::{Comparison, Tolerance, Units};
 use vkshade::image::write_png;
 use vkshade::render::{RenderOptions, Renderer, TargetFormat, budget};
-use vkshade::scene::Scene;
 
 use super::{
     SCHEMA, check_validation, note, open_device, out, out_json, print_warnings, progress_bar, warn,
@@ -262,7 +261,8 @@ fn diff_images(args: &DiffArgs) -> anyhow::Result<bool> {
 
 #[derive(clap::Args)]
 pub struct CheckArgs {
-    /// The scene file (TOML).
+    /// The scene file (TOML), or `-` to read it from stdin (its mesh paths then relative to the
+    /// current folder).
     scene: PathBuf,
     /// Print the result as JSON (also on failure, on stdout; the exit code is the same).
     #[arg(long)]
@@ -291,18 +291,17 @@ struct CheckReport<'a> {
 /// `Scene::load` reads and validates everything (mesh files included) without a device; the
 /// host memory a render would need is checked as `render` checks it.
 pub fn check(args: CheckArgs) -> anyhow::Result<()> {
-    let result = Scene::load(&args.scene)
-        .map_err(anyhow::Error::from)
-        .and_then(|scene| {
-            let options = RenderOptions::new(TargetFormat::Srgb8);
-            let (width, height) = (scene.image.width, scene.image.height);
-            budget::estimate(&scene, options, width, height)
-                .and_then(|estimate| budget::check_host(&scene, &estimate))
-                .with_context(|| args.scene.display().to_string())?;
-            Ok(scene)
-        });
+    let label = super::scene_label(&args.scene);
+    let result = super::load_scene(&args.scene).and_then(|scene| {
+        let options = RenderOptions::new(TargetFormat::Srgb8);
+        let (width, height) = (scene.image.width, scene.image.height);
+        budget::estimate(&scene, options, width, height)
+            .and_then(|estimate| budget::check_host(&scene, &estimate))
+            .with_context(|| label.clone())?;
+        Ok(scene)
+    });
     if args.json {
-        let scene = args.scene.display().to_string();
+        let scene = label.clone();
         let report = match &result {
             Ok(s) => CheckReport {
                 schema: SCHEMA,
@@ -357,6 +356,10 @@ pub struct GalleryArgs {
     /// Print nothing but errors (no progress bar, no warnings).
     #[arg(short, long)]
     quiet: bool,
+    /// Print every file written (with its size), the time, the warnings and the device as JSON
+    /// on stdout instead of the summary line (on failure: `"ok": false` and the error).
+    #[arg(long)]
+    json: bool,
     #[arg(long, value_name = "I/N", value_parser = super::parse_shard, help = super::SHARD_HELP)]
     shard: Option<vkshade::shard::Shard>,
 }
@@ -364,7 +367,12 @@ pub struct GalleryArgs {
 /// Every figure of `vkshade::gallery::FIGURES` rendered, and every one of
 /// `vkshade::figures::DRAWN` drawn (`vkshade::gallery::render`).
 pub fn gallery(args: GalleryArgs) -> anyhow::Result<()> {
+    super::json_failure(args.json, render_gallery(&args))
+}
+
+fn render_gallery(args: &GalleryArgs) -> anyhow::Result<()> {
     use vkshade::gallery::FIGURES;
+    let started = std::time::Instant::now();
     let first = args.root.join(FIGURES[0].scene);
     if !first.is_file() {
         bail!(
@@ -391,6 +399,17 @@ pub fn gallery(args: GalleryArgs) -> anyhow::Result<()> {
     )?;
     bar.finish_and_clear();
     check_validation(&device)?;
+    if args.json {
+        let written = stats
+            .written
+            .iter()
+            .map(|p| super::Written::file(p))
+            .collect();
+        let details = serde_json::json!({ "rendered": stats.rendered, "drawn": stats.drawn });
+        let report =
+            super::RunReport::new(&device, written, started, stats.warnings.clone(), details);
+        return out_json(&report);
+    }
     if !args.quiet {
         for warning in &stats.warnings {
             warn(warning);

@@ -176,7 +176,9 @@ pub fn answer(state: &State, mut request: tiny_http::Request) {
     }
     let elapsed = started.elapsed().as_secs_f64() * 1e3;
     let shown: String = path.chars().filter(|c| !c.is_control()).take(200).collect();
-    eprintln!("vkshade explore: {method} {shown} {status} {elapsed:.1} ms, {bytes} B{note}");
+    if state.log_requests {
+        eprintln!("vkshade explore: {method} {shown} {status} {elapsed:.1} ms, {bytes} B{note}");
+    }
     // A client that went away gets no answer; nothing to do about it.
     let _ = request.respond(response);
 }

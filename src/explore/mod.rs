@@ -47,6 +47,7 @@ pub const DEFAULT_GPU_TIMEOUT: Duration = Duration::from_secs(10);
 
 /// What `vkshade explore` was asked for.
 #[derive(Clone, Debug)]
+#[non_exhaustive]
 pub struct ExploreOptions {
     /// The scene to start from; `None`: the example sphere (`scenes/sphere.toml`, built in).
     pub scene: Option<PathBuf>,
@@ -64,6 +65,8 @@ pub struct ExploreOptions {
     /// its options and requests on stdin ([`run_worker`]; default: this executable, vkshade's
     /// command line).
     pub program: Option<PathBuf>,
+    /// Print one line on stderr per request answered (`vkshade explore --quiet` turns it off).
+    pub log_requests: bool,
 }
 
 impl Default for ExploreOptions {
@@ -76,6 +79,7 @@ impl Default for ExploreOptions {
             gpu_timeout: DEFAULT_GPU_TIMEOUT,
             threads: 4,
             program: None,
+            log_requests: true,
         }
     }
 }
@@ -160,6 +164,8 @@ struct State {
     renderer: process::RenderProcess,
     /// `Host` values (and origins, after `http://`) that are this server.
     hosts: http::Hosts,
+    /// [`ExploreOptions::log_requests`].
+    log_requests: bool,
 }
 
 /// A started server: bound, with its renderer process ready (the scene loaded, the device open).
@@ -204,6 +210,7 @@ impl Server {
             state: Arc::new(State {
                 renderer,
                 hosts: http::Hosts::new(address),
+                log_requests: options.log_requests,
             }),
             address,
             threads: options.threads.max(1),

@@ -279,8 +279,17 @@ pub fn write_png_with(
 /// `image` as the bytes of an 8-bit sRGB PNG (as [`write_png_with`] writes it, without text
 /// chunks), for a reply that is not a file.
 pub fn png_bytes(image: &Srgb8Image, compression: PngCompression) -> Result<Vec<u8>, String> {
+    png_bytes_with(image, &[], compression)
+}
+
+/// [`png_bytes`] with `text` chunks: the bytes [`write_png_with`] writes (`render -o -`).
+pub fn png_bytes_with(
+    image: &Srgb8Image,
+    text: &[(&str, String)],
+    compression: PngCompression,
+) -> Result<Vec<u8>, String> {
     let mut out = Vec::new();
-    encode_png(&mut out, image, &[], compression)?;
+    encode_png(&mut out, image, text, compression)?;
     Ok(out)
 }
 
