@@ -343,7 +343,7 @@ fn render_to_stdout_refuses_a_terminal() {
 /// The `--json` report of a command that wrote files: `schema`, `ok`, the device, the files
 /// with their sizes on disk, the time.
 fn assert_report(out: &Output, files: usize) -> serde_json::Value {
-    assert!(out.status.success(), "{}", stderr(&out));
+    assert!(out.status.success(), "{}", stderr(out));
     let report: serde_json::Value = serde_json::from_slice(&out.stdout)
         .unwrap_or_else(|e| panic!("not JSON ({e}): {}", stdout(out)));
     assert_eq!(report["schema"], 1);
@@ -510,8 +510,6 @@ fn gallery_reports_every_file_it_wrote_as_json() {
         .arg(repo_path(""))
         .args(["--shard", "1/24", "--json", "-o"])
         .arg(dir.path()));
-    assert!(out.status.success(), "{}", stderr(&out));
-    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
     let files = std::fs::read_dir(dir.path()).unwrap().count();
     assert!(files > 0, "the shard draws something");
     // A difference figure's shard renders its inputs too: every file is in the report.
