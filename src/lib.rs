@@ -79,6 +79,8 @@ pub mod grade;
 pub mod interrupt;
 #[cfg(feature = "study")]
 pub mod study;
+#[cfg(all(feature = "cli", feature = "student-shaders"))]
+pub mod suite;
 
 use std::sync::Mutex;
 

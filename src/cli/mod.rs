@@ -2,11 +2,13 @@
 //! and progress, usage errors in the words of the command that was run, and signals.
 
 pub mod bench;
+pub mod class;
 pub mod explore;
 pub mod render;
 pub mod shell;
 pub mod students;
 pub mod study;
+pub mod test;
 pub mod tools;
 
 use std::io::{IsTerminal as _, Read as _, Write as _};
@@ -171,7 +173,11 @@ pub fn load_scene(path: &Path) -> anyhow::Result<Scene> {
             e.utf8_error().valid_up_to()
         )
     })?;
-    Ok(Scene::from_toml(&text, STDIN_LABEL)?)
+    let mut scene = Scene::from_toml(&text, STDIN_LABEL)?;
+    // What the scene names (meshes, its [shaders]) is relative to the folder of "(stdin)": the
+    // current one; the PNG's `Scene` chunk says "(stdin)".
+    scene.path = Some(STDIN_LABEL.into());
+    Ok(scene)
 }
 
 /// Writes `bytes` (an image) to stdout in one piece, refusing a terminal.
