@@ -404,9 +404,9 @@ fn render_several(args: RenderArgs) -> anyhow::Result<()> {
     if args.json {
         let written = jobs
             .iter()
-            .map(|(scene, path)| Written::image(path, scene.image.width, scene.image.height))
+            .map(|job| Written::image(&job.path, job.scene.image.width, job.scene.image.height))
             .collect();
-        let warnings = jobs.iter().flat_map(|(s, _)| s.warnings.clone()).collect();
+        let warnings = jobs.iter().flat_map(|j| j.scene.warnings.clone()).collect();
         let details = serde_json::json!({
             "images": stats.frames,
             "images_per_second": stats.frames_per_second(),
