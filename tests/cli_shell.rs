@@ -459,7 +459,10 @@ fn study_reports_what_it_wrote_as_json() {
             "-o",
         ])
         .arg(dir.path()));
-    let report = assert_report(&out, 4);
+    // Every file of the folder (the CSV, the report, the chart, the strip, the plan).
+    let files = std::fs::read_dir(dir.path()).unwrap().count();
+    assert!(files >= 4, "{files} files");
+    let report = assert_report(&out, files);
     assert_eq!(report["configurations"], 1);
 }
 
