@@ -24,12 +24,9 @@ use vkshade::scene::Scene;
 fn renderer() -> MutexGuard<'static, Renderer> {
     static RENDERER: OnceLock<Mutex<Renderer>> = OnceLock::new();
     let renderer = RENDERER.get_or_init(|| {
-        let options = InstanceOptions {
-            validation: true,
-            echo_validation: false,
-            gpu_assisted: true,
-            robust_buffers: false,
-        };
+        let options = InstanceOptions::default()
+            .with_validation(true)
+            .with_gpu_assisted(true);
         let name = test_device_name();
         let device = Device::open(&options, Some(&name))
             .unwrap_or_else(|e| panic!("the device {name:?}: {e}"));

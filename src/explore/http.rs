@@ -310,11 +310,13 @@ async fn answer(
     }
     let elapsed = started.elapsed().as_secs_f64() * 1e3;
     let shown: String = path.chars().take(200).collect();
-    eprintln!(
-        "vkshade explore: {method} {} {status} {elapsed:.1} ms, {bytes} B{}",
-        escape::text(&shown),
-        escape::text(&reply.note)
-    );
+    if state.log_requests {
+        eprintln!(
+            "vkshade explore: {method} {} {status} {elapsed:.1} ms, {bytes} B{}",
+            escape::text(&shown),
+            escape::text(&reply.note)
+        );
+    }
     Ok(response)
 }
 

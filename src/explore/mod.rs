@@ -59,6 +59,7 @@ pub const DEFAULT_SHADER_MEMORY: u64 = 64 << 20;
 
 /// What `vkshade explore` was asked for.
 #[derive(Clone, Debug)]
+#[non_exhaustive]
 pub struct ExploreOptions {
     /// The scene to start from; `None`: the example sphere (`scenes/sphere.toml`, built in).
     pub scene: Option<PathBuf>,
@@ -84,6 +85,8 @@ pub struct ExploreOptions {
     /// its options and requests on stdin ([`run_worker`]; default: this executable, vkshade's
     /// command line).
     pub program: Option<PathBuf>,
+    /// Print one line on stderr per request answered (`vkshade explore --quiet` turns it off).
+    pub log_requests: bool,
 }
 
 impl Default for ExploreOptions {
@@ -99,6 +102,7 @@ impl Default for ExploreOptions {
             max_connections: DEFAULT_MAX_CONNECTIONS,
             shader_memory: DEFAULT_SHADER_MEMORY,
             program: None,
+            log_requests: true,
         }
     }
 }
@@ -183,6 +187,8 @@ struct State {
     renderer: process::RenderProcess,
     /// `Host` values (and origins, after `http://`) that are this server.
     hosts: http::Hosts,
+    /// [`ExploreOptions::log_requests`].
+    log_requests: bool,
 }
 
 /// A started server: bound, with its renderer process ready (the scene loaded, the device open).
@@ -230,6 +236,7 @@ impl Server {
             state: Arc::new(State {
                 renderer,
                 hosts: http::Hosts::of_this_machine(address, &options.allow_hosts),
+                log_requests: options.log_requests,
             }),
             address,
             limits: http::Limits {

@@ -74,12 +74,7 @@ pub fn renderer() -> MutexGuard<'static, Renderer> {
     static RENDERER: OnceLock<Mutex<Renderer>> = OnceLock::new();
     let renderer = RENDERER.get_or_init(|| {
         let from_env = InstanceOptions::from_env();
-        let options = InstanceOptions {
-            validation: true,
-            echo_validation: false,
-            gpu_assisted: from_env.gpu_assisted,
-            robust_buffers: from_env.robust_buffers,
-        };
+        let options = from_env.with_validation(true).with_echo_validation(false);
         let name = test_device_name();
         let device = Device::open(&options, Some(&name)).unwrap_or_else(|e| {
             panic!("the tests need the device {name:?} (lavapipe: mesa-vulkan-drivers): {e}")
