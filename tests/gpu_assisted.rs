@@ -128,3 +128,34 @@ fn the_per_term_images_stay_inside_their_buffers() {
         "per-term images",
     );
 }
+
+/// `robustBufferAccess2` (`VKSHADE_ROBUST_BUFFERS=1`) makes an out-of-bounds read give zero: a
+/// frame that reads nothing out of bounds is the same with it, bit for bit. (SwiftShader does
+/// not offer it: there the device is refused, in words.)
+#[test]
+fn robust_buffer_access_changes_no_image() {
+    let options = InstanceOptions {
+        validation: true,
+        echo_validation: false,
+        gpu_assisted: false,
+        robust_buffers: true,
+    };
+    let name = test_device_name();
+    let device = match Device::open(&options, Some(&name)) {
+        Ok(device) => device,
+        Err(e) if name != "llvmpipe" && e.to_string().contains("robustBufferAccess2") => {
+            eprintln!("skipped: {e}");
+            return;
+        }
+        Err(e) => panic!("the device {name:?} with robustBufferAccess2: {e}"),
+    };
+    assert!(device.robust_buffers());
+    let mut robust = Renderer::new(&device).expect("renderer");
+    let scene = scene("scenes/toon.toml");
+    let with = validated(&mut robust, |r| r.render_srgb8(&scene).expect("render"));
+    let without = validated(&mut renderer(), |r| r.render_srgb8(&scene).expect("render"));
+    assert!(
+        with == without,
+        "robustBufferAccess2 changed the toon scene"
+    );
+}
