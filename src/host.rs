@@ -24,6 +24,21 @@ pub fn reset_peak_memory() -> bool {
     std::fs::write("/proc/self/clear_refs", "5").is_ok()
 }
 
+/// The bytes an unprivileged process may still write on the file system that holds `dir`
+/// (`statvfs`: available blocks × fragment size); `None` where that cannot be read.
+pub fn free_space(dir: &std::path::Path) -> Option<u64> {
+    #[cfg(unix)]
+    {
+        let stats = rustix::fs::statvfs(dir).ok()?;
+        Some(stats.f_bavail.saturating_mul(stats.f_frsize))
+    }
+    #[cfg(not(unix))]
+    {
+        let _ = dir;
+        None
+    }
+}
+
 /// `bytes` in MiB, rounded up, for messages.
 pub fn mib(bytes: u64) -> u64 {
     bytes.div_ceil(1 << 20)
@@ -37,5 +52,21 @@ mod tests {
         assert!(bytes > 1 << 20, "{bytes}");
         assert_eq!(super::mib(1), 1);
         assert_eq!(super::mib(3 << 20), 3);
+    }
+
+    #[test]
+    fn the_free_space_of_a_folder_is_what_df_says() {
+        let dir = std::env::temp_dir();
+        let free = super::free_space(&dir).expect("statvfs");
+        let df = std::process::Command::new("df")
+            .args(["-B1", "--output=avail"])
+            .arg(&dir)
+            .output()
+            .expect("df");
+        let text = String::from_utf8_lossy(&df.stdout);
+        let said: u64 = text.lines().nth(1).unwrap().trim().parse().unwrap();
+        // Other processes write meanwhile: within 1 GiB.
+        assert!(free.abs_diff(said) < 1 << 30, "statvfs {free}, df {said}");
+        assert_eq!(super::free_space(std::path::Path::new("/no/such/dir")), None);
     }
 }

@@ -144,16 +144,67 @@ pub fn progress_bar(total: usize, what: &str, quiet: bool) -> indicatif::Progres
     bar
 }
 
-/// Ctrl-C, SIGTERM and SIGHUP stop a batch between frames (`vkshade::interrupt`): the first sets
-/// the library's flag, a second of any of them ends the process at once with 128 + its number.
+/// Ctrl-C, SIGTERM and SIGHUP stop a render between tiles and a batch between frames
+/// (`vkshade::interrupt`): the first sets the library's flag, a second of any of them removes the
+/// temporary files being written and ends the process at once with 128 + its number.
+///
+/// The second signal is acted on by a thread of its own, woken by a byte the handler sends down
+/// a socket (signal-hook's self-pipe, one byte per signal): there, unlike in a signal handler,
+/// removing files is safe, and `_exit` then ends the process without running the driver's
+/// destructors under the render still going on.
 pub fn install_signal_handlers() {
     use signal_hook::consts::{SIGHUP, SIGINT, SIGTERM};
     use signal_hook::flag;
-    let (stop, which) = (vkshade::interrupt::flag(), vkshade::interrupt::signal());
-    for signal in [SIGINT, SIGTERM, SIGHUP] {
-        // Registered first, so that it sees the flag as the previous signal left it.
-        let _ = flag::register_conditional_shutdown(signal, 128 + signal, stop.clone());
-        let _ = flag::register_usize(signal, which.clone(), signal as usize);
-        let _ = flag::register(signal, stop.clone());
+    static INSTALLED: std::sync::Once = std::sync::Once::new();
+    INSTALLED.call_once(|| {
+        let (stop, which) = (vkshade::interrupt::flag(), vkshade::interrupt::signal());
+        let pair = std::os::unix::net::UnixStream::pair();
+        for signal in [SIGINT, SIGTERM, SIGHUP] {
+            // The flags are set first, so that the thread reads the signal's number.
+            let _ = flag::register_usize(signal, which.clone(), signal as usize);
+            let _ = flag::register(signal, stop.clone());
+            let woken = match &pair {
+                Ok((_, wake)) => wake
+                    .try_clone()
+                    .and_then(|wake| signal_hook::low_level::pipe::register(signal, wake)),
+                Err(e) => Err(std::io::Error::new(e.kind(), e.to_string())),
+            };
+            if woken.is_err() {
+                // Without the thread, a second signal still ends the process at once.
+                let _ = flag::register_conditional_shutdown(signal, 128 + signal, stop.clone());
+            }
+        }
+        if let Ok((signals, _)) = pair {
+            let _ = std::thread::Builder::new()
+                .name("vkshade-signals".into())
+                .spawn(move || exit_on_second_signal(signals, which));
+        }
+    });
+}
+
+/// Waits for the second signal's byte, then removes the temporaries and exits with 128 + the
+/// number of the last signal.
+fn exit_on_second_signal(
+    mut signals: std::os::unix::net::UnixStream,
+    which: Arc<std::sync::atomic::AtomicUsize>,
+) {
+    use std::io::Read as _;
+    let mut seen = 0;
+    let mut byte = [0u8; 1];
+    loop {
+        match signals.read(&mut byte) {
+            Ok(1) => seen += 1,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+            _ => return,
+        }
+        if seen >= 2 {
+            // Held until the end: no temporary is created after this.
+            let _held = vkshade::image::remove_temporaries();
+            let signal = which.load(std::sync::atomic::Ordering::SeqCst).min(127);
+            note(&format!(
+                "interrupted again (signal {signal}): stopped at once, temporary files removed"
+            ));
+            signal_hook::low_level::exit(128 + signal as i32);
+        }
     }
 }

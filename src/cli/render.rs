@@ -10,6 +10,7 @@ use vkshade::render::{Aov, RenderOptions, Renderer, TargetFormat, UberReason, ex
 use vkshade::scene::Scene;
 use vkshade::shading::ShadingMethod;
 use vkshade::shard::Shard;
+use vkshade::tiles::TileError;
 
 use super::students::{StudentShaderArgs, student_stages};
 use super::{
@@ -59,7 +60,8 @@ pub struct RenderArgs {
     /// Print, per object, what the scene uses and which shader variant it got.
     #[arg(long)]
     explain: bool,
-    /// Print nothing but errors (no warnings, no progress).
+    /// Print nothing but errors (no warnings, no progress), and a streamed render's estimate
+    /// when it is a minute or longer.
     #[arg(short, long)]
     quiet: bool,
     /// Render in tiles of at most N × N pixels and stitch them (automatic, in tiles of 4096,
@@ -163,38 +165,54 @@ pub fn render(args: RenderArgs) -> anyhow::Result<()> {
     let device = open_device(args.device.as_deref())?;
     let mut renderer = Renderer::new(&device)?;
     let text = png_text(&renderer, &scene_path.display().to_string());
-    let tile = match args.tile {
-        Some(tile) => Some(tile),
-        None => vkshade::tiles::automatic_tile(&renderer, &scene, options)
-            .with_context(|| scene_path.display().to_string())?,
+    // A render error belongs to the scene; an interruption or an output problem does not.
+    let in_scene = |e: TileError| match e {
+        TileError::Interrupted => anyhow::Error::new(BatchError::Interrupted {
+            written: 0,
+            total: 1,
+        }),
+        e @ (TileError::Write(_) | TileError::DiskFull { .. }) => anyhow::Error::new(e),
+        e => anyhow::Error::new(e).context(scene_path.display().to_string()),
     };
-    // A tiled PNG goes to the file band by band: host memory holds one band.
-    if let Some(tile) = tile.filter(|_| format == TargetFormat::Srgb8 && aovs.is_empty()) {
-        vkshade::tiles::render_png_streamed(
+    // The checks `check` runs too; a tiled PNG goes to the file band by band.
+    let stream = format == TargetFormat::Srgb8 && aovs.is_empty();
+    let plan = vkshade::tiles::plan(Some(&renderer), &scene, options, args.tile, stream)
+        .with_context(|| scene_path.display().to_string())?;
+    let how = plan
+        .tile
+        .map(|tile| format!(" in tiles of {tile}"))
+        .unwrap_or_default();
+    if plan.streamed {
+        let compression = args.png_compression.unwrap_or_default();
+        let streamed = vkshade::tiles::StreamedPng::sample(
             &mut renderer,
             &scene,
             options,
-            tile,
+            &plan,
             &args.output,
-            &text,
-            args.png_compression.unwrap_or_default(),
+            compression,
         )
-        .with_context(|| scene_path.display().to_string())?;
+        .map_err(in_scene)?;
+        let forecast = streamed.forecast();
+        let long = forecast.seconds.is_some_and(|s| s >= LONG_SECONDS);
+        if !args.quiet || long {
+            note(&forecast_line(&plan, forecast));
+        }
+        let mut shown = BandProgress::new(plan.bands(), args.quiet);
+        streamed
+            .write(&mut renderer, &args.output, &text, |p| shown.band(p))
+            .map_err(in_scene)?;
+        shown.finish();
         check_validation(&device)?;
         stop_if_asked(1)?;
         if !args.quiet {
             print_warnings(&scene);
-            note(&wrote(
-                &args.output,
-                &scene,
-                &format!(" in tiles of {tile}"),
-                &device,
-            ));
+            note(&wrote(&args.output, &scene, &how, &device));
         }
         return Ok(());
     }
-    let frame = vkshade::tiles::render(&mut renderer, &scene, options, tile)
-        .with_context(|| scene_path.display().to_string())?;
+    let frame =
+        vkshade::tiles::render_planned(&mut renderer, &scene, options, &plan).map_err(in_scene)?;
     check_validation(&device)?;
     stop_if_asked(0)?;
 
@@ -229,9 +247,105 @@ pub fn render(args: RenderArgs) -> anyhow::Result<()> {
             note(&format!("wrote {}", path.display()));
         }
         print_warnings(&scene);
-        note(&wrote(&args.output, &scene, "", &device));
+        note(&wrote(&args.output, &scene, &how, &device));
     }
     Ok(())
+}
+
+/// A render forecast to take at least this long says so also under `--quiet`.
+const LONG_SECONDS: f64 = 60.0;
+
+/// "100000x100000 in 625 tiles of 4096 (25 bands): about 9 min 40 s and 1.4 GiB (from 4 sample
+/// tiles; at most 37.3 GiB uncompressed); 79.0 GiB free there".
+fn forecast_line(plan: &vkshade::tiles::Plan, forecast: &vkshade::tiles::Forecast) -> String {
+    let mut line = format!(
+        "rendering {}x{} in {} tiles of {} ({} band(s))",
+        plan.width,
+        plan.height,
+        forecast.tiles,
+        plan.tile.unwrap_or(plan.width),
+        forecast.bands
+    );
+    match (forecast.seconds, forecast.bytes) {
+        (Some(seconds), Some(bytes)) => line += &format!(
+            ": about {} and {} (estimated from {} sample tile(s); at most {} uncompressed)",
+            duration(seconds),
+            size(bytes),
+            forecast.sampled,
+            size(forecast.raw_bytes)
+        ),
+        _ => line += &format!(
+            ": at most {} (too few tiles to sample for an estimate)",
+            size(forecast.raw_bytes)
+        ),
+    }
+    match forecast.free {
+        Some(free) => line += &format!("; {} free there", size(free)),
+        None => line += "; the free space there cannot be read",
+    }
+    line
+}
+
+/// Seconds in words: "42 s", "9 min 40 s", "2 h 5 min".
+fn duration(seconds: f64) -> String {
+    let s = seconds.max(0.0).round() as u64;
+    match s {
+        0..60 => format!("{s} s"),
+        60..3600 => format!("{} min {} s", s / 60, s % 60),
+        _ => format!("{} h {} min", s / 3600, s % 3600 / 60),
+    }
+}
+
+/// Bytes in words: "812 MiB", "1.4 GiB".
+fn size(bytes: u64) -> String {
+    if bytes >= 1 << 30 {
+        format!("{:.1} GiB", bytes as f64 / f64::from(1u32 << 30))
+    } else {
+        format!("{} MiB", vkshade::host::mib(bytes))
+    }
+}
+
+/// A streamed render's progress on stderr, per band: a bar on a terminal, else a line per band;
+/// nothing with --quiet.
+struct BandProgress {
+    bar: Option<indicatif::ProgressBar>,
+    lines: bool,
+}
+
+impl BandProgress {
+    fn new(bands: u64, quiet: bool) -> BandProgress {
+        use std::io::IsTerminal as _;
+        let terminal = std::io::stderr().is_terminal();
+        BandProgress {
+            bar: (!quiet && terminal).then(|| progress_bar(bands as usize, "bands", false)),
+            lines: !quiet && !terminal,
+        }
+    }
+
+    fn band(&mut self, p: vkshade::tiles::Progress) {
+        if let Some(bar) = &self.bar {
+            bar.set_position(p.bands_done);
+        }
+        if self.lines {
+            let elapsed = p.elapsed.as_secs_f64();
+            let left = elapsed / p.tiles_done.max(1) as f64 * (p.tiles - p.tiles_done) as f64;
+            note(&format!(
+                "band {}/{} written ({}/{} tiles) in {}, about {} left",
+                p.bands_done,
+                p.bands,
+                p.tiles_done,
+                p.tiles,
+                duration(elapsed),
+                duration(left)
+            ));
+        }
+    }
+
+    fn finish(self) {
+        if let Some(bar) = self.bar {
+            bar.finish_and_clear();
+        }
+    }
 }
 
 /// Stops with [`BatchError::Interrupted`] when a signal asked for it (`written` of one image).

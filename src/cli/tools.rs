@@ -8,7 +8,7 @@ use anyhow::{Context as _, bail};
 use vkshade::gpu::{DeviceInfo, Instance, InstanceOptions, list_devices};
 use vkshade::image::compare::{Comparison, Tolerance, Units};
 use vkshade::image::write_png;
-use vkshade::render::{RenderOptions, Renderer, TargetFormat, budget};
+use vkshade::render::{RenderOptions, Renderer, TargetFormat};
 use vkshade::scene::Scene;
 
 use super::{
@@ -289,15 +289,14 @@ struct CheckReport<'a> {
 }
 
 /// `Scene::load` reads and validates everything (mesh files included) without a device; the
-/// host memory a render would need is checked as `render` checks it.
+/// render's plan is made and checked by the function `render` calls (`vkshade::tiles::plan`: one
+/// frame, or tiles streamed into a PNG; the host memory either needs), for `render -o x.png`.
 pub fn check(args: CheckArgs) -> anyhow::Result<()> {
     let result = Scene::load(&args.scene)
         .map_err(anyhow::Error::from)
         .and_then(|scene| {
             let options = RenderOptions::new(TargetFormat::Srgb8);
-            let (width, height) = (scene.image.width, scene.image.height);
-            budget::estimate(&scene, options, width, height)
-                .and_then(|estimate| budget::check_host(&scene, &estimate))
+            vkshade::tiles::plan(None, &scene, options, None, true)
                 .with_context(|| args.scene.display().to_string())?;
             Ok(scene)
         });

@@ -1,7 +1,9 @@
 //! Writing images and reports. Every write is atomic: the file goes to a temporary beside its
 //! target, named after it (`.frame_0042.png.<pid>-<random>.vkshade-tmp`), renamed over the
 //! target only once it is complete; a temporary a killed process left is removed the next time
-//! its target is written. Several files go all or nothing ([`write_images`]).
+//! its target is written. Several files go all or nothing ([`write_images`]). The temporaries
+//! being written are listed ([`remove_temporaries`]), so that a process told to end at once (a
+//! second Ctrl-C) can remove them first.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -17,6 +19,39 @@ pub const TEMP_SUFFIX: &str = ".vkshade-tmp";
 struct Pending {
     temp: tempfile::NamedTempFile,
     target: PathBuf,
+    /// Keeps the temporary in [`live`] while it exists.
+    _listed: Listed,
+}
+
+/// The temporaries this process is writing now.
+fn live() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    static LIVE: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+    // A panic elsewhere while the list was held leaves it as valid as before.
+    LIVE.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+/// A temporary's place in [`live`], given up when it is renamed or removed.
+struct Listed(PathBuf);
+
+impl Drop for Listed {
+    fn drop(&mut self) {
+        let mut live = live();
+        if let Some(at) = live.iter().position(|p| *p == self.0) {
+            live.swap_remove(at);
+        }
+    }
+}
+
+/// Removes every temporary this process is writing now, and keeps the list held so that no other
+/// is created until the returned guard is dropped: for a process that is about to end without
+/// unwinding (`_exit` after a second signal), which then never drops it. A temporary renamed
+/// over its target in the meantime is complete, and stays.
+pub fn remove_temporaries() -> impl Drop {
+    let live = live();
+    for path in live.iter() {
+        let _ = std::fs::remove_file(path);
+    }
+    live
 }
 
 /// The folder a file at `path` is written in.
@@ -64,6 +99,8 @@ impl Pending {
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_else(|| "output".into());
         remove_stale_temporaries(dir, &name);
+        // Listed as it is created, so that [`remove_temporaries`] cannot miss it.
+        let mut live = live();
         let temp = tempfile::Builder::new()
             .prefix(&format!(".{name}.{}-", std::process::id()))
             .suffix(TEMP_SUFFIX)
@@ -75,7 +112,10 @@ impl Pending {
                     format!("cannot create a file in {}: {e}", dir.display()),
                 )
             })?;
+        live.push(temp.path().to_path_buf());
+        drop(live);
         Ok(Pending {
+            _listed: Listed(temp.path().to_path_buf()),
             temp,
             target: path.to_path_buf(),
         })
@@ -191,6 +231,33 @@ impl PngStream {
         self.pending.seal()?;
         self.pending.commit()
     }
+}
+
+/// The bytes `image` takes as the image data of an RGBA PNG as [`PngStream`] writes it (for an
+/// estimate of a streamed image's size from some of its tiles): encoded, counted, not kept.
+pub fn rgba_png_size(image: &Srgb8Image, compression: PngCompression) -> Result<u64, String> {
+    /// Counts what is written.
+    struct Count(u64);
+    impl Write for Count {
+        fn write(&mut self, bytes: &[u8]) -> std::io::Result<usize> {
+            self.0 += bytes.len() as u64;
+            Ok(bytes.len())
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+    let mut count = Count(0);
+    let mut encoder = png::Encoder::new(&mut count, image.width, image.height);
+    encoder.set_depth(png::BitDepth::Eight);
+    encoder.set_color(png::ColorType::Rgba);
+    encoder.set_compression(png_compression(compression));
+    let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
+    writer
+        .write_image_data(bytemuck::cast_slice(&image.pixels))
+        .map_err(|e| e.to_string())?;
+    writer.finish().map_err(|e| e.to_string())?;
+    Ok(count.0)
 }
 
 fn png_compression(compression: PngCompression) -> png::Compression {
