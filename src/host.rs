@@ -67,6 +67,9 @@ mod tests {
         let said: u64 = text.lines().nth(1).unwrap().trim().parse().unwrap();
         // Other processes write meanwhile: within 1 GiB.
         assert!(free.abs_diff(said) < 1 << 30, "statvfs {free}, df {said}");
-        assert_eq!(super::free_space(std::path::Path::new("/no/such/dir")), None);
+        assert_eq!(
+            super::free_space(std::path::Path::new("/no/such/dir")),
+            None
+        );
     }
 }

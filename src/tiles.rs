@@ -106,7 +106,10 @@ impl Plan {
     pub fn region(&self, index: u64) -> Region {
         let across = self.grid().0.max(1);
         let tile = self.side();
-        let (x, y) = ((index % across) as u32 * tile, (index / across) as u32 * tile);
+        let (x, y) = (
+            (index % across) as u32 * tile,
+            (index / across) as u32 * tile,
+        );
         Region {
             x,
             y,
@@ -210,7 +213,10 @@ pub fn plan(
     // Each size of tile there is (at most four: whole, and cut at the right or bottom edge).
     if let Some(tile) = tile {
         let (tw, th) = (tile.min(width), tile.min(height));
-        let (rw, rh) = (width - (width - 1) / tw * tw, height - (height - 1) / th * th);
+        let (rw, rh) = (
+            width - (width - 1) / tw * tw,
+            height - (height - 1) / th * th,
+        );
         for (w, h) in [(tw, th), (rw, th), (tw, rh), (rw, rh)] {
             fits_device(w, h)?;
         }
@@ -404,11 +410,12 @@ impl<'a> StreamedPng<'a> {
             let started = std::time::Instant::now();
             let part = render_tile(renderer, scene, options, plan.region(index))?;
             let rendered = std::time::Instant::now();
-            bytes += crate::image::rgba_png_size(&part, compression)
-                .map_err(|message| crate::image::ImageIoError::Io {
+            bytes += crate::image::rgba_png_size(&part, compression).map_err(|message| {
+                crate::image::ImageIoError::Io {
                     path: output.to_path_buf(),
                     message,
-                })?;
+                }
+            })?;
             render_s += (rendered - started).as_secs_f64();
             encode_s += rendered.elapsed().as_secs_f64();
             pixels += part.pixels.len() as u64;
@@ -474,8 +481,7 @@ impl<'a> StreamedPng<'a> {
         let (tiles, bands) = (self.plan.tile_count(), self.plan.bands());
         let across = tiles / bands.max(1);
         let mut kept = self.kept;
-        let mut png =
-            crate::image::PngStream::begin(path, width, height, text, self.compression)?;
+        let mut png = crate::image::PngStream::begin(path, width, height, text, self.compression)?;
         // A band is compressed in slices of about 4 MiB, so that a signal waits for one slice.
         let slice_rows = ((4usize << 20) / (width as usize * 4)).max(1);
         let mut index = 0u64;

@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context as _, bail};
 
 use vkshade::batch::{BatchError, png_text};
-use vkshade::image::{Encoded, FloatImage, PngCompression, Rendered, write_images};
+use vkshade::image::{Encoded, FloatImage, PngCompression, Rendered, write_images_unless};
 use vkshade::render::{Aov, RenderOptions, Renderer, TargetFormat, UberReason, explain_with};
 use vkshade::scene::Scene;
 use vkshade::shading::ShadingMethod;
@@ -148,7 +148,11 @@ pub fn render(args: RenderArgs) -> anyhow::Result<()> {
         );
     }
 
-    let aovs: Vec<Aov> = args.aov.map(|list| list.0).unwrap_or_default();
+    let aovs: Vec<Aov> = args
+        .aov
+        .as_ref()
+        .map(|list| list.0.clone())
+        .unwrap_or_default();
     let options = RenderOptions::new(format)
         .with_aovs(!aovs.is_empty())
         .with_all_effects(args.all_effects)
@@ -163,11 +167,41 @@ pub fn render(args: RenderArgs) -> anyhow::Result<()> {
 
     install_signal_handlers();
     let device = open_device(args.device.as_deref())?;
-    let mut renderer = Renderer::new(&device)?;
+    // A signal gives the frame on the GPU up rather than wait for it to finish.
+    device.abandon_waits_when(vkshade::interrupt::flag());
+    let result = render_one(&device, &args, &scene, options, &aovs);
+    if vkshade::interrupt::requested() && device.is_hung() {
+        // The GPU may still draw the abandoned frame: the process ends without destroying what
+        // it uses or running the driver's exit handlers under it (the temporary file, if there
+        // was one, went with the error).
+        note(
+            &BatchError::Interrupted {
+                written: 0,
+                total: 1,
+            }
+            .to_string(),
+        );
+        signal_hook::low_level::exit(i32::from(vkshade::interrupt::exit_code()));
+    }
+    result
+}
+
+/// The single render of `render`, on `device`.
+fn render_one(
+    device: &std::sync::Arc<vkshade::gpu::Device>,
+    args: &RenderArgs,
+    scene: &Scene,
+    options: RenderOptions,
+    aovs: &[Aov],
+) -> anyhow::Result<()> {
+    let scene_path = &args.scenes[0];
+    let format = options.format;
+    let mut renderer = Renderer::new(device)?;
     let text = png_text(&renderer, &scene_path.display().to_string());
     // A render error belongs to the scene; an interruption or an output problem does not.
     let in_scene = |e: TileError| match e {
-        TileError::Interrupted => anyhow::Error::new(BatchError::Interrupted {
+        // An error on the way out of an interruption (an abandoned frame) is the interruption.
+        _ if vkshade::interrupt::requested() => anyhow::Error::new(BatchError::Interrupted {
             written: 0,
             total: 1,
         }),
@@ -239,7 +273,15 @@ pub fn render(args: RenderArgs) -> anyhow::Result<()> {
             Rendered::Float(image) => Encoded::Exr(image),
         },
     ));
-    write_images(&outputs)?;
+    // A signal stops the encoding too: then nothing is written.
+    let stop: &dyn Fn() -> bool = &vkshade::interrupt::requested;
+    write_images_unless(&outputs, Some(stop)).map_err(|e| match e {
+        _ if vkshade::interrupt::requested() => anyhow::Error::new(BatchError::Interrupted {
+            written: 0,
+            total: 1,
+        }),
+        e => anyhow::Error::new(e),
+    })?;
     stop_if_asked(1)?;
     // Advice (the notes' parameter tips) once the picture exists; an error stays one line.
     if !args.quiet {
@@ -267,17 +309,21 @@ fn forecast_line(plan: &vkshade::tiles::Plan, forecast: &vkshade::tiles::Forecas
         forecast.bands
     );
     match (forecast.seconds, forecast.bytes) {
-        (Some(seconds), Some(bytes)) => line += &format!(
-            ": about {} and {} (estimated from {} sample tile(s); at most {} uncompressed)",
-            duration(seconds),
-            size(bytes),
-            forecast.sampled,
-            size(forecast.raw_bytes)
-        ),
-        _ => line += &format!(
-            ": at most {} (too few tiles to sample for an estimate)",
-            size(forecast.raw_bytes)
-        ),
+        (Some(seconds), Some(bytes)) => {
+            line += &format!(
+                ": about {} and {} (estimated from {} sample tile(s); at most {} uncompressed)",
+                duration(seconds),
+                size(bytes),
+                forecast.sampled,
+                size(forecast.raw_bytes)
+            )
+        }
+        _ => {
+            line += &format!(
+                ": at most {} (too few tiles to sample for an estimate)",
+                size(forecast.raw_bytes)
+            )
+        }
     }
     match forecast.free {
         Some(free) => line += &format!("; {} free there", size(free)),

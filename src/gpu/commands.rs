@@ -17,6 +17,30 @@ fn timeout_ns(device: &Device) -> u64 {
     u64::try_from(device.submit_timeout().as_nanos()).unwrap_or(u64::MAX)
 }
 
+/// How often a wait looks at the device's abandon flag ([`Device::abandon_waits_when`]).
+const ABANDON_POLL: Duration = Duration::from_millis(50);
+
+/// Waits for `fence` up to the device's submission timeout, in slices of [`ABANDON_POLL`] while
+/// the device watches an abandon flag: `TIMEOUT` once the flag is set or the time is up.
+fn wait_for(device: &Device, fence: vk::Fence) -> Result<(), vk::Result> {
+    let timeout = timeout_ns(device);
+    if !device.watches_abandon() {
+        // SAFETY: the fence belongs to the device.
+        return unsafe { device.raw.wait_for_fences(&[fence], true, timeout) };
+    }
+    let started = std::time::Instant::now();
+    let slice = ABANDON_POLL.as_nanos() as u64;
+    loop {
+        let waited = started.elapsed().as_nanos().min(u128::from(u64::MAX)) as u64;
+        let left = timeout.saturating_sub(waited);
+        // SAFETY: as above.
+        match unsafe { device.raw.wait_for_fences(&[fence], true, left.min(slice)) } {
+            Err(vk::Result::TIMEOUT) if left > slice && !device.abandoning() => continue,
+            other => return other,
+        }
+    }
+}
+
 /// A command pool with one primary command buffer, reset and reused for every submission.
 ///
 /// Where the queue has timestamps, every submission is bracketed by two of them (at the top of
@@ -139,8 +163,7 @@ impl CommandRecorder {
             self.pending = true;
             // An injected fault is reported after the real wait, so that the driver's state is
             // what the fault says (a lost device's work is over; a hung one's is not, see below).
-            let waited = d
-                .wait_for_fences(&[self.fence], true, timeout_ns(&self.device))
+            let waited = wait_for(&self.device, self.fence)
                 .and_then(|()| super::fault::check("vkWaitForFences"));
             match waited {
                 Ok(()) => {
@@ -148,6 +171,11 @@ impl CommandRecorder {
                     self.last_gpu_time = self.read_timestamps();
                     self.last_statistics = self.read_statistics();
                     Ok(())
+                }
+                Err(vk::Result::TIMEOUT) if self.device.abandoning() => {
+                    // As after a timeout: the GPU may still be drawing.
+                    self.device.mark_hung();
+                    Err(GpuError::Abandoned)
                 }
                 Err(vk::Result::TIMEOUT) => {
                     // The GPU may still use this frame's objects: destroying them would be

@@ -233,6 +233,8 @@ pub struct Device {
     pub(crate) arena: super::arena::Arena,
     /// How long a submission may take, in nanoseconds ([`Device::set_submit_timeout`]).
     submit_timeout_ns: std::sync::atomic::AtomicU64,
+    /// Set when waits are to be given up ([`Device::abandon_waits_when`]).
+    abandon: std::sync::OnceLock<Arc<std::sync::atomic::AtomicBool>>,
 }
 
 impl Device {
@@ -284,6 +286,7 @@ impl Device {
             submit_timeout_ns: std::sync::atomic::AtomicU64::new(
                 super::GPU_TIMEOUT.as_nanos() as u64
             ),
+            abandon: std::sync::OnceLock::new(),
         }))
     }
 
@@ -351,6 +354,27 @@ impl Device {
         let nanos = u64::try_from(timeout.as_nanos()).unwrap_or(u64::MAX);
         self.submit_timeout_ns
             .store(nanos, std::sync::atomic::Ordering::Relaxed);
+    }
+
+    /// From now on a wait for a submission checks `flag` every 50 ms and, once it is set (a
+    /// signal asked the command to stop), gives up: the submission is abandoned as a timed-out
+    /// one is (the device counts as hung, [`is_hung`](Self::is_hung), and what the GPU may still
+    /// use is left to the end of the process, which should come at once). Set once; later calls
+    /// are ignored.
+    pub fn abandon_waits_when(&self, flag: Arc<std::sync::atomic::AtomicBool>) {
+        let _ = self.abandon.set(flag);
+    }
+
+    /// Whether waits are to be given up now.
+    pub(crate) fn abandoning(&self) -> bool {
+        self.abandon
+            .get()
+            .is_some_and(|flag| flag.load(std::sync::atomic::Ordering::SeqCst))
+    }
+
+    /// Whether waits are sliced to watch an abandon flag.
+    pub(crate) fn watches_abandon(&self) -> bool {
+        self.abandon.get().is_some()
     }
 
     /// The largest heap's size in bytes: an upper bound for what one render can allocate. For

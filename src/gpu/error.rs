@@ -27,6 +27,10 @@ pub enum GpuError {
     NoMemoryType(&'static str),
     #[error("the GPU did not finish within {0} s ({1}); the frame was abandoned")]
     Timeout(u64, &'static str),
+    /// The wait for a submission was given up because its caller asked to stop
+    /// ([`Device::abandon_waits_when`](super::Device::abandon_waits_when)).
+    #[error("the frame was abandoned on the GPU: asked to stop")]
+    Abandoned,
     #[error("{0}")]
     Environment(String),
     #[error("shader module {0}: {1}")]
