@@ -573,6 +573,70 @@ mod tests {
         assert_eq!((tiles[5].y, tiles[5].height), (64, 6));
     }
 
+    #[test]
+    fn a_plans_regions_are_the_listed_tiles() {
+        let plan = Plan {
+            width: 131,
+            height: 70,
+            tile: Some(64),
+            streamed: true,
+            host: budget::Estimate::default(),
+        };
+        let listed = regions(131, 70, 64);
+        assert_eq!(plan.tile_count(), listed.len() as u64);
+        assert_eq!(plan.bands(), 2);
+        for (i, region) in listed.iter().enumerate() {
+            assert_eq!(plan.region(i as u64), *region, "tile {i}");
+        }
+    }
+
+    /// `check` plans without a device: a PNG the host cannot hold whole is streamed in tiles of
+    /// 4096 (one band in memory), a float image of that size is refused, a small one is one frame.
+    #[test]
+    fn without_a_device_a_png_too_large_for_the_host_is_planned_as_streamed_tiles() {
+        use crate::scene::{MeshSource, Object};
+        let mut scene = Scene::default();
+        scene
+            .objects
+            .push(Object::new("ball", MeshSource::Cube { size: 1.0 }));
+        scene.image.width = 4096;
+        scene.image.height = 1_000_000_000;
+        let png = RenderOptions::new(TargetFormat::Srgb8);
+        let plan = plan(None, &scene, png, None, true).expect("one band fits");
+        assert_eq!((plan.tile, plan.streamed), (Some(4096), true));
+        assert_eq!((plan.tile_count(), plan.bands()), (244_141, 244_141));
+        let last = plan.region(plan.tile_count() - 1);
+        assert_eq!(
+            (last.y, last.height),
+            (244_140 * 4096, 1_000_000_000 - 244_140 * 4096)
+        );
+        assert!(
+            plan.host.frame.starts_with("one band (4096x4096)"),
+            "{}",
+            plan.host.frame
+        );
+        let e = super::plan(
+            None,
+            &scene,
+            RenderOptions::new(TargetFormat::Float32),
+            None,
+            true,
+        )
+        .unwrap_err();
+        assert!(e.to_string().contains("MiB of host memory"), "{e}");
+        let e = super::plan(None, &scene, png, None, false).unwrap_err();
+        assert!(
+            e.to_string().contains("MiB of host memory"),
+            "not streamed: {e}"
+        );
+        scene.image.height = 64;
+        let small = super::plan(None, &scene, png, None, true).unwrap();
+        assert_eq!(
+            (small.tile, small.streamed, small.tile_count()),
+            (None, false, 1)
+        );
+    }
+
     /// A point that lands on full-image pixel centre (px, py) lands on the tile's pixel centre
     /// (px − x₀, py − y₀).
     #[test]

@@ -256,3 +256,98 @@ fn a_streamed_render_estimates_first_and_reports_each_band() {
     let quiet = render(&dir.path().join("quiet.png"), &["--tile", "128", "-q"]);
     assert_eq!(quiet, "", "a short render under -q says nothing");
 }
+
+/// A frame whose draw would take many minutes (a student's shader with a loop that does not
+/// end) is given up on the GPU at the signal: exit 143 at once, not after the 120 s fence
+/// timeout, nothing written.
+#[test]
+fn a_signal_abandons_a_frame_the_gpu_is_still_drawing() {
+    let dir = tempfile::tempdir().unwrap();
+    // lavapipe's loop limiter ends a loop after 65535 rounds per group of pixels, so the body is
+    // long enough that the frame would still take many minutes.
+    let frag = dir.path().join("endless.frag");
+    std::fs::write(
+        &frag,
+        "#include \"interface.glsl\"\n\
+         layout(location = 0) in vec3 v_position;\n\
+         layout(location = 0) out vec4 out_color;\n\
+         #define STEP x = sin(x) * cos(x + 1.0) + sqrt(abs(x) + 1.0);\n\
+         #define STEP8 STEP STEP STEP STEP STEP STEP STEP STEP\n\
+         void main() {\n\
+             float x = v_position.x;\n\
+             while (x < 1.0e30) {\n\
+                 STEP8 STEP8 STEP8 STEP8 STEP8 STEP8 STEP8 STEP8\n\
+             }\n\
+             out_color = vec4(x, 0.0, 0.0, 1.0);\n\
+         }\n",
+    )
+    .unwrap();
+    let out_file = dir.path().join("out.png");
+    let err_file = dir.path().join("stderr");
+    let mut child = vkshade()
+        .arg("render")
+        .arg(repo_path("scenes/sphere.toml"))
+        .arg("--frag")
+        .arg(&frag)
+        .args(["--width", "256", "--height", "256", "-o"])
+        .arg(&out_file)
+        .stdin(Stdio::null())
+        .stderr(std::fs::File::create(&err_file).unwrap())
+        .spawn()
+        .unwrap();
+    // Whether the draw has begun or not, the frame must not be waited for.
+    std::thread::sleep(Duration::from_secs(3));
+    kill("TERM", &child);
+    let (exit, took) = wait_at_most(&mut child, EXIT_GUARD, "an endless frame");
+    let err = std::fs::read_to_string(&err_file).unwrap();
+    eprintln!("endless frame: exited {took:.2?} after SIGTERM");
+    assert_eq!(exit, Some(143), "{err}");
+    assert!(err.contains("interrupted"), "{err}");
+    assert!(!out_file.exists());
+    let left: Vec<String> = names(dir.path());
+    assert_eq!(left.len(), 2, "only the shader and stderr: {left:?}");
+}
+
+/// A whole image being compressed (one frame, 6144², below the device's limits) stops between
+/// slices at the signal: nothing written, no temporary left (it used to finish the file first).
+#[test]
+fn a_signal_stops_the_encoding_of_a_whole_image() {
+    let dir = tempfile::tempdir().unwrap();
+    let logs = tempfile::tempdir().unwrap();
+    let err_file = logs.path().join("stderr");
+    let mut child = vkshade()
+        .arg("render")
+        .arg(repo_path("scenes/sphere.toml"))
+        .args([
+            "--width",
+            "6144",
+            "--height",
+            "6144",
+            "--png-compression",
+            "best",
+        ])
+        .arg("-o")
+        .arg(dir.path().join("whole.png"))
+        .stdin(Stdio::null())
+        .stderr(std::fs::File::create(&err_file).unwrap())
+        .spawn()
+        .unwrap();
+    // The temporary appears when the encoding begins.
+    let started = Instant::now();
+    while !has_temporary(dir.path()) {
+        assert!(
+            child.try_wait().unwrap().is_none(),
+            "ended first: {}",
+            std::fs::read_to_string(&err_file).unwrap()
+        );
+        assert!(started.elapsed() < Duration::from_secs(300), "no encoding");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    kill("TERM", &child);
+    let (exit, took) = wait_at_most(&mut child, EXIT_GUARD, "an encoding");
+    let err = std::fs::read_to_string(&err_file).unwrap();
+    eprintln!("encoding: exited {took:.2?} after SIGTERM");
+    assert_eq!(exit, Some(143), "{err}");
+    assert!(!err.contains("wrote"), "{err}");
+    assert_eq!(names(dir.path()), Vec::<String>::new(), "{err}");
+}
