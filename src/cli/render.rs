@@ -210,7 +210,7 @@ fn render_one(
     };
     // The checks `check` runs too; a tiled PNG goes to the file band by band.
     let stream = format == TargetFormat::Srgb8 && aovs.is_empty();
-    let plan = vkshade::tiles::plan(Some(&renderer), &scene, options, args.tile, stream)
+    let plan = vkshade::tiles::plan(Some(&renderer), scene, options, args.tile, stream)
         .with_context(|| scene_path.display().to_string())?;
     let how = plan
         .tile
@@ -220,7 +220,7 @@ fn render_one(
         let compression = args.png_compression.unwrap_or_default();
         let streamed = vkshade::tiles::StreamedPng::sample(
             &mut renderer,
-            &scene,
+            scene,
             options,
             &plan,
             &args.output,
@@ -237,17 +237,17 @@ fn render_one(
             .write(&mut renderer, &args.output, &text, |p| shown.band(p))
             .map_err(in_scene)?;
         shown.finish();
-        check_validation(&device)?;
+        check_validation(device)?;
         stop_if_asked(1)?;
         if !args.quiet {
-            print_warnings(&scene);
-            note(&wrote(&args.output, &scene, &how, &device));
+            print_warnings(scene);
+            note(&wrote(&args.output, scene, &how, device));
         }
         return Ok(());
     }
     let frame =
-        vkshade::tiles::render_planned(&mut renderer, &scene, options, &plan).map_err(in_scene)?;
-    check_validation(&device)?;
+        vkshade::tiles::render_planned(&mut renderer, scene, options, &plan).map_err(in_scene)?;
+    check_validation(device)?;
     stop_if_asked(0)?;
 
     // The image and its per-term images, all or nothing.
@@ -288,8 +288,8 @@ fn render_one(
         for (path, _) in &aov_images {
             note(&format!("wrote {}", path.display()));
         }
-        print_warnings(&scene);
-        note(&wrote(&args.output, &scene, &how, &device));
+        print_warnings(scene);
+        note(&wrote(&args.output, scene, &how, device));
     }
     Ok(())
 }
