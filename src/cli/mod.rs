@@ -201,9 +201,15 @@ fn exit_on_second_signal(
             // Held until the end: no temporary is created after this.
             let _held = vkshade::image::remove_temporaries();
             let signal = which.load(std::sync::atomic::Ordering::SeqCst).min(127);
-            note(&format!(
-                "interrupted again (signal {signal}): stopped at once, temporary files removed"
-            ));
+            // Said on a thread of its own: a stderr nobody reads must not keep the process.
+            let (said, waited) = std::sync::mpsc::channel();
+            let _ = std::thread::Builder::new().spawn(move || {
+                note(&format!(
+                    "interrupted again (signal {signal}): stopped at once, temporary files removed"
+                ));
+                let _ = said.send(());
+            });
+            let _ = waited.recv_timeout(std::time::Duration::from_millis(500));
             signal_hook::low_level::exit(128 + signal as i32);
         }
     }
