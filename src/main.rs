@@ -12,6 +12,7 @@ use cli::explore::{EXPLORE_HELP, ExploreArgs};
 use cli::render::{RenderArgs, TurntableArgs};
 use cli::students::GradeArgs;
 use cli::study::StudyArgs;
+use cli::test::{TEST_HELP, TestArgs};
 use cli::tools::{CheckArgs, DIFF_HELP, DiffArgs, GalleryArgs, InfoArgs};
 
 const EXIT_CODES: &str = "\
@@ -24,7 +25,9 @@ Exit codes:
 
 Environment:
   VKSHADE_VALIDATION=1     enable VK_LAYER_KHRONOS_validation; any validation error or warning
-                           then fails the command (exit 1)
+                           then fails the command (exit 1); =gpu adds the layer's GPU-assisted
+                           validation (out-of-bounds accesses in shaders)
+  VKSHADE_ROBUST_BUFFERS=1 make the device with robustBufferAccess2 (VK_EXT_robustness2)
   VK_ICD_FILENAMES=FILE    the Vulkan loader's choice of drivers, e.g. lavapipe's
                            /usr/share/vulkan/icd.d/lvp_icd.x86_64.json
   VKSHADE_VULKAN_LIBRARY   load this Vulkan loader instead of the system's libvulkan.so.1
@@ -58,6 +61,10 @@ enum Command {
     /// Render a turntable: the camera orbits its target, one PNG per frame, with a progress bar.
     #[command(after_help = EXIT_CODES)]
     Turntable(TurntableArgs),
+    /// Run a project's golden-image tests: render every scene, compare each with its golden as
+    /// `vkshade diff` does, report (HTML, JUnit, JSON) and bless; exit 0 all pass, 1 a failure.
+    #[command(after_help = TEST_HELP)]
+    Test(TestArgs),
     /// Validate a scene file completely (syntax, keys, references, mesh files) without a device.
     #[command(after_help = EXIT_CODES)]
     Check(CheckArgs),
@@ -99,6 +106,7 @@ fn main() -> ExitCode {
         Command::Grade(args) => cli::students::grade(args),
         Command::Gallery(args) => cli::tools::gallery(args),
         Command::Diff(args) => return cli::tools::diff(args),
+        Command::Test(args) => return cli::test::test(args),
         Command::Study(args) => cli::study::study(args),
         Command::Explore(args) => cli::explore::explore(args),
     };

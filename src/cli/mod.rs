@@ -2,10 +2,12 @@
 //! and progress, usage errors in the words of the command that was run, and signals.
 
 pub mod bench;
+pub mod class;
 pub mod explore;
 pub mod render;
 pub mod students;
 pub mod study;
+pub mod test;
 pub mod tools;
 
 use std::io::Write as _;

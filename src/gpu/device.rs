@@ -15,6 +15,9 @@ pub struct DeviceInfo {
     pub kind: &'static str,
     pub api_version: String,
     pub driver: String,
+    /// The driver's family, from its `VkDriverId`: one of [`DRIVER_FAMILIES`] (`lavapipe`,
+    /// `swiftshader`, `nvidia`, …). `vkshade test` picks a per-driver golden by it.
+    pub driver_family: &'static str,
     /// Why vkshade cannot use it, if it cannot.
     pub unsuitable: Option<String>,
     pub limits: Limits,
@@ -101,6 +104,41 @@ fn version(v: u32) -> String {
     )
 }
 
+/// The names of the driver families [`DeviceInfo::driver_family`] tells apart; `other` for a
+/// driver none of them names.
+pub const DRIVER_FAMILIES: &[&str] = &[
+    "lavapipe",
+    "swiftshader",
+    "nvidia",
+    "amd",
+    "intel",
+    "apple",
+    "qualcomm",
+    "arm",
+    "imagination",
+    "broadcom",
+    "other",
+];
+
+/// The family of a driver: Mesa's CPU driver, Google's, each GPU vendor's (proprietary and open
+/// drivers of one vendor together: they share the hardware's rasterization rules).
+fn driver_family(id: vk::DriverId) -> &'static str {
+    use vk::DriverId as D;
+    match id {
+        D::MESA_LLVMPIPE => "lavapipe",
+        D::GOOGLE_SWIFTSHADER => "swiftshader",
+        D::NVIDIA_PROPRIETARY | D::MESA_NVK => "nvidia",
+        D::AMD_PROPRIETARY | D::AMD_OPEN_SOURCE | D::MESA_RADV => "amd",
+        D::INTEL_PROPRIETARY_WINDOWS | D::INTEL_OPEN_SOURCE_MESA => "intel",
+        D::MOLTENVK => "apple",
+        D::QUALCOMM_PROPRIETARY | D::MESA_TURNIP => "qualcomm",
+        D::ARM_PROPRIETARY | D::MESA_PANVK => "arm",
+        D::IMAGINATION_PROPRIETARY | D::IMAGINATION_OPEN_SOURCE_MESA => "imagination",
+        D::BROADCOM_PROPRIETARY | D::MESA_V3DV => "broadcom",
+        _ => "other",
+    }
+}
+
 fn describe(instance: &Instance, handle: vk::PhysicalDevice) -> DeviceInfo {
     let raw = &instance.raw;
     let mut driver = vk::PhysicalDeviceDriverProperties::default();
@@ -152,6 +190,7 @@ fn describe(instance: &Instance, handle: vk::PhysicalDevice) -> DeviceInfo {
         kind,
         api_version: version(props.api_version),
         driver: format!("{driver_name} {driver_info}").trim().to_string(),
+        driver_family: driver_family(driver.driver_id),
         unsuitable,
         limits: Limits::of(&props.limits),
         graphics_family,
@@ -160,6 +199,26 @@ fn describe(instance: &Instance, handle: vk::PhysicalDevice) -> DeviceInfo {
         rank,
         handle,
     }
+}
+
+/// Whether `handle` offers `VK_EXT_robustness2` with `robustBufferAccess2`.
+fn offers_robust_buffer_access2(instance: &Instance, handle: vk::PhysicalDevice) -> bool {
+    let raw = &instance.raw;
+    // SAFETY: `handle` came from this instance.
+    let extensions =
+        unsafe { raw.enumerate_device_extension_properties(handle) }.unwrap_or_default();
+    if !extensions
+        .iter()
+        .any(|e| e.extension_name_as_c_str() == Ok(ash::ext::robustness2::NAME))
+    {
+        return false;
+    }
+    let mut robustness2 = vk::PhysicalDeviceRobustness2FeaturesEXT::default();
+    let mut features2 = vk::PhysicalDeviceFeatures2::default().push_next(&mut robustness2);
+    // SAFETY: as above; the chained struct (of an extension the device offers) outlives the call.
+    unsafe { raw.get_physical_device_features2(handle, &mut features2) };
+    let base = features2.features.robust_buffer_access == vk::TRUE;
+    base && robustness2.robust_buffer_access2 == vk::TRUE
 }
 
 /// Every physical device, and the index of the one [`Device::open`] would pick.
@@ -258,12 +317,30 @@ impl Device {
             .synchronization2(true)
             .maintenance4(true);
         // Pipeline statistics (optional) let the benchmark count shader invocations.
-        let features = vk::PhysicalDeviceFeatures::default()
+        let mut features = vk::PhysicalDeviceFeatures::default()
             .pipeline_statistics_query(info.pipeline_statistics);
-        let create_info = vk::DeviceCreateInfo::default()
+        // robustBufferAccess2 where the instance's options ask for it (a check, not a need).
+        let mut robustness2 = vk::PhysicalDeviceRobustness2FeaturesEXT::default();
+        let robustness2_name = [ash::ext::robustness2::NAME.as_ptr()];
+        let mut create_info = vk::DeviceCreateInfo::default()
             .queue_create_infos(&queue_info)
-            .enabled_features(&features)
             .push_next(&mut features13);
+        if instance.robust_buffers {
+            if !offers_robust_buffer_access2(&instance, info.handle) {
+                return Err(GpuError::Environment(format!(
+                    "VKSHADE_ROBUST_BUFFERS asks for robustBufferAccess2 (VK_EXT_robustness2), \
+                     which {} does not offer",
+                    info.name
+                )));
+            }
+            // robustBufferAccess2 requires robustBufferAccess.
+            features = features.robust_buffer_access(true);
+            robustness2 = robustness2.robust_buffer_access2(true);
+            create_info = create_info
+                .enabled_extension_names(&robustness2_name)
+                .push_next(&mut robustness2);
+        }
+        let create_info = create_info.enabled_features(&features);
         // SAFETY: the physical device belongs to `instance`; pointers outlive the call.
         let raw = unsafe { instance.raw.create_device(info.handle, &create_info, None) }
             .vk("vkCreateDevice")?;
@@ -292,6 +369,11 @@ impl Device {
 
     pub fn limits(&self) -> &Limits {
         &self.info.limits
+    }
+
+    /// Whether the device was made with `robustBufferAccess2` (`InstanceOptions::robust_buffers`).
+    pub fn robust_buffers(&self) -> bool {
+        self.instance.robust_buffers
     }
 
     /// "llvmpipe (LLVM 15.0.6, 256 bits) — Mesa 22.3.6" and the like.
@@ -425,6 +507,7 @@ mod tests {
         let options = InstanceOptions {
             validation: true,
             echo_validation: false,
+            ..InstanceOptions::default()
         };
         let device = Device::open(&options, Some("llvmpipe")).expect("lavapipe");
         assert!(
