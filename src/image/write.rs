@@ -436,16 +436,12 @@ fn encode_png_unless(
             pixels.iter().flatten().copied().collect()
         }
     };
-    let Some(stop) = stop else {
-        writer
-            .write_image_data(&bytes(&image.pixels))
-            .map_err(|e| e.to_string())?;
-        return writer.finish().map_err(|e| e.to_string());
-    };
-    // Converted and compressed a slice at a time, so that a stop waits for one slice.
+    // Converted and compressed a slice at a time, so that a stop waits for one slice; every PNG
+    // is written this way, stopped or not, so that the same image has the same bytes whichever
+    // command wrote it.
     let mut stream = writer.stream_writer().map_err(|e| e.to_string())?;
     for slice in image.pixels.chunks(1 << 20) {
-        if stop() {
+        if stop.is_some_and(|stop| stop()) {
             return Err(STOPPED.to_string());
         }
         stream.write_all(&bytes(slice)).map_err(|e| e.to_string())?;
