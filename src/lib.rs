@@ -99,6 +99,9 @@ pub enum Error {
     /// An image could not be written (not raised by the in-memory renders here).
     #[error(transparent)]
     Write(#[from] image::ImageIoError),
+    /// A tiled render stopped for another reason (a signal, no room for a streamed image).
+    #[error(transparent)]
+    Tiles(tiles::TileError),
 }
 
 impl From<tiles::TileError> for Error {
@@ -106,6 +109,7 @@ impl From<tiles::TileError> for Error {
         match error {
             tiles::TileError::Render(e) => Error::Render(e),
             tiles::TileError::Write(e) => Error::Write(e),
+            other => Error::Tiles(other),
         }
     }
 }

@@ -6,11 +6,12 @@ use std::time::Instant;
 use anyhow::{Context as _, bail};
 
 use vkshade::batch::{BatchError, Job, png_text, scene_chunk};
-use vkshade::image::{Encoded, FloatImage, PngCompression, Rendered, write_images};
+use vkshade::image::{Encoded, FloatImage, PngCompression, Rendered, write_images_unless};
 use vkshade::render::{Aov, RenderOptions, Renderer, TargetFormat, UberReason, explain_with};
 use vkshade::scene::Scene;
 use vkshade::shading::ShadingMethod;
 use vkshade::shard::Shard;
+use vkshade::tiles::TileError;
 
 use super::students::{StudentShaderArgs, scene_stages, student_stages};
 use super::{
@@ -64,7 +65,8 @@ pub struct RenderArgs {
     /// Print, per object, what the scene uses and which shader variant it got.
     #[arg(long)]
     explain: bool,
-    /// Print nothing but errors (no warnings, no progress).
+    /// Print nothing but errors (no warnings, no progress), and a streamed render's estimate
+    /// when it is a minute or longer.
     #[arg(short, long)]
     quiet: bool,
     /// Print what was written (files, sizes), the time, the warnings and the device as JSON on
@@ -194,7 +196,11 @@ fn render_scenes(args: RenderArgs) -> anyhow::Result<()> {
         );
     }
 
-    let aovs: Vec<Aov> = args.aov.map(|list| list.0).unwrap_or_default();
+    let aovs: Vec<Aov> = args
+        .aov
+        .as_ref()
+        .map(|list| list.0.clone())
+        .unwrap_or_default();
     refuse_overrides_of_scene_stages(&args.overrides, &scene);
     let options = RenderOptions::new(format)
         .with_aovs(!aovs.is_empty())
@@ -210,55 +216,124 @@ fn render_scenes(args: RenderArgs) -> anyhow::Result<()> {
 
     install_signal_handlers();
     let device = open_device(args.device.as_deref())?;
-    let mut renderer = Renderer::new(&device)?;
-    let text = png_text(&renderer, &scene_chunk(&scene));
-    let tile = match args.tile {
-        Some(tile) => Some(tile),
-        None => vkshade::tiles::automatic_tile(&renderer, &scene, options)
-            .with_context(|| label.clone())?,
+    // A signal gives the frame on the GPU up rather than wait for it to finish.
+    device.abandon_waits_when(vkshade::interrupt::flag());
+    let single = Single {
+        args: &args,
+        scene: &scene,
+        options,
+        aovs: &aovs,
+        label: &label,
+        to_stdout,
+        started,
     };
-    // A tiled PNG goes to the file band by band: host memory holds one band (on stdout, the
+    let result = render_one(&device, &single);
+    if vkshade::interrupt::requested() && device.is_hung() {
+        // The GPU may still draw the abandoned frame: the process ends without destroying what
+        // it uses or running the driver's exit handlers under it (the temporary file, if there
+        // was one, went with the error).
+        note(
+            &BatchError::Interrupted {
+                written: 0,
+                total: 1,
+            }
+            .to_string(),
+        );
+        signal_hook::low_level::exit(i32::from(vkshade::interrupt::exit_code()));
+    }
+    result
+}
+
+/// What the single render of `render` draws, and how it reports.
+struct Single<'a> {
+    args: &'a RenderArgs,
+    scene: &'a Scene,
+    options: RenderOptions,
+    aovs: &'a [Aov],
+    label: &'a str,
+    to_stdout: bool,
+    started: Instant,
+}
+
+/// The single render of `render`, on `device`.
+fn render_one(device: &std::sync::Arc<vkshade::gpu::Device>, job: &Single) -> anyhow::Result<()> {
+    let Single {
+        args,
+        scene,
+        options,
+        aovs,
+        label,
+        to_stdout,
+        started,
+    } = *job;
+    let format = options.format;
+    let mut renderer = Renderer::new(device)?;
+    let text = png_text(&renderer, &scene_chunk(scene));
+    // A render error belongs to the scene; an interruption or an output problem does not.
+    let in_scene = |e: TileError| match e {
+        // An error on the way out of an interruption (an abandoned frame) is the interruption.
+        _ if vkshade::interrupt::requested() => anyhow::Error::new(BatchError::Interrupted {
+            written: 0,
+            total: 1,
+        }),
+        e @ (TileError::Write(_) | TileError::DiskFull { .. }) => anyhow::Error::new(e),
+        e => anyhow::Error::new(e).context(label.to_string()),
+    };
+    // The checks `check` runs too; a tiled PNG goes to the file band by band (on stdout, the
     // image is written whole once it is complete).
-    let streamed = format == TargetFormat::Srgb8 && aovs.is_empty() && !to_stdout;
-    if let Some(tile) = tile.filter(|_| streamed) {
-        vkshade::tiles::render_png_streamed(
+    let stream = format == TargetFormat::Srgb8 && aovs.is_empty() && !to_stdout;
+    let plan = vkshade::tiles::plan(Some(&renderer), scene, options, args.tile, stream)
+        .with_context(|| label.to_string())?;
+    let how = plan
+        .tile
+        .map(|tile| format!(" in tiles of {tile}"))
+        .unwrap_or_default();
+    let report = |written: Vec<Written>| {
+        let details = serde_json::json!({ "scene": label, "tile": plan.tile });
+        out_json(&RunReport::new(
+            device,
+            written,
+            started,
+            scene.warnings.clone(),
+            details,
+        ))
+    };
+    let (width, height) = (scene.image.width, scene.image.height);
+    if plan.streamed {
+        let compression = args.png_compression.unwrap_or_default();
+        let streamed = vkshade::tiles::StreamedPng::sample(
             &mut renderer,
-            &scene,
+            scene,
             options,
-            tile,
+            &plan,
             &args.output,
-            &text,
-            args.png_compression.unwrap_or_default(),
+            compression,
         )
-        .with_context(|| label.clone())?;
-        check_validation(&device)?;
+        .map_err(in_scene)?;
+        let forecast = streamed.forecast();
+        let long = forecast.seconds.is_some_and(|s| s >= LONG_SECONDS);
+        if !args.quiet || long {
+            note(&forecast_line(&plan, forecast));
+        }
+        let mut shown = BandProgress::new(plan.bands(), args.quiet);
+        streamed
+            .write(&mut renderer, &args.output, &text, |p| shown.band(p))
+            .map_err(in_scene)?;
+        shown.finish();
+        check_validation(device)?;
         stop_if_asked(1)?;
         if args.json {
-            let written = vec![Written::image(
-                &args.output,
-                scene.image.width,
-                scene.image.height,
-            )];
-            let details = serde_json::json!({ "scene": label, "tile": tile });
-            let warnings = scene.warnings.clone();
-            return out_json(&RunReport::new(
-                &device, written, started, warnings, details,
-            ));
+            return report(vec![Written::image(&args.output, width, height)]);
         }
         if !args.quiet {
-            print_warnings(&scene);
-            note(&wrote(
-                &args.output,
-                &scene,
-                &format!(" in tiles of {tile}"),
-                &device,
-            ));
+            print_warnings(scene);
+            note(&wrote(&args.output, scene, &how, device));
         }
         return Ok(());
     }
-    let frame = vkshade::tiles::render(&mut renderer, &scene, options, tile)
-        .with_context(|| label.clone())?;
-    check_validation(&device)?;
+    let frame =
+        vkshade::tiles::render_planned(&mut renderer, scene, options, &plan).map_err(in_scene)?;
+    check_validation(device)?;
     stop_if_asked(0)?;
 
     // The image and its per-term images, all or nothing.
@@ -293,31 +368,134 @@ fn render_scenes(args: RenderArgs) -> anyhow::Result<()> {
             .map_err(|e| anyhow::anyhow!("cannot encode the PNG: {e}"))?;
         super::write_stdout(&bytes)?;
     } else {
-        write_images(&outputs)?;
+        // A signal stops the encoding too: then nothing is written.
+        let stop: &dyn Fn() -> bool = &vkshade::interrupt::requested;
+        write_images_unless(&outputs, Some(stop)).map_err(|e| match e {
+            _ if vkshade::interrupt::requested() => anyhow::Error::new(BatchError::Interrupted {
+                written: 0,
+                total: 1,
+            }),
+            e => anyhow::Error::new(e),
+        })?;
     }
     stop_if_asked(1)?;
     if args.json {
-        let (width, height) = (scene.image.width, scene.image.height);
         let mut written: Vec<Written> = aov_images
             .iter()
             .map(|(path, _)| Written::image(path, width, height))
             .collect();
         written.push(Written::image(&args.output, width, height));
-        let details = serde_json::json!({ "scene": label, "tile": tile });
-        let warnings = scene.warnings.clone();
-        return out_json(&RunReport::new(
-            &device, written, started, warnings, details,
-        ));
+        return report(written);
     }
     // Advice (the notes' parameter tips) once the picture exists; an error stays one line.
     if !args.quiet {
         for (path, _) in &aov_images {
             note(&format!("wrote {}", path.display()));
         }
-        print_warnings(&scene);
-        note(&wrote(&args.output, &scene, "", &device));
+        print_warnings(scene);
+        note(&wrote(&args.output, scene, &how, device));
     }
     Ok(())
+}
+
+/// A render forecast to take at least this long says so also under `--quiet`.
+const LONG_SECONDS: f64 = 60.0;
+
+/// "100000x100000 in 625 tiles of 4096 (25 bands): about 9 min 40 s and 1.4 GiB (from 4 sample
+/// tiles; at most 37.3 GiB uncompressed); 79.0 GiB free there".
+fn forecast_line(plan: &vkshade::tiles::Plan, forecast: &vkshade::tiles::Forecast) -> String {
+    let mut line = format!(
+        "rendering {}x{} in {} tiles of {} ({} band(s))",
+        plan.width,
+        plan.height,
+        forecast.tiles,
+        plan.tile.unwrap_or(plan.width),
+        forecast.bands
+    );
+    match (forecast.seconds, forecast.bytes) {
+        (Some(seconds), Some(bytes)) => {
+            line += &format!(
+                ": about {} and {} (estimated from {} sample tile(s); at most {} uncompressed)",
+                duration(seconds),
+                size(bytes),
+                forecast.sampled,
+                size(forecast.raw_bytes)
+            )
+        }
+        _ => {
+            line += &format!(
+                ": at most {} (too few tiles to sample for an estimate)",
+                size(forecast.raw_bytes)
+            )
+        }
+    }
+    match forecast.free {
+        Some(free) => line += &format!("; {} free there", size(free)),
+        None => line += "; the free space there cannot be read",
+    }
+    line
+}
+
+/// Seconds in words: "42 s", "9 min 40 s", "2 h 5 min".
+fn duration(seconds: f64) -> String {
+    let s = seconds.max(0.0).round() as u64;
+    match s {
+        0..60 => format!("{s} s"),
+        60..3600 => format!("{} min {} s", s / 60, s % 60),
+        _ => format!("{} h {} min", s / 3600, s % 3600 / 60),
+    }
+}
+
+/// Bytes in words: "812 MiB", "1.4 GiB".
+fn size(bytes: u64) -> String {
+    if bytes >= 1 << 30 {
+        format!("{:.1} GiB", bytes as f64 / f64::from(1u32 << 30))
+    } else {
+        format!("{} MiB", vkshade::host::mib(bytes))
+    }
+}
+
+/// A streamed render's progress on stderr, per band: a bar on a terminal, else a line per band;
+/// nothing with --quiet.
+struct BandProgress {
+    bar: Option<indicatif::ProgressBar>,
+    lines: bool,
+}
+
+impl BandProgress {
+    fn new(bands: u64, quiet: bool) -> BandProgress {
+        use std::io::IsTerminal as _;
+        let terminal = std::io::stderr().is_terminal();
+        BandProgress {
+            bar: (!quiet && terminal).then(|| progress_bar(bands as usize, "bands", false)),
+            lines: !quiet && !terminal,
+        }
+    }
+
+    fn band(&mut self, p: vkshade::tiles::Progress) {
+        if let Some(bar) = &self.bar {
+            bar.set_position(p.bands_done);
+        }
+        if self.lines {
+            let elapsed = p.elapsed.as_secs_f64();
+            let left = elapsed / p.tiles_done.max(1) as f64 * (p.tiles - p.tiles_done) as f64;
+            note(&format!(
+                "band {}/{} written ({}/{} tiles) in {}, about {} left",
+                p.bands_done,
+                p.bands,
+                p.tiles_done,
+                p.tiles,
+                duration(elapsed),
+                duration(left)
+            ));
+        }
+    }
+
+    fn finish(self) {
+        if let Some(bar) = self.bar {
+            bar.finish_and_clear();
+        }
+    }
 }
 
 /// `--shading` cannot change the method of a scene that names its own stages (`[shaders]`):

@@ -8,7 +8,7 @@ use anyhow::{Context as _, bail};
 use vkshade::gpu::{DeviceInfo, Instance, InstanceOptions, list_devices};
 use vkshade::image::compare::{Comparison, Tolerance, Units};
 use vkshade::image::write_png;
-use vkshade::render::{RenderOptions, Renderer, TargetFormat, budget};
+use vkshade::render::{RenderOptions, Renderer, TargetFormat};
 
 use super::{
     SCHEMA, check_validation, note, open_device, out, out_json, print_warnings, progress_bar, warn,
@@ -368,15 +368,13 @@ struct CheckReport<'a> {
 }
 
 /// `Scene::load` reads and validates everything (mesh files included) without a device; the
-/// host memory a render would need is checked as `render` checks it.
+/// render's plan is made and checked by the function `render` calls (`vkshade::tiles::plan`: one
+/// frame, or tiles streamed into a PNG; the host memory either needs), for `render -o x.png`.
 pub fn check(args: CheckArgs) -> anyhow::Result<()> {
     let label = super::scene_label(&args.scene);
     let result = super::load_scene(&args.scene).and_then(|scene| {
         let options = RenderOptions::new(TargetFormat::Srgb8);
-        let (width, height) = (scene.image.width, scene.image.height);
-        budget::estimate(&scene, options, width, height)
-            .and_then(|estimate| budget::check_host(&scene, &estimate))
-            .with_context(|| label.clone())?;
+        vkshade::tiles::plan(None, &scene, options, None, true).with_context(|| label.clone())?;
         Ok(scene)
     });
     if args.json {

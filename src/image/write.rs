@@ -1,7 +1,9 @@
 //! Writing images and reports. Every write is atomic: the file goes to a temporary beside its
 //! target, named after it (`.frame_0042.png.<pid>-<random>.vkshade-tmp`), renamed over the
 //! target only once it is complete; a temporary a killed process left is removed the next time
-//! its target is written. Several files go all or nothing ([`write_images`]).
+//! its target is written. Several files go all or nothing ([`write_images`]). The temporaries
+//! being written are listed ([`remove_temporaries`]), so that a process told to end at once (a
+//! second Ctrl-C) can remove them first.
 //!
 //! An output that exists and is not a regular file is never replaced: a character device
 //! (`/dev/null`, a terminal) or a FIFO or pipe (`/dev/stdout` into a pipe) is written into
@@ -23,6 +25,39 @@ pub const TEMP_SUFFIX: &str = ".vkshade-tmp";
 struct Pending {
     sink: Sink,
     target: PathBuf,
+    /// Keeps the temporary in [`live`] while it exists (none for a device or a FIFO).
+    _listed: Option<Listed>,
+}
+
+/// The temporaries this process is writing now.
+fn live() -> std::sync::MutexGuard<'static, Vec<PathBuf>> {
+    static LIVE: std::sync::Mutex<Vec<PathBuf>> = std::sync::Mutex::new(Vec::new());
+    // A panic elsewhere while the list was held leaves it as valid as before.
+    LIVE.lock().unwrap_or_else(|poisoned| poisoned.into_inner())
+}
+
+/// A temporary's place in [`live`], given up when it is renamed or removed.
+struct Listed(PathBuf);
+
+impl Drop for Listed {
+    fn drop(&mut self) {
+        let mut live = live();
+        if let Some(at) = live.iter().position(|p| *p == self.0) {
+            live.swap_remove(at);
+        }
+    }
+}
+
+/// Removes every temporary this process is writing now, and keeps the list held so that no other
+/// is created until the returned guard is dropped: for a process that is about to end without
+/// unwinding (`_exit` after a second signal), which then never drops it. A temporary renamed
+/// over its target in the meantime is complete, and stays.
+pub fn remove_temporaries() -> impl Drop {
+    let live = live();
+    for path in live.iter() {
+        let _ = std::fs::remove_file(path);
+    }
+    live
 }
 
 enum Sink {
@@ -141,6 +176,7 @@ impl Pending {
             return Ok(Pending {
                 sink: Sink::Stream(file),
                 target: path.to_path_buf(),
+                _listed: None,
             });
         }
         let dir = folder(path);
@@ -149,6 +185,8 @@ impl Pending {
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_else(|| "output".into());
         remove_stale_temporaries(dir, &name);
+        // Listed as it is created, so that [`remove_temporaries`] cannot miss it.
+        let mut live = live();
         let temp = tempfile::Builder::new()
             .prefix(&format!(".{name}.{}-", std::process::id()))
             .suffix(TEMP_SUFFIX)
@@ -160,7 +198,10 @@ impl Pending {
                     format!("cannot create a file in {}: {e}", dir.display()),
                 )
             })?;
+        live.push(temp.path().to_path_buf());
+        drop(live);
         Ok(Pending {
+            _listed: Some(Listed(temp.path().to_path_buf())),
             sink: Sink::Temporary(temp),
             target: path.to_path_buf(),
         })
@@ -280,6 +321,33 @@ impl PngStream {
     }
 }
 
+/// The bytes `image` takes as the image data of an RGBA PNG as [`PngStream`] writes it (for an
+/// estimate of a streamed image's size from some of its tiles): encoded, counted, not kept.
+pub fn rgba_png_size(image: &Srgb8Image, compression: PngCompression) -> Result<u64, String> {
+    /// Counts what is written.
+    struct Count(u64);
+    impl Write for Count {
+        fn write(&mut self, bytes: &[u8]) -> std::io::Result<usize> {
+            self.0 += bytes.len() as u64;
+            Ok(bytes.len())
+        }
+        fn flush(&mut self) -> std::io::Result<()> {
+            Ok(())
+        }
+    }
+    let mut count = Count(0);
+    let mut encoder = png::Encoder::new(&mut count, image.width, image.height);
+    encoder.set_depth(png::BitDepth::Eight);
+    encoder.set_color(png::ColorType::Rgba);
+    encoder.set_compression(png_compression(compression));
+    let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
+    writer
+        .write_image_data(bytemuck::cast_slice(&image.pixels))
+        .map_err(|e| e.to_string())?;
+    writer.finish().map_err(|e| e.to_string())?;
+    Ok(count.0)
+}
+
 fn png_compression(compression: PngCompression) -> png::Compression {
     match compression {
         PngCompression::Fast => png::Compression::Fast,
@@ -304,6 +372,19 @@ pub enum Encoded<'a> {
 /// complete are they renamed over their targets. A failure (a full disk, say) leaves no new
 /// file and no temporary.
 pub fn write_images(outputs: &[(&Path, Encoded)]) -> Result<(), ImageIoError> {
+    write_images_unless(outputs, None)
+}
+
+/// What an encoding stopped by [`write_images_unless`]'s `stop` fails with.
+pub const STOPPED: &str = "stopped before it was complete (asked to stop)";
+
+/// [`write_images`], stopped as soon as `stop` says so (it is asked between slices of about
+/// 4 MiB as the images are compressed): then nothing is written, the temporaries are removed,
+/// and the error says [`STOPPED`].
+pub fn write_images_unless(
+    outputs: &[(&Path, Encoded)],
+    stop: Option<&dyn Fn() -> bool>,
+) -> Result<(), ImageIoError> {
     let mut pending = Vec::with_capacity(outputs.len());
     for (path, image) in outputs {
         let mut file = Pending::begin(path)?;
@@ -312,8 +393,11 @@ pub fn write_images(outputs: &[(&Path, Encoded)]) -> Result<(), ImageIoError> {
                 image,
                 text,
                 compression,
-            } => encode_png(f, image, text, *compression),
-            Encoded::Exr(image) => encode_exr(f, image),
+            } => encode_png_unless(f, image, text, *compression, stop),
+            Encoded::Exr(image) => match stop {
+                None => encode_exr(f, image),
+                Some(stop) => encode_exr(&mut Stoppable { inner: f, stop }, image),
+            },
         })?;
         pending.push(file);
     }
@@ -388,6 +472,42 @@ fn encode_png(
     text: &[(&str, String)],
     compression: PngCompression,
 ) -> Result<(), String> {
+    encode_png_unless(file, image, text, compression, None)
+}
+
+/// A writer that fails once `stop` says so.
+struct Stoppable<'a, W> {
+    inner: W,
+    stop: &'a dyn Fn() -> bool,
+}
+
+impl<W: Write> Write for Stoppable<'_, W> {
+    fn write(&mut self, bytes: &[u8]) -> std::io::Result<usize> {
+        if (self.stop)() {
+            return Err(std::io::Error::other(STOPPED));
+        }
+        self.inner.write(bytes)
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        self.inner.flush()
+    }
+}
+
+/// The EXR writer seeks back to fill in its offset table.
+impl<W: std::io::Seek> std::io::Seek for Stoppable<'_, W> {
+    fn seek(&mut self, to: std::io::SeekFrom) -> std::io::Result<u64> {
+        self.inner.seek(to)
+    }
+}
+
+/// [`encode_png`], compressed in slices of about 4 MiB with `stop` asked before each.
+fn encode_png_unless(
+    file: impl std::io::Write,
+    image: &Srgb8Image,
+    text: &[(&str, String)],
+    compression: PngCompression,
+    stop: Option<&dyn Fn() -> bool>,
+) -> Result<(), String> {
     let opaque = image.pixels.iter().all(|p| p[3] == 255);
     // Unbuffered: the encoder writes whole chunks, and a failed write (a full disk) is an error
     // here rather than lost in a buffer's drop.
@@ -406,16 +526,24 @@ fn encode_png(
             .map_err(|e| e.to_string())?;
     }
     let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
-    let data: Vec<u8> = if opaque {
-        image
-            .pixels
-            .iter()
-            .flat_map(|p| [p[0], p[1], p[2]])
-            .collect()
-    } else {
-        image.pixels.iter().flatten().copied().collect()
+    let bytes = |pixels: &[[u8; 4]]| -> Vec<u8> {
+        if opaque {
+            pixels.iter().flat_map(|p| [p[0], p[1], p[2]]).collect()
+        } else {
+            pixels.iter().flatten().copied().collect()
+        }
     };
-    writer.write_image_data(&data).map_err(|e| e.to_string())?;
+    // Converted and compressed a slice at a time, so that a stop waits for one slice; every PNG
+    // is written this way, stopped or not, so that the same image has the same bytes whichever
+    // command wrote it.
+    let mut stream = writer.stream_writer().map_err(|e| e.to_string())?;
+    for slice in image.pixels.chunks(1 << 20) {
+        if stop.is_some_and(|stop| stop()) {
+            return Err(STOPPED.to_string());
+        }
+        stream.write_all(&bytes(slice)).map_err(|e| e.to_string())?;
+    }
+    stream.finish().map_err(|e| e.to_string())?;
     writer.finish().map_err(|e| e.to_string())
 }
 
@@ -425,7 +553,7 @@ pub fn write_exr(path: &Path, image: &FloatImage) -> Result<(), ImageIoError> {
 }
 
 /// Encodes `image` as a linear float32 RGBA OpenEXR file into `file` (lossless ZIP).
-fn encode_exr(file: &mut File, image: &FloatImage) -> Result<(), String> {
+fn encode_exr(file: &mut (impl Write + std::io::Seek), image: &FloatImage) -> Result<(), String> {
     use exr::prelude::*;
     let width = image.width as usize;
     let channels = SpecificChannels::rgba(|Vec2(x, y): Vec2<usize>| {
