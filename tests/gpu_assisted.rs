@@ -131,12 +131,11 @@ fn the_per_term_images_stay_inside_their_buffers() {
 /// not offer it: there the device is refused, in words.)
 #[test]
 fn robust_buffer_access_changes_no_image() {
-    let options = InstanceOptions {
-        validation: true,
-        echo_validation: false,
-        gpu_assisted: false,
-        robust_buffers: true,
-    };
+    let options = InstanceOptions::default()
+        .with_validation(true)
+        .with_echo_validation(false)
+        .with_gpu_assisted(false)
+        .with_robust_buffers(true);
     let name = test_device_name();
     let device = match Device::open(&options, Some(&name)) {
         Ok(device) => device,

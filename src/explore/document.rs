@@ -64,7 +64,7 @@ impl StartScene {
     /// Reads and validates a scene file (its OBJ meshes are loaded now, once).
     pub fn load(path: &Path) -> Result<StartScene, String> {
         let scene = Scene::load(path).map_err(|e| e.to_string())?;
-        let text = std::fs::read_to_string(path)
+        let text = crate::files::read_to_string(path, crate::files::SCENE)
             .map_err(|e| format!("{}: cannot read the scene: {e}", path.display()))?;
         let folder = path
             .parent()

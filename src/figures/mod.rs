@@ -110,7 +110,7 @@ pub fn draw(drawn: &Drawn, root: &Path, images: &Path) -> Result<Picture, Figure
         Source::Chart(draw) => Picture::Png(draw().map_err(failed)?),
         Source::StudyReport(report) => {
             let path = root.join(report);
-            let text = std::fs::read_to_string(&path)
+            let text = crate::files::read_to_string(&path, crate::files::SCENE)
                 .map_err(|e| failed(format!("{}: {e}", path.display())))?;
             let study = crate::study::from_markdown(&text)
                 .map_err(|e| failed(format!("{}: {e}", path.display())))?;

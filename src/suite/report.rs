@@ -27,7 +27,9 @@ impl Folder {
         };
         if dir.exists() {
             let index = dir.join("index.html");
-            let ours = std::fs::read_to_string(&index).is_ok_and(|t| t.contains(MARK));
+            // Read bounded (a report's index is small): a huge or odd file there is not ours.
+            let ours = crate::files::read_to_string(&index, crate::files::SCENE)
+                .is_ok_and(|t| t.contains(MARK));
             let empty = std::fs::read_dir(dir)
                 .map_err(|e| error(format!("cannot list the report folder: {e}")))?
                 .next()
