@@ -420,10 +420,8 @@ fn a_renderer_process_that_overflowed_its_stack_is_named_so() {
         ),
     ];
     for (how, says) in cases {
-        let options = vkshade::explore::ExploreOptions {
-            program: Some(dying_renderer(dir.path(), how)),
-            ..Default::default()
-        };
+        let mut options = vkshade::explore::ExploreOptions::default();
+        options.program = Some(dying_renderer(dir.path(), how));
         let server = vkshade::explore::Server::start(&options).expect("the stand-in starts");
         let url = server.url();
         std::thread::spawn(move || server.serve());

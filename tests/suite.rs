@@ -42,6 +42,18 @@ fn test(dir: &Path, args: &[&str]) -> Output {
         .expect("run vkshade test")
 }
 
+/// `vkshade render ARGS -o OUT` in `dir`.
+fn render(dir: &Path, args: &[&str], out: &Path) -> Output {
+    vkshade()
+        .current_dir(dir)
+        .arg("render")
+        .args(args)
+        .arg("-o")
+        .arg(out)
+        .output()
+        .expect("run vkshade render")
+}
+
 fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()
 }
@@ -141,12 +153,11 @@ fn the_example_project_passes_and_a_planted_defect_fails_exactly_its_test() {
 
     // The blessed golden is the PNG `vkshade render` writes, byte for byte.
     let rendered = dir.path().join("rendered.png");
-    let out = vkshade()
-        .current_dir(dir.path())
-        .args(["render", "./scenes/../scenes/phong_sphere.toml", "-o"])
-        .arg(&rendered)
-        .output()
-        .unwrap();
+    let out = render(
+        dir.path(),
+        &["./scenes/../scenes/phong_sphere.toml"],
+        &rendered,
+    );
     assert!(out.status.success(), "{}", text(&out.stderr));
     assert_eq!(
         std::fs::read(&rendered).unwrap(),
@@ -154,24 +165,18 @@ fn the_example_project_passes_and_a_planted_defect_fails_exactly_its_test() {
         "bless and render wrote different bytes"
     );
     // `vkshade render` of a scene with [shaders] draws with its own stages, as the test does.
-    let out = vkshade()
-        .current_dir(dir.path())
-        .args(["render", "scenes/banded.toml", "-o"])
-        .arg(&rendered)
-        .output()
-        .unwrap();
+    let out = render(dir.path(), &["scenes/banded.toml"], &rendered);
     assert!(out.status.success(), "{}", text(&out.stderr));
     assert_eq!(
         std::fs::read(&rendered).unwrap(),
         std::fs::read(scenes.join("banded.png")).unwrap(),
         "render did not use the scene's [shaders]"
     );
-    let out = vkshade()
-        .current_dir(dir.path())
-        .args(["render", "scenes/banded.toml", "--shading", "flat", "-o"])
-        .arg(&rendered)
-        .output()
-        .unwrap();
+    let out = render(
+        dir.path(),
+        &["scenes/banded.toml", "--shading", "flat"],
+        &rendered,
+    );
     assert_eq!(out.status.code(), Some(2), "{}", text(&out.stderr));
     assert!(
         text(&out.stderr).contains("[shaders]"),
