@@ -5,7 +5,7 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context as _, bail};
 
 use vkshade::batch::{BatchError, Job, png_text, scene_chunk};
-use vkshade::image::{Encoded, FloatImage, PngCompression, Rendered, write_images_unless};
+use vkshade::image::{Encoded, FloatImage, PngCompression, Rendered, write_images};
 use vkshade::render::{Aov, RenderOptions, Renderer, TargetFormat, UberReason, explain_with};
 use vkshade::scene::Scene;
 use vkshade::shading::ShadingMethod;
@@ -176,16 +176,23 @@ pub fn render(args: RenderArgs) -> anyhow::Result<()> {
         // The GPU may still draw the abandoned frame: the process ends without destroying what
         // it uses or running the driver's exit handlers under it (the temporary file, if there
         // was one, went with the error).
-        note(
-            &BatchError::Interrupted {
-                written: 0,
-                total: 1,
-            }
-            .to_string(),
-        );
-        signal_hook::low_level::exit(i32::from(vkshade::interrupt::exit_code()));
+        exit_interrupted();
     }
     result
+}
+
+/// Ends a single render that a signal stopped, at once and without unwinding: the temporaries
+/// being written are removed first (and no other is begun), then `_exit` with 128 + the signal.
+fn exit_interrupted() -> ! {
+    let _held = vkshade::image::remove_temporaries();
+    note(
+        &BatchError::Interrupted {
+            written: 0,
+            total: 1,
+        }
+        .to_string(),
+    );
+    signal_hook::low_level::exit(i32::from(vkshade::interrupt::exit_code()))
 }
 
 /// The single render of `render`, on `device`.
@@ -275,14 +282,20 @@ fn render_one(
             Rendered::Float(image) => Encoded::Exr(image),
         },
     ));
-    // A signal stops the encoding too: then nothing is written.
-    let stop: &dyn Fn() -> bool = &vkshade::interrupt::requested;
-    write_images_unless(&outputs, Some(stop)).map_err(|e| match e {
-        _ if vkshade::interrupt::requested() => anyhow::Error::new(BatchError::Interrupted {
-            written: 0,
-            total: 1,
-        }),
-        e => anyhow::Error::new(e),
+    // The encoding runs on a thread of its own, so that a signal ends it at once: the
+    // temporaries are removed and the process exits, nothing written (the encoder, which cannot
+    // be stopped halfway, is not waited for).
+    std::thread::scope(|scope| {
+        let writer = scope.spawn(|| write_images(&outputs));
+        while !writer.is_finished() {
+            if vkshade::interrupt::requested() {
+                exit_interrupted();
+            }
+            std::thread::sleep(std::time::Duration::from_millis(20));
+        }
+        writer
+            .join()
+            .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
     })?;
     stop_if_asked(1)?;
     // Advice (the notes' parameter tips) once the picture exists; an error stays one line.

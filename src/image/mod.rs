@@ -7,9 +7,8 @@ mod write;
 
 pub use read::{AnyImage, MAX_DECODE_PIXELS, read_any, read_exr, read_png};
 pub use write::{
-    Encoded, PngCompression, PngStream, STOPPED, TEMP_SUFFIX, png_bytes, remove_temporaries,
-    rgba_png_size, write_exr, write_file, write_images, write_images_unless, write_png,
-    write_png_with,
+    Encoded, PngCompression, PngStream, TEMP_SUFFIX, png_bytes, remove_temporaries, rgba_png_size,
+    write_exr, write_file, write_images, write_png, write_png_with,
 };
 
 use std::path::{Path, PathBuf};

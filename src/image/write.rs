@@ -284,19 +284,6 @@ pub enum Encoded<'a> {
 /// complete are they renamed over their targets. A failure (a full disk, say) leaves no new
 /// file and no temporary.
 pub fn write_images(outputs: &[(&Path, Encoded)]) -> Result<(), ImageIoError> {
-    write_images_unless(outputs, None)
-}
-
-/// What an encoding stopped by [`write_images_unless`]'s `stop` fails with.
-pub const STOPPED: &str = "stopped before it was complete (asked to stop)";
-
-/// [`write_images`], stopped as soon as `stop` says so (it is asked between slices of about
-/// 4 MiB as the images are compressed): then nothing is written, the temporaries are removed,
-/// and the error says [`STOPPED`].
-pub fn write_images_unless(
-    outputs: &[(&Path, Encoded)],
-    stop: Option<&dyn Fn() -> bool>,
-) -> Result<(), ImageIoError> {
     let mut pending = Vec::with_capacity(outputs.len());
     for (path, image) in outputs {
         let mut file = Pending::begin(path)?;
@@ -305,11 +292,8 @@ pub fn write_images_unless(
                 image,
                 text,
                 compression,
-            } => encode_png_unless(f, image, text, *compression, stop),
-            Encoded::Exr(image) => match stop {
-                None => encode_exr(f, image),
-                Some(stop) => encode_exr(&mut Stoppable { inner: f, stop }, image),
-            },
+            } => encode_png(f, image, text, *compression),
+            Encoded::Exr(image) => encode_exr(f, image),
         })?;
         pending.push(file);
     }
@@ -375,42 +359,6 @@ fn encode_png(
     text: &[(&str, String)],
     compression: PngCompression,
 ) -> Result<(), String> {
-    encode_png_unless(file, image, text, compression, None)
-}
-
-/// A writer that fails once `stop` says so.
-struct Stoppable<'a, W> {
-    inner: W,
-    stop: &'a dyn Fn() -> bool,
-}
-
-impl<W: Write> Write for Stoppable<'_, W> {
-    fn write(&mut self, bytes: &[u8]) -> std::io::Result<usize> {
-        if (self.stop)() {
-            return Err(std::io::Error::other(STOPPED));
-        }
-        self.inner.write(bytes)
-    }
-    fn flush(&mut self) -> std::io::Result<()> {
-        self.inner.flush()
-    }
-}
-
-/// The EXR writer seeks back to fill in its offset table.
-impl<W: std::io::Seek> std::io::Seek for Stoppable<'_, W> {
-    fn seek(&mut self, to: std::io::SeekFrom) -> std::io::Result<u64> {
-        self.inner.seek(to)
-    }
-}
-
-/// [`encode_png`], compressed in slices of about 4 MiB with `stop` asked before each.
-fn encode_png_unless(
-    file: impl std::io::Write,
-    image: &Srgb8Image,
-    text: &[(&str, String)],
-    compression: PngCompression,
-    stop: Option<&dyn Fn() -> bool>,
-) -> Result<(), String> {
     let opaque = image.pixels.iter().all(|p| p[3] == 255);
     // Unbuffered: the encoder writes whole chunks, and a failed write (a full disk) is an error
     // here rather than lost in a buffer's drop.
@@ -429,24 +377,16 @@ fn encode_png_unless(
             .map_err(|e| e.to_string())?;
     }
     let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
-    let bytes = |pixels: &[[u8; 4]]| -> Vec<u8> {
-        if opaque {
-            pixels.iter().flat_map(|p| [p[0], p[1], p[2]]).collect()
-        } else {
-            pixels.iter().flatten().copied().collect()
-        }
+    let data: Vec<u8> = if opaque {
+        image
+            .pixels
+            .iter()
+            .flat_map(|p| [p[0], p[1], p[2]])
+            .collect()
+    } else {
+        image.pixels.iter().flatten().copied().collect()
     };
-    // Converted and compressed a slice at a time, so that a stop waits for one slice; every PNG
-    // is written this way, stopped or not, so that the same image has the same bytes whichever
-    // command wrote it.
-    let mut stream = writer.stream_writer().map_err(|e| e.to_string())?;
-    for slice in image.pixels.chunks(1 << 20) {
-        if stop.is_some_and(|stop| stop()) {
-            return Err(STOPPED.to_string());
-        }
-        stream.write_all(&bytes(slice)).map_err(|e| e.to_string())?;
-    }
-    stream.finish().map_err(|e| e.to_string())?;
+    writer.write_image_data(&data).map_err(|e| e.to_string())?;
     writer.finish().map_err(|e| e.to_string())
 }
 
@@ -456,7 +396,7 @@ pub fn write_exr(path: &Path, image: &FloatImage) -> Result<(), ImageIoError> {
 }
 
 /// Encodes `image` as a linear float32 RGBA OpenEXR file into `file` (lossless ZIP).
-fn encode_exr(file: &mut (impl Write + std::io::Seek), image: &FloatImage) -> Result<(), String> {
+fn encode_exr(file: &mut File, image: &FloatImage) -> Result<(), String> {
     use exr::prelude::*;
     let width = image.width as usize;
     let channels = SpecificChannels::rgba(|Vec2(x, y): Vec2<usize>| {
