@@ -191,6 +191,7 @@ pub enum GalleryError {
 
 /// What [`render`] made.
 #[derive(Clone, Debug, Default)]
+#[non_exhaustive]
 pub struct GalleryStats {
     /// Pictures rendered from scenes.
     pub rendered: usize,
@@ -199,6 +200,8 @@ pub struct GalleryStats {
     /// The rendered scenes' warnings (the notes' parameter tips), one line each.
     pub warnings: Vec<String>,
     pub elapsed: std::time::Duration,
+    /// Every file written, in the order written.
+    pub written: Vec<PathBuf>,
 }
 
 /// Renders the figures of [`FIGURES`] that are `shard`'s from the checkout at `root` into `out`
@@ -249,8 +252,10 @@ pub fn render(
         .into_iter()
         .map(|(_, (scene, path))| crate::batch::Job::new(scene, path))
         .collect();
+    let mut written = Vec::new();
     for job in &plain {
         warnings.extend(job.scene.warnings.iter().cloned());
+        written.push(job.path.clone());
     }
     let batch = crate::batch::render_all(renderer, &plain, PngCompression::Best, |done, _| {
         progress(done, total)
@@ -275,11 +280,13 @@ pub fn render(
             &png_text(renderer, &label),
             PngCompression::Best,
         )?;
+        written.push(path);
         done += 1;
         progress(done, total);
     }
     for figure in &drawn {
         figures::write(figure, root, out)?;
+        written.push(out.join(figure.image));
         done += 1;
         progress(done, total);
     }
@@ -288,6 +295,7 @@ pub fn render(
         drawn: drawn.len(),
         warnings,
         elapsed: started.elapsed(),
+        written,
     })
 }
 

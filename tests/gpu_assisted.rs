@@ -24,12 +24,9 @@ use vkshade::scene::Scene;
 fn renderer() -> MutexGuard<'static, Renderer> {
     static RENDERER: OnceLock<Mutex<Renderer>> = OnceLock::new();
     let renderer = RENDERER.get_or_init(|| {
-        let options = InstanceOptions {
-            validation: true,
-            echo_validation: false,
-            gpu_assisted: true,
-            robust_buffers: false,
-        };
+        let options = InstanceOptions::default()
+            .with_validation(true)
+            .with_gpu_assisted(true);
         let name = test_device_name();
         let device = Device::open(&options, Some(&name))
             .unwrap_or_else(|e| panic!("the device {name:?}: {e}"));
@@ -126,5 +123,35 @@ fn the_per_term_images_stay_inside_their_buffers() {
         &common::example_sphere(24, vkshade::shading::ShadingMethod::Phong, 64),
         aovs,
         "per-term images",
+    );
+}
+
+/// `robustBufferAccess2` (`VKSHADE_ROBUST_BUFFERS=1`) makes an out-of-bounds read give zero: a
+/// frame that reads nothing out of bounds is the same with it, bit for bit. (SwiftShader does
+/// not offer it: there the device is refused, in words.)
+#[test]
+fn robust_buffer_access_changes_no_image() {
+    let options = InstanceOptions::default()
+        .with_validation(true)
+        .with_echo_validation(false)
+        .with_gpu_assisted(false)
+        .with_robust_buffers(true);
+    let name = test_device_name();
+    let device = match Device::open(&options, Some(&name)) {
+        Ok(device) => device,
+        Err(e) if name != "llvmpipe" && e.to_string().contains("robustBufferAccess2") => {
+            eprintln!("skipped: {e}");
+            return;
+        }
+        Err(e) => panic!("the device {name:?} with robustBufferAccess2: {e}"),
+    };
+    assert!(device.robust_buffers());
+    let mut robust = Renderer::new(&device).expect("renderer");
+    let scene = scene("scenes/toon.toml");
+    let with = validated(&mut robust, |r| r.render_srgb8(&scene).expect("render"));
+    let without = validated(&mut renderer(), |r| r.render_srgb8(&scene).expect("render"));
+    assert!(
+        with == without,
+        "robustBufferAccess2 changed the toon scene"
     );
 }

@@ -1,6 +1,7 @@
 //! `vkshade render` (one scene, or several into a folder) and `vkshade turntable`.
 
 use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 use anyhow::{Context as _, bail};
 
@@ -14,19 +15,22 @@ use vkshade::tiles::TileError;
 
 use super::students::{StudentShaderArgs, scene_stages, student_stages};
 use super::{
-    check_validation, install_signal_handlers, note, open_device, out, print_warnings,
-    progress_bar, usage_error,
+    RunReport, Written, check_validation, install_signal_handlers, is_stdio, json_failure,
+    load_scene, note, open_device, out, out_json, print_warnings, progress_bar, scene_label,
+    usage_error,
 };
 
 #[derive(clap::Args)]
 pub struct RenderArgs {
     /// The scene file(s) (TOML). See README.md for the format; scenes/sphere.toml is an example.
-    /// With several scenes, -o names a folder and each image is named after its scene.
+    /// With several scenes, -o names a folder and each image is named after its scene. `-`: one
+    /// scene read from stdin (its mesh paths relative to the current folder).
     #[arg(required = true, num_args = 1..)]
     scenes: Vec<PathBuf>,
-    /// Output image: .png (8-bit sRGB) or .exr (linear float32 RGBA, no tone mapping); or, for
-    /// several scenes, a folder (created if missing) that receives SCENE.png for each.
-    #[arg(short, long, value_name = "FILE|DIR")]
+    /// Output image: .png (8-bit sRGB) or .exr (linear float32 RGBA, no tone mapping), or `-`
+    /// for a PNG on stdout; or, for several scenes, a folder (created if missing) that receives
+    /// SCENE.png for each.
+    #[arg(short, long, value_name = "FILE|DIR|-")]
     output: PathBuf,
     /// PNG compression: fast, default, or best (the same default for one scene and several, so
     /// that a scene's PNG has the same bytes either way).
@@ -65,6 +69,10 @@ pub struct RenderArgs {
     /// when it is a minute or longer.
     #[arg(short, long)]
     quiet: bool,
+    /// Print what was written (files, sizes), the time, the warnings and the device as JSON on
+    /// stdout instead of the summary line (on failure: `"ok": false` and the error).
+    #[arg(long)]
+    json: bool,
     /// Render in tiles of at most N × N pixels and stitch them (automatic, in tiles of 4096,
     /// for images larger than the device's largest 2D image).
     #[arg(long, value_name = "N", value_parser = clap::value_parser!(u32).range(16..))]
@@ -109,9 +117,12 @@ fn uber_words(reason: UberReason) -> String {
 /// The summary line of a render: "wrote out.png (512x512, 1 object(s), 2 light(s)) on …", with
 /// `how` after the size (" in tiles of 4096").
 fn wrote(output: &Path, scene: &Scene, how: &str, device: &vkshade::gpu::Device) -> String {
+    let shown = match is_stdio(output) {
+        true => "(stdout)".to_string(),
+        false => output.display().to_string(),
+    };
     format!(
-        "wrote {} ({}x{}{how}, {} object(s), {} light(s)) on {}",
-        output.display(),
+        "wrote {shown} ({}x{}{how}, {} object(s), {} light(s)) on {}",
         scene.image.width,
         scene.image.height,
         scene.objects.len(),
@@ -121,6 +132,36 @@ fn wrote(output: &Path, scene: &Scene, how: &str, device: &vkshade::gpu::Device)
 }
 
 pub fn render(args: RenderArgs) -> anyhow::Result<()> {
+    let json = args.json;
+    json_failure(json, render_scenes(args))
+}
+
+/// `-o -`: what cannot go with a PNG on stdout; refuses a terminal.
+fn check_stdout_output(args: &RenderArgs) -> anyhow::Result<()> {
+    if args.scenes.len() > 1 {
+        usage_error("render", "-o - writes one image: name one scene");
+    }
+    if args.aov.is_some() {
+        usage_error(
+            "render",
+            "--aov writes files beside the output: name a file with -o",
+        );
+    }
+    if args.explain || args.json {
+        usage_error(
+            "render",
+            "--explain and --json print on stdout, which -o - fills with the PNG",
+        );
+    }
+    super::refuse_terminal_stdout("a PNG")
+}
+
+fn render_scenes(args: RenderArgs) -> anyhow::Result<()> {
+    let started = Instant::now();
+    let to_stdout = is_stdio(&args.output);
+    if to_stdout {
+        check_stdout_output(&args)?;
+    }
     if args.scenes.len() > 1 || args.output.is_dir() {
         return render_several(args);
     }
@@ -131,13 +172,19 @@ pub fn render(args: RenderArgs) -> anyhow::Result<()> {
         );
     }
     let scene_path = &args.scenes[0];
-    let Some(format) = TargetFormat::of_path(&args.output) else {
+    let label = scene_label(scene_path);
+    let format = match to_stdout {
+        true => Some(TargetFormat::Srgb8),
+        false => TargetFormat::of_path(&args.output),
+    };
+    let Some(format) = format else {
         usage_error(
             "render",
-            "the output must end in .png or .exr (or be a folder, for several scenes)",
+            "the output must end in .png or .exr, or be - for a PNG on stdout (or a folder, for \
+             several scenes)",
         )
     };
-    let mut scene = Scene::load(scene_path)?;
+    let mut scene = load_scene(scene_path)?;
     args.overrides.apply(&mut scene);
     if let Some(dir) = args.output.parent().filter(|d| !d.as_os_str().is_empty())
         && !dir.is_dir()
@@ -171,7 +218,16 @@ pub fn render(args: RenderArgs) -> anyhow::Result<()> {
     let device = open_device(args.device.as_deref())?;
     // A signal gives the frame on the GPU up rather than wait for it to finish.
     device.abandon_waits_when(vkshade::interrupt::flag());
-    let result = render_one(&device, &args, &scene, options, &aovs);
+    let single = Single {
+        args: &args,
+        scene: &scene,
+        options,
+        aovs: &aovs,
+        label: &label,
+        to_stdout,
+        started,
+    };
+    let result = render_one(&device, &single);
     if vkshade::interrupt::requested() && device.is_hung() {
         // The GPU may still draw the abandoned frame: the process ends without destroying what
         // it uses or running the driver's exit handlers under it (the temporary file, if there
@@ -195,15 +251,28 @@ fn exit_interrupted() -> ! {
     signal_hook::low_level::exit(i32::from(vkshade::interrupt::exit_code()))
 }
 
-/// The single render of `render`, on `device`.
-fn render_one(
-    device: &std::sync::Arc<vkshade::gpu::Device>,
-    args: &RenderArgs,
-    scene: &Scene,
+/// What the single render of `render` draws, and how it reports.
+struct Single<'a> {
+    args: &'a RenderArgs,
+    scene: &'a Scene,
     options: RenderOptions,
-    aovs: &[Aov],
-) -> anyhow::Result<()> {
-    let scene_path = &args.scenes[0];
+    aovs: &'a [Aov],
+    label: &'a str,
+    to_stdout: bool,
+    started: Instant,
+}
+
+/// The single render of `render`, on `device`.
+fn render_one(device: &std::sync::Arc<vkshade::gpu::Device>, job: &Single) -> anyhow::Result<()> {
+    let Single {
+        args,
+        scene,
+        options,
+        aovs,
+        label,
+        to_stdout,
+        started,
+    } = *job;
     let format = options.format;
     let mut renderer = Renderer::new(device)?;
     let text = png_text(&renderer, &scene_chunk(scene));
@@ -215,16 +284,28 @@ fn render_one(
             total: 1,
         }),
         e @ (TileError::Write(_) | TileError::DiskFull { .. }) => anyhow::Error::new(e),
-        e => anyhow::Error::new(e).context(scene_path.display().to_string()),
+        e => anyhow::Error::new(e).context(label.to_string()),
     };
-    // The checks `check` runs too; a tiled PNG goes to the file band by band.
-    let stream = format == TargetFormat::Srgb8 && aovs.is_empty();
+    // The checks `check` runs too; a tiled PNG goes to the file band by band (on stdout, the
+    // image is written whole once it is complete).
+    let stream = format == TargetFormat::Srgb8 && aovs.is_empty() && !to_stdout;
     let plan = vkshade::tiles::plan(Some(&renderer), scene, options, args.tile, stream)
-        .with_context(|| scene_path.display().to_string())?;
+        .with_context(|| label.to_string())?;
     let how = plan
         .tile
         .map(|tile| format!(" in tiles of {tile}"))
         .unwrap_or_default();
+    let report = |written: Vec<Written>| {
+        let details = serde_json::json!({ "scene": label, "tile": plan.tile });
+        out_json(&RunReport::new(
+            device,
+            written,
+            started,
+            scene.warnings.clone(),
+            details,
+        ))
+    };
+    let (width, height) = (scene.image.width, scene.image.height);
     if plan.streamed {
         let compression = args.png_compression.unwrap_or_default();
         let streamed = vkshade::tiles::StreamedPng::sample(
@@ -248,6 +329,9 @@ fn render_one(
         shown.finish();
         check_validation(device)?;
         stop_if_asked(1)?;
+        if args.json {
+            return report(vec![Written::image(&args.output, width, height)]);
+        }
         if !args.quiet {
             print_warnings(scene);
             note(&wrote(&args.output, scene, &how, device));
@@ -282,22 +366,40 @@ fn render_one(
             Rendered::Float(image) => Encoded::Exr(image),
         },
     ));
-    // The encoding runs on a thread of its own, so that a signal ends it at once: the
-    // temporaries are removed and the process exits, nothing written (the encoder, which cannot
-    // be stopped halfway, is not waited for).
-    std::thread::scope(|scope| {
-        let writer = scope.spawn(|| write_images(&outputs));
-        while !writer.is_finished() {
-            if vkshade::interrupt::requested() {
-                exit_interrupted();
+    if to_stdout {
+        let Rendered::Srgb8(image) = &frame.color else {
+            bail!("-o -: only a PNG goes to stdout");
+        };
+        let compression = args.png_compression.unwrap_or_default();
+        let bytes = vkshade::image::png_bytes_with(image, &text, compression)
+            .map_err(|e| anyhow::anyhow!("cannot encode the PNG: {e}"))?;
+        super::write_stdout(&bytes)?;
+    } else {
+        // The encoding runs on a thread of its own, so that a signal ends it at once: the
+        // temporaries are removed and the process exits, nothing written (the encoder, which cannot
+        // be stopped halfway, is not waited for).
+        std::thread::scope(|scope| {
+            let writer = scope.spawn(|| write_images(&outputs));
+            while !writer.is_finished() {
+                if vkshade::interrupt::requested() {
+                    exit_interrupted();
+                }
+                std::thread::sleep(std::time::Duration::from_millis(20));
             }
-            std::thread::sleep(std::time::Duration::from_millis(20));
-        }
-        writer
-            .join()
-            .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
-    })?;
+            writer
+                .join()
+                .unwrap_or_else(|panic| std::panic::resume_unwind(panic))
+        })?;
+    }
     stop_if_asked(1)?;
+    if args.json {
+        let mut written: Vec<Written> = aov_images
+            .iter()
+            .map(|(path, _)| Written::image(path, width, height))
+            .collect();
+        written.push(Written::image(&args.output, width, height));
+        return report(written);
+    }
     // Advice (the notes' parameter tips) once the picture exists; an error stays one line.
     if !args.quiet {
         for (path, _) in &aov_images {
@@ -434,6 +536,13 @@ fn stop_if_asked(written: usize) -> Result<(), BatchError> {
 /// `vkshade render a.toml b.toml … -o DIR`: every scene into DIR/<scene>.png, rendering one
 /// while the previous is encoded.
 fn render_several(args: RenderArgs) -> anyhow::Result<()> {
+    let started = Instant::now();
+    if args.scenes.iter().any(|p| is_stdio(p)) {
+        usage_error(
+            "render",
+            "a scene from stdin (-) renders alone: name one scene and an image file",
+        );
+    }
     if args.aov.is_some() {
         usage_error(
             "render",
@@ -483,6 +592,20 @@ fn render_several(args: RenderArgs) -> anyhow::Result<()> {
     bar.finish_and_clear();
     let stats = stats?;
     check_validation(&device)?;
+    if args.json {
+        let written = jobs
+            .iter()
+            .map(|job| Written::image(&job.path, job.scene.image.width, job.scene.image.height))
+            .collect();
+        let warnings = jobs.iter().flat_map(|j| j.scene.warnings.clone()).collect();
+        let details = serde_json::json!({
+            "images": stats.frames,
+            "images_per_second": stats.frames_per_second(),
+        });
+        return out_json(&RunReport::new(
+            &device, written, started, warnings, details,
+        ));
+    }
     if !args.quiet {
         for job in &jobs {
             print_warnings(&job.scene);
@@ -501,7 +624,7 @@ fn render_several(args: RenderArgs) -> anyhow::Result<()> {
 
 #[derive(clap::Args)]
 pub struct TurntableArgs {
-    /// The scene file (TOML).
+    /// The scene file (TOML), or `-` to read it from stdin.
     scene: PathBuf,
     /// The folder (created if missing) that receives frame_0000.png, frame_0001.png, …
     #[arg(short, long, value_name = "DIR")]
@@ -523,6 +646,10 @@ pub struct TurntableArgs {
     /// Print nothing but errors (no progress bar).
     #[arg(short, long)]
     quiet: bool,
+    /// Print the frames written (files, sizes), the times and the device as JSON on stdout
+    /// instead of the summary line (on failure: `"ok": false` and the error).
+    #[arg(long)]
+    json: bool,
     /// Render only shard I of N of the frames (frame k goes to shard k mod N): I/N, env/N (I from
     /// JOB_COMPLETION_INDEX or SLURM_ARRAY_TASK_ID) or env (Slurm's index and count);
     /// docs/cluster.md.
@@ -531,7 +658,12 @@ pub struct TurntableArgs {
 }
 
 pub fn turntable(args: TurntableArgs) -> anyhow::Result<()> {
-    let mut scene = Scene::load(&args.scene)?;
+    json_failure(args.json, render_turntable(&args))
+}
+
+fn render_turntable(args: &TurntableArgs) -> anyhow::Result<()> {
+    let started = Instant::now();
+    let mut scene = load_scene(&args.scene)?;
     args.overrides.apply(&mut scene);
     refuse_overrides_of_scene_stages(&args.overrides, &scene);
     let stages = scene_stages(&mut scene)?;
@@ -559,12 +691,33 @@ pub fn turntable(args: TurntableArgs) -> anyhow::Result<()> {
     bar.finish_and_clear();
     // A render error belongs to the scene; an interruption or an output problem does not.
     let stats = stats.map_err(|e| match e {
-        e @ BatchError::Render(_) => {
-            anyhow::Error::new(e).context(args.scene.display().to_string())
-        }
+        e @ BatchError::Render(_) => anyhow::Error::new(e).context(scene_label(&args.scene)),
         e => anyhow::Error::new(e),
     })?;
     check_validation(&device)?;
+    if args.json {
+        let extension = if args.exr { "exr" } else { "png" };
+        let written = shard
+            .select(0..frames)
+            .into_iter()
+            .map(|(_, index)| {
+                let path = args
+                    .output
+                    .join(vkshade::batch::frame_name(index, frames, extension));
+                Written::image(&path, scene.image.width, scene.image.height)
+            })
+            .collect();
+        let details = serde_json::json!({
+            "frames": stats.frames,
+            "frames_per_second": stats.frames_per_second(),
+            "render_seconds": stats.render.as_secs_f64(),
+            "encode_seconds": stats.encode.as_secs_f64(),
+        });
+        let warnings = scene.warnings.clone();
+        return out_json(&RunReport::new(
+            &device, written, started, warnings, details,
+        ));
+    }
     if !args.quiet {
         note(&format!(
             "wrote {} frames to {} in {:.2} s ({:.1} frames/s; rendering {:.2} s, encoding {:.2} s, overlapped) on {}",

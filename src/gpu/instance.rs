@@ -87,6 +87,7 @@ unsafe extern "system" fn debug_callback(
 
 /// Options for opening Vulkan.
 #[derive(Clone, Debug, Default)]
+#[non_exhaustive]
 pub struct InstanceOptions {
     /// Enable `VK_LAYER_KHRONOS_validation` (with synchronization validation) if installed.
     pub validation: bool,
@@ -105,6 +106,30 @@ pub struct InstanceOptions {
 }
 
 impl InstanceOptions {
+    /// With the validation layer on or off (`validation`).
+    pub fn with_validation(mut self, validation: bool) -> Self {
+        self.validation = validation;
+        self
+    }
+
+    /// With the validation layer's messages printed to stderr as they arrive, or only kept.
+    pub fn with_echo_validation(mut self, echo: bool) -> Self {
+        self.echo_validation = echo;
+        self
+    }
+
+    /// With the layer's GPU-assisted validation on or off ([`InstanceOptions::gpu_assisted`]).
+    pub fn with_gpu_assisted(mut self, gpu_assisted: bool) -> Self {
+        self.gpu_assisted = gpu_assisted;
+        self
+    }
+
+    /// With `robustBufferAccess2` on or off ([`InstanceOptions::robust_buffers`]).
+    pub fn with_robust_buffers(mut self, robust_buffers: bool) -> Self {
+        self.robust_buffers = robust_buffers;
+        self
+    }
+
     /// Validation as the environment asks: `VKSHADE_VALIDATION=1` (or `true`) for the layer,
     /// `VKSHADE_VALIDATION=gpu` for the layer with GPU-assisted validation;
     /// `VKSHADE_ROBUST_BUFFERS=1` for [`InstanceOptions::robust_buffers`].

@@ -4,6 +4,11 @@
 //! its target is written. Several files go all or nothing ([`write_images`]). The temporaries
 //! being written are listed ([`remove_temporaries`]), so that a process told to end at once (a
 //! second Ctrl-C) can remove them first.
+//!
+//! An output that exists and is not a regular file is never replaced: a character device
+//! (`/dev/null`, a terminal) or a FIFO or pipe (`/dev/stdout` into a pipe) is written into
+//! directly, as a shell redirection would (no temporary, nothing to rename; a FIFO that no process
+//! reads is refused rather than waited for); a directory, a block device or a socket is refused.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -15,12 +20,13 @@ use super::{FloatImage, ImageIoError, Srgb8Image, io_error};
 pub const TEMP_SUFFIX: &str = ".vkshade-tmp";
 
 /// A file being written: a temporary beside its target, renamed over it by [`Pending::commit`]
-/// (and removed if dropped before).
+/// (and removed if dropped before); or, for a target that is a device or a FIFO, the target
+/// itself.
 struct Pending {
-    temp: tempfile::NamedTempFile,
+    sink: Sink,
     target: PathBuf,
-    /// Keeps the temporary in [`live`] while it exists.
-    _listed: Listed,
+    /// Keeps the temporary in [`live`] while it exists (none for a device or a FIFO).
+    _listed: Option<Listed>,
 }
 
 /// The temporaries this process is writing now.
@@ -52,6 +58,79 @@ pub fn remove_temporaries() -> impl Drop {
         let _ = std::fs::remove_file(path);
     }
     live
+}
+
+enum Sink {
+    Temporary(tempfile::NamedTempFile),
+    /// A character device or a FIFO, opened for writing.
+    Stream(File),
+}
+
+impl Sink {
+    fn file(&self) -> &File {
+        match self {
+            Sink::Temporary(t) => t.as_file(),
+            Sink::Stream(f) => f,
+        }
+    }
+
+    fn file_mut(&mut self) -> &mut File {
+        match self {
+            Sink::Temporary(t) => t.as_file_mut(),
+            Sink::Stream(f) => f,
+        }
+    }
+}
+
+/// What is at `path` now, when it is something an output may not replace: `Ok(Some(file))` for a
+/// character device or a FIFO (opened for writing: written into), an error for a directory, a
+/// block device or a socket; `Ok(None)` for a regular file or nothing.
+fn existing_stream(path: &Path) -> Result<Option<File>, ImageIoError> {
+    // Following links: /dev/stdout is one.
+    let Ok(metadata) = std::fs::metadata(path) else {
+        return Ok(None);
+    };
+    let kind = metadata.file_type();
+    if kind.is_file() {
+        return Ok(None);
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::FileTypeExt;
+        if kind.is_fifo() {
+            // A FIFO with no reader would block `open` for ever: a non-blocking open fails at
+            // once then (ENXIO). With a reader there, the file is opened again, blocking, so
+            // that writes wait for the reader instead of failing when the pipe is full.
+            use std::os::unix::fs::OpenOptionsExt;
+            let probe = std::fs::OpenOptions::new()
+                .write(true)
+                .custom_flags(libc::O_NONBLOCK)
+                .open(path);
+            if let Err(e) = probe {
+                return Err(if e.raw_os_error() == Some(libc::ENXIO) {
+                    io_error(path, "is a FIFO that no process reads")
+                } else {
+                    io_error(path, e)
+                });
+            }
+        }
+        if kind.is_char_device() || kind.is_fifo() {
+            let file = std::fs::OpenOptions::new()
+                .write(true)
+                .open(path)
+                .map_err(|e| io_error(path, e))?;
+            return Ok(Some(file));
+        }
+    }
+    let what = if kind.is_dir() {
+        "a directory"
+    } else {
+        "not a regular file, a character device or a FIFO"
+    };
+    Err(io_error(
+        path,
+        format!("is {what}; an output is written to a regular file (or into a device or a FIFO)"),
+    ))
 }
 
 /// The folder a file at `path` is written in.
@@ -93,6 +172,13 @@ fn remove_stale_temporaries(dir: &Path, name: &str) {
 
 impl Pending {
     fn begin(path: &Path) -> Result<Pending, ImageIoError> {
+        if let Some(file) = existing_stream(path)? {
+            return Ok(Pending {
+                sink: Sink::Stream(file),
+                target: path.to_path_buf(),
+                _listed: None,
+            });
+        }
         let dir = folder(path);
         let name = path
             .file_name()
@@ -115,8 +201,8 @@ impl Pending {
         live.push(temp.path().to_path_buf());
         drop(live);
         Ok(Pending {
-            _listed: Listed(temp.path().to_path_buf()),
-            temp,
+            _listed: Some(Listed(temp.path().to_path_buf())),
+            sink: Sink::Temporary(temp),
             target: path.to_path_buf(),
         })
     }
@@ -126,15 +212,17 @@ impl Pending {
         &mut self,
         write: impl FnOnce(&mut File) -> Result<(), String>,
     ) -> Result<(), ImageIoError> {
-        write(self.temp.as_file_mut()).map_err(|e| io_error(&self.target, e))?;
+        write(self.sink.file_mut()).map_err(|e| io_error(&self.target, e))?;
         self.seal()
     }
 
     /// Flushes what was written to the disk and gives the file its final mode.
     fn seal(&mut self) -> Result<(), ImageIoError> {
         let path = &self.target;
-        self.temp
-            .as_file_mut()
+        let Sink::Temporary(temp) = &mut self.sink else {
+            return Ok(()); // A device or a FIFO: nothing to sync or to give a mode.
+        };
+        temp.as_file_mut()
             .sync_all()
             .map_err(|e| io_error(path, e))?;
         // Temporary files are private (0600); an image is an ordinary file, so it keeps the mode
@@ -143,20 +231,20 @@ impl Pending {
         {
             use std::os::unix::fs::PermissionsExt;
             let mode = std::fs::metadata(path).map_or(0o644, |m| m.permissions().mode());
-            self.temp
-                .as_file()
+            temp.as_file()
                 .set_permissions(std::fs::Permissions::from_mode(mode))
                 .map_err(|e| io_error(path, e))?;
         }
         Ok(())
     }
 
-    /// Renames the temporary over the target.
+    /// Renames the temporary over the target (a device or a FIFO has had its bytes).
     fn commit(self) -> Result<(), ImageIoError> {
         let target = self.target;
-        self.temp
-            .persist(&target)
-            .map_err(|e| io_error(&target, e.error))?;
+        if let Sink::Temporary(temp) = self.sink {
+            temp.persist(&target)
+                .map_err(|e| io_error(&target, e.error))?;
+        }
         Ok(())
     }
 }
@@ -190,8 +278,8 @@ impl PngStream {
     ) -> Result<PngStream, ImageIoError> {
         let pending = Pending::begin(path)?;
         let file = pending
-            .temp
-            .as_file()
+            .sink
+            .file()
             .try_clone()
             .map_err(|e| io_error(path, e))?;
         let mut encoder = png::Encoder::new(file, width, height);
@@ -346,8 +434,17 @@ pub fn write_png_with(
 /// `image` as the bytes of an 8-bit sRGB PNG (as [`write_png_with`] writes it, without text
 /// chunks), for a reply that is not a file.
 pub fn png_bytes(image: &Srgb8Image, compression: PngCompression) -> Result<Vec<u8>, String> {
+    png_bytes_with(image, &[], compression)
+}
+
+/// [`png_bytes`] with `text` chunks: the bytes [`write_png_with`] writes (`render -o -`).
+pub fn png_bytes_with(
+    image: &Srgb8Image,
+    text: &[(&str, String)],
+    compression: PngCompression,
+) -> Result<Vec<u8>, String> {
     let mut out = Vec::new();
-    encode_png(&mut out, image, &[], compression)?;
+    encode_png(&mut out, image, text, compression)?;
     Ok(out)
 }
 
