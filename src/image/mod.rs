@@ -10,9 +10,8 @@ pub use read::{
     read_png,
 };
 pub use write::{
-    Encoded, PngCompression, PngStream, STOPPED, TEMP_SUFFIX, png_bytes, png_bytes_with,
-    remove_temporaries, rgba_png_size, write_exr, write_file, write_images, write_images_unless,
-    write_png, write_png_with,
+    Encoded, PngCompression, PngStream, TEMP_SUFFIX, png_bytes, png_bytes_with, remove_temporaries,
+    rgba_png_size, write_exr, write_file, write_images, write_png, write_png_with,
 };
 
 use std::path::{Path, PathBuf};
