@@ -75,7 +75,7 @@ pub mod figures;
 pub mod gallery;
 #[cfg(feature = "cli")]
 pub mod grade;
-#[cfg(feature = "cli")]
+// Every render checks it (tiles and streamed images stop between tiles), not only the CLI's.
 pub mod interrupt;
 #[cfg(feature = "study")]
 pub mod study;
