@@ -100,21 +100,30 @@ fn existing_stream(path: &Path) -> Result<Option<File>, ImageIoError> {
         if kind.is_fifo() {
             // A FIFO with no reader would block `open` for ever: a non-blocking open fails at
             // once then (ENXIO). With a reader there, the file is opened again, blocking, so
-            // that writes wait for the reader instead of failing when the pipe is full.
+            // that writes wait for the reader instead of failing when the pipe is full. The
+            // probe stays open until that open has returned: were it closed first, the reader
+            // would see a moment with no writer, which is its end of file, and go, and the
+            // blocking open would then wait for a reader for ever.
             use std::os::unix::fs::OpenOptionsExt;
             let probe = std::fs::OpenOptions::new()
                 .write(true)
                 .custom_flags(libc::O_NONBLOCK)
-                .open(path);
-            if let Err(e) = probe {
-                return Err(if e.raw_os_error() == Some(libc::ENXIO) {
-                    io_error(path, "is a FIFO that no process reads")
-                } else {
-                    io_error(path, e)
-                });
-            }
+                .open(path)
+                .map_err(|e| {
+                    if e.raw_os_error() == Some(libc::ENXIO) {
+                        io_error(path, "is a FIFO that no process reads")
+                    } else {
+                        io_error(path, e)
+                    }
+                })?;
+            let file = std::fs::OpenOptions::new()
+                .write(true)
+                .open(path)
+                .map_err(|e| io_error(path, e))?;
+            drop(probe);
+            return Ok(Some(file));
         }
-        if kind.is_char_device() || kind.is_fifo() {
+        if kind.is_char_device() {
             let file = std::fs::OpenOptions::new()
                 .write(true)
                 .open(path)
