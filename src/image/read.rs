@@ -135,6 +135,21 @@ pub struct ImageHeader {
 /// hold anything: EXIF thumbnails are JPEGs themselves) and the entropy-coded data after each
 /// start of scan (where 0xFF is followed by 0 or a restart marker); data after the end-of-image
 /// marker is ignored.
+/// Reads a segment's two length bytes and skips the bytes they count (the length includes
+/// itself); false when the file ends first.
+fn skip_segment(next: &mut impl FnMut() -> std::io::Result<Option<u8>>) -> std::io::Result<bool> {
+    let (Some(hi), Some(lo)) = (next()?, next()?) else {
+        return Ok(false);
+    };
+    let length = usize::from(hi) << 8 | usize::from(lo);
+    for _ in 0..length.saturating_sub(2) {
+        if next()?.is_none() {
+            return Ok(false);
+        }
+    }
+    Ok(true)
+}
+
 fn jpeg_is_complete(file: &File) -> std::io::Result<bool> {
     use std::io::{Read, Seek};
     let mut reader = BufReader::new(file);
@@ -164,14 +179,8 @@ fn jpeg_is_complete(file: &File) -> std::io::Result<bool> {
             0x01 | 0xD0..=0xD7 => continue,
             _ => {}
         }
-        let (Some(hi), Some(lo)) = (next()?, next()?) else {
+        if !skip_segment(&mut next)? {
             return Ok(false);
-        };
-        let length = usize::from(hi) << 8 | usize::from(lo);
-        for _ in 0..length.saturating_sub(2) {
-            if next()?.is_none() {
-                return Ok(false);
-            }
         }
         if byte != 0xDA {
             continue;
@@ -192,14 +201,8 @@ fn jpeg_is_complete(file: &File) -> std::io::Result<bool> {
                 0xD9 => return Ok(true),
                 _ => {
                     // Another segment (a progressive JPEG's next table or scan): its length.
-                    let (Some(hi), Some(lo)) = (next()?, next()?) else {
+                    if !skip_segment(&mut next)? {
                         return Ok(false);
-                    };
-                    let length = usize::from(hi) << 8 | usize::from(lo);
-                    for _ in 0..length.saturating_sub(2) {
-                        if next()?.is_none() {
-                            return Ok(false);
-                        }
                     }
                     if code != 0xDA {
                         // Back to the segment loop: the next byte starts a marker.
