@@ -3,19 +3,21 @@
 //! barriers, recording, readback). Every object is owned by a type whose `Drop` destroys it;
 //! resources hold an `Arc<Device>`, so the device goes last.
 //!
-//! This module knows nothing of scenes, meshes or shading: it draws what it is given. It is the
-//! only place with `unsafe` code and raw Vulkan handles.
+//! This module knows nothing of scenes, meshes or shading, nor which passes a frame has: it
+//! records any list of steps it is given ([`steps`]), deriving the barriers between them. It is
+//! the only place with `unsafe` code and raw Vulkan handles.
 
 mod arena;
 mod commands;
 mod device;
 mod error;
 pub mod fault;
-mod frame;
 mod instance;
 mod pipeline;
 mod resources;
 pub mod shaders;
+mod steps;
+mod targets;
 
 // What users of the library see: devices, their limits, errors, validation, statistics.
 pub use commands::{GPU_TIMEOUT, PipelineStatistics};
@@ -25,9 +27,10 @@ pub use instance::{Instance, InstanceOptions, ValidationLog};
 
 // What the renderer draws with.
 pub(crate) use commands::CommandRecorder;
-pub(crate) use frame::{CulledIndices, DEPTH_TILE, Dispatch, Draw, OffscreenTargets, TargetDesc};
 pub(crate) use pipeline::{
-    Cull, DescriptorPool, DescriptorSet, DescriptorSetLayout, FrontFace, Pipeline, PipelineDesc,
-    PipelineLayout, VertexInput,
+    Cull, DescriptorAllocator, DescriptorSet, DescriptorSetLayout, FrontFace, Pipeline,
+    PipelineDesc, PipelineLayout, VertexInput,
 };
 pub(crate) use resources::{Buffer, Format};
+pub(crate) use steps::{Access, Dispatch, Draw, Indices, Step};
+pub(crate) use targets::{Attachments, OffscreenTargets, TargetDesc};

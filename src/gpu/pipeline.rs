@@ -7,8 +7,10 @@ use ash::vk;
 
 use super::device::Device;
 use super::error::{GpuError, VkResultExt};
+use super::resources::Buffer;
 use super::resources::{DEPTH_FORMAT, Format};
 use super::shaders::CompiledShader;
+use super::targets::OffscreenTargets;
 
 /// A `VkShaderModule`.
 pub struct ShaderModule {
@@ -39,14 +41,17 @@ impl Drop for ShaderModule {
     }
 }
 
-/// A `VkDescriptorSetLayout`: uniform buffers at bindings 0..n, visible to every stage, or the
-/// storage buffers of a compute pass.
+/// A `VkDescriptorSetLayout`: `count` descriptors of one kind at bindings 0..count, visible to
+/// every stage.
 pub struct DescriptorSetLayout {
     pub(crate) raw: vk::DescriptorSetLayout,
+    kind: vk::DescriptorType,
+    count: u32,
     device: Arc<Device>,
 }
 
 impl DescriptorSetLayout {
+    /// Uniform buffers at bindings 0..count.
     pub fn uniform_buffers(
         device: &Arc<Device>,
         count: u32,
@@ -60,6 +65,14 @@ impl DescriptorSetLayout {
         count: u32,
     ) -> Result<DescriptorSetLayout, GpuError> {
         DescriptorSetLayout::of(device, count, vk::DescriptorType::STORAGE_BUFFER)
+    }
+
+    /// Storage images at bindings 0..count: a frame's surfaces, read by a later step.
+    pub fn storage_images(
+        device: &Arc<Device>,
+        count: u32,
+    ) -> Result<DescriptorSetLayout, GpuError> {
+        DescriptorSetLayout::of(device, count, vk::DescriptorType::STORAGE_IMAGE)
     }
 
     fn of(
@@ -85,6 +98,8 @@ impl DescriptorSetLayout {
             .vk("vkCreateDescriptorSetLayout")?;
         Ok(DescriptorSetLayout {
             raw,
+            kind,
+            count,
             device: device.clone(),
         })
     }
@@ -174,11 +189,16 @@ pub struct PipelineDesc<'a> {
     pub layout: &'a Arc<PipelineLayout>,
     /// One format per colour attachment (location 0, 1, …); depth is `D32_SFLOAT`.
     pub color_formats: &'a [Format],
-    pub vertex_input: &'a VertexInput,
+    /// The vertex buffer's layout; `None` for a draw whose vertex shader makes its vertices
+    /// from `gl_VertexIndex`.
+    pub vertex_input: Option<&'a VertexInput>,
     /// Samples per pixel of the attachments (1, or a count the device supports).
     pub samples: u32,
     pub cull: Cull,
     pub front_face: FrontFace,
+    /// Whether fragments are tested against the depth and write it (reversed-Z: GREATER
+    /// passes); off, every fragment is drawn and the depth is left as it is.
+    pub depth_test: bool,
 }
 
 /// A graphics `VkPipeline` for dynamic rendering (triangle lists, reversed-Z depth test GREATER,
@@ -203,14 +223,20 @@ impl Pipeline {
                 .module(fragment.raw)
                 .name(c"main"),
         ];
-        let bindings = [vk::VertexInputBindingDescription::default()
-            .binding(0)
-            .stride(desc.vertex_input.stride)
-            .input_rate(vk::VertexInputRate::VERTEX)];
+        let bindings: Vec<_> = desc
+            .vertex_input
+            .iter()
+            .map(|input| {
+                vk::VertexInputBindingDescription::default()
+                    .binding(0)
+                    .stride(input.stride)
+                    .input_rate(vk::VertexInputRate::VERTEX)
+            })
+            .collect();
         let attributes: Vec<_> = desc
             .vertex_input
-            .attributes
             .iter()
+            .flat_map(|input| &input.attributes)
             .map(|&(location, offset, components)| {
                 vk::VertexInputAttributeDescription::default()
                     .location(location)
@@ -246,8 +272,8 @@ impl Pipeline {
         let multisample = vk::PipelineMultisampleStateCreateInfo::default()
             .rasterization_samples(vk::SampleCountFlags::from_raw(desc.samples));
         let depth = vk::PipelineDepthStencilStateCreateInfo::default()
-            .depth_test_enable(true)
-            .depth_write_enable(true)
+            .depth_test_enable(desc.depth_test)
+            .depth_write_enable(desc.depth_test)
             .depth_compare_op(vk::CompareOp::GREATER);
         let blend_attachments: Vec<_> = desc
             .color_formats
@@ -336,37 +362,89 @@ impl Drop for Pipeline {
     }
 }
 
-/// A descriptor pool for uniform- and storage-buffer sets, shared by the sets allocated from it
-/// (each holds the pool, so that none outlives it).
-pub struct DescriptorPool {
+/// A descriptor pool, shared by the sets allocated from it (each holds the pool, so that none
+/// outlives it).
+pub(crate) struct DescriptorPool {
     raw: vk::DescriptorPool,
     device: Arc<Device>,
 }
 
-/// A descriptor set: which buffers a draw's shaders see at each binding.
+/// A descriptor set: which buffers or images a step's shaders see at each binding.
 pub struct DescriptorSet {
     pub(crate) raw: vk::DescriptorSet,
     _pool: Arc<DescriptorPool>,
 }
 
+/// Room in a descriptor pool: sets, and descriptors of each kind.
+#[derive(Clone, Copy, Debug, Default)]
+struct Room {
+    sets: u32,
+    uniform_buffers: u32,
+    storage_buffers: u32,
+    storage_images: u32,
+}
+
+impl Room {
+    /// The room one set of `layout` takes.
+    fn of(layout: &DescriptorSetLayout) -> Room {
+        let mut room = Room {
+            sets: 1,
+            ..Room::default()
+        };
+        match layout.kind {
+            vk::DescriptorType::UNIFORM_BUFFER => room.uniform_buffers = layout.count,
+            vk::DescriptorType::STORAGE_BUFFER => room.storage_buffers = layout.count,
+            _ => room.storage_images = layout.count,
+        }
+        room
+    }
+
+    fn holds(&self, needed: &Room) -> bool {
+        self.sets >= needed.sets
+            && self.uniform_buffers >= needed.uniform_buffers
+            && self.storage_buffers >= needed.storage_buffers
+            && self.storage_images >= needed.storage_images
+    }
+
+    fn take(&mut self, needed: &Room) {
+        self.sets -= needed.sets;
+        self.uniform_buffers -= needed.uniform_buffers;
+        self.storage_buffers -= needed.storage_buffers;
+        self.storage_images -= needed.storage_images;
+    }
+
+    fn max(self, other: Room) -> Room {
+        Room {
+            sets: self.sets.max(other.sets),
+            uniform_buffers: self.uniform_buffers.max(other.uniform_buffers),
+            storage_buffers: self.storage_buffers.max(other.storage_buffers),
+            storage_images: self.storage_images.max(other.storage_images),
+        }
+    }
+}
+
+/// The room of each pool a [`DescriptorAllocator`] makes (more if one set needs more).
+const POOL_ROOM: Room = Room {
+    sets: 64,
+    uniform_buffers: 128,
+    storage_buffers: 128,
+    storage_images: 16,
+};
+
 impl DescriptorPool {
-    /// Room for `sets` sets holding `buffers` uniform buffers and `storage` storage buffers.
-    pub fn new(
-        device: &Arc<Device>,
-        sets: u32,
-        buffers: u32,
-        storage: u32,
-    ) -> Result<Arc<DescriptorPool>, GpuError> {
+    fn new(device: &Arc<Device>, room: Room) -> Result<Arc<DescriptorPool>, GpuError> {
+        let size = |ty, count: u32| {
+            vk::DescriptorPoolSize::default()
+                .ty(ty)
+                .descriptor_count(count.max(1))
+        };
         let sizes = [
-            vk::DescriptorPoolSize::default()
-                .ty(vk::DescriptorType::UNIFORM_BUFFER)
-                .descriptor_count(buffers.max(1)),
-            vk::DescriptorPoolSize::default()
-                .ty(vk::DescriptorType::STORAGE_BUFFER)
-                .descriptor_count(storage.max(1)),
+            size(vk::DescriptorType::UNIFORM_BUFFER, room.uniform_buffers),
+            size(vk::DescriptorType::STORAGE_BUFFER, room.storage_buffers),
+            size(vk::DescriptorType::STORAGE_IMAGE, room.storage_images),
         ];
         let info = vk::DescriptorPoolCreateInfo::default()
-            .max_sets(sets.max(1))
+            .max_sets(room.sets.max(1))
             .pool_sizes(&sizes);
         // SAFETY: valid device and create info.
         let raw = unsafe { device.raw.create_descriptor_pool(&info, None) }
@@ -376,38 +454,39 @@ impl DescriptorPool {
             device: device.clone(),
         }))
     }
+}
 
-    /// A set of `layout` whose binding i is the whole of `buffers[i]`, uniform buffers.
-    pub fn allocate(
-        self: &Arc<Self>,
-        layout: &DescriptorSetLayout,
-        buffers: &[&super::resources::Buffer],
-    ) -> Result<DescriptorSet, GpuError> {
-        self.allocate_of(layout, buffers, vk::DescriptorType::UNIFORM_BUFFER)
+/// Hands out descriptor sets as they are needed, from a chain of pools: a new pool when the
+/// last one is full (pools go with the last set allocated from them).
+pub struct DescriptorAllocator {
+    current: Option<(Arc<DescriptorPool>, Room)>,
+    device: Arc<Device>,
+}
+
+impl DescriptorAllocator {
+    pub fn new(device: &Arc<Device>) -> DescriptorAllocator {
+        DescriptorAllocator {
+            current: None,
+            device: device.clone(),
+        }
     }
 
-    /// Like [`allocate`](Self::allocate), for storage buffers.
-    pub fn allocate_storage(
-        self: &Arc<Self>,
+    /// A set of a buffer `layout` whose binding i is the whole of `buffers[i]`.
+    pub fn buffers(
+        &mut self,
         layout: &DescriptorSetLayout,
-        buffers: &[&super::resources::Buffer],
+        buffers: &[&Buffer],
     ) -> Result<DescriptorSet, GpuError> {
-        self.allocate_of(layout, buffers, vk::DescriptorType::STORAGE_BUFFER)
-    }
-
-    fn allocate_of(
-        self: &Arc<Self>,
-        layout: &DescriptorSetLayout,
-        buffers: &[&super::resources::Buffer],
-        kind: vk::DescriptorType,
-    ) -> Result<DescriptorSet, GpuError> {
-        let layouts = [layout.raw];
-        let info = vk::DescriptorSetAllocateInfo::default()
-            .descriptor_pool(self.raw)
-            .set_layouts(&layouts);
-        // SAFETY: the pool was sized for the sets allocated from it.
-        let set = unsafe { self.device.raw.allocate_descriptor_sets(&info) }
-            .vk("vkAllocateDescriptorSets")?[0];
+        if layout.kind == vk::DescriptorType::STORAGE_IMAGE
+            || buffers.len() != layout.count as usize
+        {
+            return Err(GpuError::Invalid(format!(
+                "{} buffers for a set of {} descriptors",
+                buffers.len(),
+                layout.count
+            )));
+        }
+        let (set, pool) = self.allocate(layout)?;
         let infos: Vec<[vk::DescriptorBufferInfo; 1]> = buffers
             .iter()
             .map(|b| {
@@ -424,7 +503,7 @@ impl DescriptorPool {
                 vk::WriteDescriptorSet::default()
                     .dst_set(set)
                     .dst_binding(binding as u32)
-                    .descriptor_type(kind)
+                    .descriptor_type(layout.kind)
                     .buffer_info(info)
             })
             .collect();
@@ -432,8 +511,81 @@ impl DescriptorPool {
         unsafe { self.device.raw.update_descriptor_sets(&writes, &[]) };
         Ok(DescriptorSet {
             raw: set,
-            _pool: self.clone(),
+            _pool: pool,
         })
+    }
+
+    /// A set of a storage-image `layout` whose binding i is surface i of `targets`, in the
+    /// layout a step that reads it finds it in.
+    pub fn surfaces(
+        &mut self,
+        layout: &DescriptorSetLayout,
+        targets: &OffscreenTargets,
+    ) -> Result<DescriptorSet, GpuError> {
+        if layout.kind != vk::DescriptorType::STORAGE_IMAGE
+            || targets.surfaces.len() != layout.count as usize
+        {
+            return Err(GpuError::Invalid(format!(
+                "{} surfaces for a set of {} descriptors",
+                targets.surfaces.len(),
+                layout.count
+            )));
+        }
+        let (set, pool) = self.allocate(layout)?;
+        let infos: Vec<[vk::DescriptorImageInfo; 1]> = targets
+            .surfaces
+            .iter()
+            .map(|image| {
+                [vk::DescriptorImageInfo::default()
+                    .image_view(image.view)
+                    .image_layout(vk::ImageLayout::GENERAL)]
+            })
+            .collect();
+        let writes: Vec<_> = infos
+            .iter()
+            .enumerate()
+            .map(|(binding, info)| {
+                vk::WriteDescriptorSet::default()
+                    .dst_set(set)
+                    .dst_binding(binding as u32)
+                    .descriptor_type(vk::DescriptorType::STORAGE_IMAGE)
+                    .image_info(info)
+            })
+            .collect();
+        // SAFETY: the set and views are valid; the set is not in use yet.
+        unsafe { self.device.raw.update_descriptor_sets(&writes, &[]) };
+        Ok(DescriptorSet {
+            raw: set,
+            _pool: pool,
+        })
+    }
+
+    /// An unwritten set of `layout`, from the current pool or a new one.
+    fn allocate(
+        &mut self,
+        layout: &DescriptorSetLayout,
+    ) -> Result<(vk::DescriptorSet, Arc<DescriptorPool>), GpuError> {
+        let needed = Room::of(layout);
+        if !self
+            .current
+            .as_ref()
+            .is_some_and(|(_, room)| room.holds(&needed))
+        {
+            let room = POOL_ROOM.max(needed);
+            self.current = Some((DescriptorPool::new(&self.device, room)?, room));
+        }
+        let Some((pool, room)) = self.current.as_mut() else {
+            unreachable!("a pool was just made");
+        };
+        let layouts = [layout.raw];
+        let info = vk::DescriptorSetAllocateInfo::default()
+            .descriptor_pool(pool.raw)
+            .set_layouts(&layouts);
+        // SAFETY: the pool has room for the set (counted in `room`).
+        let set = unsafe { self.device.raw.allocate_descriptor_sets(&info) }
+            .vk("vkAllocateDescriptorSets")?[0];
+        room.take(&needed);
+        Ok((set, pool.clone()))
     }
 }
 

@@ -46,9 +46,28 @@ pub enum InvalidMesh {
     },
 }
 
+/// An axis-aligned bounding box in model space.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Bounds {
+    /// The lowest corner.
+    pub min: glam::DVec3,
+    /// The highest corner.
+    pub max: glam::DVec3,
+}
+
 impl Mesh {
     pub fn triangle_count(&self) -> usize {
         self.indices.len() / 3
+    }
+
+    /// The box around every position; `None` without positions.
+    pub fn bounds(&self) -> Option<Bounds> {
+        let corner = |p: &[f32; 3]| glam::DVec3::from_array(p.map(f64::from));
+        let first = corner(self.positions.first()?);
+        let (min, max) = self.positions.iter().fold((first, first), |(lo, hi), p| {
+            (lo.min(corner(p)), hi.max(corner(p)))
+        });
+        Some(Bounds { min, max })
     }
 
     /// The vertex buffer of a draw that reads positions and normals, in `layout`

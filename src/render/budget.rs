@@ -11,7 +11,7 @@ use crate::scene::{MeshSource, Object, Scene};
 use crate::shading::ShadingMethod;
 
 use super::options::RenderError;
-use super::prepare::target_desc;
+use super::options::target_desc;
 use super::{RenderOptions, TargetFormat};
 
 /// The vertices and triangles a mesh source makes (before normals or flat shading change them).
@@ -152,11 +152,15 @@ pub fn estimate(
                 vertices * 16 + triangles * 28 + parts * DEVICE_BYTES_PER_DRAW;
         }
     }
-    let desc = TargetDesc {
-        depth_copy: copies_depth(scene, options),
-        ..target_desc(width, height, options, scene.image.msaa, Default::default())
-    };
-    estimate.device_targets = desc.bytes();
+    let desc = target_desc(
+        width,
+        height,
+        options,
+        scene.image.msaa,
+        Default::default(),
+        copies_depth(scene, options),
+    );
+    estimate.device_targets = target_bytes(&desc);
     // The frame read back, and as much again while it is encoded.
     let pixels = u64::from(width) * u64::from(height);
     let color = match options.format {
@@ -233,6 +237,17 @@ pub fn check_device_meshes(
 /// than in the vertex shader.
 fn culls_outlines(scene: &Scene, options: RenderOptions) -> bool {
     super::outline::is_culled(scene.image.msaa, options)
+}
+
+/// Bytes of device memory a frame's targets take, with the copy of its depth (and its tiles)
+/// where the targets' depth is copied.
+pub(crate) fn target_bytes(desc: &TargetDesc) -> u64 {
+    let copy = if desc.depth_copyable {
+        super::outline::depth_copy_bytes(desc.width, desc.height)
+    } else {
+        0
+    };
+    desc.bytes() + copy
 }
 
 /// Whether a frame of `scene` keeps a copy of its depth for the outline passes to read (culled

@@ -7,14 +7,14 @@ use glam::{DMat4, DVec3};
 
 use crate::gpu::{Buffer, DescriptorSet, Device, OffscreenTargets, Pipeline};
 use crate::image::{FloatImage, Rendered, Srgb8Image};
-use crate::scene::{Camera, Region};
+use crate::mesh::Bounds;
+use crate::scene::{Camera, Region, beyond_near_plane};
 use crate::shading::Light;
 use crate::shading::features::FrameLights;
 use crate::shading::uniforms::{FrameBlock, ObjectBlock};
 
-use super::outline::OutlineCull;
+use super::outline::{DepthCopy, OutlineCull};
 use super::prelight::Prelight;
-use super::prepare::{Bounds, beyond_near_plane};
 use super::variant::light_order;
 use super::{AovImages, Frame, RenderOptions, TargetFormat};
 
@@ -47,6 +47,8 @@ pub struct PreparedFrame {
     pub(crate) parts: Vec<PartResources>,
     pub(crate) frame_set: DescriptorSet,
     pub(crate) targets: OffscreenTargets,
+    /// The copy of the depth that culled outlines' passes read, if the frame has any.
+    pub(crate) depth_copy: Option<DepthCopy>,
     pub(crate) frame_buffer: Buffer,
     pub(crate) options: RenderOptions,
     /// The scene's lights (world space) and ambient, to redo the frame's uniforms for a camera.

@@ -1,13 +1,16 @@
 //! Scene → image. The renderer keeps the pipelines; a frame is prepared from a scene
 //! ([`prepare`]: meshes in the layout of their pipelines, uniforms, attachments), drawn by the
-//! GPU layer ([`Renderer::draw`]: the compute passes, then the draws) and read back
+//! GPU layer ([`Renderer::draw`]: the steps of [`schedule`]) and read back
 //! ([`PreparedFrame::read`]).
 //!
 //! - [`options`]: what a frame renders (format, per-term images, variants) and its errors;
 //! - [`variant`]: which shader modules and pipeline each object gets;
 //! - [`prepare`]: the uploads of one frame;
 //! - [`prelight`]: vertices lit before the draw (on the CPU, or in a compute pass);
-//! - [`frame`]: the prepared frame, a new camera for it, its readback.
+//! - [`outline`]: the outline's hull, pushed and culled in compute passes;
+//! - [`schedule`]: the steps of a frame, in order, for the GPU layer to record;
+//! - [`frame`]: the prepared frame, a new camera for it, its readback;
+//! - [`budget`]: what a render needs, in bytes, before anything is allocated.
 
 pub mod budget;
 mod frame;
@@ -15,6 +18,7 @@ mod options;
 mod outline;
 mod prelight;
 mod prepare;
+mod schedule;
 pub mod variant;
 
 use std::collections::HashMap;
@@ -22,8 +26,8 @@ use std::sync::Arc;
 
 use crate::gpu::shaders::CompiledShader;
 use crate::gpu::{
-    self, CommandRecorder, DescriptorSet, DescriptorSetLayout, Device, Draw, GpuError, Pipeline,
-    PipelineDesc, PipelineLayout, VertexInput,
+    self, CommandRecorder, DescriptorSetLayout, Device, GpuError, Pipeline, PipelineDesc,
+    PipelineLayout, VertexInput,
 };
 use crate::image::{FloatImage, Rendered, Srgb8Image};
 use crate::scene::Scene;
@@ -122,13 +126,14 @@ impl Renderer {
             fragment,
             layout: &self.pipeline_layout,
             color_formats: &color_formats,
-            vertex_input: &VertexInput {
+            vertex_input: Some(&VertexInput {
                 stride: layout.stride(),
                 attributes: layout.offsets(),
-            },
+            }),
             samples: key.samples,
             cull: key.cull,
             front_face: key.front_face(),
+            depth_test: true,
         };
         let pipeline = Arc::new(Pipeline::new_graphics(&self.device, &desc)?);
         self.pipelines.insert(key, pipeline.clone());
@@ -179,65 +184,8 @@ impl Renderer {
             return Err(RenderError::OtherDevice);
         }
         let started = std::time::Instant::now();
-        let draw_sets: Vec<[&DescriptorSet; 2]> = frame
-            .parts
-            .iter()
-            .map(|part| [&frame.frame_set, &part.set])
-            .collect();
-        let prelit: Vec<_> = frame
-            .parts
-            .iter()
-            .filter_map(|part| part.prelight.as_ref().map(|p| (part, p)))
-            .collect();
-        let pass_sets: Vec<[&DescriptorSet; 3]> = prelit
-            .iter()
-            .map(|(part, prelight)| [&frame.frame_set, &part.set, &prelight.set])
-            .collect();
-        let pushes: Vec<[u8; 12]> = prelit.iter().map(|(_, p)| p.push_constants()).collect();
-        let dispatches: Vec<gpu::Dispatch> = prelit
-            .iter()
-            .zip(&pass_sets)
-            .zip(&pushes)
-            .map(|(((_, prelight), sets), push)| prelight.dispatch(sets, push))
-            .collect();
-        // Outline draws whose triangles a pass chooses just before them.
-        let cull_sets: Vec<Option<[&DescriptorSet; 3]>> = frame
-            .parts
-            .iter()
-            .map(|part| {
-                part.cull
-                    .as_ref()
-                    .map(|cull| [&frame.frame_set, &part.set, &cull.set])
-            })
-            .collect();
-        let cull_pushes: Vec<Option<[u8; outline::CULL_PUSH_BYTES as usize]>> = frame
-            .parts
-            .iter()
-            .map(|part| part.cull.as_ref().map(|cull| cull.push_constants()))
-            .collect();
-        let draws: Vec<Draw> = frame
-            .parts
-            .iter()
-            .zip(&draw_sets)
-            .zip(cull_sets.iter().zip(&cull_pushes))
-            .map(|((part, sets), (cull_sets, push))| Draw {
-                pipeline: &part.pipeline,
-                sets,
-                // A prelit Gouraud draw's vertices are what its pass wrote.
-                vertices: part
-                    .prelight
-                    .as_ref()
-                    .and_then(|p| p.shaded.as_ref())
-                    .unwrap_or(&part.vertices),
-                indices: &part.indices,
-                index_count: part.index_count,
-                culled: match (&part.cull, cull_sets, push) {
-                    (Some(cull), Some(sets), Some(push)) => Some(cull.indices(sets, push)),
-                    _ => None,
-                },
-            })
-            .collect();
-        self.recorder.render(&frame.targets, &dispatches, &draws)?;
+        let steps = schedule::steps(frame);
+        self.recorder.record(&frame.targets, &steps)?;
 
         Ok(started.elapsed())
     }

@@ -1,6 +1,6 @@
 //! What a render is asked for, what it gives back, and why it can fail.
 
-use crate::gpu::{Format, GpuError};
+use crate::gpu::{Format, GpuError, TargetDesc};
 use crate::image::{FloatImage, Rendered};
 use crate::scene::SceneError;
 use crate::shading::ShadingMethod;
@@ -44,6 +44,34 @@ pub(crate) fn attachment_formats(format: TargetFormat, aovs: bool) -> Vec<Format
         formats.extend([Format::Rgba32Float; AOV_ATTACHMENTS]);
     }
     formats
+}
+
+/// The attachments of a `width` × `height` frame with `msaa` samples per pixel under `options`:
+/// colour (cleared to `background`), and with per-term images seven float attachments (cleared
+/// to 0); `copies_depth`: its depth may be copied for the culled outlines' passes.
+pub(crate) fn target_desc(
+    width: u32,
+    height: u32,
+    options: RenderOptions,
+    msaa: u32,
+    background: glam::DVec3,
+    copies_depth: bool,
+) -> TargetDesc {
+    let b = background.as_vec3();
+    let background = [b.x, b.y, b.z, 1.0];
+    let colors = attachment_formats(options.format, options.aovs)
+        .into_iter()
+        .enumerate()
+        .map(|(i, format)| (format, if i == 0 { background } else { [0.0; 4] }))
+        .collect();
+    TargetDesc {
+        width,
+        height,
+        colors,
+        samples: msaa,
+        surfaces: Vec::new(),
+        depth_copyable: copies_depth,
+    }
 }
 
 /// One per-term image ("arbitrary output value") a frame can write besides its colour.

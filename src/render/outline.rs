@@ -9,7 +9,10 @@
 
 use std::sync::Arc;
 
-use crate::gpu::{Buffer, CulledIndices, DescriptorSet, Dispatch, Pipeline};
+use crate::gpu::{
+    Access, Attachments, Buffer, DescriptorSet, Device, Dispatch, Draw, GpuError, Indices,
+    Pipeline, Step,
+};
 
 use super::RenderOptions;
 
@@ -20,12 +23,16 @@ pub(crate) const RUN: u32 = 64;
 /// The culling pass's workgroup size (`local_size_x` of `outline_cull.comp`).
 const GROUP: u32 = 64;
 
+/// The pixels along each side of a tile of the depth copy (`TILE` in
+/// `shaders/outline_depth_tiles.comp` and `shaders/outline_cull.comp`).
+pub(crate) const DEPTH_TILE: u32 = 8;
+
 /// Bytes of the passes' push constants: the triangle count, the winding of the front and the
 /// rasterizer's snapping.
 pub(crate) const CULL_PUSH_BYTES: u32 = 12;
 
 /// The storage buffers of the passes' set: the pushed vertices, the hull's indices, `chosen`,
-/// `counts`, `kept`, `command`, the frame's depth copy and its blocks' farthest depths.
+/// `counts`, `kept`, `command`, the frame's depth copy and its tiles' farthest depths.
 pub(crate) const CULL_STORAGE_BUFFERS: u32 = 8;
 
 /// How far the rasterizer may move a vertex, in pixels, allowing twice its rounding: it snaps
@@ -44,22 +51,50 @@ pub(crate) fn is_culled(samples: u32, options: RenderOptions) -> bool {
     samples == 1 && !options.outline_vertex_shader
 }
 
+/// The tiles of [`DEPTH_TILE`] × [`DEPTH_TILE`] pixels of a `width` × `height` frame.
+fn tiles(width: u32, height: u32) -> u32 {
+    width.div_ceil(DEPTH_TILE) * height.div_ceil(DEPTH_TILE)
+}
+
+/// Bytes of a frame's depth copy and its tiles' farthest depths.
+pub(crate) fn depth_copy_bytes(width: u32, height: u32) -> u64 {
+    let pixels = u64::from(width) * u64::from(height);
+    (pixels + u64::from(tiles(width, height))) * 4
+}
+
+/// A frame's copy of its depth, which the culling passes read, and the farthest depth of each
+/// of its tiles, which the first of them writes: one per frame, shared by its outlines.
+pub(crate) struct DepthCopy {
+    pub copy: Buffer,
+    pub tiles: Buffer,
+    /// How many tiles.
+    pub count: u32,
+}
+
+impl DepthCopy {
+    pub fn new(device: &Arc<Device>, width: u32, height: u32) -> Result<DepthCopy, GpuError> {
+        let pixels = width as usize * height as usize;
+        let count = tiles(width, height);
+        Ok(DepthCopy {
+            copy: Buffer::depth_copy(device, 4 * pixels)?,
+            tiles: Buffer::depth_copy(device, 4 * count as usize)?,
+            count,
+        })
+    }
+}
+
 /// An outline draw's culling and packing passes: what they read and write, and what they run.
 pub(crate) struct OutlineCull {
     /// The pushed vertices, the hull's indices, `chosen`, `counts`, `kept`, `command`, the
-    /// frame's depth copy and its blocks' farthest depths (storage buffers).
+    /// frame's depth copy and its tiles' farthest depths (storage buffers).
     pub set: DescriptorSet,
     /// `outline_depth_tiles.comp`, `outline_cull.comp` and `outline_pack.comp`.
     pub tiles: Arc<Pipeline>,
-    /// The blocks of the depth copy (`outline_depth_tiles.comp` runs one invocation each).
-    pub blocks: u32,
     pub cull: Arc<Pipeline>,
     pub pack: Arc<Pipeline>,
     /// Each run's kept triangles, at the start of the run's place (as many as the hull's).
-    #[expect(dead_code, reason = "kept alive for the descriptor set")]
     pub chosen: Buffer,
     /// How many triangles each run keeps.
-    #[expect(dead_code, reason = "kept alive for the descriptor set")]
     pub counts: Buffer,
     /// The indices of the triangles that can show, packed (as many as the hull's at most).
     pub kept: Buffer,
@@ -82,40 +117,78 @@ impl OutlineCull {
 
     /// The passes' push constants: the triangle count, the winding of the front and the
     /// snapping.
-    pub fn push_constants(&self) -> [u8; CULL_PUSH_BYTES as usize] {
+    pub fn push_constants(&self) -> Vec<u8> {
         let words = [
             self.triangle_count,
             u32::from(self.front_is_clockwise),
             self.snap.to_bits(),
         ];
-        let mut bytes = [0u8; CULL_PUSH_BYTES as usize];
-        bytes.copy_from_slice(bytemuck::cast_slice(&words));
-        bytes
+        bytemuck::cast_slice(&words).to_vec()
     }
 
-    /// The draw's indices, chosen and packed by the passes with the frame's and the object's
-    /// uniforms.
-    pub fn indices<'a>(
+    /// The steps that draw the hull: the depth drawn so far copied, its tiles' farthest depths
+    /// found, the triangles that can show chosen (against the depth, from the pushed vertices
+    /// and the hull's indices) and packed, then the indirect draw of the packed ones. `sets`:
+    /// the frame's and the object's sets.
+    pub fn steps<'a>(
         &'a self,
-        sets: &'a [&'a DescriptorSet],
-        push: &'a [u8],
-    ) -> CulledIndices<'a> {
-        let pass = |pipeline, groups| Dispatch {
-            pipeline,
-            sets,
-            push_constants: push,
-            groups,
+        draw: Draw<'a>,
+        depth: &'a DepthCopy,
+        pushed: &'a Buffer,
+        hull: &'a Buffer,
+        sets: [&'a DescriptorSet; 2],
+    ) -> [Step<'a>; 5] {
+        use Access::{Read, Write};
+        let pass = |pipeline, groups, buffers| {
+            Step::Dispatch(Dispatch {
+                pipeline,
+                sets: vec![sets[0], sets[1], &self.set],
+                push_constants: self.push_constants(),
+                groups,
+                buffers,
+                reads_surfaces: false,
+            })
         };
-        CulledIndices {
-            passes: [
-                pass(&self.tiles, self.blocks.div_ceil(GROUP)),
-                pass(&self.cull, Self::runs(self.triangle_count) / GROUP),
-                // One workgroup packs every run.
-                pass(&self.pack, 1),
-            ],
-            indices: &self.kept,
-            command: &self.command,
-        }
+        let copy = &depth.copy;
+        [
+            Step::CopyDepth(copy),
+            pass(
+                &self.tiles,
+                depth.count.div_ceil(GROUP),
+                vec![(copy, Read), (&depth.tiles, Write)],
+            ),
+            pass(
+                &self.cull,
+                Self::runs(self.triangle_count) / GROUP,
+                vec![
+                    (pushed, Read),
+                    (hull, Read),
+                    (copy, Read),
+                    (&depth.tiles, Read),
+                    (&self.chosen, Write),
+                    (&self.counts, Write),
+                ],
+            ),
+            // One workgroup packs every run.
+            pass(
+                &self.pack,
+                1,
+                vec![
+                    (&self.chosen, Read),
+                    (&self.counts, Read),
+                    (&self.kept, Write),
+                    (&self.command, Write),
+                ],
+            ),
+            Step::Draw(Draw {
+                into: Attachments::Colors,
+                indices: Indices::Indirect {
+                    buffer: &self.kept,
+                    command: &self.command,
+                },
+                ..draw
+            }),
+        ]
     }
 }
 

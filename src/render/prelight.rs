@@ -8,7 +8,7 @@ use std::sync::Arc;
 use glam::{DMat4, DVec3};
 use rayon::prelude::*;
 
-use crate::gpu::{Buffer, DescriptorSet, Dispatch, Pipeline};
+use crate::gpu::{Access, Buffer, DescriptorSet, Dispatch, Pipeline};
 use crate::mesh::{Mesh, VertexLayout, layout};
 use crate::scene::Object;
 use crate::shading::{Material, ViewLight, reference};
@@ -68,9 +68,7 @@ pub(crate) struct Prelight {
     /// layout (it reads the part's vertex buffer). `None` for flat shading, whose pass writes the
     /// shades into the part's own vertex buffer.
     pub shaded: Option<Buffer>,
-    /// For flat shading, what the pass reads: each triangle's centroid and face normal (held
-    /// here for `set`, which refers to it).
-    #[expect(dead_code, reason = "kept alive for the descriptor set")]
+    /// For flat shading, what the pass reads: each triangle's centroid and face normal.
     pub faces: Option<Buffer>,
     /// What the pass reads (binding 0) and writes (binding 1), as storage buffers.
     pub set: DescriptorSet,
@@ -85,21 +83,34 @@ pub(crate) struct Prelight {
 impl Prelight {
     /// The pass's push constants: how many vertices (or triangles), and the floats of one in
     /// and out.
-    pub fn push_constants(&self) -> [u8; 12] {
+    pub fn push_constants(&self) -> Vec<u8> {
         let words = [self.count, self.in_floats, self.out_floats];
-        let mut bytes = [0u8; 12];
-        bytes.copy_from_slice(bytemuck::cast_slice(&words));
-        bytes
+        bytemuck::cast_slice(&words).to_vec()
     }
 
-    /// The dispatch that lights every vertex (or triangle), with the frame's and the object's
-    /// uniforms.
-    pub fn dispatch<'a>(&'a self, sets: &'a [&'a DescriptorSet], push: &'a [u8]) -> Dispatch<'a> {
+    /// The buffer the draw takes its vertices from: what the pass wrote.
+    pub fn output<'a>(&'a self, vertices: &'a Buffer) -> &'a Buffer {
+        self.shaded.as_ref().unwrap_or(vertices)
+    }
+
+    /// The dispatch that lights every vertex (or triangle) of a part with `vertices`, with the
+    /// frame's and the object's sets.
+    pub fn dispatch<'a>(
+        &'a self,
+        vertices: &'a Buffer,
+        sets: [&'a DescriptorSet; 2],
+    ) -> Dispatch<'a> {
+        let input = self.faces.as_ref().unwrap_or(vertices);
         Dispatch {
             pipeline: &self.pipeline,
-            sets,
-            push_constants: push,
+            sets: vec![sets[0], sets[1], &self.set],
+            push_constants: self.push_constants(),
             groups: self.count.div_ceil(GROUP),
+            buffers: vec![
+                (input, Access::Read),
+                (self.output(vertices), Access::Write),
+            ],
+            reads_surfaces: false,
         }
     }
 }

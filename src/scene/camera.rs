@@ -2,6 +2,8 @@
 
 use glam::{DMat4, DVec3, DVec4};
 
+use crate::mesh::Bounds;
+
 /// How the camera projects: with perspective (the default), or orthographically (parallel rays).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Projection {
@@ -114,6 +116,19 @@ pub struct Region {
     pub height: u32,
     pub full_width: u32,
     pub full_height: u32,
+}
+
+/// Whether all of a mesh with `bounds` lies beyond the near plane `near` (its bounding sphere,
+/// in view space, through `model_view`). Then the eye is outside it and no clipping opens it up:
+/// a closed mesh shows front faces only.
+pub fn beyond_near_plane(bounds: Bounds, model_view: &DMat4, near: f64) -> bool {
+    let centre = model_view.transform_point3((bounds.min + bounds.max) / 2.0);
+    let scale = [model_view.x_axis, model_view.y_axis, model_view.z_axis]
+        .iter()
+        .map(|c| c.truncate().length())
+        .fold(0.0, f64::max);
+    let radius = (bounds.max - bounds.min).length() / 2.0 * scale;
+    centre.z + radius < -near
 }
 
 impl Camera {

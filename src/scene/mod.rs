@@ -13,7 +13,7 @@ use std::sync::Arc;
 
 use glam::{DMat4, DQuat, DVec3};
 
-pub use camera::{Camera, Projection, Region};
+pub use camera::{Camera, Projection, Region, beyond_near_plane};
 
 use crate::mesh::{self, Mesh, NormalOptions, ObjMaterial, ObjModel, ObjPart};
 use crate::shading::{Light, Material, ShadingMethod};
