@@ -50,6 +50,8 @@ const AOV_VARIANTS: &[(&str, &str)] = &[
     ("vertex_lit_aov.frag", "vertex_lit.frag"),
     ("fragment_lit_aov.frag", "fragment_lit.frag"),
     ("toon_aov.frag", "toon.frag"),
+    ("per_pixel_lit_aov.frag", "per_pixel_lit.frag"),
+    ("per_pixel_toon_aov.frag", "per_pixel_toon.frag"),
     ("outline_aov.frag", "outline.frag"),
 ];
 

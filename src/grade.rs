@@ -188,9 +188,12 @@ pub struct Reference {
     terms: Option<AovImages>,
 }
 
-/// The options of the reference's renders: float, every effect on.
+/// The options of the reference's renders: float, every effect on, lit forward as a student's
+/// fragment stage is.
 fn reference_options() -> RenderOptions {
-    RenderOptions::new(TargetFormat::Float32).with_all_effects(true)
+    RenderOptions::new(TargetFormat::Float32)
+        .with_all_effects(true)
+        .with_lighting_pass(crate::render::LightingPass::Forward)
 }
 
 fn float(frame: crate::render::Frame) -> FloatImage {

@@ -159,9 +159,9 @@ pub fn plan(
 ) -> Result<Plan, RenderError> {
     let stream = stream && options.format == TargetFormat::Srgb8 && !options.aovs;
     let (width, height) = (scene.image.width, scene.image.height);
-    let (msaa, depth_copy) = (scene.image.msaa, budget::copies_depth(scene, options));
+    let (msaa, frame_plan) = (scene.image.msaa, budget::frame_plan(scene, options)?);
     let fits_device = |w: u32, h: u32| match renderer {
-        Some(r) => r.check_size(w, h, options, msaa, depth_copy),
+        Some(r) => r.check_size(w, h, options, msaa, frame_plan),
         None => Ok(()),
     };
     let whole = budget::estimate(scene, options, width, height)?;
@@ -320,12 +320,12 @@ fn check_tiles(
     options: RenderOptions,
     regions: &[Region],
 ) -> Result<(), RenderError> {
-    let depth_copy = budget::copies_depth(scene, options);
+    let frame_plan = budget::frame_plan(scene, options)?;
     let mut sizes: Vec<(u32, u32)> = regions.iter().map(|r| (r.width, r.height)).collect();
     sizes.sort_unstable();
     sizes.dedup();
     for (w, h) in sizes {
-        renderer.check_size(w, h, options, scene.image.msaa, depth_copy)?;
+        renderer.check_size(w, h, options, scene.image.msaa, frame_plan)?;
     }
     Ok(())
 }

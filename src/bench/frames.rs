@@ -1,6 +1,6 @@
 //! Every shading method against the raster floor: frame times, and where the time goes.
 
-use crate::render::{RenderError, RenderOptions, Renderer, TargetFormat};
+use crate::render::{LightingPass, RenderError, RenderOptions, Renderer, TargetFormat};
 use crate::scene::{MeshSource, Scene};
 use crate::shading::ShadingMethod;
 
@@ -45,7 +45,8 @@ pub const FRAME_MESHES: [(&str, MeshSource); 2] = [
     ),
 ];
 
-/// The modes compared: the raster floor (no lighting), then the notes' methods.
+/// The modes compared: the raster floor (no lighting), then the notes' methods; Phong and toon
+/// lit once per pixel, and (`…-forward`) in their draws' fragment stage.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum FrameMode {
@@ -53,18 +54,25 @@ pub enum FrameMode {
     Floor,
     Flat,
     Gouraud,
+    /// Phong shading lit once per pixel.
     Phong,
-    /// Toon shading with its outline pass.
+    /// Phong shading lit in the draw's fragment stage.
+    PhongForward,
+    /// Toon shading with its outline pass, lit once per pixel.
     ToonOutline,
+    /// Toon shading with its outline pass, lit in the draw's fragment stage.
+    ToonOutlineForward,
 }
 
 impl FrameMode {
-    pub const ALL: [FrameMode; 5] = [
+    pub const ALL: [FrameMode; 7] = [
         FrameMode::Floor,
         FrameMode::Flat,
         FrameMode::Gouraud,
         FrameMode::Phong,
+        FrameMode::PhongForward,
         FrameMode::ToonOutline,
+        FrameMode::ToonOutlineForward,
     ];
 
     /// Its name in the printed table.
@@ -74,7 +82,9 @@ impl FrameMode {
             FrameMode::Flat => "flat",
             FrameMode::Gouraud => "gouraud",
             FrameMode::Phong => "phong",
+            FrameMode::PhongForward => "phong forward",
             FrameMode::ToonOutline => "toon + outline",
+            FrameMode::ToonOutlineForward => "toon + outline forward",
         }
     }
 
@@ -83,8 +93,16 @@ impl FrameMode {
             FrameMode::Floor => ShadingMethod::Unlit,
             FrameMode::Flat => ShadingMethod::Flat,
             FrameMode::Gouraud => ShadingMethod::Gouraud,
-            FrameMode::Phong => ShadingMethod::Phong,
-            FrameMode::ToonOutline => ShadingMethod::Toon,
+            FrameMode::Phong | FrameMode::PhongForward => ShadingMethod::Phong,
+            FrameMode::ToonOutline | FrameMode::ToonOutlineForward => ShadingMethod::Toon,
+        }
+    }
+
+    /// Where the mode lights its pixels.
+    pub fn lighting_pass(self) -> LightingPass {
+        match self {
+            FrameMode::Phong | FrameMode::ToonOutline => LightingPass::PerPixel,
+            _ => LightingPass::Forward,
         }
     }
 }
@@ -108,7 +126,7 @@ fn frame_scene(mesh: &MeshSource, size: u32, lights: usize, mode: FrameMode) -> 
     let object = &mut scene.objects[0];
     object.mesh = mesh.clone();
     object.shading = mode.method();
-    if mode == FrameMode::ToonOutline {
+    if object.shading == ShadingMethod::Toon {
         object.outline = Some(crate::scene::Outline::default());
     }
     scene
@@ -139,7 +157,10 @@ pub fn frames(
                 let options = RenderOptions::new(TargetFormat::Srgb8);
                 let prepared = scenes
                     .iter()
-                    .map(|s| renderer.prepare(s, options))
+                    .zip(FrameMode::ALL)
+                    .map(|(s, mode)| {
+                        renderer.prepare(s, options.with_lighting_pass(mode.lighting_pass()))
+                    })
                     .collect::<Result<Vec<_>, _>>()?;
                 for frame in &prepared {
                     for _ in 0..settings.warmup {

@@ -269,33 +269,67 @@ fn run_suite(
 
 /// The frame benchmark's tables: frame times by mode, then what the device's counters say.
 fn print_frames(settings: &BenchSettings, device: &Device, rows: &[FrameRow]) {
+    use FrameMode::{Flat, Floor, Gouraud, Phong, PhongForward, ToonOutline, ToonOutlineForward};
     out(&format!(
         "Frame times: 8-bit target, median of {} frames after {} warm-up frames, fence-waited wall time \
-         (recording, drawing, copy to the readback buffer), on {}\n\n\
-         | mesh | triangles | size | lights | unlit (floor) ms | flat ms | gouraud ms | phong ms | toon + outline ms | flat / floor | gouraud / floor | phong / floor | toon + outline / floor |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|---|---|",
+         (recording, drawing, copy to the readback buffer), on {}. Phong and toon lit once per pixel, \
+         and (forward) in their draws' fragment stage.\n\n\
+         | mesh | triangles | size | lights | unlit (floor) ms | flat ms | gouraud ms | phong ms | phong forward ms | toon + outline ms | toon + outline forward ms | flat / floor | gouraud / floor | phong / floor | forward | toon + outline / floor | forward |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|",
         settings.frames,
         settings.warmup,
         device.description()
     ));
+    let of = |chunk: &[FrameRow], mode: FrameMode| {
+        chunk
+            .iter()
+            .find(|row| row.mode == mode)
+            .map_or(f64::NAN, |row| row.ms)
+    };
     for chunk in rows.chunks(FrameMode::ALL.len()) {
-        let ms: Vec<f64> = chunk.iter().map(|r| r.ms).collect();
+        let ms = |mode| of(chunk, mode);
+        let floor = ms(Floor);
         let r = &chunk[0];
         out(&format!(
-            "| {} | {} | {}² | {} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.2} | {:.2} | {:.2} | {:.2} |",
+            "| {} | {} | {}² | {} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.1} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} | {:.2} |",
             r.mesh,
             r.triangles,
             r.size,
             r.lights,
-            ms[0],
-            ms[1],
-            ms[2],
-            ms[3],
-            ms[4],
-            ms[1] / ms[0],
-            ms[2] / ms[0],
-            ms[3] / ms[0],
-            ms[4] / ms[0]
+            floor,
+            ms(Flat),
+            ms(Gouraud),
+            ms(Phong),
+            ms(PhongForward),
+            ms(ToonOutline),
+            ms(ToonOutlineForward),
+            ms(Flat) / floor,
+            ms(Gouraud) / floor,
+            ms(Phong) / floor,
+            ms(PhongForward) / floor,
+            ms(ToonOutline) / floor,
+            ms(ToonOutlineForward) / floor,
+        ));
+    }
+    out(
+        "\nThe lighting's own cost (the frame minus the floor), per pixel against forward:\n\n\
+         | mesh | size | lights | phong − floor ms | forward | ratio | toon + outline − floor ms | forward | ratio |\n\
+         |---|---|---|---|---|---|---|---|---|",
+    );
+    for chunk in rows.chunks(FrameMode::ALL.len()) {
+        let ms = |mode| of(chunk, mode) - of(chunk, Floor);
+        let r = &chunk[0];
+        out(&format!(
+            "| {} | {}² | {} | {:.1} | {:.1} | {:.2} | {:.1} | {:.1} | {:.2} |",
+            r.mesh,
+            r.size,
+            r.lights,
+            ms(Phong),
+            ms(PhongForward),
+            ms(Phong) / ms(PhongForward),
+            ms(ToonOutline),
+            ms(ToonOutlineForward),
+            ms(ToonOutline) / ms(ToonOutlineForward),
         ));
     }
     if rows.iter().all(|r| r.invocations.is_none()) {
@@ -307,9 +341,10 @@ fn print_frames(settings: &BenchSettings, device: &Device, rows: &[FrameRow]) {
          rasterizer shades a shared vertex again (why Gouraud lights its vertices once each, in \
          a compute pass before the draw). Fragment shader runs against the covered \
          pixels: lanes spent per pixel (lavapipe shades pixel groups per triangle, so small \
-         triangles waste lanes).\n\n\
-         | mesh | size | vertices | vertex shader runs | runs / vertex | vertex shader runs (flat) | covered pixels | fragment shader runs (phong) | runs / pixel |\n\
-         |---|---|---|---|---|---|---|---|---|",
+         triangles waste lanes); per pixel, the surface draw's runs (which light nothing) and \
+         the lighting pass's (one per pixel of the image) together.\n\n\
+         | mesh | size | vertices | vertex shader runs | runs / vertex | vertex shader runs (flat) | covered pixels | fragment shader runs (phong forward) | runs / pixel | fragment shader runs (phong per pixel) | runs / pixel |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|",
     );
     let mut seen = std::collections::HashSet::new();
     for chunk in rows.chunks(FrameMode::ALL.len()) {
@@ -323,15 +358,14 @@ fn print_frames(settings: &BenchSettings, device: &Device, rows: &[FrameRow]) {
                 .find(|row| row.mode == mode)
                 .and_then(|row| row.invocations)
         };
-        let (Some(floor), Some(flat), Some(phong)) = (
-            of(FrameMode::Floor),
-            of(FrameMode::Flat),
-            of(FrameMode::Phong),
-        ) else {
+        let (Some(floor), Some(flat), Some(forward), Some(per_pixel)) =
+            (of(Floor), of(Flat), of(PhongForward), of(Phong))
+        else {
             continue;
         };
+        let pixels = r.covered_pixels.max(1) as f64;
         out(&format!(
-            "| {} | {}² | {} | {} | {:.2} | {} | {} | {} | {:.2} |",
+            "| {} | {}² | {} | {} | {:.2} | {} | {} | {} | {:.2} | {} | {:.2} |",
             r.mesh,
             r.size,
             r.vertices,
@@ -339,8 +373,10 @@ fn print_frames(settings: &BenchSettings, device: &Device, rows: &[FrameRow]) {
             floor.vertex_invocations as f64 / r.vertices.max(1) as f64,
             flat.vertex_invocations,
             r.covered_pixels,
-            phong.fragment_invocations,
-            phong.fragment_invocations as f64 / r.covered_pixels.max(1) as f64,
+            forward.fragment_invocations,
+            forward.fragment_invocations as f64 / pixels,
+            per_pixel.fragment_invocations,
+            per_pixel.fragment_invocations as f64 / pixels,
         ));
     }
 }

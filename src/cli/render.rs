@@ -7,7 +7,9 @@ use anyhow::{Context as _, bail};
 
 use vkshade::batch::{BatchError, Job, png_text, scene_chunk};
 use vkshade::image::{Encoded, FloatImage, PngCompression, Rendered, write_images};
-use vkshade::render::{Aov, RenderOptions, Renderer, TargetFormat, UberReason, explain_with};
+use vkshade::render::{
+    Aov, LightingPass, RenderOptions, Renderer, TargetFormat, UberReason, explain_with,
+};
 use vkshade::scene::Scene;
 use vkshade::shading::ShadingMethod;
 use vkshade::shard::Shard;
@@ -62,6 +64,13 @@ pub struct RenderArgs {
     /// is the same.
     #[arg(long)]
     outline_vertex_shader: bool,
+    /// Where fragment-lit (phong) and toon objects are lit: `forward` (in each triangle's
+    /// fragment shader; small triangles are lit several times per pixel, in whole 2x2 quads),
+    /// `per-pixel` (the draws write each pixel's surface, then one pass lights every covered
+    /// pixel once; single-sampled images), or `auto` (per pixel where triangles are small on
+    /// screen, see --explain). The images agree within the f64 reference's tolerance.
+    #[arg(long, value_name = "PATH", default_value = "auto", value_parser = parse_lighting_pass)]
+    lighting_pass: LightingPass,
     /// Print, per object, what the scene uses and which shader variant it got.
     #[arg(long)]
     explain: bool,
@@ -129,6 +138,12 @@ fn wrote(output: &Path, scene: &Scene, how: &str, device: &vkshade::gpu::Device)
         scene.lights.len(),
         device.info.name
     )
+}
+
+/// `--lighting-pass`'s value.
+pub(crate) fn parse_lighting_pass(name: &str) -> Result<LightingPass, String> {
+    LightingPass::from_name(name)
+        .ok_or_else(|| format!("\"{name}\" is not a lighting path (auto, forward or per-pixel)"))
 }
 
 pub fn render(args: RenderArgs) -> anyhow::Result<()> {
@@ -207,7 +222,8 @@ fn render_scenes(args: RenderArgs) -> anyhow::Result<()> {
         .with_all_effects(args.all_effects)
         .with_user_stages(student_stages("render", &args.student, &mut scene)?)
         .with_vertex_shader_lighting(args.vertex_shader_lighting)
-        .with_outline_vertex_shader(args.outline_vertex_shader);
+        .with_outline_vertex_shader(args.outline_vertex_shader)
+        .with_lighting_pass(args.lighting_pass);
     if args.explain {
         for line in explain_with(&scene, options, uber_words) {
             out(&line);

@@ -116,23 +116,46 @@ impl Drop for DescriptorSetLayout {
     }
 }
 
-/// A `VkPipelineLayout`: its sets, and `push_constant_bytes` of push constants for compute
-/// shaders (0: none).
+/// A `VkPipelineLayout`: its sets, and `push_constant_bytes` of push constants (0: none) for
+/// compute shaders or for a draw's vertex and fragment shaders.
 pub struct PipelineLayout {
     pub(crate) raw: vk::PipelineLayout,
     pub(crate) push_constant_bytes: u32,
+    pub(crate) push_stages: vk::ShaderStageFlags,
     device: Arc<Device>,
 }
 
 impl PipelineLayout {
+    /// A layout for compute pipelines.
     pub fn new(
         device: &Arc<Device>,
         sets: &[&DescriptorSetLayout],
         push_constant_bytes: u32,
     ) -> Result<Arc<PipelineLayout>, GpuError> {
+        let stages = vk::ShaderStageFlags::COMPUTE;
+        PipelineLayout::with_push_stages(device, sets, push_constant_bytes, stages)
+    }
+
+    /// A layout for graphics pipelines whose vertex and fragment shaders read
+    /// `push_constant_bytes` of push constants.
+    pub fn for_draws(
+        device: &Arc<Device>,
+        sets: &[&DescriptorSetLayout],
+        push_constant_bytes: u32,
+    ) -> Result<Arc<PipelineLayout>, GpuError> {
+        let stages = vk::ShaderStageFlags::VERTEX | vk::ShaderStageFlags::FRAGMENT;
+        PipelineLayout::with_push_stages(device, sets, push_constant_bytes, stages)
+    }
+
+    fn with_push_stages(
+        device: &Arc<Device>,
+        sets: &[&DescriptorSetLayout],
+        push_constant_bytes: u32,
+        push_stages: vk::ShaderStageFlags,
+    ) -> Result<Arc<PipelineLayout>, GpuError> {
         let raw_sets: Vec<_> = sets.iter().map(|s| s.raw).collect();
         let ranges = [vk::PushConstantRange::default()
-            .stage_flags(vk::ShaderStageFlags::COMPUTE)
+            .stage_flags(push_stages)
             .size(push_constant_bytes)];
         let used = usize::from(push_constant_bytes > 0);
         let info = vk::PipelineLayoutCreateInfo::default()
@@ -144,6 +167,7 @@ impl PipelineLayout {
         Ok(Arc::new(PipelineLayout {
             raw,
             push_constant_bytes,
+            push_stages,
             device: device.clone(),
         }))
     }

@@ -79,6 +79,8 @@ pub struct Draw<'a> {
     pub indices: Indices<'a>,
     /// Whether its fragment shader reads the surface images (as storage images, through `sets`).
     pub reads_surfaces: bool,
+    /// The push constants (as many bytes as the pipeline's layout has).
+    pub push_constants: Vec<u8>,
 }
 
 /// A pipeline stage and the memory accesses it makes.
@@ -475,6 +477,13 @@ fn check(targets: &OffscreenTargets, steps: &[Step]) -> Result<(), GpuError> {
                 if surfaces && draw.reads_surfaces {
                     return invalid("a draw reads the surfaces it renders into".into());
                 }
+                let expected = draw.pipeline.layout.push_constant_bytes as usize;
+                if draw.push_constants.len() != expected {
+                    return invalid(format!(
+                        "a draw pushes {} bytes of constants to a layout of {expected}",
+                        draw.push_constants.len()
+                    ));
+                }
                 let generated = matches!(draw.indices, Indices::Generated { .. });
                 if generated != draw.vertices.is_none() {
                     return invalid("a draw's vertices and indices do not match".into());
@@ -615,7 +624,7 @@ unsafe fn record_dispatch(d: &ash::Device, cb: vk::CommandBuffer, dispatch: &Dis
         d.cmd_bind_pipeline(cb, compute, dispatch.pipeline.raw);
         d.cmd_bind_descriptor_sets(cb, compute, layout, 0, &raw_sets(&dispatch.sets), &[]);
         if !dispatch.push_constants.is_empty() {
-            let stages = vk::ShaderStageFlags::COMPUTE;
+            let stages = dispatch.pipeline.layout.push_stages;
             d.cmd_push_constants(cb, layout, stages, 0, &dispatch.push_constants);
         }
         d.cmd_dispatch(cb, dispatch.groups, 1, 1);
@@ -633,6 +642,10 @@ unsafe fn record_draw(d: &ash::Device, cb: vk::CommandBuffer, draw: &Draw) {
     unsafe {
         d.cmd_bind_pipeline(cb, graphics, draw.pipeline.raw);
         d.cmd_bind_descriptor_sets(cb, graphics, layout, 0, &raw_sets(&draw.sets), &[]);
+        if !draw.push_constants.is_empty() {
+            let stages = draw.pipeline.layout.push_stages;
+            d.cmd_push_constants(cb, layout, stages, 0, &draw.push_constants);
+        }
         if let Some(vertices) = draw.vertices {
             d.cmd_bind_vertex_buffers(cb, 0, &[vertices.raw], &[0]);
         }

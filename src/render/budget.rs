@@ -6,45 +6,16 @@
 
 use crate::gpu::TargetDesc;
 use crate::host;
-use crate::mesh::ICOSPHERE_MAX_SUBDIVISIONS;
 use crate::scene::{MeshSource, Object, Scene};
 use crate::shading::ShadingMethod;
 
 use super::options::RenderError;
-use super::options::target_desc;
+use super::options::{FramePlan, target_desc};
 use super::{RenderOptions, TargetFormat};
 
-/// The vertices and triangles a mesh source makes (before normals or flat shading change them).
-/// Saturating: (2³² − 1 + 1)² and 2 × (2³² − 1)² pass `u64::MAX`, and wrapped they would look
-/// small.
+/// The vertices and triangles a mesh source makes ([`MeshSource::size`]).
 pub fn mesh_size(source: &MeshSource) -> (u64, u64) {
-    let grid = |a: u32, b: u32| (u64::from(a) + 1).saturating_mul(u64::from(b) + 1);
-    let quads = |a: u32, b: u32| {
-        2u64.saturating_mul(u64::from(a))
-            .saturating_mul(u64::from(b))
-    };
-    match source {
-        MeshSource::Sphere {
-            segments, rings, ..
-        } => (
-            grid(*segments, *rings),
-            quads(*segments, rings.saturating_sub(1)),
-        ),
-        MeshSource::Cube { .. } => (24, 12),
-        MeshSource::Plane { .. } => (4, 2),
-        MeshSource::Torus {
-            segments, sides, ..
-        } => (grid(*segments, *sides), quads(*segments, *sides)),
-        MeshSource::Icosphere { subdivisions, .. } => {
-            let faces = 20u64 << (2 * subdivisions.min(&ICOSPHERE_MAX_SUBDIVISIONS));
-            (faces / 2 + 2, faces)
-        }
-        MeshSource::Obj { model, .. } => (
-            model.parts.iter().map(|p| p.positions.len() as u64).sum(),
-            model.triangle_count() as u64,
-        ),
-        MeshSource::Inline(mesh) => (mesh.positions.len() as u64, mesh.triangle_count() as u64),
-    }
+    source.size()
 }
 
 /// Bytes of one vertex on the host while a mesh is built and prepared: position and normal
@@ -152,13 +123,14 @@ pub fn estimate(
                 vertices * 16 + triangles * 28 + parts * DEVICE_BYTES_PER_DRAW;
         }
     }
+    let plan = frame_plan(scene, options)?;
     let desc = target_desc(
         width,
         height,
         options,
         scene.image.msaa,
         Default::default(),
-        copies_depth(scene, options),
+        plan,
     );
     estimate.device_targets = target_bytes(&desc);
     // The frame read back, and as much again while it is encoded.
@@ -248,6 +220,15 @@ pub(crate) fn target_bytes(desc: &TargetDesc) -> u64 {
         0
     };
     desc.bytes() + copy
+}
+
+/// What a frame of `scene` needs under `options` besides its colours: a copy of its depth, the
+/// per-pixel lighting's surfaces.
+pub fn frame_plan(scene: &Scene, options: RenderOptions) -> Result<FramePlan, RenderError> {
+    Ok(FramePlan {
+        copies_depth: copies_depth(scene, options),
+        per_pixel: super::per_pixel::lights_per_pixel(scene, options)?,
+    })
 }
 
 /// Whether a frame of `scene` keeps a copy of its depth for the outline passes to read (culled

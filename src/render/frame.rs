@@ -14,6 +14,7 @@ use crate::shading::features::FrameLights;
 use crate::shading::uniforms::{FrameBlock, ObjectBlock};
 
 use super::outline::{DepthCopy, OutlineCull};
+use super::per_pixel::PartLighting;
 use super::prelight::Prelight;
 use super::variant::light_order;
 use super::{AovImages, Frame, RenderOptions, TargetFormat};
@@ -32,6 +33,8 @@ pub(crate) struct PartResources {
     pub prelight: Option<Prelight>,
     /// For a pushed outline, the pass that chooses the triangles it draws.
     pub cull: Option<OutlineCull>,
+    /// For a part lit per pixel, its lighting pass (its draw writes the surface).
+    pub lighting: Option<PartLighting>,
     /// The object's `Object` block and model matrix, to redo its model-view for a new camera.
     pub block: ObjectBlock,
     pub model: DMat4,
@@ -49,6 +52,8 @@ pub struct PreparedFrame {
     pub(crate) targets: OffscreenTargets,
     /// The copy of the depth that culled outlines' passes read, if the frame has any.
     pub(crate) depth_copy: Option<DepthCopy>,
+    /// The surface images, for the lighting passes of the parts lit per pixel.
+    pub(crate) surface_set: Option<DescriptorSet>,
     pub(crate) frame_buffer: Buffer,
     pub(crate) options: RenderOptions,
     /// The scene's lights (world space) and ambient, to redo the frame's uniforms for a camera.

@@ -16,6 +16,7 @@ pub mod budget;
 mod frame;
 mod options;
 mod outline;
+mod per_pixel;
 mod prelight;
 mod prepare;
 mod schedule;
@@ -35,10 +36,12 @@ use crate::scene::Scene;
 pub use frame::PreparedFrame;
 #[cfg(feature = "student-shaders")]
 pub use options::scene_stages;
-pub use options::{Aov, AovImages, Frame, RenderError, RenderOptions, TargetFormat};
+pub use options::{
+    Aov, AovImages, Frame, FramePlan, LightingPass, RenderError, RenderOptions, TargetFormat,
+};
 pub use variant::{UberReason, chosen_keys, chosen_modules, explain, explain_with};
 
-use variant::{PipelineKey, VariantModule};
+use variant::{PipelineKey, PipelineRole, VariantModule};
 
 /// Bytes of the compute pass's push constants: the vertex count and two strides.
 const PRELIGHT_PUSH_BYTES: u32 = 12;
@@ -64,10 +67,16 @@ pub struct Renderer {
     /// Sets 0 and 1 as for drawing, 2: the outline culling passes' buffers and the frame's depth
     /// copy; push constants for the passes.
     cull_layout: Arc<PipelineLayout>,
+    /// Sets 0 and 1 as for drawing; the part's tag pushed (the per-pixel path's surface draws).
+    surface_layout: Arc<PipelineLayout>,
+    /// Sets 0 and 1 as for drawing, 2: the surface images; the part's tag pushed (the per-pixel
+    /// lighting passes).
+    lighting_layout: Arc<PipelineLayout>,
     frame_layout: DescriptorSetLayout,
     object_layout: DescriptorSetLayout,
     storage_layout: DescriptorSetLayout,
     cull_set_layout: DescriptorSetLayout,
+    surfaces_set_layout: DescriptorSetLayout,
     device: Arc<Device>,
 }
 
@@ -89,6 +98,16 @@ impl Renderer {
             &[&frame_layout, &object_layout, &cull_set_layout],
             outline::CULL_PUSH_BYTES,
         )?;
+        let surfaces_set_layout =
+            DescriptorSetLayout::storage_images(device, per_pixel::SURFACES.len() as u32)?;
+        let tag = per_pixel::TAG_PUSH_BYTES;
+        let surface_layout =
+            PipelineLayout::for_draws(device, &[&frame_layout, &object_layout], tag)?;
+        let lighting_layout = PipelineLayout::for_draws(
+            device,
+            &[&frame_layout, &object_layout, &surfaces_set_layout],
+            tag,
+        )?;
         Ok(Renderer {
             pipelines: HashMap::new(),
             prelight_pipelines: HashMap::new(),
@@ -97,10 +116,13 @@ impl Renderer {
             pipeline_layout,
             prelight_layout,
             cull_layout,
+            surface_layout,
+            lighting_layout,
             frame_layout,
             object_layout,
             storage_layout,
             cull_set_layout,
+            surfaces_set_layout,
             device: device.clone(),
         })
     }
@@ -119,21 +141,41 @@ impl Renderer {
             return Ok(p.clone());
         }
         let (vertex, fragment): (&CompiledShader, &CompiledShader) = key.modules(object)?;
-        let color_formats = options::attachment_formats(key.format, key.aovs);
-        let layout = key.vertex_layout();
+        let (layout, color_formats) = match key.role {
+            PipelineRole::Forward => (
+                &self.pipeline_layout,
+                options::attachment_formats(key.format, key.aovs),
+            ),
+            PipelineRole::Surface => (
+                &self.surface_layout,
+                per_pixel::SURFACES
+                    .iter()
+                    .map(|(format, _)| *format)
+                    .collect(),
+            ),
+            PipelineRole::Lighting => (
+                &self.lighting_layout,
+                options::attachment_formats(key.format, key.aovs),
+            ),
+        };
+        let vertices = key.vertex_layout();
+        let vertex_input = VertexInput {
+            stride: vertices.stride(),
+            attributes: vertices.offsets(),
+        };
+        // The lighting pass draws one full-screen triangle over what the surfaces' depth test
+        // kept.
+        let lighting = key.role == PipelineRole::Lighting;
         let desc = PipelineDesc {
             vertex,
             fragment,
-            layout: &self.pipeline_layout,
+            layout,
             color_formats: &color_formats,
-            vertex_input: Some(&VertexInput {
-                stride: layout.stride(),
-                attributes: layout.offsets(),
-            }),
+            vertex_input: (!lighting).then_some(&vertex_input),
             samples: key.samples,
             cull: key.cull,
             front_face: key.front_face(),
-            depth_test: true,
+            depth_test: !lighting,
         };
         let pipeline = Arc::new(Pipeline::new_graphics(&self.device, &desc)?);
         self.pipelines.insert(key, pipeline.clone());

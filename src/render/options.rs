@@ -46,16 +46,27 @@ pub(crate) fn attachment_formats(format: TargetFormat, aovs: bool) -> Vec<Format
     formats
 }
 
+/// What a frame of a scene needs besides its colours and depth, decided once from the scene and
+/// the options ([`budget::frame_plan`](super::budget::frame_plan)) and used by the budget, the
+/// size check, the preparation and the schedule alike.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct FramePlan {
+    /// A copy of the depth, for the culled outlines' passes.
+    pub copies_depth: bool,
+    /// Fragment-lit and toon objects lit once per pixel, from surface images.
+    pub per_pixel: bool,
+}
+
 /// The attachments of a `width` × `height` frame with `msaa` samples per pixel under `options`:
 /// colour (cleared to `background`), and with per-term images seven float attachments (cleared
-/// to 0); `copies_depth`: its depth may be copied for the culled outlines' passes.
+/// to 0); the depth copy and the surface images as `plan` says.
 pub(crate) fn target_desc(
     width: u32,
     height: u32,
     options: RenderOptions,
     msaa: u32,
     background: glam::DVec3,
-    copies_depth: bool,
+    plan: FramePlan,
 ) -> TargetDesc {
     let b = background.as_vec3();
     let background = [b.x, b.y, b.z, 1.0];
@@ -69,8 +80,11 @@ pub(crate) fn target_desc(
         height,
         colors,
         samples: msaa,
-        surfaces: Vec::new(),
-        depth_copyable: copies_depth,
+        surfaces: match plan.per_pixel {
+            true => super::per_pixel::SURFACES.to_vec(),
+            false => Vec::new(),
+        },
+        depth_copyable: plan.copies_depth,
     }
 }
 
@@ -221,6 +235,46 @@ pub struct RenderOptions {
     /// (`outline_push.comp`) and drawing only the triangles that can show
     /// (`outline_cull.comp`); the image is the same. (Multisampled images always do this.)
     pub outline_vertex_shader: bool,
+    /// Where fragment-lit (Phong) and toon objects are lit: in their draw's fragment stage, or
+    /// once per covered pixel after every draw ([`LightingPass`]).
+    pub lighting_pass: LightingPass,
+}
+
+/// Where a frame lights its fragment-lit (Phong) and toon objects.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum LightingPass {
+    /// vkshade chooses per frame: per pixel where that is faster (a single-sampled image,
+    /// vkshade's own shaders, triangles small on screen), forward elsewhere.
+    #[default]
+    Auto,
+    /// In the draw's fragment stage: every fragment of every triangle is lit (small triangles
+    /// are shaded in whole 2×2 quads, so a covered pixel may be lit several times).
+    Forward,
+    /// Once per covered pixel: the draws write each pixel's surface (position and normal) into
+    /// two float images, then one pass lights every pixel from them (single-sampled images).
+    PerPixel,
+}
+
+impl LightingPass {
+    /// The name on the command line (`--lighting-pass`).
+    pub fn name(self) -> &'static str {
+        match self {
+            LightingPass::Auto => "auto",
+            LightingPass::Forward => "forward",
+            LightingPass::PerPixel => "per-pixel",
+        }
+    }
+
+    /// The path a command-line name stands for.
+    pub fn from_name(name: &str) -> Option<LightingPass> {
+        [
+            LightingPass::Auto,
+            LightingPass::Forward,
+            LightingPass::PerPixel,
+        ]
+        .into_iter()
+        .find(|pass| pass.name() == name)
+    }
 }
 
 impl RenderOptions {
@@ -233,6 +287,15 @@ impl RenderOptions {
             user_stages: None,
             vertex_shader_lighting: false,
             outline_vertex_shader: false,
+            lighting_pass: LightingPass::Auto,
+        }
+    }
+
+    /// With the lighting of fragment-lit and toon objects where `lighting_pass` says.
+    pub fn with_lighting_pass(self, lighting_pass: LightingPass) -> Self {
+        RenderOptions {
+            lighting_pass,
+            ..self
         }
     }
 
@@ -340,6 +403,10 @@ pub enum RenderError {
         crate::escape::text(.0)
     )]
     AovWithUserShader(String),
+    #[error(
+        "per-pixel lighting needs a single-sampled image, and this one has {0} samples per pixel (use --lighting-pass forward, or msaa = 1)"
+    )]
+    PerPixelMultisampled(u32),
     #[error(transparent)]
     InvalidScene(#[from] SceneError),
     /// More than the device, the host or the index type can hold, found before allocating.

@@ -15,8 +15,9 @@ use crate::shading::uniforms::{FrameBlock, MaterialBlock, ObjectBlock};
 
 use super::budget;
 use super::frame::{PartResources, PreparedFrame};
-use super::options::target_desc;
+use super::options::{FramePlan, target_desc};
 use super::outline::{self, DepthCopy, OutlineCull, RUN};
+use super::per_pixel::{PartLighting, can_light_per_pixel};
 use super::prelight::{Prelight, vertex_colors};
 use super::variant::{
     OUTLINE_CULL_SHADER, OUTLINE_PACK_SHADER, OUTLINE_PUSH_SHADER, OUTLINE_TILES_SHADER,
@@ -46,6 +47,9 @@ struct FrameContext<'a> {
     view: DMat4,
     sets: DescriptorAllocator,
     depth_copy: Option<&'a DepthCopy>,
+    /// Whether fragment-lit and toon parts are lit per pixel, and the last part's tag.
+    per_pixel: bool,
+    last_tag: u32,
 }
 
 /// One object's uniforms: its `Object` block and model matrix.
@@ -57,21 +61,21 @@ struct ObjectUniforms {
 
 impl Renderer {
     /// Checks that a `width` × `height` frame with `msaa` samples per pixel fits the device
-    /// before anything is allocated; `depth_copy`: the frame keeps a copy of its depth for the
-    /// outline passes ([`budget::copies_depth`](super::budget::copies_depth)).
+    /// before anything is allocated; `plan`: what else the frame needs
+    /// ([`budget::frame_plan`](super::budget::frame_plan)).
     pub fn check_size(
         &self,
         width: u32,
         height: u32,
         options: RenderOptions,
         msaa: u32,
-        depth_copy: bool,
+        plan: FramePlan,
     ) -> Result<(), RenderError> {
         let max = self.device().limits().max_image_dimension_2d;
         if width > max || height > max {
             return Err(RenderError::ImageTooLarge { width, height, max });
         }
-        let desc = target_desc(width, height, options, msaa, Default::default(), depth_copy);
+        let desc = target_desc(width, height, options, msaa, Default::default(), plan);
         let needed = budget::target_bytes(&desc);
         let heap = self.device().largest_heap();
         if needed > heap {
@@ -122,17 +126,17 @@ impl Renderer {
         let estimate = budget::estimate(scene, options, width, height)?;
         budget::check_host(scene, &estimate)?;
         budget::check_device_meshes(scene, &estimate, self.device().largest_heap())?;
-        let copies_depth = budget::copies_depth(scene, options);
+        let plan = budget::frame_plan(scene, options)?;
         let msaa = scene.image.msaa;
-        self.check_size(width, height, options, msaa, copies_depth)?;
+        self.check_size(width, height, options, msaa, plan)?;
         self.check_samples(msaa)?;
         let device = self.device().clone();
 
         let background = scene.image.background;
-        let desc = target_desc(width, height, options, msaa, background, copies_depth);
+        let desc = target_desc(width, height, options, msaa, background, plan);
         let targets = OffscreenTargets::new(&device, &desc)?;
         // Culled outlines read the depth drawn before them from a copy.
-        let depth_copy = match copies_depth {
+        let depth_copy = match plan.copies_depth {
             true => Some(DepthCopy::new(&device, width, height)?),
             false => None,
         };
@@ -156,8 +160,14 @@ impl Renderer {
             view,
             sets: DescriptorAllocator::new(&device),
             depth_copy: depth_copy.as_ref(),
+            per_pixel: plan.per_pixel,
+            last_tag: 0,
         };
         let frame_set = context.sets.buffers(&self.frame_layout, &[&frame_buffer])?;
+        let surface_set = match plan.per_pixel {
+            true => Some(context.sets.surfaces(&self.surfaces_set_layout, &targets)?),
+            false => None,
+        };
 
         let mut parts = Vec::new();
         for (id, object) in scene.objects.iter().enumerate() {
@@ -168,6 +178,7 @@ impl Renderer {
             frame_set,
             targets,
             depth_copy,
+            surface_set,
             frame_buffer,
             options,
             lights: scene.lights.clone(),
@@ -256,7 +267,21 @@ impl Renderer {
             && part_bounds.is_some_and(|b| beyond_near_plane(b, &model_view, near))
             && part.mesh.is_closed();
         let key = key.with_cull(cull_mode(cullable, false));
-        let pipeline = self.pipeline(key, &object.name)?;
+        // Lit per pixel, the draw writes the surface and a pass after it lights the pixels.
+        let lighting = match context.per_pixel && can_light_per_pixel(object, context.options) {
+            true => {
+                context.last_tag += 1;
+                Some(PartLighting {
+                    pipeline: self.pipeline(key.lighting(), &object.name)?,
+                    tag: context.last_tag,
+                })
+            }
+            false => None,
+        };
+        let pipeline = match lighting {
+            Some(_) => self.pipeline(key.surface(), &object.name)?,
+            None => self.pipeline(key, &object.name)?,
+        };
         let layout = key.vertex_layout();
         let (vertex_data, indices, faces) =
             self.part_vertices(context, key, object, part, &model_view);
@@ -311,6 +336,7 @@ impl Renderer {
             pipeline,
             prelight,
             cull: None,
+            lighting,
             block: uniforms.block,
             model: uniforms.model,
             culled_bounds: part_bounds.filter(|_| cullable),
@@ -398,6 +424,7 @@ impl Renderer {
             pipeline,
             prelight: None,
             cull: None,
+            lighting: None,
             block: uniforms.block,
             model: uniforms.model,
             culled_bounds: None,

@@ -1,6 +1,7 @@
 //! The schedule of a frame: which steps it takes, in which order — the compute passes that
-//! light or push vertices, then each part's draw, a culled outline's draw preceded by the passes
-//! that choose its triangles. The GPU layer records the list and derives the barriers; a new
+//! light or push vertices; the surfaces of the parts lit per pixel, then their lighting passes;
+//! then each other part's draw, a culled outline's draw preceded by the passes that choose its
+//! triangles. The GPU layer records the list and derives the barriers; a new
 //! pass is a new kind of step here.
 
 use crate::gpu::{Attachments, Draw, Indices, Step};
@@ -17,7 +18,22 @@ pub(crate) fn steps(frame: &PreparedFrame) -> Vec<Step<'_>> {
             steps.push(Step::Dispatch(prelight.dispatch(&part.vertices, sets)));
         }
     }
+    // Lit per pixel: every surface first, then each part's pixels lit once.
     for part in &frame.parts {
+        if let Some(lighting) = &part.lighting {
+            steps.push(Step::Draw(lighting.surface_draw(draw(frame, part))));
+        }
+    }
+    if let Some(surfaces) = &frame.surface_set {
+        for part in &frame.parts {
+            if let Some(lighting) = &part.lighting {
+                let sets = [&frame.frame_set, &part.set, surfaces];
+                steps.push(Step::Draw(lighting.lighting_draw(sets)));
+            }
+        }
+    }
+    // Lit forward, depth-tested against the surfaces.
+    for part in frame.parts.iter().filter(|part| part.lighting.is_none()) {
         let draw = draw(frame, part);
         match (&part.cull, &frame.depth_copy, &part.prelight) {
             (Some(cull), Some(depth), Some(pushed)) => {
@@ -48,5 +64,6 @@ fn draw<'a>(frame: &'a PreparedFrame, part: &'a PartResources) -> Draw<'a> {
             count: part.index_count,
         },
         reads_surfaces: false,
+        push_constants: Vec::new(),
     }
 }

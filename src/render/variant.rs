@@ -106,6 +106,19 @@ pub(crate) struct PipelineKey {
     pub mirrored: bool,
     /// A student's stages, when they replace this pipeline's.
     pub user: Option<StageOverrides>,
+    /// Which of the frame's passes the pipeline draws.
+    pub role: PipelineRole,
+}
+
+/// Which of a frame's passes a pipeline draws (render/per_pixel.rs).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub(crate) enum PipelineRole {
+    /// The object lit in its own draw (forward), or its outline.
+    Forward,
+    /// The object's surface written into the surface images, to be lit per pixel.
+    Surface,
+    /// The full-screen pass that lights one part's pixels from the surface images.
+    Lighting,
 }
 
 /// The compute stage that lights Gouraud objects' vertices before the draw.
@@ -155,6 +168,26 @@ impl PipelineKey {
             cull: Cull::None,
             mirrored: object.transform.matrix().determinant() < 0.0,
             user,
+            role: PipelineRole::Forward,
+        }
+    }
+
+    /// The pipeline that writes the object's surface for the per-pixel lighting.
+    pub fn surface(self) -> PipelineKey {
+        PipelineKey {
+            role: PipelineRole::Surface,
+            ..self
+        }
+    }
+
+    /// The full-screen pass that lights the object's pixels from the surface images (no faces
+    /// to cull, no winding).
+    pub fn lighting(self) -> PipelineKey {
+        PipelineKey {
+            role: PipelineRole::Lighting,
+            cull: Cull::None,
+            mirrored: false,
+            ..self
         }
     }
 
@@ -253,6 +286,22 @@ impl PipelineKey {
 
     /// The stage files (`shaders/`) of the pipeline, or `None` for a combination that has none.
     fn stage_files(self) -> Option<(&'static str, &'static str)> {
+        match (self.role, self.method, self.aovs) {
+            (PipelineRole::Forward, ..) => {}
+            (PipelineRole::Surface, ..) => return Some(("fragment_lit.vert", "surface.frag")),
+            (PipelineRole::Lighting, ShadingMethod::Toon, false) => {
+                return Some(("full_screen.vert", "per_pixel_toon.frag"));
+            }
+            (PipelineRole::Lighting, ShadingMethod::Toon, true) => {
+                return Some(("full_screen.vert", "per_pixel_toon_aov.frag"));
+            }
+            (PipelineRole::Lighting, _, false) => {
+                return Some(("full_screen.vert", "per_pixel_lit.frag"));
+            }
+            (PipelineRole::Lighting, _, true) => {
+                return Some(("full_screen.vert", "per_pixel_lit_aov.frag"));
+            }
+        }
         if self.outline {
             return Some((
                 if self.pushed {
@@ -369,11 +418,24 @@ pub fn explain_with(
     uber: impl Fn(UberReason) -> String,
 ) -> Vec<String> {
     let lights = FrameLights::new(&scene.lights, &scene.camera.view(), light_order(options));
+    let path = super::per_pixel::choose(scene, options);
     scene
         .objects
         .iter()
         .map(|object| {
             let key = PipelineKey::new(scene, object, &lights, options);
+            let lit = match (&path, super::per_pixel::can_light_per_pixel(object, options)) {
+                (_, false) => String::new(),
+                (Ok((true, why)), true) => {
+                    let lighting = key.lighting().stage_files().map_or("", |(_, f)| f);
+                    format!(
+                        ", lit once per pixel: {why} (its draw writes the surface, surface.frag, \
+                         then full_screen.vert + {lighting} light each pixel)"
+                    )
+                }
+                (Ok((false, why)), true) => format!(", lit in its draw: {why}"),
+                (Err(e), true) => format!(", {e}"),
+            };
             let pipeline = match object.shading {
                 ShadingMethod::Phong => "fragment-lit (Phong shading)",
                 ShadingMethod::Gouraud => "vertex-lit (Gouraud shading)",
@@ -427,7 +489,7 @@ pub fn explain_with(
                 None => String::new(),
             };
             format!(
-                "{}: {pipeline}{outline}, {}; {modules}{why}",
+                "{}: {pipeline}{lit}{outline}, {}; {modules}{why}",
                 object.name,
                 features::describe(&needed, &scene.lights)
             )

@@ -104,6 +104,39 @@ pub struct Part {
 }
 
 impl MeshSource {
+    /// The vertices and triangles a mesh source makes (before normals or flat shading change them).
+    /// Saturating: (2³² − 1 + 1)² and 2 × (2³² − 1)² pass `u64::MAX`, and wrapped they would look
+    /// small.
+    pub fn size(&self) -> (u64, u64) {
+        let grid = |a: u32, b: u32| (u64::from(a) + 1).saturating_mul(u64::from(b) + 1);
+        let quads = |a: u32, b: u32| {
+            2u64.saturating_mul(u64::from(a))
+                .saturating_mul(u64::from(b))
+        };
+        match self {
+            MeshSource::Sphere {
+                segments, rings, ..
+            } => (
+                grid(*segments, *rings),
+                quads(*segments, rings.saturating_sub(1)),
+            ),
+            MeshSource::Cube { .. } => (24, 12),
+            MeshSource::Plane { .. } => (4, 2),
+            MeshSource::Torus {
+                segments, sides, ..
+            } => (grid(*segments, *sides), quads(*segments, *sides)),
+            MeshSource::Icosphere { subdivisions, .. } => {
+                let faces = 20u64 << (2 * subdivisions.min(&mesh::ICOSPHERE_MAX_SUBDIVISIONS));
+                (faces / 2 + 2, faces)
+            }
+            MeshSource::Obj { model, .. } => (
+                model.parts.iter().map(|p| p.positions.len() as u64).sum(),
+                model.triangle_count() as u64,
+            ),
+            MeshSource::Inline(mesh) => (mesh.positions.len() as u64, mesh.triangle_count() as u64),
+        }
+    }
+
     /// The triangles and normals as the source defines them (for an OBJ: one part per object,
     /// group or material run).
     fn raw_parts(&self) -> Vec<(Mesh, Option<&ObjPart>)> {

@@ -296,13 +296,18 @@ pub fn run(
     // Every size is checked before the first frame: one the device cannot do fails now, not
     // after minutes.
     for &size in &plan.sizes {
-        // The study's frames have no outline, so no depth copy.
+        // The study's frames have no outline, so no depth copy; their per-pixel lighting
+        // needs surface images.
+        let plan = crate::render::FramePlan {
+            copies_depth: false,
+            per_pixel: true,
+        };
         renderer.check_size(
             size,
             size,
             RenderOptions::new(TargetFormat::Float32),
             1,
-            false,
+            plan,
         )?;
     }
     let settings = BenchSettings {

@@ -287,9 +287,18 @@ fn judge(
 
 /// Renders `scene` (float colour and per-term images) with validation checked.
 pub fn render_with_aovs(scene: &Scene) -> (FloatImage, vkshade::render::AovImages) {
+    let options = vkshade::render::RenderOptions::new(vkshade::render::TargetFormat::Float32);
+    render_with_aovs_using(scene, options)
+}
+
+/// [`render_with_aovs`] with `options` (their format and per-term images set here).
+pub fn render_with_aovs_using(
+    scene: &Scene,
+    options: vkshade::render::RenderOptions,
+) -> (FloatImage, vkshade::render::AovImages) {
     let mut r = renderer();
-    let options =
-        vkshade::render::RenderOptions::new(vkshade::render::TargetFormat::Float32).with_aovs(true);
+    let mut options = options.with_aovs(true);
+    options.format = vkshade::render::TargetFormat::Float32;
     let frame = validated(&mut r, |r| r.render_frame(scene, options).expect("render"));
     match (frame.color, frame.aovs) {
         (vkshade::image::Rendered::Float(color), Some(aovs)) => (color, aovs),
@@ -318,9 +327,19 @@ pub const DISCONTINUITY_EPSILON: f64 = 1e-5;
 /// normal (read back from the AOVs) and compares colour and terms with tolerance
 /// `relative` · max(1, |reference|).
 pub fn compare_with_reference(scene: &Scene, relative: f64) -> ReferenceReport {
+    let options = vkshade::render::RenderOptions::new(vkshade::render::TargetFormat::Float32);
+    compare_with_reference_using(scene, relative, options)
+}
+
+/// [`compare_with_reference`], rendered with `options`.
+pub fn compare_with_reference_using(
+    scene: &Scene,
+    relative: f64,
+    options: vkshade::render::RenderOptions,
+) -> ReferenceReport {
     use glam::DVec3;
     use vkshade::shading::{LightKind, reference};
-    let (color, aovs) = render_with_aovs(scene);
+    let (color, aovs) = render_with_aovs_using(scene, options);
     let view = scene.camera.view();
     let lights: Vec<vkshade::shading::ViewLight> =
         scene.lights.iter().map(|l| l.to_view(&view)).collect();
