@@ -81,6 +81,8 @@ pub struct Draw<'a> {
     pub reads_surfaces: bool,
     /// The push constants (as many bytes as the pipeline's layout has).
     pub push_constants: Vec<u8>,
+    /// The only pixels it may change (the scissor: x, y, width, height); `None`: all of them.
+    pub area: Option<[u32; 4]>,
 }
 
 /// A pipeline stage and the memory accesses it makes.
@@ -398,12 +400,16 @@ impl<'t> Recording<'t> {
                 .collect(),
             Attachments::Surfaces => (0..t.surfaces.len())
                 .map(|i| {
+                    let op = match (load(&mut self.surfaces[i]), t.surface_clears[i]) {
+                        (vk::AttachmentLoadOp::CLEAR, None) => vk::AttachmentLoadOp::DONT_CARE,
+                        (op, _) => op,
+                    };
                     vk::RenderingAttachmentInfo::default()
                         .image_view(t.surfaces[i].view)
                         .image_layout(L::COLOR_ATTACHMENT_OPTIMAL)
-                        .load_op(load(&mut self.surfaces[i]))
+                        .load_op(op)
                         .store_op(vk::AttachmentStoreOp::STORE)
-                        .clear_value(color_value(&t.surface_clears[i]))
+                        .clear_value(color_value(&t.surface_clears[i].unwrap_or_default()))
                 })
                 .collect(),
         };
@@ -582,7 +588,7 @@ unsafe fn record_steps(
                     recording.flush(d, cb);
                     recording.begin_rendering(d, cb, first.into);
                     for draw in draws {
-                        record_draw(d, cb, draw);
+                        record_draw(d, cb, draw, recording.targets.depth.extent);
                     }
                     d.cmd_end_rendering(cb);
                 }
@@ -635,11 +641,28 @@ unsafe fn record_dispatch(d: &ash::Device, cb: vk::CommandBuffer, dispatch: &Dis
 ///
 /// # Safety
 /// As [`record_steps`], inside a rendering into the draw's attachments.
-unsafe fn record_draw(d: &ash::Device, cb: vk::CommandBuffer, draw: &Draw) {
+unsafe fn record_draw(d: &ash::Device, cb: vk::CommandBuffer, draw: &Draw, extent: vk::Extent2D) {
     let graphics = vk::PipelineBindPoint::GRAPHICS;
     let layout = draw.pipeline.layout.raw;
+    let scissor = match draw.area {
+        Some([x, y, width, height]) => vk::Rect2D {
+            offset: vk::Offset2D {
+                x: x.min(extent.width) as i32,
+                y: y.min(extent.height) as i32,
+            },
+            extent: vk::Extent2D {
+                width: width.min(extent.width - x.min(extent.width)),
+                height: height.min(extent.height - y.min(extent.height)),
+            },
+        },
+        None => vk::Rect2D {
+            offset: vk::Offset2D { x: 0, y: 0 },
+            extent,
+        },
+    };
     // SAFETY: guaranteed by the caller.
     unsafe {
+        d.cmd_set_scissor(cb, 0, &[scissor]);
         d.cmd_bind_pipeline(cb, graphics, draw.pipeline.raw);
         d.cmd_bind_descriptor_sets(cb, graphics, layout, 0, &raw_sets(&draw.sets), &[]);
         if !draw.push_constants.is_empty() {

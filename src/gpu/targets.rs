@@ -22,8 +22,10 @@ pub struct TargetDesc {
     /// attachments that are read back).
     pub samples: u32,
     /// Images that draws render into (locations 0, 1, … of [`Attachments::Surfaces`]) and later
-    /// steps read as storage images; single-sampled, never read back.
-    pub surfaces: Vec<(Format, [f32; 4])>,
+    /// steps read as storage images, each cleared to its colour before the first draw into it
+    /// (`None`: left undefined where no draw writes, for images read only where another says
+    /// a draw wrote); single-sampled, never read back.
+    pub surfaces: Vec<(Format, Option<[f32; 4]>)>,
     /// Whether a [`Step::CopyDepth`](super::Step::CopyDepth) may copy the depth into a buffer
     /// (single-sampled frames only).
     pub depth_copyable: bool,
@@ -75,7 +77,7 @@ pub struct OffscreenTargets {
     /// Where each colour attachment's pixels start in `readback`, and how many bytes they take.
     pub(crate) ranges: Vec<(usize, usize)>,
     pub(crate) clears: Vec<[f32; 4]>,
-    pub(crate) surface_clears: Vec<[f32; 4]>,
+    pub(crate) surface_clears: Vec<Option<[f32; 4]>>,
     width: u32,
     height: u32,
 }

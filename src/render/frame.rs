@@ -41,6 +41,8 @@ pub(crate) struct PartResources {
     /// For a draw whose back faces are culled: the mesh's bounds, to check that a new camera
     /// still sees it from outside.
     pub culled_bounds: Option<Bounds>,
+    /// The mesh's bounds (`None`: no vertex).
+    pub bounds: Option<Bounds>,
 }
 
 /// Everything one scene needs on the GPU, ready to be drawn again and again (see
@@ -63,6 +65,9 @@ pub struct PreparedFrame {
     pub(crate) view_dependent_vertices: bool,
     /// The tile of the full image this frame renders, if it renders one.
     pub(crate) region: Option<Region>,
+    /// The camera's view and the frame's projection, as its uniforms have them.
+    pub(crate) view: DMat4,
+    pub(crate) projection: DMat4,
     pub(crate) device: Arc<Device>,
 }
 
@@ -84,6 +89,7 @@ impl PreparedFrame {
         }
         let (width, height) = (self.targets.width(), self.targets.height());
         let projection = camera.frame_projection(width, height, self.region);
+        (self.view, self.projection) = (view, projection);
         let lights = FrameLights::new(&self.lights, &view, light_order(self.options));
         let block = FrameBlock::new(
             &projection,
@@ -104,6 +110,14 @@ impl PreparedFrame {
             part.uniforms[0].write(0, bytemuck::bytes_of(&block));
         }
         true
+    }
+
+    /// The pixels `part` may cover, where its box on screen is bounded
+    /// ([`per_pixel::screen_area`](super::per_pixel::screen_area)).
+    pub(crate) fn screen_area(&self, part: &PartResources) -> Option<[u32; 4]> {
+        let model_view_projection = self.projection * self.view * part.model;
+        let (width, height) = (self.targets.width(), self.targets.height());
+        super::per_pixel::screen_area(part.bounds?, &model_view_projection, width, height)
     }
 
     /// The pixels of the last [`Renderer::draw`](super::Renderer::draw) of this frame.

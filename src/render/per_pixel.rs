@@ -16,17 +16,21 @@
 
 use std::sync::Arc;
 
+use glam::{DMat4, DVec2, DVec3};
+
 use crate::gpu::{Attachments, DescriptorSet, Draw, Format, Indices, Pipeline};
+use crate::mesh::Bounds;
 use crate::scene::{Object, Scene};
 use crate::shading::ShadingMethod;
 
 use super::options::{LightingPass, RenderError, RenderOptions};
 
 /// The surface images' formats and clear values: the view-space position and the part's tag
-/// (0: no surface), the unit normal (`shaders/surface.glsl`).
-pub(crate) const SURFACES: [(Format, [f32; 4]); 2] = [
-    (Format::Rgba32Float, [0.0; 4]),
-    (Format::Rgba32Float, [0.0; 4]),
+/// (cleared to 0: no surface), the unit normal (read only where a tag says a surface was
+/// drawn, so never cleared) (`shaders/surface.glsl`).
+pub(crate) const SURFACES: [(Format, Option<[f32; 4]>); 2] = [
+    (Format::Rgba32Float, Some([0.0; 4])),
+    (Format::Rgba32Float, None),
 ];
 
 /// Bytes of the push constants of the surface draws and the lighting passes: the part's tag.
@@ -116,9 +120,14 @@ impl PartLighting {
         }
     }
 
-    /// The pass that lights the part's pixels: one triangle over the whole image, its fragments
-    /// outside the part discarded. `sets`: the frame's, the part's and the surface images'.
-    pub fn lighting_draw<'a>(&'a self, sets: [&'a DescriptorSet; 3]) -> Draw<'a> {
+    /// The pass that lights the part's pixels: one triangle over the whole image, cut to `area`
+    /// (the part's box on screen, where it is known), its fragments outside the part discarded.
+    /// `sets`: the frame's, the part's and the surface images'.
+    pub fn lighting_draw<'a>(
+        &'a self,
+        sets: [&'a DescriptorSet; 3],
+        area: Option<[u32; 4]>,
+    ) -> Draw<'a> {
         Draw {
             pipeline: &self.pipeline,
             sets: sets.to_vec(),
@@ -127,6 +136,78 @@ impl PartLighting {
             indices: Indices::Generated { vertex_count: 3 },
             reads_surfaces: true,
             push_constants: self.tag_bytes(),
+            area,
         }
+    }
+}
+
+/// The pixels of a `width` × `height` frame that a mesh with `bounds` may cover through
+/// `model_view_projection` (x, y, width, height; a pixel of margin all round), or `None` where a
+/// corner of its box is behind the eye (the box on screen is then unbounded).
+pub(crate) fn screen_area(
+    bounds: Bounds,
+    model_view_projection: &DMat4,
+    width: u32,
+    height: u32,
+) -> Option<[u32; 4]> {
+    let (mut lo, mut hi) = (DVec2::splat(f64::INFINITY), DVec2::splat(f64::NEG_INFINITY));
+    for i in 0..8 {
+        let pick = |bit: usize, min: f64, max: f64| if i & bit == 0 { min } else { max };
+        let corner = DVec3::new(
+            pick(1, bounds.min.x, bounds.max.x),
+            pick(2, bounds.min.y, bounds.max.y),
+            pick(4, bounds.min.z, bounds.max.z),
+        );
+        let clip = *model_view_projection * corner.extend(1.0);
+        if clip.w <= 1e-9 || !clip.is_finite() {
+            return None;
+        }
+        // Vulkan's viewport: NDC −1 … 1 to pixels 0 … size, y down as NDC's.
+        let ndc = DVec2::new(clip.x, clip.y) / clip.w;
+        let pixel = (ndc + 1.0) * 0.5 * DVec2::new(f64::from(width), f64::from(height));
+        lo = lo.min(pixel);
+        hi = hi.max(pixel);
+    }
+    let size = DVec2::new(f64::from(width), f64::from(height));
+    let lo = (lo - 1.0).floor().clamp(DVec2::ZERO, size);
+    let hi = (hi + 1.0).ceil().clamp(DVec2::ZERO, size);
+    Some([
+        lo.x as u32,
+        lo.y as u32,
+        (hi.x - lo.x) as u32,
+        (hi.y - lo.y) as u32,
+    ])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_screen_area_is_the_projected_box_with_a_margin_or_unbounded_behind_the_eye() {
+        let cube = Bounds {
+            min: DVec3::splat(-0.5),
+            max: DVec3::splat(0.5),
+        };
+        // NDC −0.5 … 0.5 of 100 pixels: 25 … 75, and a pixel of margin.
+        assert_eq!(
+            screen_area(cube, &DMat4::IDENTITY, 100, 100),
+            Some([24, 24, 52, 52])
+        );
+        // Clamped to the image.
+        let big = Bounds {
+            min: DVec3::splat(-3.0),
+            max: DVec3::splat(3.0),
+        };
+        assert_eq!(
+            screen_area(big, &DMat4::IDENTITY, 64, 32),
+            Some([0, 0, 64, 32])
+        );
+        // Straddling the eye's plane: unbounded on screen.
+        // w = −z, as a perspective projection has it.
+        let projection = DMat4::from_cols_array(&[
+            1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, -1.0, 0.0, 0.0, 0.0, 0.0,
+        ]);
+        assert_eq!(screen_area(cube, &projection, 100, 100), None);
     }
 }

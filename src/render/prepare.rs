@@ -188,6 +188,8 @@ impl Renderer {
                 .iter()
                 .any(|o| o.shading == ShadingMethod::VertexColors),
             region,
+            view,
+            projection,
             device,
         })
     }
@@ -340,6 +342,7 @@ impl Renderer {
             block: uniforms.block,
             model: uniforms.model,
             culled_bounds: part_bounds.filter(|_| cullable),
+            bounds: part_bounds,
         })
     }
 
@@ -428,6 +431,7 @@ impl Renderer {
             block: uniforms.block,
             model: uniforms.model,
             culled_bounds: None,
+            bounds: None,
         };
         let Some(depth_copy) = context.depth_copy.filter(|_| outline_key.pushed) else {
             return Ok(hull);

@@ -28,7 +28,8 @@ pub(crate) fn steps(frame: &PreparedFrame) -> Vec<Step<'_>> {
         for part in &frame.parts {
             if let Some(lighting) = &part.lighting {
                 let sets = [&frame.frame_set, &part.set, surfaces];
-                steps.push(Step::Draw(lighting.lighting_draw(sets)));
+                let area = frame.screen_area(part);
+                steps.push(Step::Draw(lighting.lighting_draw(sets, area)));
             }
         }
     }
@@ -65,5 +66,6 @@ fn draw<'a>(frame: &'a PreparedFrame, part: &'a PartResources) -> Draw<'a> {
         },
         reads_surfaces: false,
         push_constants: Vec::new(),
+        area: None,
     }
 }
