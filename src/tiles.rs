@@ -10,7 +10,9 @@
 //! projected normal, which a tile's translation cancels out of, so outlines stitch too.
 
 use crate::image::{FloatImage, Rendered, Srgb8Image};
-use crate::render::{AovImages, Frame, RenderError, RenderOptions, Renderer, TargetFormat, budget};
+use crate::render::{
+    AovImages, Frame, PreparedFrame, RenderError, RenderOptions, Renderer, TargetFormat, budget,
+};
 use crate::scene::{Region, Scene};
 
 /// The tile size used when an image exceeds the device's limit and no `--tile` was given.
@@ -289,10 +291,11 @@ pub fn render_tiled(
         specular: float(),
         cosines: float(),
     });
+    let mut frames = TileFrames::default();
     for region in regions {
         stop_if_asked()?;
-        let frame = renderer.prepare_region(scene, options, Some(region))?;
-        renderer.draw(&frame)?;
+        let frame = frames.frame(renderer, scene, options, region)?;
+        renderer.draw(frame)?;
         let part = frame.read();
         match (&mut color, &part.color) {
             (Rendered::Srgb8(full), Rendered::Srgb8(tile)) => {
@@ -368,15 +371,42 @@ pub struct StreamedPng<'a> {
     forecast: Forecast,
 }
 
+/// The frames a tiled render draws its tiles with: one prepared frame, pointed at each tile
+/// of its size in turn (only the projection changes), prepared again when the size changes.
+#[derive(Default)]
+struct TileFrames {
+    last: Option<PreparedFrame>,
+}
+
+impl TileFrames {
+    /// A frame of `region` of `scene`.
+    fn frame(
+        &mut self,
+        renderer: &mut Renderer,
+        scene: &Scene,
+        options: RenderOptions,
+        region: Region,
+    ) -> Result<&PreparedFrame, RenderError> {
+        let reusable = self.last.as_mut().is_some_and(|f| f.set_region(region));
+        if !reusable {
+            // The last frame's memory goes before the next is allocated.
+            self.last = None;
+            self.last = Some(renderer.prepare_region(scene, options, Some(region))?);
+        }
+        Ok(self.last.as_ref().expect("a frame was just prepared"))
+    }
+}
+
 /// Renders one tile as 8-bit colour.
 fn render_tile(
     renderer: &mut Renderer,
+    frames: &mut TileFrames,
     scene: &Scene,
     options: RenderOptions,
     region: Region,
 ) -> Result<Srgb8Image, TileError> {
-    let frame = renderer.prepare_region(scene, options, Some(region))?;
-    renderer.draw(&frame)?;
+    let frame = frames.frame(renderer, scene, options, region)?;
+    renderer.draw(frame)?;
     let Rendered::Srgb8(part) = frame.read().color else {
         unreachable!("an 8-bit frame reads back bytes");
     };
@@ -404,11 +434,12 @@ impl<'a> StreamedPng<'a> {
         let (k, tiles) = (plan.samples(), plan.tile_count());
         let mut kept = Vec::with_capacity(k);
         let (mut render_s, mut encode_s, mut bytes, mut pixels) = (0.0, 0.0, 0u64, 0u64);
+        let mut frames = TileFrames::default();
         for j in 0..k {
             stop_if_asked()?;
             let index = ((2 * j as u128 + 1) * u128::from(tiles) / (2 * k as u128)) as u64;
             let started = std::time::Instant::now();
-            let part = render_tile(renderer, scene, options, plan.region(index))?;
+            let part = render_tile(renderer, &mut frames, scene, options, plan.region(index))?;
             let rendered = std::time::Instant::now();
             bytes += crate::image::rgba_png_size(&part, compression).map_err(|message| {
                 crate::image::ImageIoError::Io {
@@ -485,6 +516,7 @@ impl<'a> StreamedPng<'a> {
         // A band is compressed in slices of about 4 MiB, so that a signal waits for one slice.
         let slice_rows = ((4usize << 20) / (width as usize * 4)).max(1);
         let mut index = 0u64;
+        let mut frames = TileFrames::default();
         for band in 0..bands {
             let band_height = self.plan.region(band * across).height;
             let mut pixels = vec![[0u8; 4]; width as usize * band_height as usize];
@@ -493,7 +525,7 @@ impl<'a> StreamedPng<'a> {
                 let region = self.plan.region(index);
                 let part = match kept.iter().position(|(i, _)| *i == index) {
                     Some(at) => kept.swap_remove(at).1,
-                    None => render_tile(renderer, self.scene, self.options, region)?,
+                    None => render_tile(renderer, &mut frames, self.scene, self.options, region)?,
                 };
                 let in_band = Region { y: 0, ..region };
                 paste(&mut pixels, width, &part.pixels, in_band);

@@ -65,7 +65,8 @@ pub struct PreparedFrame {
     pub(crate) view_dependent_vertices: bool,
     /// The tile of the full image this frame renders, if it renders one.
     pub(crate) region: Option<Region>,
-    /// The camera's view and the frame's projection, as its uniforms have them.
+    /// The camera, and its view and the frame's projection as its uniforms have them.
+    pub(crate) camera: Camera,
     pub(crate) view: DMat4,
     pub(crate) projection: DMat4,
     pub(crate) device: Arc<Device>,
@@ -87,6 +88,47 @@ impl PreparedFrame {
         if self.view_dependent_vertices || !culling_holds {
             return false;
         }
+        self.camera = *camera;
+        self.write_frame_block();
+        for part in &mut self.parts {
+            let model_view = view * part.model;
+            let fresh = ObjectBlock::new(&model_view, false, false, 0);
+            let block = ObjectBlock {
+                model_view: fresh.model_view,
+                normal_matrix: fresh.normal_matrix,
+                ..part.block
+            };
+            part.uniforms[0].write(0, bytemuck::bytes_of(&block));
+        }
+        true
+    }
+
+    /// Points the frame at another tile of the same size of the same image, rewriting only the
+    /// frame's uniforms (the tile's projection): the meshes, pipelines, sets and attachments
+    /// serve every tile of that size. Returns false, changing nothing, when the tile's size
+    /// differs or the frame is not a tile's (it must then be prepared for the tile).
+    pub fn set_region(&mut self, region: Region) -> bool {
+        let same_size = self.region.is_some_and(|r| {
+            (r.width, r.height, r.full_width, r.full_height)
+                == (
+                    region.width,
+                    region.height,
+                    region.full_width,
+                    region.full_height,
+                )
+        });
+        if same_size {
+            self.region = Some(region);
+            self.write_frame_block();
+        }
+        same_size
+    }
+
+    /// The frame's uniforms from its camera and region: the projection, the ambient, the lights
+    /// in view space, the image's size.
+    fn write_frame_block(&mut self) {
+        let camera = &self.camera;
+        let view = camera.view();
         let (width, height) = (self.targets.width(), self.targets.height());
         let projection = camera.frame_projection(width, height, self.region);
         (self.view, self.projection) = (view, projection);
@@ -99,17 +141,6 @@ impl PreparedFrame {
             [width, height],
         );
         self.frame_buffer.write(0, bytemuck::bytes_of(&block));
-        for part in &mut self.parts {
-            let model_view = view * part.model;
-            let fresh = ObjectBlock::new(&model_view, false, false, 0);
-            let block = ObjectBlock {
-                model_view: fresh.model_view,
-                normal_matrix: fresh.normal_matrix,
-                ..part.block
-            };
-            part.uniforms[0].write(0, bytemuck::bytes_of(&block));
-        }
-        true
     }
 
     /// The pixels `part` may cover, where its box on screen is bounded

@@ -188,6 +188,7 @@ impl Renderer {
                 .iter()
                 .any(|o| o.shading == ShadingMethod::VertexColors),
             region,
+            camera: scene.camera,
             view,
             projection,
             device,
