@@ -12,6 +12,8 @@
 //! classic mistake costs at least a few 1e-2 somewhere in some scene.
 
 pub mod class;
+#[cfg(feature = "student-shaders")]
+pub mod exercise;
 
 use std::path::Path;
 
@@ -209,15 +211,26 @@ impl Reference {
         scene: &GradeScene,
         method: crate::shading::ShadingMethod,
     ) -> Result<Reference, GradeError> {
+        Self::rendered(renderer, scene, method, reference_options())
+    }
+
+    /// [`Reference::new`] rendered with `options` (a reference solution's stages: see
+    /// [`exercise`]).
+    fn rendered(
+        renderer: &mut Renderer,
+        scene: &GradeScene,
+        method: crate::shading::ShadingMethod,
+        options: RenderOptions,
+    ) -> Result<Reference, GradeError> {
         let mut forced = scene.scene.clone();
         forced.override_with(Some(method), None, None);
-        let expected = float(renderer.render_frame(&forced, reference_options())?);
+        let expected = float(renderer.render_frame(&forced, options)?);
         let mut probe = forced.clone();
         probe.image.background = forced
             .image
             .background
             .map(|c| if c < 0.5 { 1.0 } else { 0.0 });
-        let other_background = float(renderer.render_frame(&probe, reference_options())?);
+        let other_background = float(renderer.render_frame(&probe, options)?);
         let covered = expected
             .pixels
             .iter()

@@ -181,9 +181,16 @@ pub struct GradeArgs {
     /// --frag, gouraud with --vert alone).
     #[arg(long, value_enum, value_name = "PIPELINE")]
     pub(super) pipeline: Option<StudentPipeline>,
-    /// Grade on the *.toml scenes of this folder instead of the built-in ones (scenes/grade/).
+    /// Grade on the *.toml scenes of this folder instead of the built-in ones (scenes/grade/);
+    /// a reference.frag and/or reference.vert in it (a course's reference solution) is then
+    /// what your stages are compared with, in place of vkshade's (docs/exercises.md).
     #[arg(long, value_name = "DIR")]
     pub(super) scenes: Option<PathBuf>,
+    /// The exercise to grade (docs/exercises.md): flat, phong, gouraud, two-sided, spot or
+    /// toon. Default: phong with --frag, gouraud with --vert alone.
+    #[arg(long, value_name = "NAME", conflicts_with_all = ["scenes", "submissions", "pipeline"],
+          value_parser = clap::builder::PossibleValuesParser::new(g::exercise::BUILTIN.iter().map(|e| e.name)))]
+    exercise: Option<String>,
     /// Where the difference images of failing scenes go (created when needed).
     #[arg(
         short,
@@ -312,23 +319,84 @@ struct ScenesFailed {
     total: usize,
 }
 
+/// The built-in exercise `--exercise` names, after checking that the student's stage is the one
+/// it grades.
+fn chosen_exercise(args: &GradeArgs) -> Option<&'static g::exercise::Builtin> {
+    let builtin = g::exercise::Builtin::named(args.exercise.as_deref()?)?;
+    let (wanted, given, other) = match builtin.stage {
+        ShaderStage::Vertex => ("--vert", args.vert.is_some(), args.frag.is_some()),
+        _ => ("--frag", args.frag.is_some(), args.vert.is_some()),
+    };
+    if !given || other {
+        usage_error(
+            "grade",
+            &format!(
+                "the {} exercise grades your {} stage alone: name it with {wanted} FILE (its template is {})",
+                builtin.name,
+                if builtin.stage == ShaderStage::Vertex {
+                    "vertex"
+                } else {
+                    "fragment"
+                },
+                builtin.template
+            ),
+        );
+    }
+    Some(builtin)
+}
+
+/// The exercise graded: `--scenes DIR` (an instructor's folder), `--exercise NAME`, or the
+/// exercise of the student's pipeline (phong or gouraud).
+fn load_exercise(
+    args: &GradeArgs,
+    builtin: Option<&'static g::exercise::Builtin>,
+    pipeline: StudentPipeline,
+) -> anyhow::Result<g::exercise::Exercise> {
+    let shader_error = |e: UserShaderError| match e {
+        UserShaderError::Compile(message) => {
+            let _ = writeln!(std::io::stderr(), "{message}");
+            anyhow::anyhow!("the reference solution did not compile")
+        }
+        other => anyhow::anyhow!("{}", other.to_string().replacen(": error: ", ": ", 1)),
+    };
+    if let Some(dir) = &args.scenes {
+        return g::exercise::Exercise::from_folder(dir, pipeline).map_err(|e| match e {
+            g::exercise::FolderError::Shader(e) => shader_error(e),
+            other => anyhow::anyhow!("{other}"),
+        });
+    }
+    let name = match pipeline {
+        StudentPipeline::Phong => "phong",
+        StudentPipeline::Gouraud => "gouraud",
+    };
+    let builtin = builtin
+        .or_else(|| g::exercise::Builtin::named(name))
+        .context("no such exercise")?;
+    builtin.load().map_err(shader_error)
+}
+
 fn grade_scenes(args: &GradeArgs) -> anyhow::Result<()> {
+    let builtin = chosen_exercise(args);
+    let pipeline = builtin.map(|b| b.pipeline).or(args.pipeline);
     let stages = compile_student(
         "grade",
         args.vert.as_deref(),
         args.frag.as_deref(),
-        args.pipeline,
+        pipeline,
     )?
     .context("name a shader with --frag or --vert")?;
-    let scenes = match &args.scenes {
-        Some(dir) => g::scenes_in(dir)?,
-        None => g::builtin_scenes(),
+    let student_pipeline = match stages.method {
+        vkshade::shading::ShadingMethod::Gouraud => StudentPipeline::Gouraud,
+        _ => StudentPipeline::Phong,
     };
+    let exercise = load_exercise(args, builtin, student_pipeline)?;
+    let scenes = &exercise.scenes;
     let device = open_device(args.device.as_deref())?;
     let mut renderer = Renderer::new(&device)?;
     let mut results = Vec::new();
-    for scene in &scenes {
-        let result = g::grade(&mut renderer, scene, stages)
+    for scene in scenes {
+        let result = exercise
+            .grade(&mut renderer, scene, stages)
             .with_context(|| format!("grading scene {}", scene.name))?;
         let heatmap = if result.passed {
             None
@@ -351,7 +419,16 @@ fn grade_scenes(args: &GradeArgs) -> anyhow::Result<()> {
     }
     check_validation(&device)?;
     let failed = results.iter().filter(|(r, _)| !r.passed).count();
-    let replaced = stages.replaced().join(" + ");
+    let replaced = match exercise.reference {
+        // The reference solution's stages take the place of the student's.
+        Some(reference) => [reference.vertex, reference.fragment]
+            .into_iter()
+            .flatten()
+            .map(|s| format!("the reference solution {}", s.0.name))
+            .collect::<Vec<_>>()
+            .join(" + "),
+        None => stages.replaced().join(" + "),
+    };
     if args.json {
         out_json(&GradeReport {
             schema: SCHEMA,
