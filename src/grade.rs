@@ -14,6 +14,7 @@
 pub mod class;
 #[cfg(feature = "student-shaders")]
 pub mod exercise;
+pub mod normals;
 
 use std::path::Path;
 

@@ -408,3 +408,88 @@ fn the_phong_and_gouraud_exercises_are_the_defaults() {
         "{stdout}"
     );
 }
+
+/// The vertex-normals exercise (`grade --normals OBJ`, no device): the solution passes; each
+/// wrong OBJ fails with the hint that names its mistake; the template, with no normals yet, is an
+/// error naming the file.
+#[test]
+fn the_vertex_normals_exercise_names_each_mistake() {
+    let run = |file: &Path, extra: &[&str]| {
+        vkshade()
+            .args(["grade", "--normals"])
+            .arg(file)
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let out = run(&student("normals/solution.obj"), &[]);
+    let stdout = text(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{stdout}{}", text(&out.stderr));
+    assert!(stdout.contains("PASS: all 8 vertex normals"), "{stdout}");
+    let cases = [
+        ("area_weighted", "yours are area-weighted"),
+        ("angle_weighted", "yours are angle-weighted"),
+        ("inward", "yours point inward"),
+        (
+            "not_normalized",
+            "every direction is right but |N| runs from",
+        ),
+        ("seam_not_welded", "vertices at the same position"),
+        ("one_face", "each of yours is the normal of one face"),
+    ];
+    let mut files: Vec<String> = std::fs::read_dir(student("normals"))
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n != "solution.obj")
+        .collect();
+    files.sort();
+    let mut listed: Vec<String> = cases.iter().map(|(n, _)| format!("{n}.obj")).collect();
+    listed.sort();
+    assert_eq!(files, listed, "every wrong OBJ of the folder is checked");
+    for (name, says) in cases {
+        let out = run(&student(&format!("normals/{name}.obj")), &[]);
+        let stdout = text(&out.stdout);
+        assert_eq!(out.status.code(), Some(1), "{name}: {stdout}");
+        assert!(stdout.contains("FAIL: "), "{name}: {stdout}");
+        let likely = stdout
+            .lines()
+            .find_map(|l| l.trim().strip_prefix("likely: "))
+            .unwrap_or_default();
+        assert!(likely.starts_with(says), "{name}: {stdout}");
+        // No other known mistake is named.
+        for (other, phrase) in cases {
+            assert!(
+                other == name || !likely.contains(phrase),
+                "{name}: {likely}"
+            );
+        }
+    }
+    let out = run(&student("normals/inward.obj"), &["--json"]);
+    let report: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(report["passed"], false);
+    assert_eq!(report["wrong"], 8);
+    assert!(report["worst"]["angle_deg"].as_f64().unwrap() > 179.0);
+
+    // Normals that follow no known mistake: the hint says so.
+    let dir = tempfile::tempdir().unwrap();
+    let solution = std::fs::read_to_string(student("normals/solution.obj")).unwrap();
+    let arbitrary: String = solution
+        .lines()
+        .map(|l| if l.starts_with("vn ") { "vn 0 0 1" } else { l })
+        .map(|l| format!("{l}\n"))
+        .collect();
+    let file = dir.path().join("arbitrary.obj");
+    std::fs::write(&file, arbitrary).unwrap();
+    let stdout = text(&run(&file, &[]).stdout);
+    assert!(stdout.contains("likely: no known pattern"), "{stdout}");
+
+    let out = run(&repo_path("docs/templates/vertex_normals.obj"), &[]);
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains(
+            "vertex_normals.obj: unnamed_object: not every corner of a face has a normal"
+        ),
+        "{stderr}"
+    );
+}

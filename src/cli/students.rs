@@ -167,7 +167,7 @@ pub(super) fn compile_stages(
 }
 
 #[derive(clap::Args)]
-#[command(group(clap::ArgGroup::new("stages").required(true).multiple(true).args(["frag", "vert", "submissions", "worker"])))]
+#[command(group(clap::ArgGroup::new("stages").required(true).multiple(true).args(["frag", "vert", "submissions", "worker", "normals"])))]
 pub struct GradeArgs {
     /// Your fragment shader: graded against fragment_lit.frag (Phong shading), or with
     /// --pipeline gouraud against vertex_lit.frag.
@@ -191,6 +191,10 @@ pub struct GradeArgs {
     #[arg(long, value_name = "NAME", conflicts_with_all = ["scenes", "submissions", "pipeline"],
           value_parser = clap::builder::PossibleValuesParser::new(g::exercise::BUILTIN.iter().map(|e| e.name)))]
     exercise: Option<String>,
+    /// The vertex-normals exercise: an OBJ with your vertex normals (its vn lines), graded against
+    /// the notes' average of the unit face normals (docs/exercises.md, "Vertex normals").
+    #[arg(long, value_name = "OBJ", conflicts_with_all = ["frag", "vert", "scenes", "submissions", "exercise", "pipeline"])]
+    normals: Option<PathBuf>,
     /// Where the difference images of failing scenes go (created when needed).
     #[arg(
         short,
@@ -297,10 +301,14 @@ pub fn grade(args: GradeArgs) -> anyhow::Result<()> {
     if let Some(dir) = &args.submissions {
         return super::class::grade_class(&args, dir);
     }
-    let result = grade_scenes(&args);
+    let result = match &args.normals {
+        Some(obj) => grade_normals(&args, obj),
+        None => grade_scenes(&args),
+    };
     if args.json
         && let Err(error) = &result
         && error.downcast_ref::<ScenesFailed>().is_none()
+        && error.downcast_ref::<NormalsFailed>().is_none()
     {
         out_json(&GradeErrorReport {
             schema: SCHEMA,
@@ -309,6 +317,103 @@ pub fn grade(args: GradeArgs) -> anyhow::Result<()> {
         })?;
     }
     result
+}
+
+/// Some vertex normals are wrong (the report is printed).
+#[derive(Debug, thiserror::Error)]
+#[error("{wrong} of {vertices} vertex normal(s) are wrong")]
+struct NormalsFailed {
+    wrong: usize,
+    vertices: usize,
+}
+
+/// What `vkshade grade --normals OBJ --json` prints.
+#[derive(serde::Serialize)]
+struct NormalsReport<'a> {
+    schema: u32,
+    passed: bool,
+    file: String,
+    tolerance_deg: f64,
+    tolerance_length: f64,
+    vertices: usize,
+    wrong: usize,
+    worst: Option<WorstReport>,
+    hint: Option<&'a str>,
+}
+
+#[derive(serde::Serialize)]
+struct WorstReport {
+    position: [f32; 3],
+    expected: [f32; 3],
+    yours: [f32; 3],
+    angle_deg: f64,
+    length: f64,
+}
+
+/// `grade --normals OBJ`: the vertex-normals exercise (no device).
+fn grade_normals(args: &GradeArgs, obj: &Path) -> anyhow::Result<()> {
+    use g::normals::{ANGLE_DEG, LENGTH};
+    let grade = g::normals::grade_file(obj)?;
+    let file = vkshade::escape::path(obj).to_string();
+    if args.json {
+        out_json(&NormalsReport {
+            schema: SCHEMA,
+            passed: grade.passed(),
+            file,
+            tolerance_deg: ANGLE_DEG,
+            tolerance_length: LENGTH,
+            vertices: grade.vertices,
+            wrong: grade.wrong,
+            worst: grade.worst.as_ref().map(|w| WorstReport {
+                position: w.position,
+                expected: w.expected,
+                yours: w.yours,
+                angle_deg: w.angle_deg,
+                length: w.length,
+            }),
+            hint: grade.hint.as_deref(),
+        })?;
+    } else {
+        if !args.quiet {
+            out(&format!(
+                "Grading the vertex normals of {file} against the notes' average of the unit face normals (normals = \"average\"); a vertex passes within {ANGLE_DEG}° and with |N| within {LENGTH:e} of 1"
+            ));
+        }
+        let v = |c: [f32; 3]| format!("({:.4}, {:.4}, {:.4})", c[0], c[1], c[2]);
+        match &grade.worst {
+            None => {
+                if !args.quiet {
+                    out(&format!("PASS: all {} vertex normals", grade.vertices));
+                }
+            }
+            Some(w) => {
+                out(&format!(
+                    "FAIL: {} of {} vertex normals; the worst at {}: expected {}, yours {} ({:.2}° off, |N| = {:.4})",
+                    grade.wrong,
+                    grade.vertices,
+                    v(w.position),
+                    v(w.expected),
+                    v(w.yours),
+                    w.angle_deg,
+                    w.length
+                ));
+                out(&format!(
+                    "     likely: {}",
+                    grade.hint.as_deref().unwrap_or(
+                        "no known pattern: compare yours with the expected normal at the worst vertex, face by face"
+                    )
+                ));
+            }
+        }
+    }
+    if !grade.passed() {
+        return Err(NormalsFailed {
+            wrong: grade.wrong,
+            vertices: grade.vertices,
+        }
+        .into());
+    }
+    Ok(())
 }
 
 /// Some scenes failed (their report is printed).
