@@ -353,6 +353,27 @@ fn an_instructors_folder_grades_against_its_own_reference_solution() {
         "{stderr}"
     );
     assert!(!text(&out.stdout).contains("PASS"));
+
+    // A class is graded against vkshade's stages only: with a reference in the folder, an error.
+    let alice = dir.path().join("class").join("alice");
+    std::fs::create_dir_all(&alice).unwrap();
+    std::fs::copy(&phong, alice.join("shader.frag")).unwrap();
+    let out = vkshade()
+        .args(["grade", "--submissions"])
+        .arg(dir.path().join("class"))
+        .arg("--scenes")
+        .arg(&course)
+        .arg("--out")
+        .arg(dir.path().join("grades"))
+        .output()
+        .unwrap();
+    let stderr = text(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("reference.frag: --submissions grades against vkshade's own stages"),
+        "{stderr}"
+    );
+    assert!(!dir.path().join("grades").exists());
 }
 
 /// `--exercise` names the stage it grades: another stage is a usage error (exit 2) naming the

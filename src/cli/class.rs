@@ -593,6 +593,22 @@ fn worker_args(args: &GradeArgs) -> Vec<OsString> {
 /// `grade --submissions DIR`: every student's stages on every scene, each student in a renderer
 /// process within its time budget.
 pub fn grade_class(args: &GradeArgs, dir: &Path) -> anyhow::Result<()> {
+    // A course's reference solution is graded against by a single student's `grade` only: the
+    // renderer processes grade against vkshade's stages.
+    if let Some(scenes) = &args.scenes {
+        for name in [
+            g::exercise::REFERENCE_FRAGMENT,
+            g::exercise::REFERENCE_VERTEX,
+        ] {
+            let reference = scenes.join(name);
+            if reference.exists() {
+                anyhow::bail!(
+                    "{}: --submissions grades against vkshade's own stages, not a reference solution (grade one student with --scenes and --frag/--vert, or move {name} out of the folder)",
+                    vkshade::escape::path(&reference)
+                );
+            }
+        }
+    }
     let submissions = g::submissions_in(dir, Some(&args.output))?;
     let shard = args.shard.unwrap_or(vkshade::shard::Shard::ALL);
     let scenes = scenes(args)?;
