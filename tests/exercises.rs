@@ -514,3 +514,111 @@ fn the_vertex_normals_exercise_names_each_mistake() {
         "{stderr}"
     );
 }
+
+/// The text between the first `(` and `)` after `[…]`, for each Markdown link of `cell`.
+fn link_targets(cell: &str) -> Vec<String> {
+    cell.match_indices("](")
+        .filter_map(|(i, _)| {
+            let rest = &cell[i + 2..];
+            rest.find(')').map(|end| rest[..end].to_string())
+        })
+        .collect()
+}
+
+/// The `code` spans of `cell`.
+fn code_spans(cell: &str) -> Vec<String> {
+    cell.split('`')
+        .enumerate()
+        .filter(|(i, _)| i % 2 == 1)
+        .map(|(_, s)| s.to_string())
+        .collect()
+}
+
+/// docs/README.md's coverage table: every topic with an explanation, a figure, a line of code
+/// and a graded exercise; every link exists, every quoted line is in its file, every exercise
+/// and scene named exists, and every topic page appears.
+#[test]
+fn the_coverage_table_has_no_empty_cell() {
+    let readme = std::fs::read_to_string(repo_path("docs/README.md")).unwrap();
+    let section = readme
+        .split("\n## Coverage")
+        .nth(1)
+        .expect("docs/README.md has a Coverage section");
+    let section = section.split("\n## ").next().unwrap();
+    let rows: Vec<Vec<String>> = section
+        .lines()
+        .filter(|l| l.starts_with("| ") && !l.starts_with("| topic |"))
+        .map(|l| {
+            l.trim_matches('|')
+                .split(" | ")
+                .map(|c| c.trim().to_string())
+                .collect()
+        })
+        .collect();
+    assert!(rows.len() >= 10, "{} rows", rows.len());
+    let mut names: Vec<String> = Vec::new();
+    for exercise in vkshade::grade::exercise::BUILTIN {
+        names.push(exercise.name.to_string());
+        for scene in exercise.load().unwrap().scenes {
+            names.push(scene.name);
+        }
+    }
+    let commands = ["grade --normals OBJ", "vkshade check SCENE"];
+    let docs = repo_path("docs");
+    let mut pages = std::collections::BTreeSet::new();
+    for row in &rows {
+        assert_eq!(row.len(), 5, "five cells: {row:?}");
+        assert!(row.iter().all(|c| !c.is_empty()), "an empty cell: {row:?}");
+        let [topic, explanation, figure, code, graded] = [0, 1, 2, 3, 4].map(|k| &row[k]);
+        for cell in [explanation, figure, code] {
+            let targets = link_targets(cell);
+            assert!(!targets.is_empty(), "{topic}: no link in {cell}");
+            for target in targets {
+                assert!(
+                    docs.join(&target).exists(),
+                    "{topic}: {target} does not exist"
+                );
+            }
+        }
+        pages.insert(link_targets(explanation)[0].clone());
+        assert!(
+            link_targets(figure)[0].starts_with("images/"),
+            "{topic}: {figure}"
+        );
+        let file = std::fs::read_to_string(docs.join(&link_targets(code)[0])).unwrap();
+        let quoted = code_spans(code.split_once(": ").map_or("", |(_, q)| q));
+        assert_eq!(quoted.len(), 1, "{topic}: one quoted line in {code}");
+        assert!(
+            file.lines().any(|l| l.trim() == quoted[0]),
+            "{topic}: {:?} is not a line of {}",
+            quoted[0],
+            link_targets(code)[0]
+        );
+        let spans = code_spans(graded);
+        assert!(
+            spans.iter().any(|s| commands.contains(&s.as_str())
+                || vkshade::grade::exercise::Builtin::named(s).is_some()),
+            "{topic}: no exercise in {graded}"
+        );
+        for span in spans {
+            assert!(
+                commands.contains(&span.as_str()) || names.contains(&span),
+                "{topic}: {span} is no exercise or grading scene"
+            );
+        }
+    }
+    for page in [
+        "phong-model.md",
+        "lights.md",
+        "specular.md",
+        "parameters.md",
+        "triangle-normals.md",
+        "flat-vs-smooth.md",
+        "vertex-normals.md",
+        "gouraud-vs-phong.md",
+        "comparison.md",
+        "toon.md",
+    ] {
+        assert!(pages.contains(page), "{page} has no row");
+    }
+}
