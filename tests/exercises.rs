@@ -158,11 +158,16 @@ fn check_corpus(corpus: &Corpus) {
         "the template must fail: {stdout}"
     );
     assert_eq!(failed(&stdout), corpus.scenes, "the template: {stdout}");
+    if ["flat", "toon"].contains(&corpus.exercise) {
+        // Against a reference solution the Phong model's hints would describe the wrong shading,
+        // and no known mistake renders as the template does: no hint.
+        assert!(!stdout.contains("likely:"), "the template: {stdout}");
+    }
 
-    let mut wrong_files: Vec<String> = std::fs::read_dir(student(corpus.folder))
+    let mistakes = repo_path(&format!("scenes/grade/{}/mistakes", corpus.folder));
+    let mut wrong_files: Vec<String> = std::fs::read_dir(&mistakes)
         .unwrap()
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .filter(|n| n != "solution.frag")
         .collect();
     wrong_files.sort();
     let mut listed: Vec<String> = corpus
@@ -177,12 +182,13 @@ fn check_corpus(corpus: &Corpus) {
     );
 
     for (name, scenes) in corpus.wrong {
-        let file = student(&format!("{}/{name}.frag", corpus.folder));
-        let first_line = std::fs::read_to_string(&file).unwrap();
-        assert!(
-            first_line.starts_with("// WRONG: "),
-            "{name}: says what is wrong"
-        );
+        let file = mistakes.join(format!("{name}.frag"));
+        let source = std::fs::read_to_string(&file).unwrap();
+        let what = source
+            .lines()
+            .next()
+            .and_then(|l| l.strip_prefix("// WRONG: "))
+            .unwrap_or_else(|| panic!("{name}: its first line says what is wrong"));
         let out = grade(dir.path(), corpus.exercise, &file, &[]);
         let stdout = text(&out.stdout);
         assert_eq!(
@@ -199,10 +205,18 @@ fn check_corpus(corpus: &Corpus) {
                 .join(format!("{scene}-difference.png"));
             assert!(heatmap.exists(), "{name}: {}", heatmap.display());
         }
-        if ["flat", "toon"].contains(&corpus.exercise) {
-            // Against a reference solution the Phong model's hints would describe the wrong
-            // shading: none is given.
-            assert!(!stdout.contains("likely:"), "{name}: {stdout}");
+        // Each failing scene names the known mistakes that render as this shader does: itself
+        // among them (two mistakes that both leave a face dark render the same image).
+        let hints: Vec<&str> = stdout
+            .lines()
+            .filter_map(|l| l.trim().strip_prefix("likely: "))
+            .collect();
+        assert_eq!(hints.len(), scenes.len(), "{name}: {stdout}");
+        for hint in hints {
+            assert!(
+                hint.starts_with("yours renders as ") && hint.contains(what),
+                "{name}: {hint}"
+            );
         }
     }
 }
@@ -621,4 +635,33 @@ fn the_coverage_table_has_no_empty_cell() {
     ] {
         assert!(pages.contains(page), "{page} has no row");
     }
+}
+
+/// A known mistake is recognised by its image, not its text: the flat reference with its cross
+/// product written the other way round (not the corpus' wording) gets the known mistake's hint.
+#[test]
+fn a_mistake_written_another_way_is_recognised_by_its_image() {
+    let dir = tempfile::tempdir().unwrap();
+    let reference = std::fs::read_to_string(repo_path("scenes/grade/flat/reference.frag")).unwrap();
+    let swapped = reference.replace(
+        "normalize(cross(dFdy(v_position), dFdx(v_position)))",
+        "normalize(cross(dFdx(v_position), dFdy(v_position)))",
+    );
+    assert_ne!(swapped, reference);
+    let file = dir.path().join("mine.frag");
+    std::fs::write(&file, swapped).unwrap();
+    let out = grade(dir.path(), "flat", &file, &[]);
+    let stdout = text(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{stdout}");
+    let hints: Vec<&str> = stdout
+        .lines()
+        .filter_map(|l| l.trim().strip_prefix("likely: "))
+        .collect();
+    assert_eq!(hints.len(), 3, "{stdout}");
+    assert!(
+        hints
+            .iter()
+            .all(|h| h.contains("the normal points away from the eye")),
+        "{stdout}"
+    );
 }

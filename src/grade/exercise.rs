@@ -13,7 +13,10 @@
 //! same way ([`Exercise::from_folder`]): its `*.toml` scenes, and optionally `reference.frag`
 //! and/or `reference.vert`.
 //!
-//! The hints of [`super::hint`] read the per-term images of vkshade's Phong model. They name a
+//! Each new exercise has known mistakes (`scenes/grade/EXERCISE/mistakes/`): a failing scene is
+//! rendered with each, and one that renders the student's image names the mistake
+//! ([`Exercise::grade`]). The hints of [`super::hint`] read the per-term images of vkshade's
+//! Phong model. They name a
 //! mistake only where the reference *is* that model: against a reference solution (toon steps,
 //! face normals, a course's own shader) their patterns would describe the wrong shading, so a
 //! failure there gets no hint, and the scene's description says what it tests.
@@ -37,6 +40,20 @@ macro_rules! embedded {
 }
 
 /// The flat exercise's scenes: coarse closed meshes whose faces the student's normals must show.
+/// Each exercise's known mistakes: one wrong shader per classic mistake, its first line
+/// `// WRONG: what is wrong`.
+const FLAT_MISTAKES: &[Embedded] = embedded!("flat/mistakes/": "away_from_the_eye.frag",
+    "not_normalized.frag", "through_the_normal_matrix.frag", "window_space.frag",
+    "normal_derivatives.frag");
+const TWO_SIDED_MISTAKES: &[Embedded] = embedded!("two_sided/mistakes/": "every_object.frag",
+    "front_faces_flipped.frag", "abs_n_dot_l.frag", "diffuse_only.frag");
+const SPOT_MISTAKES: &[Embedded] = embedded!("spot/mistakes/": "smoothstep_edge.frag",
+    "no_exponent.frag", "no_cutoff.frag", "plus_l.frag", "edge_reversed.frag",
+    "angles_as_cosines.frag");
+const TOON_MISTAKES: &[Embedded] = embedded!("toon/mistakes/": "rgb_average.frag",
+    "diffuse_step_first.frag", "strongest_light.frag", "no_attenuation.frag",
+    "thresholds_swapped.frag", "unclamped_n_dot_l.frag", "phong_colour.frag");
+
 const FLAT_SCENES: &[Embedded] =
     embedded!("flat/": "faceted.toml", "point_light.toml", "stretched.toml");
 const TWO_SIDED_SCENES: &[Embedded] = embedded!("two_sided/": "sheets.toml", "one_sided.toml");
@@ -57,6 +74,7 @@ pub const BUILTIN: &[Builtin] = &[
             "flat/reference.frag",
             include_str!("../../scenes/grade/flat/reference.frag"),
         )),
+        mistakes: FLAT_MISTAKES,
     },
     Builtin {
         name: "phong",
@@ -66,6 +84,7 @@ pub const BUILTIN: &[Builtin] = &[
         template: "docs/student-template.frag",
         scenes: super::BUILTIN_SCENES,
         reference: None,
+        mistakes: &[],
     },
     Builtin {
         name: "gouraud",
@@ -75,6 +94,7 @@ pub const BUILTIN: &[Builtin] = &[
         template: "docs/student-template.vert",
         scenes: super::BUILTIN_SCENES,
         reference: None,
+        mistakes: &[],
     },
     Builtin {
         name: "two-sided",
@@ -84,6 +104,7 @@ pub const BUILTIN: &[Builtin] = &[
         template: "docs/templates/two_sided.frag",
         scenes: TWO_SIDED_SCENES,
         reference: None,
+        mistakes: TWO_SIDED_MISTAKES,
     },
     Builtin {
         name: "spot",
@@ -93,6 +114,7 @@ pub const BUILTIN: &[Builtin] = &[
         template: "docs/templates/spot.frag",
         scenes: SPOT_SCENES,
         reference: None,
+        mistakes: SPOT_MISTAKES,
     },
     Builtin {
         name: "toon",
@@ -103,6 +125,7 @@ pub const BUILTIN: &[Builtin] = &[
         scenes: TOON_SCENES,
         // vkshade's own toon shader is the reference: it reads the phong pipeline's varyings.
         reference: Some(("toon.frag", include_str!("../../shaders/toon.frag"))),
+        mistakes: TOON_MISTAKES,
     },
 ];
 
@@ -123,6 +146,8 @@ pub struct Builtin {
     scenes: &'static [Embedded],
     /// A reference solution (its name and GLSL) in place of vkshade's own stages.
     reference: Option<Embedded>,
+    /// The known mistakes, each a wrong stage (see [`Exercise::grade`]).
+    mistakes: &'static [Embedded],
 }
 
 impl Builtin {
@@ -149,8 +174,41 @@ impl Builtin {
                 Some(reference_stages(self.pipeline, self.stage, &shader)?)
             }
         };
-        Ok(Exercise { scenes, reference })
+        let mistakes = self
+            .mistakes
+            .iter()
+            .map(|(name, text)| {
+                let shader = UserShader::compile_source(name, text, self.stage)?;
+                Ok(Mistake {
+                    what: what_is_wrong(text),
+                    stages: reference_stages(self.pipeline, self.stage, &shader)?,
+                })
+            })
+            .collect::<Result<_, UserShaderError>>()?;
+        Ok(Exercise {
+            scenes,
+            reference,
+            mistakes,
+        })
     }
+}
+
+/// The first line of a known mistake, without its `// WRONG: `.
+fn what_is_wrong(text: &str) -> String {
+    let first = text.lines().next().unwrap_or_default();
+    first
+        .strip_prefix("// WRONG: ")
+        .unwrap_or(first)
+        .trim()
+        .trim_end_matches('.')
+        .to_string()
+}
+
+/// A known mistake of an exercise: what is wrong, and the wrong stage.
+#[derive(Debug)]
+struct Mistake {
+    what: String,
+    stages: StageOverrides,
 }
 
 fn reference_stages(
@@ -171,6 +229,7 @@ fn reference_stages(
 pub struct Exercise {
     pub scenes: Vec<GradeScene>,
     pub reference: Option<StageOverrides>,
+    mistakes: Vec<Mistake>,
 }
 
 /// Why an instructor's folder cannot be graded with.
@@ -214,7 +273,11 @@ impl Exercise {
                 fragment.as_ref(),
             )?)
         };
-        Ok(Exercise { scenes, reference })
+        Ok(Exercise {
+            scenes,
+            reference,
+            mistakes: Vec::new(),
+        })
     }
 
     /// What `scene` is graded against: the reference solution's render, or vkshade's.
@@ -232,8 +295,10 @@ impl Exercise {
         }
     }
 
-    /// Grades `stages` on `scene` against this exercise's reference ([`super::grade_against`]);
-    /// against a reference solution a failure gets no hint (see the module's comment).
+    /// Grades `stages` on `scene` against this exercise's reference ([`super::grade_against`]).
+    /// A failing render that one of the exercise's known mistakes renders too (within the
+    /// grading tolerance) gets that mistake as its hint: the evidence is the image itself.
+    /// Otherwise, against a reference solution, a failure gets no hint (see the module's comment).
     pub fn grade(
         &self,
         renderer: &mut Renderer,
@@ -242,9 +307,50 @@ impl Exercise {
     ) -> Result<SceneGrade, GradeError> {
         let mut reference = self.reference(renderer, scene, stages.method)?;
         let mut grade = super::grade_against(renderer, scene, &mut reference, stages)?;
-        if self.reference.is_some() {
-            grade.hint = None;
+        if grade.passed {
+            return Ok(grade);
+        }
+        let known = self.known_mistakes(renderer, &reference, &grade.actual)?;
+        match known.as_slice() {
+            [] if self.reference.is_some() => grade.hint = None,
+            [] => {}
+            [what] => grade.hint = Some(format!("yours renders as a known mistake does: {what}")),
+            several => {
+                grade.hint = Some(format!(
+                    "yours renders as each of these known mistakes does (this scene cannot tell them apart): {}",
+                    several.join("; or: ")
+                ))
+            }
         }
         Ok(grade)
+    }
+
+    /// The known mistakes whose render of `reference`'s scene is `actual` within the grading
+    /// tolerance.
+    fn known_mistakes(
+        &self,
+        renderer: &mut Renderer,
+        reference: &Reference,
+        actual: &crate::image::FloatImage,
+    ) -> Result<Vec<&str>, GradeError> {
+        let mut known = Vec::new();
+        for mistake in &self.mistakes {
+            if mistake.stages.method != reference.method {
+                continue;
+            }
+            let options = Reference::student_options(mistake.stages);
+            let image = super::float(renderer.render_frame(&reference.scene, options)?);
+            let same = crate::image::compare::compare(
+                &image,
+                actual,
+                crate::image::compare::Units::Linear,
+                &super::tolerance(),
+            )
+            .is_ok_and(|c| c.passed());
+            if same {
+                known.push(mistake.what.as_str());
+            }
+        }
+        Ok(known)
     }
 }
