@@ -348,6 +348,21 @@ fn an_instructors_folder_grades_against_its_own_reference_solution() {
     assert_eq!(out.status.code(), Some(1), "{stdout}");
     assert_eq!(failed(&stdout), ["attenuated", "two_lights"], "{stdout}");
     assert!(!stdout.contains("likely:"), "{stdout}");
+    // The folder's known mistakes name a failure that renders alike.
+    std::fs::create_dir(course.join("mistakes")).unwrap();
+    std::fs::copy(
+        repo_path("scenes/grade/toon/mistakes/rgb_average.frag"),
+        course.join("mistakes/rgb.frag"),
+    )
+    .unwrap();
+    let out = run(&repo_path("scenes/grade/toon/mistakes/rgb_average.frag"));
+    let stdout = text(&out.stdout);
+    assert_eq!(out.status.code(), Some(1), "{stdout}");
+    assert_eq!(
+        stdout.matches("likely: yours renders as a known mistake does: the light's amount as the mean of its RGB").count(),
+        2,
+        "{stdout}"
+    );
 
     std::fs::write(
         course.join("reference.frag"),

@@ -242,6 +242,44 @@ pub enum FolderError {
     Shader(#[from] UserShaderError),
 }
 
+/// The sub-folder of an instructor's folder that holds its known mistakes (`*.frag`, `*.vert`).
+pub const MISTAKES: &str = "mistakes";
+
+/// The known mistakes of an instructor's folder: every `*.frag` and `*.vert` of `dir` (none when
+/// there is no such folder), in name order; what each gets wrong is its first line after
+/// `// WRONG: `, else its file name.
+fn folder_mistakes(dir: &Path, pipeline: StudentPipeline) -> Result<Vec<Mistake>, FolderError> {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return Ok(Vec::new());
+    };
+    let mut files: Vec<PathBuf> = entries
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| p.extension().is_some_and(|e| e == "frag" || e == "vert"))
+        .collect();
+    files.sort();
+    files
+        .iter()
+        .map(|path| {
+            let stage = match path.extension().is_some_and(|e| e == "vert") {
+                true => ShaderStage::Vertex,
+                false => ShaderStage::Fragment,
+            };
+            let shader = UserShader::compile(path, stage)?;
+            let text = crate::files::read_to_string(path, crate::files::GLSL).unwrap_or_default();
+            let what = match text.starts_with("// WRONG: ") {
+                true => what_is_wrong(&text),
+                false => path
+                    .file_name()
+                    .map_or_else(String::new, |n| n.to_string_lossy().into_owned()),
+            };
+            Ok(Mistake {
+                what,
+                stages: reference_stages(pipeline, stage, &shader)?,
+            })
+        })
+        .collect()
+}
+
 /// The names of an instructor's reference stages in a folder of scenes.
 pub const REFERENCE_FRAGMENT: &str = "reference.frag";
 pub const REFERENCE_VERTEX: &str = "reference.vert";
@@ -273,10 +311,11 @@ impl Exercise {
                 fragment.as_ref(),
             )?)
         };
+        let mistakes = folder_mistakes(&dir.join(MISTAKES), pipeline)?;
         Ok(Exercise {
             scenes,
             reference,
-            mistakes: Vec::new(),
+            mistakes,
         })
     }
 
