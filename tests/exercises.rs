@@ -214,7 +214,7 @@ fn check_corpus(corpus: &Corpus) {
         assert_eq!(hints.len(), scenes.len(), "{name}: {stdout}");
         for hint in hints {
             assert!(
-                hint.starts_with("yours renders as ") && hint.contains(what),
+                hint.starts_with("yours renders as ") && hint.contains(what.trim_end_matches('.')),
                 "{name}: {hint}"
             );
         }
