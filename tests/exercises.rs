@@ -64,6 +64,7 @@ const CORPORA: &[Corpus] = &[
         template: "docs/templates/flat.frag",
         scenes: &["faceted", "point_light", "stretched"],
         wrong: &[
+            ("smooth_normal", &["faceted", "point_light", "stretched"]),
             (
                 "away_from_the_eye",
                 &["faceted", "point_light", "stretched"],
@@ -86,6 +87,7 @@ const CORPORA: &[Corpus] = &[
         template: "docs/templates/two_sided.frag",
         scenes: &["sheets", "one_sided"],
         wrong: &[
+            ("no_flip", &["sheets", "one_sided"]),
             ("every_object", &["one_sided"]),
             ("front_faces_flipped", &["sheets", "one_sided"]),
             ("abs_n_dot_l", &["sheets", "one_sided"]),
@@ -98,6 +100,7 @@ const CORPORA: &[Corpus] = &[
         template: "docs/templates/spot.frag",
         scenes: &["soft_edge", "hard_edge", "narrow"],
         wrong: &[
+            ("f_ang_one", &["soft_edge", "hard_edge", "narrow"]),
             ("smoothstep_edge", &["soft_edge", "narrow"]),
             ("no_exponent", &["soft_edge", "hard_edge", "narrow"]),
             ("no_cutoff", &["hard_edge"]),
@@ -112,6 +115,7 @@ const CORPORA: &[Corpus] = &[
         template: "docs/templates/toon.frag",
         scenes: &["two_lights", "attenuated"],
         wrong: &[
+            ("dark_tone_only", &["two_lights", "attenuated"]),
             ("rgb_average", &["two_lights", "attenuated"]),
             ("diffuse_step_first", &["two_lights", "attenuated"]),
             ("strongest_light", &["two_lights", "attenuated"]),
@@ -158,11 +162,20 @@ fn check_corpus(corpus: &Corpus) {
         "the template must fail: {stdout}"
     );
     assert_eq!(failed(&stdout), corpus.scenes, "the template: {stdout}");
-    if ["flat", "toon"].contains(&corpus.exercise) {
-        // Against a reference solution the Phong model's hints would describe the wrong shading,
-        // and no known mistake renders as the template does: no hint.
-        assert!(!stdout.contains("likely:"), "the template: {stdout}");
-    }
+    // The template is a known mistake: every failing scene names it (with any other that renders
+    // alike in that scene).
+    let hints: Vec<&str> = stdout
+        .lines()
+        .filter_map(|l| l.trim().strip_prefix("likely: "))
+        .collect();
+    assert_eq!(hints.len(), corpus.scenes.len(), "the template: {stdout}");
+    assert!(
+        hints.iter().all(|h| h.contains("as the template has it")
+            || h.contains("(the template)")
+            || h.contains("no flip:")
+            || h.contains("f_ang left at 1")),
+        "the template: {stdout}"
+    );
 
     let mistakes = repo_path(&format!("scenes/grade/{}/mistakes", corpus.folder));
     let mut wrong_files: Vec<String> = std::fs::read_dir(&mistakes)

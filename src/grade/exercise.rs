@@ -42,15 +42,15 @@ macro_rules! embedded {
 /// The flat exercise's scenes: coarse closed meshes whose faces the student's normals must show.
 /// Each exercise's known mistakes: one wrong shader per classic mistake, its first line
 /// `// WRONG: what is wrong`.
-const FLAT_MISTAKES: &[Embedded] = embedded!("flat/mistakes/": "away_from_the_eye.frag",
+const FLAT_MISTAKES: &[Embedded] = embedded!("flat/mistakes/": "smooth_normal.frag", "away_from_the_eye.frag",
     "not_normalized.frag", "through_the_normal_matrix.frag", "window_space.frag",
     "normal_derivatives.frag");
-const TWO_SIDED_MISTAKES: &[Embedded] = embedded!("two_sided/mistakes/": "every_object.frag",
+const TWO_SIDED_MISTAKES: &[Embedded] = embedded!("two_sided/mistakes/": "no_flip.frag", "every_object.frag",
     "front_faces_flipped.frag", "abs_n_dot_l.frag", "diffuse_only.frag");
-const SPOT_MISTAKES: &[Embedded] = embedded!("spot/mistakes/": "smoothstep_edge.frag",
+const SPOT_MISTAKES: &[Embedded] = embedded!("spot/mistakes/": "f_ang_one.frag", "smoothstep_edge.frag",
     "no_exponent.frag", "no_cutoff.frag", "plus_l.frag", "edge_reversed.frag",
     "angles_as_cosines.frag");
-const TOON_MISTAKES: &[Embedded] = embedded!("toon/mistakes/": "rgb_average.frag",
+const TOON_MISTAKES: &[Embedded] = embedded!("toon/mistakes/": "dark_tone_only.frag", "rgb_average.frag",
     "diffuse_step_first.frag", "strongest_light.frag", "no_attenuation.frag",
     "thresholds_swapped.frag", "unclamped_n_dot_l.frag", "phong_colour.frag");
 

@@ -1,0 +1,67 @@
+// WRONG: f_ang left at 1, as the template has it: a spot light shines like a point light, in every direction.
+#include "interface.glsl"
+
+layout(location = 0) in vec3 v_position;
+layout(location = 1) in vec3 v_normal;
+
+layout(location = 0) out vec4 out_color;
+
+float power(float c, float n) {
+    if (n == 0.0) {
+        return 1.0; // pow(0, 0) is undefined in GLSL
+    }
+    return pow(max(c, 0.0), n);
+}
+
+float spot_attenuation(Light light, vec3 L) {
+    // TODO: f_ang (see above): 0 outside the cone, (cos θ)^e times the soft edge inside.
+    return 1.0;
+}
+
+void main() {
+    vec3 P = v_position;
+    vec3 N = normalize(v_normal);
+    vec3 V = normalize(-P);
+    if (object.two_sided != 0 && !gl_FrontFacing) {
+        N = -N; // a back face of a two-sided object is lit from its own side
+    }
+    vec3 diffuse = vec3(0.0);
+    vec3 specular = vec3(0.0);
+    for (int l = 0; l < frame.light_count; l++) {
+        Light light = frame.lights[l];
+        vec3 L;
+        float d = 0.0;
+        if (light.kind == LIGHT_DIRECTIONAL) {
+            L = -light.direction.xyz;
+        } else {
+            vec3 to_light = light.position.xyz - P;
+            d = length(to_light);
+            L = to_light / d;
+        }
+        float N_dot_L = dot(N, L);
+        if (N_dot_L <= 0.0) {
+            continue; // the light is behind the surface: no diffuse, no highlight
+        }
+        float attenuation = 1.0;
+        if (light.kind != LIGHT_DIRECTIONAL) {
+            vec3 clq = light.attenuation.xyz;
+            attenuation *= 1.0 / (clq.x + clq.y * d + clq.z * d * d);
+        }
+        if (light.kind == LIGHT_SPOT) {
+            attenuation *= spot_attenuation(light, L);
+        }
+        vec3 I_l = light.intensity.rgb;
+        diffuse += attenuation * (material.kd.rgb * I_l * max(N_dot_L, 0.0));
+        float cosine; // R.V (Phong), or N.H (Blinn's variant)
+        if (material.specular_model == SPECULAR_BLINN) {
+            vec3 H = normalize(L + V);
+            cosine = dot(N, H);
+        } else {
+            vec3 R = reflect(-L, N);
+            cosine = dot(R, V);
+        }
+        specular += attenuation * (material.ks.rgb * I_l * power(cosine, material.shininess));
+    }
+    vec3 I = material.emission.rgb + material.ka.rgb * frame.ambient.rgb + diffuse + specular;
+    out_color = vec4(I, 1.0);
+}

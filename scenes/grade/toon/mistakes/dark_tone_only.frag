@@ -1,0 +1,63 @@
+// WRONG: the dark tone everywhere, as the template has it: no amounts, no steps.
+#include "interface.glsl"
+
+layout(location = 0) in vec3 v_position; // view space
+layout(location = 1) in vec3 v_normal;   // view space, interpolated: not unit length
+
+layout(location = 0) out vec4 out_color;
+
+// Rec. 709 luminance: how much light I is, as one number.
+float luminance(vec3 I) {
+    return dot(I, vec3(0.2126, 0.7152, 0.0722));
+}
+
+// c^n, with 0^0 = 1 (pow(0, 0) is undefined in GLSL) and a negative c counted as 0.
+float power(float c, float n) {
+    if (n == 0.0) {
+        return 1.0;
+    }
+    return pow(max(c, 0.0), n);
+}
+
+void main() {
+    vec3 P = v_position;
+    vec3 N = normalize(v_normal);
+    vec3 V = normalize(-P);
+    if (object.two_sided != 0 && !gl_FrontFacing) {
+        N = -N;
+    }
+    float diffuse_amount = 0.0;
+    float highlight_amount = 0.0;
+    for (int l = 0; l < frame.light_count; l++) {
+        Light light = frame.lights[l];
+        vec3 L;
+        float d = 0.0;
+        if (light.kind == LIGHT_DIRECTIONAL) {
+            L = -light.direction.xyz;
+        } else {
+            vec3 to_light = light.position.xyz - P;
+            d = length(to_light);
+            L = to_light / d;
+        }
+        float attenuation = 1.0; // f_rad f_ang
+        if (light.kind != LIGHT_DIRECTIONAL) {
+            vec3 clq = light.attenuation.xyz;
+            attenuation *= 1.0 / (clq.x + clq.y * d + clq.z * d * d);
+        }
+        if (light.kind == LIGHT_SPOT) {
+            float cos_angle = dot(-L, light.direction.xyz);
+            float f_ang = 0.0;
+            if (cos_angle >= light.spot.x) {
+                float edge = 1.0;
+                if (light.spot.y > light.spot.x) {
+                    edge = clamp((cos_angle - light.spot.x) / (light.spot.y - light.spot.x), 0.0, 1.0);
+                }
+                f_ang = power(cos_angle, light.spot.z) * edge;
+            }
+            attenuation *= f_ang;
+        }
+        // TODO: add this light's share to diffuse_amount and highlight_amount (see above).
+    }
+    // TODO: the steps: the highlight colour, the light tone or the dark tone.
+    out_color = vec4(material.toon_dark.rgb, 1.0);
+}
