@@ -44,6 +44,7 @@ pub const BUILTIN_SOURCES: &[(&str, &str)] = &[
         "aov_outputs.glsl",
         include_str!("../shaders/aov_outputs.glsl"),
     ),
+    ("toon.glsl", include_str!("../shaders/toon.glsl")),
 ];
 
 /// Why a student's shader cannot be used.
