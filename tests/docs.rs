@@ -492,3 +492,64 @@ fn the_soft_edge_is_not_called_a_smooth_step() {
         }
     }
 }
+
+/// The topic pages as `docs/README.md`'s table numbers them: (number, file name).
+fn numbered_topics(index: &str) -> Vec<(usize, String)> {
+    index
+        .lines()
+        .filter_map(|line| {
+            let mut cells = line.split('|').map(str::trim).skip(1);
+            let number = cells.next()?.parse::<usize>().ok()?;
+            let link = cells.next()?;
+            let file = link.split("](").nth(1)?.split(')').next()?;
+            Some((number, file.to_string()))
+        })
+        .collect()
+}
+
+/// Every "[page N](file)" of the index names the number the table gives that file, and the
+/// "Next:" line of each topic page leads to the next one in the table (the last to the exercises).
+#[test]
+fn the_page_numbers_and_the_next_links_follow_the_index() {
+    let index = std::fs::read_to_string(repo_path("docs/README.md")).expect("docs/README.md");
+    let topics = numbered_topics(&index);
+    let files: Vec<&str> = topics.iter().map(|(_, f)| f.as_str()).collect();
+    let expected: Vec<&str> = TOPIC_PAGES
+        .iter()
+        .map(|p| p.trim_start_matches("docs/"))
+        .collect();
+    assert_eq!(files, expected, "the index's table, in order");
+    assert!(topics.iter().enumerate().all(|(i, (n, _))| *n == i + 1));
+    let mut wrong = Vec::new();
+    for (at, _) in index.match_indices("[page ") {
+        let rest = &index[at + "[page ".len()..];
+        let number: usize = rest
+            .split(']')
+            .next()
+            .and_then(|n| n.parse().ok())
+            .expect("a page number");
+        let file = rest.split("](").nth(1).and_then(|r| r.split(')').next());
+        let listed = topics.iter().find(|(_, f)| Some(f.as_str()) == file);
+        if listed.map(|(n, _)| *n) != Some(number) {
+            wrong.push(format!(
+                "docs/README.md says page {number} for {file:?}, the table says {:?}",
+                listed.map(|(n, _)| n)
+            ));
+        }
+    }
+    for (i, file) in files.iter().enumerate() {
+        let text = std::fs::read_to_string(repo_path(&format!("docs/{file}"))).expect("page");
+        let next: Vec<&str> = text
+            .lines()
+            .filter(|l| l.starts_with("Next: "))
+            .filter_map(|l| l.split("](").nth(1)?.split(')').next())
+            .collect();
+        let want = files.get(i + 1).copied().unwrap_or("exercises.md");
+        if next != [want] {
+            wrong.push(format!(
+                "docs/{file}: its Next: line leads to {next:?}, the index's order to {want}"
+            ));
+        }
+    }
+    assert!(wrong.is_empty(), "{}", wrong.join("\n"));
+}
