@@ -553,3 +553,56 @@ fn the_page_numbers_and_the_next_links_follow_the_index() {
     }
     assert!(wrong.is_empty(), "{}", wrong.join("\n"));
 }
+
+/// `docs/exercises.md` names the colours `vkshade grade`'s pictures have: the magma difference
+/// panel (pale yellow at the full scale), the cyan frames, the green NaN pixels and the two
+/// colours of the signed image.
+#[test]
+fn the_exercises_page_names_the_colours_grade_draws() {
+    use vkshade::grade::{HEATMAP_SCALE, signed_difference};
+    use vkshade::image::FloatImage;
+    use vkshade::image::compare::{BLOB_COLOUR, NON_FINITE_COLOUR, difference_map};
+    let text = std::fs::read_to_string(repo_path("docs/exercises.md")).expect("exercises.md");
+    let text = text.split_whitespace().collect::<Vec<_>>().join(" ");
+    let says = |phrase: &str| {
+        assert!(
+            text.contains(phrase),
+            "docs/exercises.md should say {phrase:?}"
+        )
+    };
+    // One pixel each: equal, yours brighter by the full scale, yours darker, yours NaN.
+    let grey = |v: f32| [v, v, v, 1.0];
+    let expected = FloatImage {
+        width: 4,
+        height: 1,
+        pixels: vec![grey(0.5); 4],
+    };
+    let full = HEATMAP_SCALE as f32;
+    let actual = FloatImage {
+        width: 4,
+        height: 1,
+        pixels: vec![grey(0.5), grey(0.5 + full), grey(0.5 - full), grey(f32::NAN)],
+    };
+    let map = difference_map(&expected, &actual, HEATMAP_SCALE).expect("same size");
+    assert_eq!(map.pixels[0], [0, 0, 0, 255], "black = equal");
+    let yellow = map.pixels[1];
+    assert!(yellow[0] > 240 && yellow[1] > 240 && yellow[2] > 150 && yellow[2] < 220);
+    says("black where the two are equal");
+    says(&format!("pale yellow = {HEATMAP_SCALE} off"));
+    says("**magma**");
+    assert!(!text.contains("white = "), "the heatmap has no white");
+    assert_eq!(map.pixels[3], NON_FINITE_COLOUR);
+    assert_eq!(NON_FINITE_COLOUR, [0, 255, 0, 255]);
+    says("**Green pixels** in the difference panel are NaN or infinite");
+    assert_eq!(BLOB_COLOUR, [0, 255, 255, 255]);
+    says("**Cyan frames**");
+    let signed = signed_difference(&expected, &actual, HEATMAP_SCALE);
+    let orange = |p: [u8; 4]| p[0] > p[1] && p[1] > p[2];
+    let blue = |p: [u8; 4]| p[2] > p[1] && p[1] > p[0];
+    assert_eq!(signed.pixels[0], [0, 0, 0, 255]);
+    assert!(orange(signed.pixels[1]), "{:?}", signed.pixels[1]);
+    assert!(blue(signed.pixels[2]), "{:?}", signed.pixels[2]);
+    assert!(orange(signed.pixels[3]), "{:?}", signed.pixels[3]);
+    says("blue where the reference is brighter (yours is too dark), orange where yours is brighter, black where they agree");
+    says(&format!("full strength at {HEATMAP_SCALE} off. A NaN pixel is full orange there"));
+}
