@@ -307,6 +307,17 @@ fn captions() -> Vec<(&'static str, String)> {
         ));
     }
 
+    // The cut-off pictures' camera: how steeply it looks down at the floor (the plane y = 0).
+    for model in ["phong", "blinn"] {
+        let scene = Scene::load(repo_path(&format!("scenes/gallery/cutoff_{model}.toml"))).unwrap();
+        let down = (scene.camera.target - scene.camera.eye).normalize();
+        let elevation = (-down.y).asin().to_degrees();
+        out.push((
+            "docs/specular.md",
+            format!("seen obliquely from the front: the eye looks down at {elevation:.0}° from the floor's plane"),
+        ));
+    }
+
     // Normals under a non-uniform scale.
     let right = picture("squash_normal_matrix.png");
     let wrong = picture("squash_model_matrix.png");
@@ -319,6 +330,28 @@ fn captions() -> Vec<(&'static str, String)> {
             "{:.0} % of the ellipsoid's pixels differ by more than 8 levels of 255 (at most {})",
             100.0 * over as f64 / covered as f64,
             d.iter().copied().max().unwrap_or(0)
+        ),
+    ));
+
+    // Which way the two matrices turn the normals: on top of the ellipsoid, halfway along its long
+    // axis (the unit sphere's point (0.5, √0.75, 0), whose own normal is itself), the angle of
+    // each from the ellipsoid's short axis (the model's +y, turned with it).
+    let squashed = Scene::load(repo_path("scenes/gallery/squash_normal_matrix.toml")).unwrap();
+    let model = squashed.objects[0].transform.matrix();
+    let p = DVec3::new(0.5, 0.75f64.sqrt(), 0.0);
+    let right = vkshade::shading::uniforms::normal_matrix(&model)
+        .transform_vector3(p)
+        .normalize();
+    let wrong = model.transform_vector3(p).normalize();
+    let short_axis = model.transform_vector3(DVec3::Y).normalize();
+    let from_axis = |n: DVec3| n.dot(short_axis).clamp(-1.0, 1.0).acos().to_degrees();
+    out.push((
+        "docs/triangle-normals.md",
+        format!(
+            "the normal matrix leans the normal {:.0}° from the short axis, the model-view matrix {:.0}° (the unsquashed sphere's normal there: {:.0}°)",
+            from_axis(right),
+            from_axis(wrong),
+            p.dot(DVec3::Y).acos().to_degrees()
         ),
     ));
 
