@@ -581,7 +581,12 @@ fn the_exercises_page_names_the_colours_grade_draws() {
     let actual = FloatImage {
         width: 4,
         height: 1,
-        pixels: vec![grey(0.5), grey(0.5 + full), grey(0.5 - full), grey(f32::NAN)],
+        pixels: vec![
+            grey(0.5),
+            grey(0.5 + full),
+            grey(0.5 - full),
+            grey(f32::NAN),
+        ],
     };
     let map = difference_map(&expected, &actual, HEATMAP_SCALE).expect("same size");
     assert_eq!(map.pixels[0], [0, 0, 0, 255], "black = equal");
@@ -603,6 +608,78 @@ fn the_exercises_page_names_the_colours_grade_draws() {
     assert!(orange(signed.pixels[1]), "{:?}", signed.pixels[1]);
     assert!(blue(signed.pixels[2]), "{:?}", signed.pixels[2]);
     assert!(orange(signed.pixels[3]), "{:?}", signed.pixels[3]);
-    says("blue where the reference is brighter (yours is too dark), orange where yours is brighter, black where they agree");
-    says(&format!("full strength at {HEATMAP_SCALE} off. A NaN pixel is full orange there"));
+    says(
+        "blue where the reference is brighter (yours is too dark), orange where yours is brighter, black where they agree",
+    );
+    says(&format!(
+        "full strength at {HEATMAP_SCALE} off. A NaN pixel is full orange there"
+    ));
+}
+
+/// The port the pages' explorer links assume (`vkshade explore --port 8080`).
+const EXPLORER_PORT: u16 = 8080;
+
+/// Every topic page and the exercises open their live experiment: the command
+/// `vkshade explore scenes/…` with a scene of the page's own figures (a grading scene for the
+/// exercises), and the link that loads the same scene into a running explorer
+/// (`/?scene=NAME`, NAME relative to `scenes/`).
+#[test]
+fn every_page_opens_its_scene_in_the_explorer() {
+    let mut pages: Vec<&str> = TOPIC_PAGES.to_vec();
+    pages.push("docs/exercises.md");
+    let mut wrong = Vec::new();
+    for page in pages {
+        let text = std::fs::read_to_string(repo_path(page)).expect("page");
+        let flat = text.split_whitespace().collect::<Vec<_>>().join(" ");
+        let Some(at) = flat.find("**Open this in the explorer**") else {
+            wrong.push(format!("{page}: no \"**Open this in the explorer**\""));
+            continue;
+        };
+        let rest = &flat[at..];
+        let scene = rest
+            .split("`vkshade explore ")
+            .nth(1)
+            .and_then(|r| r.split('`').next())
+            .unwrap_or("");
+        let url = rest
+            .split("](")
+            .nth(1)
+            .and_then(|r| r.split(')').next())
+            .unwrap_or("");
+        let Some(name) = scene.strip_prefix("scenes/") else {
+            wrong.push(format!(
+                "{page}: the command names {scene:?}, not a scene of scenes/"
+            ));
+            continue;
+        };
+        if let Err(e) = vkshade::scene::Scene::load(repo_path(scene)) {
+            wrong.push(format!("{page}: {scene} does not load: {e}"));
+        }
+        let want = format!("http://127.0.0.1:{EXPLORER_PORT}/?scene={name}");
+        if url != want {
+            wrong.push(format!(
+                "{page}: the link is {url:?}, for {scene} it is {want}"
+            ));
+        }
+        if !rest.contains(&format!("`vkshade explore --port {EXPLORER_PORT}`")) {
+            wrong.push(format!("{page}: the link's explorer command is not named"));
+        }
+        // The scene of one of the page's own rendered figures; a page that shows only drawn ones
+        // (diagrams, charts) opens a gallery scene; the exercises, a grading scene.
+        let shows = |image: &str| {
+            text.contains(&format!("](images/{image})"))
+                || text.contains(&format!("src=\"images/{image}\""))
+        };
+        let renders_none = !FIGURES.iter().any(|f| shows(f.image));
+        let own = FIGURES
+            .iter()
+            .any(|f| f.scene == scene && (shows(f.image) || renders_none))
+            || (page == "docs/exercises.md" && name.starts_with("grade/"));
+        if !own {
+            wrong.push(format!(
+                "{page}: {scene} is not the scene of a figure the page shows"
+            ));
+        }
+    }
+    assert!(wrong.is_empty(), "{}", wrong.join("\n"));
 }
