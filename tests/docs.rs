@@ -683,3 +683,80 @@ fn every_page_opens_its_scene_in_the_explorer() {
     }
     assert!(wrong.is_empty(), "{}", wrong.join("\n"));
 }
+
+/// The cost page's sentences, from the committed study report and the example scene: each
+/// image size's frame times of Gouraud and Phong at the same tessellation, and the counts that
+/// explain them (vertices lit by Gouraud, pixels lit by Phong).
+fn cost_sentences() -> Vec<String> {
+    use vkshade::shading::ShadingMethod;
+    let text = std::fs::read_to_string(repo_path("docs/study-lavapipe.md")).expect("the report");
+    let study = vkshade::study::from_markdown(&text).expect("the report reads back");
+    let wall = |method: ShadingMethod, segments: u32, size: u32| {
+        study
+            .rows
+            .iter()
+            .find(|r| r.method == method && r.segments == segments && r.size == size)
+            .map(|r| r.wall_ms)
+            .unwrap_or_else(|| panic!("no row {method:?} S = {segments} at {size}"))
+    };
+    let mut out = Vec::new();
+    for size in [256, 512, 1024] {
+        let cells: Vec<String> = [8, 64, 256, 512]
+            .iter()
+            .map(|&s| {
+                let (g, p) = (
+                    wall(ShadingMethod::Gouraud, s, size),
+                    wall(ShadingMethod::Phong, s, size),
+                );
+                format!("{g:.2} / {p:.2} ({:.2})", g / p)
+            })
+            .collect();
+        out.push(format!("| {size} × {size} | {} |", cells.join(" | ")));
+    }
+    // The example sphere (radius 1, centred on the view axis) on screen: the tangent cone from
+    // the eye has half-angle asin(r / d), so its disc's radius is tan of that over tan(fov / 2)
+    // of half the image.
+    let scene = vkshade::scene::Scene::load(repo_path("scenes/sphere.toml")).expect("scene");
+    let d = (scene.camera.eye - scene.camera.target).length();
+    let half = (1.0 / d).asin().tan() / (scene.camera.fov_y_deg.to_radians() / 2.0).tan();
+    let pixels = |size: f64| std::f64::consts::PI * (half * size / 2.0).powi(2);
+    let vertices = |s: u32| (s / 2 + 1) * (s + 1);
+    out.push(format!(
+        "sphere covers about {:.0} k pixels at 256 × 256 and {:.0} k at 1024 × 1024",
+        pixels(256.0) / 1e3,
+        pixels(1024.0) / 1e3
+    ));
+    out.push(format!(
+        "S = 64 has {} vertices, S = 256 {} and S = 512 {}",
+        vertices(64),
+        vertices(256),
+        vertices(512)
+    ));
+    out
+}
+
+#[test]
+fn the_cost_page_shows_the_measured_costs() {
+    let page = std::fs::read_to_string(repo_path("docs/comparison.md")).expect("comparison.md");
+    let flat = page.split_whitespace().collect::<Vec<_>>().join(" ");
+    let mut missing = Vec::new();
+    for sentence in cost_sentences() {
+        println!("{sentence}");
+        if !flat.contains(&sentence.split_whitespace().collect::<Vec<_>>().join(" ")) {
+            missing.push(sentence);
+        }
+    }
+    for chart in [
+        "](images/accuracy_vs_time.png)",
+        "](images/accuracy_vs_time_256.png)",
+    ] {
+        if !page.contains(chart) {
+            missing.push(format!("the chart {chart}"));
+        }
+    }
+    assert!(
+        missing.is_empty(),
+        "docs/comparison.md should show, verbatim:\n{}",
+        missing.join("\n")
+    );
+}

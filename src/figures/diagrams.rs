@@ -160,6 +160,14 @@ impl Projection {
         )
     }
 
+    /// How squarely a unit normal `n` faces the viewer: the cosine of its angle to the direction
+    /// towards the viewer (0: edge-on, below 0: facing away).
+    fn facing(&self, n: DVec3) -> f64 {
+        let (sy, cy) = self.yaw.to_radians().sin_cos();
+        let (sp, cp) = self.pitch.to_radians().sin_cos();
+        n.dot(DVec3::new(sy * cp, sp, cy * cp))
+    }
+
     /// Depth towards the viewer (larger is nearer).
     fn depth(&self, p: DVec3) -> f64 {
         let (sy, cy) = self.yaw.to_radians().sin_cos();
@@ -258,13 +266,7 @@ pub fn triangle_normal() -> String {
 /// A vertex shared by four faces, each face's normal, and the vertex normal as their normalized
 /// sum (the notes' "Vertex Normal Vector"), computed by `mesh::smooth_normals`.
 pub fn vertex_normal() -> String {
-    let apex = DVec3::new(0.1, 0.55, 0.05);
-    let ring = [
-        DVec3::new(1.1, 0.0, 0.1),
-        DVec3::new(0.1, 0.15, -1.0),
-        DVec3::new(-1.0, -0.1, 0.0),
-        DVec3::new(0.0, 0.05, 1.05),
-    ];
+    let (apex, ring) = VERTEX_NORMAL_CORNERS;
     // Four triangles (apex, ring[i], ring[i+1]), counter-clockwise seen from above.
     let mut positions = vec![apex.as_vec3().to_array()];
     positions.extend(ring.iter().map(|p| p.as_vec3().to_array()));
@@ -284,12 +286,7 @@ pub fn vertex_normal() -> String {
             (i, (apex + a + b) / 3.0, normal)
         })
         .collect();
-    let view = Projection {
-        centre: (175.0, 215.0),
-        scale: 120.0,
-        yaw: 25.0,
-        pitch: 28.0,
-    };
+    let view = VERTEX_NORMAL_VIEW;
     let mut svg = Svg::new(780, 330);
     let mut order = faces.clone();
     order.sort_by(|a, b| view.depth(a.1).total_cmp(&view.depth(b.1)));
@@ -317,11 +314,11 @@ pub fn vertex_normal() -> String {
     }
     svg.arrow(
         view.at(apex),
-        view.at(apex + 0.8 * vertex),
+        view.at(apex + 1.1 * vertex),
         colour::NORMAL,
         3.0,
     );
-    let tip = view.at(apex + 0.92 * vertex);
+    let tip = view.at(apex + 1.25 * vertex);
     svg.text((tip.0, tip.1 + 4.0), "N_v", 15.0, colour::NORMAL, "middle");
     let x = 360.0;
     svg.text(
@@ -364,6 +361,26 @@ pub fn vertex_normal() -> String {
     }
     svg.finish()
 }
+
+/// The vertex of [`vertex_normal`] and the ring of corners around it (four triangles).
+const VERTEX_NORMAL_CORNERS: (DVec3, [DVec3; 4]) = (
+    DVec3::new(0.1, 0.85, 0.05),
+    [
+        DVec3::new(1.1, 0.0, 0.1),
+        DVec3::new(0.1, 0.15, -1.0),
+        DVec3::new(-1.0, -0.1, 0.0),
+        DVec3::new(0.0, 0.05, 1.05),
+    ],
+);
+
+/// How [`vertex_normal`] looks at its faces: from high enough that all four face the viewer, and
+/// from a side where no face normal points at the viewer (its arrow would be a dot).
+const VERTEX_NORMAL_VIEW: Projection = Projection {
+    centre: (175.0, 200.0),
+    scale: 120.0,
+    yaw: 0.0,
+    pitch: 60.0,
+};
 
 /// GLSL's smoothstep, for the comparison the spot diagram draws (vkshade does not use it).
 fn smoothstep(edge0: f64, edge1: f64, x: f64) -> f64 {
@@ -431,6 +448,8 @@ pub fn spot_cone() -> String {
         colour::LIGHT,
         "end",
     );
+    // θ between its two legs: the axis D and the ray from the spot to P.
+    svg.line(apex, p, colour::TEXT, 0.8);
     svg.arc(
         apex,
         70.0,
@@ -438,6 +457,28 @@ pub fn spot_cone() -> String {
         (-90.0 + theta_p).to_radians(),
         colour::TEXT,
     );
+    // θ_i and θ_c on the other side, from the axis to the inner (dashed) and the cutoff edge.
+    for (degrees, radius, label) in [(inner, 150.0, "θ_i"), (cutoff, 196.0, "θ_c")] {
+        svg.arc(
+            apex,
+            radius,
+            (-90.0 - degrees).to_radians(),
+            (-90.0f64).to_radians(),
+            colour::TEXT,
+        );
+        // Just beyond the edge the arc ends on.
+        let beyond = (-90.0 - degrees - 6.0).to_radians();
+        svg.text(
+            (
+                apex.0 + radius * beyond.cos(),
+                apex.1 - radius * beyond.sin() + 4.0,
+            ),
+            label,
+            12.0,
+            colour::TEXT,
+            "middle",
+        );
+    }
     svg.text(
         (apex.0 + 14.0, apex.1 + 86.0),
         "θ",
@@ -559,6 +600,24 @@ mod tests {
             triangle_normal()
         );
         assert!(vertex_normal().contains("N_v = ("));
+        // All four faces are seen from their front, none edge-on.
+        let (apex, ring) = VERTEX_NORMAL_CORNERS;
+        for i in 0..4 {
+            let n = face_normal(apex, ring[i], ring[(i + 1) % 4]).unwrap();
+            let facing = VERTEX_NORMAL_VIEW.facing(n);
+            assert!(
+                facing > 0.3,
+                "face {} is nearly edge-on: {facing:.2}",
+                i + 1
+            );
+            // … and its normal's arrow is not foreshortened to a dot.
+            assert!(facing < 0.9, "N{} points at the viewer: {facing:.2}", i + 1);
+        }
+        // The cone's angles are labelled where they are drawn.
+        let cone = spot_cone();
+        for label in [">θ<", ">θ_i<", ">θ_c<"] {
+            assert!(cone.contains(label), "{label}");
+        }
         // f_ang at 20°, halfway in cos between the inner edge (15°) and the cutoff (25°).
         let expected = (20f64.to_radians().cos() - 25f64.to_radians().cos())
             / (15f64.to_radians().cos() - 25f64.to_radians().cos());

@@ -22,6 +22,8 @@ pub enum Source {
     /// The chart of a study report (`vkshade study`'s `study.md`, relative to the root), redrawn
     /// from the report's tables.
     StudyReport(&'static str),
+    /// The chart of one image size of a study report (the report's other sizes left out).
+    StudyReportAt { report: &'static str, size: u32 },
     /// The signed difference of two rendered pictures (names in the same folder):
     /// `grade::signed_difference(first, second)`, orange where the second is brighter, blue
     /// where the first is, full strength at `full_scale` (in 8-bit encoded units / 255).
@@ -46,6 +48,14 @@ pub const DRAWN: &[Drawn] = &[
     Drawn {
         image: "accuracy_vs_time.png",
         source: Source::StudyReport("docs/study-lavapipe.md"),
+    },
+    // docs/comparison.md (which shows accuracy_vs_time.png too)
+    Drawn {
+        image: "accuracy_vs_time_256.png",
+        source: Source::StudyReportAt {
+            report: "docs/study-lavapipe.md",
+            size: 256,
+        },
     },
     // docs/phong-model.md
     Drawn {
@@ -109,11 +119,17 @@ pub fn draw(drawn: &Drawn, root: &Path, images: &Path) -> Result<Picture, Figure
         Source::Svg(draw) => Picture::Svg(draw()),
         Source::Chart(draw) => Picture::Png(draw().map_err(failed)?),
         Source::StudyReport(report) => {
-            let path = root.join(report);
-            let text = crate::files::read_to_string(&path, crate::files::SCENE)
-                .map_err(|e| failed(format!("{}: {e}", path.display())))?;
-            let study = crate::study::from_markdown(&text)
-                .map_err(|e| failed(format!("{}: {e}", path.display())))?;
+            let study = read_study(root, report).map_err(failed)?;
+            Picture::Png(crate::study::chart_png(&study).map_err(failed)?)
+        }
+        Source::StudyReportAt { report, size } => {
+            let mut study = read_study(root, report).map_err(failed)?;
+            if !study.plan.sizes.contains(&size) {
+                return Err(failed(format!("{report} has no {size} × {size} rows")));
+            }
+            // The chart draws the largest size of the plan: make it this one.
+            study.plan.sizes = vec![size];
+            study.rows.retain(|r| r.size == size);
             Picture::Png(crate::study::chart_png(&study).map_err(failed)?)
         }
         Source::Difference {
@@ -129,6 +145,14 @@ pub fn draw(drawn: &Drawn, root: &Path, images: &Path) -> Result<Picture, Figure
             Picture::Png(crate::grade::signed_difference(&a, &b, full_scale))
         }
     })
+}
+
+/// A study report of the checkout at `root`, read back from its Markdown.
+fn read_study(root: &Path, report: &str) -> Result<crate::study::Study, String> {
+    let path = root.join(report);
+    let text = crate::files::read_to_string(&path, crate::files::SCENE)
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    crate::study::from_markdown(&text).map_err(|e| format!("{}: {e}", path.display()))
 }
 
 /// Draws one figure into `out` (a difference figure reads its pictures from there).
