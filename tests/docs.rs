@@ -760,3 +760,38 @@ fn the_cost_page_shows_the_measured_costs() {
         missing.join("\n")
     );
 }
+
+/// The scan-line section says which interpolation vkshade's varyings have: perspective-correct
+/// (GLSL's default), `flat` for flat shading, none `noperspective`. True of the shaders.
+#[test]
+fn the_scan_line_section_names_the_interpolation_the_shaders_use() {
+    let page = std::fs::read_to_string(repo_path("docs/gouraud-vs-phong.md")).expect("page");
+    let page = page.split_whitespace().collect::<Vec<_>>().join(" ");
+    assert!(page.contains("## Scan lines and barycentric coordinates"));
+    assert!(page.contains(
+        "*For a triangle, and interpolation that is affine in screen space, the two agree*"
+    ));
+    assert!(
+        page.contains(
+            "flat shading's are `flat`, not interpolated at all; none is `noperspective`"
+        )
+    );
+    let mut flat_outputs = 0;
+    for entry in std::fs::read_dir(repo_path("shaders")).expect("shaders/") {
+        let path = entry.expect("entry").path();
+        let text = std::fs::read_to_string(&path).expect("a shader");
+        let name = path.file_name().unwrap().to_string_lossy().into_owned();
+        assert!(
+            !text.contains("noperspective"),
+            "{name} has a noperspective varying"
+        );
+        for line in text.lines().filter(|l| l.contains(" flat out ")) {
+            assert!(
+                name.starts_with("flat"),
+                "{name}: a flat varying outside flat shading: {line}"
+            );
+            flat_outputs += 1;
+        }
+    }
+    assert!(flat_outputs > 0, "flat shading's varyings are `flat`");
+}
