@@ -158,6 +158,22 @@ fn captions() -> Vec<(&'static str, String)> {
             format!("`{mode}`: the brightest pixel is {off:.0} px from the corner"),
         ));
     }
+    // The crease: the three sides around the corner each have their own shade (read at the
+    // middle of each side's rhombus, the corner at the image centre).
+    let crease = picture("cube_crease30.png");
+    let (cx, cy) = (crease.width / 2, crease.height / 2);
+    let side = |dx: i32, dy: i32| crease.at((cx as i32 + dx) as u32, (cy as i32 + dy) as u32)[1];
+    let (top, left, right) = (side(0, -70), side(-70, 45), side(70, 45));
+    for (a, b) in [(top, left), (left, right), (right, top)] {
+        assert!(
+            a.abs_diff(b) > 8,
+            "the crease's sides look alike: {top}, {left}, {right}"
+        );
+    }
+    out.push((
+        "docs/vertex-normals.md",
+        format!("the three sides show {top}, {left} and {right} levels of 255 (top, left, right)"),
+    ));
     let cube = vkshade::mesh::cube(2.0);
     for (mode, name) in [
         (NormalMode::Average, "average"),
