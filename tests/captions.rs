@@ -446,8 +446,8 @@ fn every_caption_states_what_its_picture_shows() {
     assert!(missing.is_empty(), "{}", missing.join("\n"));
 }
 
-/// The figures' materials keep the notes' tip k_a + k_d + k_s ≤ 1 (the example scene
-/// `scenes/sphere.toml` breaks it on purpose, to show the warning).
+/// The figures' materials keep the notes' tip k_a + k_d + k_s ≤ 1 (so does the example scene
+/// `scenes/sphere.toml`: `tests/docs.rs` checks every scene).
 #[test]
 fn the_parameter_figures_keep_the_tips() {
     for scene in ["scenes/materials.toml", "scenes/gallery/presets.toml"] {

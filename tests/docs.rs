@@ -369,17 +369,51 @@ fn each_topic_page_quotes_code_and_shows_pictures_and_is_indexed() {
 
 #[test]
 fn the_warnings_a_page_shows_are_the_ones_vkshade_prints() {
-    // docs/parameters.md shows what `vkshade render scenes/sphere.toml` prints after the render.
+    // docs/parameters.md: `vkshade render scenes/sphere.toml` (the README's first command) prints
+    // no warning, and what `vkshade check scenes/gallery/shininess.toml` prints.
     let page = std::fs::read_to_string(repo_path("docs/parameters.md")).expect("parameters.md");
-    let scene = vkshade::scene::Scene::load("scenes/sphere.toml").expect("the example scene");
-    assert!(!scene.warnings.is_empty());
-    for warning in &scene.warnings {
+    let example = vkshade::scene::Scene::load("scenes/sphere.toml").expect("the example scene");
+    assert_eq!(example.warnings, Vec::<String>::new(), "the example scene");
+    let strip =
+        vkshade::scene::Scene::load("scenes/gallery/shininess.toml").expect("the strip's scene");
+    assert!(!strip.warnings.is_empty());
+    for warning in &strip.warnings {
         let line = format!("vkshade: warning: {warning}");
         assert!(
             page.contains(&line),
             "docs/parameters.md should show, verbatim:\n{line}"
         );
     }
+}
+
+/// Every scene of `scenes/` (the examples, the gallery's, the grading scenes) keeps the notes'
+/// parameter tips, or says why it breaks one on purpose (`breaks_tips`), and then its warnings say
+/// so too.
+#[test]
+fn the_course_scenes_keep_the_tips_or_say_why() {
+    fn scenes(dir: &Path, out: &mut Vec<PathBuf>) {
+        for entry in std::fs::read_dir(dir).expect("a scene folder") {
+            let path = entry.expect("entry").path();
+            if path.is_dir() {
+                scenes(&path, out);
+            } else if path.extension().is_some_and(|e| e == "toml") {
+                out.push(path);
+            }
+        }
+    }
+    let mut found = Vec::new();
+    scenes(&repo_path("scenes"), &mut found);
+    assert!(found.len() > 30, "{found:?}");
+    let mut unexplained = Vec::new();
+    for path in found {
+        let scene = vkshade::scene::Scene::load(&path).expect("a course scene loads");
+        for warning in scene.warnings {
+            if !warning.contains("; on purpose: ") {
+                unexplained.push(warning);
+            }
+        }
+    }
+    assert!(unexplained.is_empty(), "{}", unexplained.join("\n"));
 }
 
 /// A student starting from `docs/README.md` reaches, by following links from page to page,

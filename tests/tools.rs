@@ -188,13 +188,13 @@ fn check_validates_a_scene_without_a_device() {
     no_vulkan(&mut command);
     let out = command
         .arg("check")
-        .arg(repo_path("scenes/sphere.toml"))
+        .arg(repo_path("scenes/gallery/shininess.toml")) // breaks a tip on purpose
         .output()
         .unwrap();
     let stdout = text(&out.stdout);
     assert_eq!(out.status.code(), Some(0), "{stdout}{}", text(&out.stderr));
     assert!(
-        stdout.starts_with("ok: 1 object(s), 2 light(s), 1 warning(s)"),
+        stdout.starts_with("ok: 9 object(s), 1 light(s), 2 warning(s)"),
         "{stdout}"
     );
     // Warnings go to stderr with every command's prefix (the verdict stays alone on stdout).

@@ -162,6 +162,7 @@ impl Projection {
 
     /// How squarely a unit normal `n` faces the viewer: the cosine of its angle to the direction
     /// towards the viewer (0: edge-on, below 0: facing away).
+    #[cfg(test)]
     fn facing(&self, n: DVec3) -> f64 {
         let (sy, cy) = self.yaw.to_radians().sin_cos();
         let (sp, cp) = self.pitch.to_radians().sin_cos();

@@ -267,6 +267,9 @@ struct MaterialFile {
     toon_threshold: Option<Num>,
     highlight_color: Option<Vec3<Colour>>,
     highlight_threshold: Option<Num>,
+    /// Why the material breaks the notes' parameter tips on purpose (a figure that shows n past
+    /// 100, say): its warnings then say so.
+    breaks_tips: Option<String>,
 }
 
 #[derive(Deserialize)]
@@ -419,10 +422,30 @@ pub(super) fn parse(text: &str, file: &Path) -> Result<Scene, SceneError> {
     // The notes' parameter tips: advice, not errors.
     let mut warnings = Vec::new();
     for (name, file) in &parsed.materials {
-        for tip in materials[name.as_str()].tip_violations() {
+        let tips = materials[name.as_str()].tip_violations();
+        let on_purpose = file.get_ref().breaks_tips.as_deref().map(str::trim);
+        for tip in &tips {
+            let why = match on_purpose {
+                Some(reason) if !reason.is_empty() => format!("; on purpose: {reason}"),
+                _ => String::new(),
+            };
             warnings.push(
-                at.error(Some(file.span()), format!("material \"{name}\": {tip}"))
-                    .to_string(),
+                at.error(
+                    Some(file.span()),
+                    format!("material \"{name}\": {tip}{why}"),
+                )
+                .to_string(),
+            );
+        }
+        if tips.is_empty() && on_purpose.is_some() {
+            warnings.push(
+                at.error(
+                    Some(file.span()),
+                    format!(
+                        "material \"{name}\": breaks_tips says why it breaks the notes' tips, but it keeps them all (remove the key)"
+                    ),
+                )
+                .to_string(),
             );
         }
     }
@@ -845,6 +868,31 @@ mod tests {
 
     fn err(text: &str) -> SceneError {
         parse(text, Path::new("t.toml")).expect_err("should fail")
+    }
+
+    #[test]
+    fn a_tip_broken_on_purpose_says_why_and_a_needless_reason_is_named() {
+        let scene = |material: &str| {
+            let text = format!(
+                "[materials.m]\n{material}\n[[objects]]\nmesh = {{ sphere = {{}} }}\nmaterial = \"m\"\n"
+            );
+            parse(&text, Path::new("t.toml")).unwrap().warnings
+        };
+        let plain = scene("shininess = 256.0");
+        assert_eq!(plain.len(), 1, "{plain:?}");
+        assert!(plain[0].contains("outside [0, 100]") && !plain[0].contains("on purpose"));
+        let why = scene("shininess = 256.0\nbreaks_tips = \"the strip goes to n = 256\"");
+        assert_eq!(why.len(), 1, "{why:?}");
+        assert!(
+            why[0]
+                .ends_with("(the notes: try n in [0, 100]); on purpose: the strip goes to n = 256"),
+            "{}",
+            why[0]
+        );
+        let needless = scene("shininess = 32.0\nbreaks_tips = \"no reason\"");
+        assert_eq!(needless.len(), 1, "{needless:?}");
+        assert!(needless[0].contains("keeps them all"), "{}", needless[0]);
+        assert!(scene("shininess = 32.0").is_empty());
     }
 
     #[test]
