@@ -58,7 +58,7 @@ fn the_page_and_its_files_are_served_and_fetch_nothing_from_elsewhere() {
     assert_eq!(scene["resolved"]["lights"].as_array().unwrap().len(), 2);
     assert_eq!(
         scene["resolved"]["objects"][0]["material"]["ks"],
-        json!([0.5, 0.5, 0.5])
+        json!([0.3, 0.3, 0.3])
     );
     let starts = scene["shaders"]["starts"].as_array().unwrap();
     assert!(
