@@ -378,7 +378,7 @@ mod tests {
         let scene = resolved.scene;
         assert_eq!(scene.objects[0].material.shininess, 64.0);
         // The rest of the material is the file's.
-        assert_eq!(scene.objects[0].material.ks, glam::DVec3::splat(0.5));
+        assert_eq!(scene.objects[0].material.ks, glam::DVec3::splat(0.3));
         assert_eq!(scene.lights.len(), 1);
         assert_eq!((scene.image.width, scene.image.height), (64, 32));
         // null removes a key: the ambient intensity goes back to its default.
