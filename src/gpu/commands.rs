@@ -7,6 +7,8 @@ use ash::vk;
 
 use super::device::Device;
 use super::error::{GpuError, VkResultExt};
+use super::steps::Step;
+use super::targets::OffscreenTargets;
 
 /// How long a submission may take before vkshade gives up on the GPU (by default: see
 /// [`Device::set_submit_timeout`]).
@@ -103,6 +105,20 @@ impl CommandRecorder {
                 }
             }
         }
+    }
+
+    /// Records and runs one frame: `steps` in order (each sees what the ones before it wrote,
+    /// the barriers derived from what each declares it reads and writes: see
+    /// [`steps`](super::steps)), then the copy of every colour attachment into the readback
+    /// buffer; waits for it (see [`submit_and_wait`](Self::submit_and_wait)). Attachments no draw
+    /// renders into are cleared.
+    pub fn record(&mut self, targets: &OffscreenTargets, steps: &[Step]) -> Result<(), GpuError> {
+        super::steps::check(targets, steps)?;
+        self.submit_and_wait(|d, cb| {
+            // SAFETY: `cb` is recording; every object used is borrowed for the call, and
+            // `submit_and_wait` waits for the GPU before returning (a timeout leaks them instead).
+            unsafe { super::steps::record_checked(d, cb, targets, steps) }
+        })
     }
 
     /// Records with `record`, submits to the graphics queue and waits (with a timeout).

@@ -15,7 +15,6 @@ use std::collections::HashMap;
 use ash::vk;
 use vk::{AccessFlags2 as A, ImageLayout as L, PipelineStageFlags2 as S};
 
-use super::commands::CommandRecorder;
 use super::error::GpuError;
 use super::pipeline::{DescriptorSet, Pipeline};
 use super::resources::{Buffer, Image, subresource_range};
@@ -458,7 +457,7 @@ fn raw_sets(sets: &[&DescriptorSet]) -> Vec<vk::DescriptorSet> {
 
 /// Checks what the recorder cannot: push constants of the layout's size, surfaces and a depth
 /// copy only where the targets have them, no draw reading the surfaces it renders into.
-fn check(targets: &OffscreenTargets, steps: &[Step]) -> Result<(), GpuError> {
+pub(super) fn check(targets: &OffscreenTargets, steps: &[Step]) -> Result<(), GpuError> {
     let invalid = |what: String| Err(GpuError::Invalid(what));
     let no_surfaces = targets.surfaces.is_empty();
     for step in steps {
@@ -508,26 +507,27 @@ fn check(targets: &OffscreenTargets, steps: &[Step]) -> Result<(), GpuError> {
     Ok(())
 }
 
-impl CommandRecorder {
-    /// Records and runs one frame: `steps` in order (each sees what the ones before it wrote),
-    /// then the copy of every colour attachment into the readback buffer; waits for it (see
-    /// [`CommandRecorder::submit_and_wait`]). Attachments no draw renders into are cleared.
-    pub fn record(&mut self, targets: &OffscreenTargets, steps: &[Step]) -> Result<(), GpuError> {
-        check(targets, steps)?;
-        self.submit_and_wait(|d, cb| {
-            let mut recording = Recording::new(targets);
-            // SAFETY: `cb` is recording; every object used below is borrowed for the call, and
-            // `submit_and_wait` waits for the GPU before returning (a timeout leaks them instead).
-            unsafe { record_steps(d, cb, &mut recording, steps) }
-        })
-    }
+/// Records `steps` into `targets`, then the readback (see
+/// [`CommandRecorder::record`](super::CommandRecorder::record)).
+///
+/// # Safety
+/// `cb` must be recording outside a rendering, and every handle must stay alive until the
+/// submission completes; `steps` passed [`check`].
+pub(super) unsafe fn record_checked(
+    d: &ash::Device,
+    cb: vk::CommandBuffer,
+    targets: &OffscreenTargets,
+    steps: &[Step],
+) {
+    let mut recording = Recording::new(targets);
+    // SAFETY: guaranteed by the caller.
+    unsafe { record_steps(d, cb, &mut recording, steps) };
 }
 
 /// Records `steps`, then the readback.
 ///
 /// # Safety
-/// `cb` must be recording outside a rendering, and every handle must stay alive until the
-/// submission completes; `steps` passed [`check`].
+/// As [`record_checked`].
 unsafe fn record_steps(
     d: &ash::Device,
     cb: vk::CommandBuffer,
