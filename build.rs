@@ -34,7 +34,7 @@ mod shader_compiler;
 #[allow(dead_code)] // build.rs uses the compiler; the library also uses the messages alone
 #[path = "src/shader_messages/mod.rs"]
 mod shader_messages;
-use shader_compiler::compile;
+use shader_compiler::compile_with;
 
 /// The variant keys and their `#define`s: shared with the library, so the two cannot disagree.
 mod variant {
@@ -42,6 +42,34 @@ mod variant {
     include!("src/shading/variant.rs");
 }
 use variant::{Effect, LightLoop, Relevance, VariantKey};
+
+/// The numbers the shaders and the Rust code share: written into the built-in headers
+/// `constants.glsl` and `passes.glsl`, and checked against the compute stages' modules.
+#[allow(dead_code)]
+#[path = "src/shader_constants.rs"]
+mod shader_constants;
+use shader_constants::{COMPUTE_STAGES, INTERFACE_DEFINES, PASS_DEFINES, glsl_header};
+
+/// The built-in headers made from `src/shader_constants.rs`: (file name, text). `shaders/` has
+/// no file of these names; its stages include them like any other.
+fn generated_headers() -> [(&'static str, String); 2] {
+    [
+        (
+            "constants.glsl",
+            glsl_header(
+                "The numbers of vkshade's shader interface (interface.glsl includes this file).",
+                INTERFACE_DEFINES,
+            ),
+        ),
+        (
+            "passes.glsl",
+            glsl_header(
+                "The compute passes' workgroup sizes, bindings and counts.",
+                PASS_DEFINES,
+            ),
+        ),
+    ]
+}
 
 /// Per-term image (AOV) variants: (module name, stage file). They are compiled with every
 /// feature on and `VKSHADE_AOV` defined.
@@ -58,6 +86,7 @@ fn main() {
     // VKSHADE_SHADER_DIR lets a test run this script on a folder of broken shaders.
     println!("cargo:rerun-if-env-changed=VKSHADE_SHADER_DIR");
     println!("cargo:rerun-if-changed=src/shading/variant.rs");
+    println!("cargo:rerun-if-changed=src/shader_constants.rs");
     println!("cargo:rerun-if-changed=src/shader_compiler.rs");
     println!("cargo:rerun-if-changed=src/escape.rs");
     println!("cargo:rerun-if-changed=src/files.rs");
@@ -171,8 +200,12 @@ fn probe_keys() -> Vec<VariantKey> {
     keys
 }
 
-/// Compiles `jobs` on every core; results in the order of `jobs`.
-fn compile_all(jobs: &[Job]) -> Vec<Result<(Vec<u32>, naga::Module), String>> {
+/// Compiles `jobs` on every core, with `headers` as built-in includes; results in the order of
+/// `jobs`.
+fn compile_all(
+    jobs: &[Job],
+    headers: &[(&str, &str)],
+) -> Vec<Result<(Vec<u32>, naga::Module), String>> {
     let next = std::sync::atomic::AtomicUsize::new(0);
     let results = std::sync::Mutex::new(Vec::new());
     let threads = std::thread::available_parallelism()
@@ -184,7 +217,7 @@ fn compile_all(jobs: &[Job]) -> Vec<Result<(Vec<u32>, naga::Module), String>> {
                 loop {
                     let index = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
                     let Some(job) = jobs.get(index) else { break };
-                    let result = compile(&job.path, job.stage, &job.defines());
+                    let result = compile_with(&job.path, job.stage, &job.defines(), headers);
                     if let Ok(mut results) = results.lock() {
                         results.push((index, result));
                     }
@@ -215,8 +248,10 @@ fn build_all(shader_dir: &Path, out_dir: &Path) -> Result<(), String> {
     // modules already compiled into OUT_DIR.
     let stamp = out_dir.join("shaders.stamp");
     let digest = inputs_digest(&entries);
+    let headers = generated_headers();
     let outputs_exist = ["shaders.rs", "block_layouts.rs"]
         .iter()
+        .chain(headers.iter().map(|(name, _)| name))
         .all(|f| out_dir.join(f).is_file());
     if let Some(digest) = &digest
         && outputs_exist
@@ -225,6 +260,15 @@ fn build_all(shader_dir: &Path, out_dir: &Path) -> Result<(), String> {
         return Ok(());
     }
     let _ = std::fs::remove_file(&stamp);
+    // The headers, for the library (students' shaders include constants.glsl too).
+    for (name, text) in &headers {
+        let path = out_dir.join(name);
+        std::fs::write(&path, text).map_err(|e| format!("{}: {e}", path.display()))?;
+    }
+    let headers: Vec<(&str, &str)> = headers
+        .iter()
+        .map(|(name, text)| (*name, text.as_str()))
+        .collect();
     let spv_dir = out_dir.join("shaders");
     std::fs::create_dir_all(&spv_dir).map_err(|e| format!("{}: {e}", spv_dir.display()))?;
 
@@ -254,7 +298,7 @@ fn build_all(shader_dir: &Path, out_dir: &Path) -> Result<(), String> {
             });
         }
     }
-    let probe_results = compile_all(&probes);
+    let probe_results = compile_all(&probes, &headers);
     let mut errors: Vec<String> = Vec::new();
     let mut jobs = Vec::new();
     let compiled = VariantKey::compiled();
@@ -262,6 +306,15 @@ fn build_all(shader_dir: &Path, out_dir: &Path) -> Result<(), String> {
         .chunks(probe.len())
         .zip(probe_results.chunks(probe.len()))
     {
+        // A compute stage as the Rust side dispatches it (every variant has the same workgroup,
+        // push constants and bindings as the uber shader).
+        if let Ok((_, module)) = &results[0]
+            && chunk[0].stage == naga::ShaderStage::Compute
+            && let Err(message) = check_compute_stage(&chunk[0], module)
+        {
+            errors.push(message);
+            continue;
+        }
         let uber = match &results[0] {
             Ok((words, _)) => words,
             Err(message) => {
@@ -322,7 +375,7 @@ fn build_all(shader_dir: &Path, out_dir: &Path) -> Result<(), String> {
 
     // Phase 2: compile them all, in parallel.
     let job_list: Vec<Job> = jobs.iter().map(|(job, _)| job.clone()).collect();
-    let results = compile_all(&job_list);
+    let results = compile_all(&job_list, &headers);
     let mut table = String::new();
     let mut layouts: BTreeMap<String, Vec<(String, u32, u32)>> = BTreeMap::new();
     writeln!(
@@ -399,6 +452,58 @@ fn inputs_digest(entries: &[PathBuf]) -> Option<String> {
         std::fs::read(path).ok()?.hash(&mut hasher);
     }
     Some(format!("{:016x}", hasher.finish()))
+}
+
+/// Checks a compute stage's module against what the Rust side assumes of it
+/// (`src/shader_constants.rs`, `COMPUTE_STAGES`): its workgroup size, its push-constant block's
+/// size and the bindings of its storage buffers.
+fn check_compute_stage(job: &Job, module: &naga::Module) -> Result<(), String> {
+    let path = job.path.display();
+    let error = |what: String| {
+        Err(format!(
+            "{path}: error: {what} (src/shader_constants.rs, COMPUTE_STAGES: change both sides)"
+        ))
+    };
+    let file = job.path.file_name().and_then(|n| n.to_str()).unwrap_or("");
+    let Some(expected) = COMPUTE_STAGES.iter().find(|s| s.file == file) else {
+        return error("a compute stage the renderer does not know".into());
+    };
+    for entry in &module.entry_points {
+        let size = entry.workgroup_size;
+        if size != [expected.workgroup_size, 1, 1] {
+            return error(format!(
+                "the workgroup size is {size:?}, the Rust side dispatches groups of [{}, 1, 1]",
+                expected.workgroup_size
+            ));
+        }
+    }
+    for (_, global) in module.global_variables.iter() {
+        let name = global.name.as_deref().unwrap_or("?");
+        match global.space {
+            naga::AddressSpace::Immediate => {
+                let bytes = module.types[global.ty].inner.size(module.to_ctx());
+                if bytes != expected.push_constant_bytes {
+                    return error(format!(
+                        "the push constants `{name}` are {bytes} bytes, the Rust side pushes {}",
+                        expected.push_constant_bytes
+                    ));
+                }
+            }
+            naga::AddressSpace::Storage { .. } => {
+                let Some(binding) = &global.binding else {
+                    continue;
+                };
+                if binding.group != 2 || binding.binding >= expected.storage_buffers {
+                    return error(format!(
+                        "the storage buffer `{name}` is at set {}, binding {}; the Rust side binds {} storage buffers at set 2",
+                        binding.group, binding.binding, expected.storage_buffers
+                    ));
+                }
+            }
+            _ => {}
+        }
+    }
+    Ok(())
 }
 
 /// Records (member path, offset, size) of every uniform block in `module`.

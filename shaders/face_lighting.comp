@@ -8,18 +8,19 @@
 // once, on every core, and the draw keeps about one vertex per triangle.
 #include "interface.glsl"
 #include "lighting.glsl"
+#include "passes.glsl"
 
-layout(local_size_x = 64) in;
+layout(local_size_x = PRELIGHT_GROUP) in;
 
 // Per triangle, in the draw's order: its centroid and its face normal (model space).
-layout(set = 2, binding = 0) readonly buffer Faces {
+layout(set = 2, binding = PRELIGHT_IN_BINDING) readonly buffer Faces {
     float faces[];
 } mesh;
 
 // The draw's vertices (src/mesh/layout.rs: Shaded, or ShadedTwoSided): a position, then the
 // shade and, for two-sided variants, the back side's shade, which this pass writes. Vertex t is
 // triangle t's first.
-layout(set = 2, binding = 1) buffer Shaded {
+layout(set = 2, binding = PRELIGHT_OUT_BINDING) buffer Shaded {
     float shaded[];
 } lit;
 

@@ -2,16 +2,12 @@
 // Written down in docs/shader-interface.md and stable: students' shaders build on it.
 // All positions and directions are in VIEW space (camera at the origin, looking down -z).
 
-#define MAX_LIGHTS 16
-
-// Light kinds (Light.kind).
-#define LIGHT_DIRECTIONAL 0
-#define LIGHT_POINT 1
-#define LIGHT_SPOT 2
-
-// Specular models (Material.specular_model).
-#define SPECULAR_PHONG 0
-#define SPECULAR_BLINN 1
+// The numbers the Rust side shares, one definition each in src/shader_constants.rs, from which
+// build.rs writes this built-in header: MAX_LIGHTS (16), the light kinds (Light.kind:
+// LIGHT_DIRECTIONAL 0, LIGHT_POINT 1, LIGHT_SPOT 2), the specular models
+// (Material.specular_model: SPECULAR_PHONG 0, SPECULAR_BLINN 1), and lighting.glsl's
+// MIN_LIGHT_DISTANCE and MIN_ATTENUATION_DENOMINATOR.
+#include "constants.glsl"
 
 struct Light {
     vec4 position;    // xyz: where a point or spot light is

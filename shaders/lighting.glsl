@@ -13,10 +13,11 @@
 // has spot lights".
 #include "features.glsl"
 
-// Below this distance a point or spot light is "on" the surface: it has no direction, adds nothing.
-#define MIN_LIGHT_DISTANCE 1e-6
-// The smallest denominator of the radial attenuation: f_rad stays finite in f32.
-#define MIN_ATTENUATION_DENOMINATOR 1e-20
+// From constants.glsl (src/shader_constants.rs, shared with the reference): MIN_LIGHT_DISTANCE,
+// below which a point or spot light is "on" the surface (it has no direction, adds nothing), and
+// MIN_ATTENUATION_DENOMINATOR, the smallest denominator of the radial attenuation (f_rad stays
+// finite in f32).
+#include "constants.glsl"
 
 #if WITH_EMISSION
 // Emission: light the surface gives off itself, added once and not lit ("Emission and attenuation").

@@ -19,45 +19,47 @@
 // atomic additions every invocation could append to one list; vkshade's shader compiler, naga,
 // does not offer them in GLSL, and the runs need none.)
 #include "interface.glsl"
+#include "passes.glsl"
 
-// The invocations of a workgroup (local_size_x), and the triangles one invocation tests
-// (outline_pack.comp uses the same numbers).
-#define GROUP 64u
-#define RUN 64u
-layout(local_size_x = 64) in;
+// The invocations of a workgroup, and the triangles one invocation tests (passes.glsl;
+// outline_pack.comp uses the same numbers).
+#define GROUP uint(OUTLINE_CULL_GROUP)
+#define RUN OUTLINE_CULL_RUN
+layout(local_size_x = OUTLINE_CULL_GROUP) in;
 
 // The hull's vertices, pushed (outline_push.comp), in clip space.
-layout(set = 2, binding = 0) readonly buffer Pushed {
+layout(set = 2, binding = OUTLINE_PUSHED_BINDING) readonly buffer Pushed {
     vec4 positions[];
 } pushed;
 
 // The hull's triangles: three vertex indices each.
-layout(set = 2, binding = 1) readonly buffer Triangles {
+layout(set = 2, binding = OUTLINE_TRIANGLES_BINDING) readonly buffer Triangles {
     uint indices[];
 } mesh;
 
 // Run r's kept triangles (three indices each), from index 3 * RUN * r on. (Workgroup g's runs
 // hold triangles RUN * 64 * g to RUN * 64 * (g + 1), see main.)
-layout(set = 2, binding = 2) buffer Chosen {
+layout(set = 2, binding = OUTLINE_CHOSEN_BINDING) buffer Chosen {
     uint indices[];
 } chosen;
 
 // How many triangles run r keeps.
-layout(set = 2, binding = 3) buffer Counts {
+layout(set = 2, binding = OUTLINE_COUNTS_BINDING) buffer Counts {
     uint kept[];
 } counts;
 
-// (Bindings 4 and 5, the draw's index buffer and parameters, are outline_pack.comp's.)
+// (OUTLINE_KEPT_BINDING and OUTLINE_COMMAND_BINDING, the draw's index buffer and parameters,
+// are outline_pack.comp's.)
 
 // The depth the frame's draws so far have left, copied (reversed-Z: nearer is larger, 0 is
 // empty): one float per pixel, row after row from the top.
-layout(set = 2, binding = 6) readonly buffer Depth {
+layout(set = 2, binding = OUTLINE_DEPTH_BINDING) readonly buffer Depth {
     float at[];
 } depth;
 
 // The farthest depth of each block of TILE x TILE pixels (outline_depth_tiles.comp), block rows
 // from the top, ceil(width / TILE) blocks a row.
-layout(set = 2, binding = 7) readonly buffer Tiles {
+layout(set = 2, binding = OUTLINE_TILES_BINDING) readonly buffer Tiles {
     float farthest[];
 } tiles;
 
@@ -73,7 +75,7 @@ layout(push_constant) uniform Pass {
 // The most pixels tested one by one for a triangle; for larger ones, the blocks of TILE x TILE
 // pixels (outline_depth_tiles.comp), at most MAX_TESTED_TILES of them.
 #define MAX_TESTED_PIXELS 16
-#define TILE 8
+#define TILE DEPTH_TILE
 #define MAX_TESTED_TILES 16
 
 // Where a clip-space position lands in the image: x right and y down in pixels, z the depth

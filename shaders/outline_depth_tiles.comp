@@ -4,19 +4,20 @@
 // farthest depth) has no fragment there that passes the depth test, and one block read stands
 // for up to TILE x TILE pixels.
 #include "interface.glsl"
+#include "passes.glsl"
 
-layout(local_size_x = 64) in;
+layout(local_size_x = OUTLINE_TILES_GROUP) in;
 
-// The pixels of one block along each side (outline_cull.comp uses the same number).
-#define TILE 8
+// The pixels of one block along each side (DEPTH_TILE, passes.glsl; outline_cull.comp's too).
+#define TILE DEPTH_TILE
 
 // The depth drawn so far, copied: one float per pixel, row after row from the top.
-layout(set = 2, binding = 6) readonly buffer Depth {
+layout(set = 2, binding = OUTLINE_DEPTH_BINDING) readonly buffer Depth {
     float at[];
 } depth;
 
 // Each block's farthest depth, block rows from the top, ceil(width / TILE) blocks a row.
-layout(set = 2, binding = 7) buffer Tiles {
+layout(set = 2, binding = OUTLINE_TILES_BINDING) buffer Tiles {
     float farthest[];
 } tiles;
 

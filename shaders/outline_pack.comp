@@ -9,35 +9,36 @@
 // workgroup could share them, with a barrier, which naga's GLSL gives only with subgroup
 // semantics that vkshade does not enable.)
 #include "interface.glsl"
+#include "passes.glsl"
 
-layout(local_size_x = 64) in;
+// The triangles one invocation of outline_cull.comp tests, and its workgroup size (passes.glsl).
+#define RUN OUTLINE_CULL_RUN
+#define CULL_GROUP uint(OUTLINE_CULL_GROUP)
+// The invocations of this pass.
+#define SLICES uint(OUTLINE_PACK_SLICES)
+layout(local_size_x = OUTLINE_PACK_SLICES) in;
 
-// The triangles one invocation of outline_cull.comp tests, and its workgroup size.
-#define RUN 64u
-#define CULL_GROUP 64u
-// The invocations of this pass (local_size_x).
-#define SLICES 64u
-
-// (Bindings 0 and 1, the pushed vertices and the hull's triangles, are outline_cull.comp's.)
+// (OUTLINE_PUSHED_BINDING and OUTLINE_TRIANGLES_BINDING, the pushed vertices and the hull's
+// triangles, are outline_cull.comp's.)
 
 // Run r's kept triangles (three indices each), from index 3 * RUN * r on.
-layout(set = 2, binding = 2) readonly buffer Chosen {
+layout(set = 2, binding = OUTLINE_CHOSEN_BINDING) readonly buffer Chosen {
     uint indices[];
 } chosen;
 
 // How many triangles run r keeps.
-layout(set = 2, binding = 3) readonly buffer Counts {
+layout(set = 2, binding = OUTLINE_COUNTS_BINDING) readonly buffer Counts {
     uint kept[];
 } counts;
 
 // The draw's index buffer: every kept triangle, packed.
-layout(set = 2, binding = 4) buffer Kept {
+layout(set = 2, binding = OUTLINE_KEPT_BINDING) buffer Kept {
     uint indices[];
 } kept;
 
 // The draw's parameters (VkDrawIndexedIndirectCommand): this pass writes index_count; the rest
 // stay as they were made (one instance, from index 0).
-layout(set = 2, binding = 5) buffer Draw {
+layout(set = 2, binding = OUTLINE_COMMAND_BINDING) buffer Draw {
     uint index_count;
     uint instance_count;
     uint first_index;

@@ -5,16 +5,17 @@
 // vertices on, and outline_cull.comp can test each triangle before it is drawn.
 #include "interface.glsl"
 #include "outline.glsl"
+#include "passes.glsl"
 
-layout(local_size_x = 64) in;
+layout(local_size_x = PRELIGHT_GROUP) in;
 
 // The hull as the vertex shader would read it: position and smoothed normal (model space).
-layout(set = 2, binding = 0) readonly buffer Vertices {
+layout(set = 2, binding = PRELIGHT_IN_BINDING) readonly buffer Vertices {
     float vertices[];
 } mesh;
 
 // What the draw reads: the pushed vertex, in clip space.
-layout(set = 2, binding = 1) buffer Pushed {
+layout(set = 2, binding = PRELIGHT_OUT_BINDING) buffer Pushed {
     vec4 positions[];
 } pushed;
 

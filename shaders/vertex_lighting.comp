@@ -6,16 +6,17 @@
 #include "interface.glsl"
 #include "lighting.glsl"
 #include "vertex_shade.glsl"
+#include "passes.glsl"
 
-layout(local_size_x = 64) in;
+layout(local_size_x = PRELIGHT_GROUP) in;
 
 // The mesh as the vertex shader would read it: position and normal (model space).
-layout(set = 2, binding = 0) readonly buffer Vertices {
+layout(set = 2, binding = PRELIGHT_IN_BINDING) readonly buffer Vertices {
     float vertices[];
 } mesh;
 
 // What the draw reads: position, front shade and, for two-sided variants, back shade.
-layout(set = 2, binding = 1) buffer Shaded {
+layout(set = 2, binding = PRELIGHT_OUT_BINDING) buffer Shaded {
     float shaded[];
 } lit;
 

@@ -53,6 +53,7 @@ pub mod render;
 pub mod scene;
 #[cfg(feature = "student-shaders")]
 pub mod shader_compiler;
+pub mod shader_constants;
 #[cfg(feature = "student-shaders")]
 pub mod shader_messages;
 pub mod shading;

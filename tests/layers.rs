@@ -5,10 +5,10 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
-/// Below every layer: escaping text for messages, reading files within a limit and numbers as
-/// f32 holds them, which any
-/// module may use (but `shading/variant.rs`, which may use nothing).
-const FOUNDATION: &[&str] = &["escape", "files", "numbers"];
+/// Below every layer: escaping text for messages, reading files within a limit, numbers as f32
+/// holds them and the numbers the shaders share, which any module may use (but
+/// `shading/variant.rs`, which may use nothing).
+const FOUNDATION: &[&str] = &["escape", "files", "numbers", "shader_constants"];
 
 /// Which top-level modules each module may use (besides itself, and the [`FOUNDATION`]). The tools may use each other,
 /// without cycles (checked separately).
@@ -37,7 +37,8 @@ fn allowed(module: &str) -> Option<&'static [&'static str]> {
         "suite",
     ];
     Some(match module {
-        "host" | "interrupt" | "shard" | "shading_variant" | "escape" | "files" | "numbers" => &[],
+        "host" | "interrupt" | "shard" | "shading_variant" | "escape" | "files" | "numbers"
+        | "shader_constants" => &[],
         "image" | "mesh" | "gpu" => &["host"],
         "shader_messages" | "shader_compiler" => &["shader_compiler", "shader_messages"],
         "shading" => &["mesh", "host"],

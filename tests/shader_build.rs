@@ -119,3 +119,97 @@ fn a_missing_include_names_the_including_line() {
         "{err}"
     );
 }
+
+/// A copy of `shaders/` with several files edited (file name, edit).
+fn broken_copies(edits: &[(&str, &dyn Fn(&str) -> String)]) -> tempfile::TempDir {
+    let dir = broken_copy("none", str::to_string);
+    for (name, edit) in edits {
+        let path = dir.path().join("shaders").join(name);
+        let text = std::fs::read_to_string(&path).unwrap();
+        std::fs::write(&path, edit(&text)).unwrap();
+    }
+    dir
+}
+
+#[test]
+fn a_compute_stage_that_differs_from_the_rust_side_fails_the_build() {
+    // Each a number written on the GLSL side alone: a workgroup the renderer does not dispatch,
+    // push constants it does not push, a binding outside the set it makes.
+    let dir = broken_copies(&[
+        ("vertex_lighting.comp", &|t: &str| {
+            t.replace(
+                "layout(local_size_x = PRELIGHT_GROUP) in;",
+                "layout(local_size_x = 128) in;",
+            )
+        }),
+        ("outline_cull.comp", &|t: &str| {
+            t.replace(
+                "    uint triangle_count;\n",
+                "    uint triangle_count;\n    uint extra;\n",
+            )
+        }),
+        ("outline_pack.comp", &|t: &str| {
+            t.replace("binding = OUTLINE_COMMAND_BINDING", "binding = 8")
+        }),
+    ]);
+    let out = compile(dir.path());
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    for expected in [
+        "shaders/vertex_lighting.comp: error: the workgroup size is [128, 1, 1], the Rust side dispatches groups of [64, 1, 1]",
+        "shaders/outline_cull.comp: error: the push constants `pass` are 16 bytes, the Rust side pushes 12",
+        "shaders/outline_pack.comp: error: the storage buffer `draw` is at set 2, binding 8; the Rust side binds 8 storage buffers at set 2",
+        "(src/shader_constants.rs, COMPUTE_STAGES: change both sides)",
+    ] {
+        assert!(err.contains(expected), "{expected}\nnot in:\n{err}");
+    }
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+#[test]
+fn the_shared_numbers_come_from_the_rust_side_alone() {
+    use vkshade::shader_constants::{INTERFACE_DEFINES, PASS_DEFINES};
+    let source = Path::new(env!("CARGO_MANIFEST_DIR")).join("shaders");
+    let mut twice = Vec::new();
+    for entry in std::fs::read_dir(&source).unwrap() {
+        let path = entry.unwrap().path();
+        let text = std::fs::read_to_string(&path).unwrap();
+        for (name, _) in INTERFACE_DEFINES.iter().chain(PASS_DEFINES) {
+            if text
+                .lines()
+                .any(|l| l.split_whitespace().take(2).eq(["#define", name]))
+            {
+                twice.push(format!("{}: {name}", path.display()));
+            }
+        }
+        // No stage names a workgroup size or a binding of set 2 by a literal number.
+        for line in text
+            .lines()
+            .filter(|l| l.trim_start().starts_with("layout("))
+        {
+            let literal = |key: &str| {
+                line.split(key).nth(1).is_some_and(|rest| {
+                    rest.trim_start_matches([' ', '='])
+                        .starts_with(|c: char| c.is_ascii_digit())
+                })
+            };
+            if literal("local_size_x") || (line.contains("set = 2") && literal("binding")) {
+                twice.push(format!("{}: {line}", path.display()));
+            }
+        }
+    }
+    assert!(
+        twice.is_empty(),
+        "defined in src/shader_constants.rs and again in shaders/: {twice:#?}"
+    );
+    // The header a student's shader includes is what build.rs wrote from them.
+    let (_, header) = vkshade::user_shader::BUILTIN_SOURCES
+        .iter()
+        .find(|(name, _)| *name == "constants.glsl")
+        .expect("constants.glsl is built in");
+    assert!(header.contains("#define MAX_LIGHTS 16\n"), "{header}");
+    assert!(
+        header.contains("#define MIN_LIGHT_DISTANCE 1e-6\n"),
+        "{header}"
+    );
+}

@@ -13,9 +13,8 @@ use super::error::GpuError;
 use super::pipeline::{DescriptorSet, Pipeline};
 use super::resources::{Buffer, DEPTH_FORMAT, Format, Image, subresource_range};
 
-/// The pixels along each side of a block of the depth copy (`TILE` in
-/// `shaders/outline_depth_tiles.comp` and `shaders/outline_cull.comp`).
-pub(crate) const DEPTH_TILE: u32 = 8;
+/// The pixels along each side of a block of the depth copy (shared with the shaders).
+pub(crate) use crate::shader_constants::DEPTH_TILE;
 
 /// What a frame renders into.
 #[derive(Clone, Debug, PartialEq)]

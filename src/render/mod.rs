@@ -36,8 +36,9 @@ pub use variant::{UberReason, chosen_keys, chosen_modules, explain, explain_with
 
 use variant::{PipelineKey, VariantModule};
 
-/// Bytes of the compute pass's push constants: the vertex count and two strides.
-const PRELIGHT_PUSH_BYTES: u32 = 12;
+/// Bytes of the compute pass's push constants (the vertex count and two strides) and its storage
+/// buffers (what it reads, what it writes).
+use crate::shader_constants::{PRELIGHT_PUSH_BYTES, PRELIGHT_STORAGE_BUFFERS};
 
 /// Renders scenes on one device. Pipelines are created on first use and kept; frames hold the
 /// ones they use.
@@ -71,7 +72,8 @@ impl Renderer {
     pub fn new(device: &Arc<Device>) -> Result<Renderer, GpuError> {
         let frame_layout = DescriptorSetLayout::uniform_buffers(device, 1)?;
         let object_layout = DescriptorSetLayout::uniform_buffers(device, 2)?;
-        let storage_layout = DescriptorSetLayout::storage_buffers(device, 2)?;
+        let storage_layout =
+            DescriptorSetLayout::storage_buffers(device, PRELIGHT_STORAGE_BUFFERS)?;
         let cull_set_layout =
             DescriptorSetLayout::storage_buffers(device, outline::CULL_STORAGE_BUFFERS)?;
         let pipeline_layout = PipelineLayout::new(device, &[&frame_layout, &object_layout], 0)?;
@@ -193,7 +195,8 @@ impl Renderer {
             .iter()
             .map(|(part, prelight)| [&frame.frame_set, &part.set, &prelight.set])
             .collect();
-        let pushes: Vec<[u8; 12]> = prelit.iter().map(|(_, p)| p.push_constants()).collect();
+        let pushes: Vec<[u8; PRELIGHT_PUSH_BYTES as usize]> =
+            prelit.iter().map(|(_, p)| p.push_constants()).collect();
         let dispatches: Vec<gpu::Dispatch> = prelit
             .iter()
             .zip(&pass_sets)

@@ -13,20 +13,25 @@ use crate::gpu::{Buffer, CulledIndices, DescriptorSet, Dispatch, Pipeline};
 
 use super::RenderOptions;
 
-/// The triangles one invocation of the culling pass tests (`RUN` in `outline_cull.comp` and
-/// `outline_pack.comp`).
-pub(crate) const RUN: u32 = 64;
+/// The triangles one invocation of the culling pass tests (shared with the shaders).
+pub(crate) use crate::shader_constants::OUTLINE_CULL_RUN as RUN;
 
-/// The culling pass's workgroup size (`local_size_x` of `outline_cull.comp`).
-const GROUP: u32 = 64;
+/// The culling pass's workgroup size.
+use crate::shader_constants::OUTLINE_CULL_GROUP as GROUP;
+
+/// The depth-tiles pass's workgroup size.
+use crate::shader_constants::OUTLINE_TILES_GROUP;
 
 /// Bytes of the passes' push constants: the triangle count, the winding of the front and the
 /// rasterizer's snapping.
-pub(crate) const CULL_PUSH_BYTES: u32 = 12;
+pub(crate) use crate::shader_constants::OUTLINE_PUSH_BYTES as CULL_PUSH_BYTES;
 
-/// The storage buffers of the passes' set: the pushed vertices, the hull's indices, `chosen`,
-/// `counts`, `kept`, `command`, the frame's depth copy and its blocks' farthest depths.
-pub(crate) const CULL_STORAGE_BUFFERS: u32 = 8;
+/// The storage buffers of the passes' set, in binding order: the pushed vertices, the hull's
+/// indices, `chosen`, `counts`, `kept`, `command`, the frame's depth copy and its blocks'
+/// farthest depths (`OUTLINE_*_BINDING` in `shader_constants`).
+pub(crate) use crate::shader_constants::OUTLINE_STORAGE_BUFFERS as CULL_STORAGE_BUFFERS;
+
+const _: () = assert!(size_of::<[u32; 3]>() == CULL_PUSH_BYTES as usize);
 
 /// How far the rasterizer may move a vertex, in pixels, allowing twice its rounding: it snaps
 /// window coordinates to 1 / 2^`sub_pixel_precision_bits` of a pixel (8 bits on lavapipe: 1/256);
@@ -108,7 +113,7 @@ impl OutlineCull {
         };
         CulledIndices {
             passes: [
-                pass(&self.tiles, self.blocks.div_ceil(GROUP)),
+                pass(&self.tiles, self.blocks.div_ceil(OUTLINE_TILES_GROUP)),
                 pass(&self.cull, Self::runs(self.triangle_count) / GROUP),
                 // One workgroup packs every run.
                 pass(&self.pack, 1),

@@ -13,9 +13,10 @@ use crate::mesh::{Mesh, VertexLayout, layout};
 use crate::scene::Object;
 use crate::shading::{Material, ViewLight, reference};
 
-/// The compute passes' workgroup size (`local_size_x` of `vertex_lighting.comp` and
-/// `face_lighting.comp`).
-const GROUP: u32 = 64;
+/// The compute passes' workgroup size and push-constant bytes (shared with the shaders).
+use crate::shader_constants::{PRELIGHT_GROUP as GROUP, PRELIGHT_PUSH_BYTES};
+
+const _: () = assert!(size_of::<[u32; 3]>() == PRELIGHT_PUSH_BYTES as usize);
 
 /// The vertex buffer of a vertex-colors object in `out` (front shades, or front and back):
 /// position and the vertex shades computed by the f64 reference (`shading::reference`) in view
@@ -85,9 +86,9 @@ pub(crate) struct Prelight {
 impl Prelight {
     /// The pass's push constants: how many vertices (or triangles), and the floats of one in
     /// and out.
-    pub fn push_constants(&self) -> [u8; 12] {
+    pub fn push_constants(&self) -> [u8; PRELIGHT_PUSH_BYTES as usize] {
         let words = [self.count, self.in_floats, self.out_floats];
-        let mut bytes = [0u8; 12];
+        let mut bytes = [0u8; PRELIGHT_PUSH_BYTES as usize];
         bytes.copy_from_slice(bytemuck::cast_slice(&words));
         bytes
     }

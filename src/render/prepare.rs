@@ -431,7 +431,8 @@ impl Renderer {
             &device,
             1 + part_count + prelit + culled,
             1 + 2 * part_count,
-            2 * prelit + CULL_STORAGE_BUFFERS * culled,
+            crate::shader_constants::PRELIGHT_STORAGE_BUFFERS * prelit
+                + CULL_STORAGE_BUFFERS * culled,
         )?;
         let frame_set = pool.allocate(&self.frame_layout, &[&frame_buffer])?;
         let mut parts = Vec::with_capacity(uploads.len());

@@ -10,8 +10,9 @@ pub mod variant;
 
 use glam::{DMat4, DVec3};
 
-/// How many lights one scene may have: the size of the `lights` array in `shaders/interface.glsl`.
-pub const MAX_LIGHTS: usize = 16;
+/// How many lights one scene may have: the size of the `lights` array in `shaders/interface.glsl`
+/// (shared with the shaders).
+pub const MAX_LIGHTS: usize = crate::shader_constants::MAX_LIGHTS;
 
 /// Where the lighting equation is evaluated ("Applying Phong Model in two different ways").
 /// Named in scene files and on the command line as [`ShadingMethod::name`] gives.

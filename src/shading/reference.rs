@@ -92,12 +92,12 @@ pub fn radial_attenuation(light: &ViewLight, d: f64) -> f64 {
 }
 
 /// Below this distance a point or spot light is "on" the surface: no direction, no light
-/// (`MIN_LIGHT_DISTANCE` in `shaders/lighting.glsl`).
-pub const MIN_LIGHT_DISTANCE: f64 = 1e-6;
+/// (`MIN_LIGHT_DISTANCE`, shared with `shaders/lighting.glsl`).
+pub const MIN_LIGHT_DISTANCE: f64 = crate::shader_constants::MIN_LIGHT_DISTANCE;
 
 /// The smallest denominator of the radial attenuation, which keeps f_rad finite in f32 when
-/// c = 0 and a light is very close.
-pub const MIN_ATTENUATION_DENOMINATOR: f64 = 1e-20;
+/// c = 0 and a light is very close (shared with `shaders/lighting.glsl`).
+pub const MIN_ATTENUATION_DENOMINATOR: f64 = crate::shader_constants::MIN_ATTENUATION_DENOMINATOR;
 
 /// Angular attenuation of a spot light: max(−L·D, 0)^exponent inside the cone (times the soft
 /// edge between `cos_cutoff` and `cos_inner`), 0 outside; 1 for other lights.

@@ -9,6 +9,7 @@ use bytemuck::{Pod, Zeroable};
 use glam::{DMat4, DVec3};
 
 use super::{LightKind, MAX_LIGHTS, Material, SpecularModel, ViewLight};
+use crate::shader_constants;
 
 /// `Light` in `interface.glsl`: 96 bytes per array element.
 #[repr(C)]
@@ -217,9 +218,9 @@ impl LightBlock {
                 0.0,
             ],
             kind: match light.kind {
-                LightKind::Directional => 0,
-                LightKind::Point => 1,
-                LightKind::Spot => 2,
+                LightKind::Directional => shader_constants::LIGHT_DIRECTIONAL,
+                LightKind::Point => shader_constants::LIGHT_POINT,
+                LightKind::Spot => shader_constants::LIGHT_SPOT,
             },
             _pad: [0; 3],
         }
@@ -285,8 +286,8 @@ impl MaterialBlock {
             emission: vec4(material.emission, 0.0),
             shininess: material.shininess as f32,
             specular_model: match material.specular {
-                SpecularModel::Phong => 0,
-                SpecularModel::Blinn => 1,
+                SpecularModel::Phong => shader_constants::SPECULAR_PHONG,
+                SpecularModel::Blinn => shader_constants::SPECULAR_BLINN,
             },
             _pad: [0; 2],
             toon_dark: vec4(material.toon.dark, 0.0),
