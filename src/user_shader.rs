@@ -34,11 +34,6 @@ use crate::shading::variant::VariantKey;
 /// beside the student's shader.
 pub const BUILTIN_SOURCES: &[(&str, &str)] = &[
     ("interface.glsl", include_str!("../shaders/interface.glsl")),
-    // Written by build.rs from src/shader_constants.rs (interface.glsl includes it).
-    (
-        "constants.glsl",
-        include_str!(concat!(env!("OUT_DIR"), "/constants.glsl")),
-    ),
     ("lighting.glsl", include_str!("../shaders/lighting.glsl")),
     ("features.glsl", include_str!("../shaders/features.glsl")),
     (
@@ -48,6 +43,11 @@ pub const BUILTIN_SOURCES: &[(&str, &str)] = &[
     (
         "aov_outputs.glsl",
         include_str!("../shaders/aov_outputs.glsl"),
+    ),
+    // Written by build.rs from src/shader_constants.rs (interface.glsl includes it).
+    (
+        "constants.glsl",
+        include_str!(concat!(env!("OUT_DIR"), "/constants.glsl")),
     ),
 ];
 
