@@ -120,8 +120,11 @@ fn a_missing_include_names_the_including_line() {
     );
 }
 
-/// A copy of `shaders/` with several files edited (file name, edit).
-fn broken_copies(edits: &[(&str, &dyn Fn(&str) -> String)]) -> tempfile::TempDir {
+/// A file of `shaders/` and how to change it.
+type Edit<'a> = (&'a str, &'a dyn Fn(&str) -> String);
+
+/// A copy of `shaders/` with several files edited.
+fn broken_copies(edits: &[Edit]) -> tempfile::TempDir {
     let dir = broken_copy("none", str::to_string);
     for (name, edit) in edits {
         let path = dir.path().join("shaders").join(name);
