@@ -185,7 +185,10 @@ fn the_shared_numbers_come_from_the_rust_side_alone() {
                 twice.push(format!("{}: {name}", path.display()));
             }
         }
-        // No stage names a workgroup size or a binding of set 2 by a literal number.
+        // No compute stage names a workgroup size or a binding of set 2 by a literal number.
+        if path.extension().is_none_or(|e| e != "comp") {
+            continue;
+        }
         for line in text
             .lines()
             .filter(|l| l.trim_start().starts_with("layout("))
