@@ -45,6 +45,11 @@ pub const BUILTIN_SOURCES: &[(&str, &str)] = &[
         include_str!("../shaders/aov_outputs.glsl"),
     ),
     ("toon.glsl", include_str!("../shaders/toon.glsl")),
+    // Written by build.rs from src/shader_constants.rs (interface.glsl includes it).
+    (
+        "constants.glsl",
+        include_str!(concat!(env!("OUT_DIR"), "/constants.glsl")),
+    ),
 ];
 
 /// Why a student's shader cannot be used.

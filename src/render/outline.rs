@@ -16,24 +16,28 @@ use crate::gpu::{
 
 use super::RenderOptions;
 
-/// The triangles one invocation of the culling pass tests (`RUN` in `outline_cull.comp` and
-/// `outline_pack.comp`).
-pub(crate) const RUN: u32 = 64;
+/// The triangles one invocation of the culling pass tests (shared with the shaders).
+pub(crate) use crate::shader_constants::OUTLINE_CULL_RUN as RUN;
 
-/// The culling pass's workgroup size (`local_size_x` of `outline_cull.comp`).
-const GROUP: u32 = 64;
+/// The culling pass's workgroup size.
+use crate::shader_constants::OUTLINE_CULL_GROUP as GROUP;
 
-/// The pixels along each side of a tile of the depth copy (`TILE` in
-/// `shaders/outline_depth_tiles.comp` and `shaders/outline_cull.comp`).
-pub(crate) const DEPTH_TILE: u32 = 8;
+/// The depth-tiles pass's workgroup size.
+use crate::shader_constants::OUTLINE_TILES_GROUP;
+
+/// The pixels along each side of a tile of the depth copy (shared with the shaders).
+pub(crate) use crate::shader_constants::DEPTH_TILE;
 
 /// Bytes of the passes' push constants: the triangle count, the winding of the front and the
 /// rasterizer's snapping.
-pub(crate) const CULL_PUSH_BYTES: u32 = 12;
+pub(crate) use crate::shader_constants::OUTLINE_PUSH_BYTES as CULL_PUSH_BYTES;
 
-/// The storage buffers of the passes' set: the pushed vertices, the hull's indices, `chosen`,
-/// `counts`, `kept`, `command`, the frame's depth copy and its tiles' farthest depths.
-pub(crate) const CULL_STORAGE_BUFFERS: u32 = 8;
+/// The storage buffers of the passes' set, in binding order: the pushed vertices, the hull's
+/// indices, `chosen`, `counts`, `kept`, `command`, the frame's depth copy and its tiles'
+/// farthest depths (`OUTLINE_*_BINDING` in `shader_constants`).
+pub(crate) use crate::shader_constants::OUTLINE_STORAGE_BUFFERS as CULL_STORAGE_BUFFERS;
+
+const _: () = assert!(size_of::<[u32; 3]>() == CULL_PUSH_BYTES as usize);
 
 /// How far the rasterizer may move a vertex, in pixels, allowing twice its rounding: it snaps
 /// window coordinates to 1 / 2^`sub_pixel_precision_bits` of a pixel (8 bits on lavapipe: 1/256);
@@ -154,7 +158,7 @@ impl OutlineCull {
             Step::CopyDepth(copy),
             pass(
                 &self.tiles,
-                depth.count.div_ceil(GROUP),
+                depth.count.div_ceil(OUTLINE_TILES_GROUP),
                 vec![(copy, Read), (&depth.tiles, Write)],
             ),
             pass(

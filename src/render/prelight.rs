@@ -13,9 +13,10 @@ use crate::mesh::{Mesh, VertexLayout, layout};
 use crate::scene::Object;
 use crate::shading::{Material, ViewLight, reference};
 
-/// The compute passes' workgroup size (`local_size_x` of `vertex_lighting.comp` and
-/// `face_lighting.comp`).
-const GROUP: u32 = 64;
+/// The compute passes' workgroup size and push-constant bytes (shared with the shaders).
+use crate::shader_constants::{PRELIGHT_GROUP as GROUP, PRELIGHT_PUSH_BYTES};
+
+const _: () = assert!(size_of::<[u32; 3]>() == PRELIGHT_PUSH_BYTES as usize);
 
 /// The vertex buffer of a vertex-colors object in `out` (front shades, or front and back):
 /// position and the vertex shades computed by the f64 reference (`shading::reference`) in view
