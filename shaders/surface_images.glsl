@@ -1,6 +1,7 @@
 // What the per-pixel lighting pass reads: the surface images surface.frag wrote (surface.glsl).
-layout(set = 2, binding = 0, rgba32f) uniform readonly image2D surface_positions;
-layout(set = 2, binding = 1, rgba32f) uniform readonly image2D surface_normals;
+#include "passes.glsl"
+layout(set = 2, binding = SURFACE_POSITIONS_BINDING, rgba32f) uniform readonly image2D surface_positions;
+layout(set = 2, binding = SURFACE_NORMALS_BINDING, rgba32f) uniform readonly image2D surface_normals;
 
 // The surface at this pixel, if it is the part this pass lights: P and N as fragment_lit.frag
 // has them. Other parts' pixels and the background are left alone.

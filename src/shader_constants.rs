@@ -101,10 +101,21 @@ pub const OUTLINE_BINDINGS: [u32; OUTLINE_STORAGE_BUFFERS as usize] = [
     OUTLINE_TILES_BINDING,
 ];
 
+/// The per-pixel lighting pass's storage images (set 2), which the surface draws wrote: the
+/// view-space position and tag (`SURFACE_POSITIONS_BINDING`), the normal
+/// (`SURFACE_NORMALS_BINDING`).
+pub const SURFACE_IMAGES: u32 = 2;
+/// The binding of the surface positions (`SURFACE_POSITIONS_BINDING`).
+pub const SURFACE_POSITIONS_BINDING: u32 = 0;
+/// The binding of the surface normals (`SURFACE_NORMALS_BINDING`).
+pub const SURFACE_NORMALS_BINDING: u32 = 1;
+
 // Each set's bindings are 0, 1, … in order: a set is made from its buffers in binding order.
 const _: () = {
     assert!(PRELIGHT_IN_BINDING == 0 && PRELIGHT_OUT_BINDING == 1);
     assert!(PRELIGHT_STORAGE_BUFFERS == 2);
+    assert!(SURFACE_POSITIONS_BINDING == 0 && SURFACE_NORMALS_BINDING == 1);
+    assert!(SURFACE_IMAGES == 2);
     let mut i = 0;
     while i < OUTLINE_BINDINGS.len() {
         assert!(OUTLINE_BINDINGS[i] == i as u32);
@@ -218,6 +229,14 @@ pub const PASS_DEFINES: &[(&str, GlslValue)] = &[
     (
         "OUTLINE_TILES_BINDING",
         GlslValue::Int(OUTLINE_TILES_BINDING as i64),
+    ),
+    (
+        "SURFACE_POSITIONS_BINDING",
+        GlslValue::Int(SURFACE_POSITIONS_BINDING as i64),
+    ),
+    (
+        "SURFACE_NORMALS_BINDING",
+        GlslValue::Int(SURFACE_NORMALS_BINDING as i64),
     ),
 ];
 

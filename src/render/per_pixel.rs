@@ -21,6 +21,7 @@ use glam::{DMat4, DVec2, DVec3};
 use crate::gpu::{Attachments, DescriptorSet, Draw, Format, Indices, Pipeline};
 use crate::mesh::Bounds;
 use crate::scene::{Object, Scene};
+use crate::shader_constants::SURFACE_IMAGES;
 use crate::shading::ShadingMethod;
 
 use super::options::{LightingPass, RenderError, RenderOptions};
@@ -28,7 +29,7 @@ use super::options::{LightingPass, RenderError, RenderOptions};
 /// The surface images' formats and clear values: the view-space position and the part's tag
 /// (cleared to 0: no surface), the unit normal (read only where a tag says a surface was
 /// drawn, so never cleared) (`shaders/surface.glsl`).
-pub(crate) const SURFACES: [(Format, Option<[f32; 4]>); 2] = [
+pub(crate) const SURFACES: [(Format, Option<[f32; 4]>); SURFACE_IMAGES as usize] = [
     (Format::Rgba32Float, Some([0.0; 4])),
     (Format::Rgba32Float, None),
 ];
