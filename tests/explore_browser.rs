@@ -592,3 +592,379 @@ fn slider_to_image_time_in_the_browser() {
         column("frame_ms")
     );
 }
+
+/// The page at `path` (`/?scene=…`) of a fresh server, once it shows its first image.
+fn open_page_at(args: &[&str], path: &str) -> Option<(Server, Browser)> {
+    let browser = Browser::start()?;
+    let server = Server::start_with(args, true);
+    browser.goto(&format!("{}{path}", server.base));
+    browser.wait_for(
+        "window.explore && window.explore.renders >= 1",
+        "the first image",
+    );
+    Some((server, browser))
+}
+
+/// A mouse drag on `element` from its centre by (dx, dy) CSS pixels.
+fn drag(browser: &Browser, css: &str, dx: i64, dy: i64) {
+    let element = browser.find(css);
+    let actions = json!({ "actions": [{
+        "type": "pointer", "id": "mouse", "parameters": { "pointerType": "mouse" },
+        "actions": [
+            { "type": "pointerMove", "origin": { (ELEMENT): element }, "x": 0, "y": 0 },
+            { "type": "pointerDown", "button": 0 },
+            { "type": "pointerMove", "origin": "pointer", "x": dx / 2, "y": dy / 2, "duration": 100 },
+            { "type": "pointerMove", "origin": "pointer", "x": dx - dx / 2, "y": dy - dy / 2, "duration": 100 },
+            { "type": "pointerUp", "button": 0 },
+        ],
+    }] });
+    browser.command("POST", "/actions", actions);
+}
+
+/// Sets a number field beside a slider to `value`, as a person types it.
+fn set_field(browser: &Browser, css: &str, value: &str) {
+    browser.clear(css);
+    browser.type_into(css, value);
+}
+
+#[test]
+fn a_scene_link_loads_that_scene_and_the_probe_links_to_the_term_s_course_page() {
+    let Some((server, browser)) = open_page_at(&[], "/?scene=gallery/toon_sphere.toml") else {
+        return;
+    };
+    assert_eq!(
+        browser.run("return window.explore.scene;"),
+        "gallery/toon_sphere.toml"
+    );
+    browser.wait_for(
+        "window.explore.shown.left && window.explore.shown.left.scene === 'gallery/toon_sphere.toml'",
+        "the scene's image",
+    );
+    let label = browser.run("return document.getElementById('scene-label').textContent;");
+    assert!(
+        label.as_str().unwrap().ends_with("gallery/toon_sphere.toml"),
+        "{label}"
+    );
+    let file = std::fs::read_to_string(repo_path("scenes/gallery/toon_sphere.toml")).unwrap();
+    let file: toml::Table = toml::from_str(&file).unwrap();
+    let image = decode_png(&browser.shown_png("left"));
+    assert_eq!(
+        i64::from(image.width),
+        file["image"]["width"].as_integer().unwrap()
+    );
+    // The toon controls show for a toon object.
+    assert_eq!(
+        browser.run("return document.getElementById('toon').hidden;"),
+        false
+    );
+    // Probe the middle of the image: the sphere; its terms link to their course pages.
+    browser.click("#image-left");
+    browser.wait_for("window.explore.probes >= 1", "the probe");
+    let links = browser.run(
+        "return [...document.querySelectorAll('#probe-body a.doc')].map(a => a.getAttribute('href'));",
+    );
+    let links: Vec<String> = links
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|l| l.as_str().unwrap().to_string())
+        .collect();
+    for wanted in [
+        "/docs/toon.md#two-tones-and-a-highlight",
+        "/docs/phong-model.md#diffuse-k_d-i_l-nl",
+        "/docs/specular.md#the-shininess-n",
+    ] {
+        assert!(links.iter().any(|l| l == wanted), "{wanted} in {links:?}");
+    }
+    // Every link leads to a page the server serves, and to a heading of it.
+    let docs = browser.run("return window.explore.DOCS;");
+    for (key, entry) in docs.as_object().unwrap() {
+        let page = entry[0].as_str().unwrap();
+        let answer = server.get(&format!("/docs/{page}"));
+        assert_eq!(answer.status, 200, "{key}: {page}");
+        if let Some(heading) = entry[1].as_str() {
+            assert!(
+                answer.text().lines().any(|l| l.trim_start_matches('#').trim() == heading
+                    && l.starts_with('#')),
+                "{key}: no heading \"{heading}\" in {page}"
+            );
+        }
+    }
+    // A name outside the scene folders is refused, on the page too.
+    browser.goto(&format!("{}/?scene=../Cargo.toml", server.base));
+    browser.wait_for(
+        "window.explore && window.explore.lastError",
+        "the refusal",
+    );
+    let error = browser.run("return window.explore.lastError;");
+    assert!(
+        error.as_str().unwrap().contains("relative to a scene folder"),
+        "{error}"
+    );
+    server.assert_no_validation_messages();
+}
+
+#[test]
+fn the_camera_orbits_by_dragging_and_its_distance_background_and_toon_tones_are_controls() {
+    let Some((server, browser)) = open_page(&[]) else {
+        return;
+    };
+    let before = decode_png(&browser.shown_png("left"));
+    // Drag the image to the right: the camera orbits its target at the same distance, and the
+    // drag probes no pixel.
+    drag(&browser, "#image-left", 120, -40);
+    browser.wait_for("window.explore.orbits >= 1", "the orbit");
+    browser.wait_for(
+        "window.explore.shown.left.camera && window.explore.shown.left.camera.eye \
+         && JSON.stringify(window.explore.shown.left.camera.eye) === JSON.stringify(window.explore.doc.camera.eye)",
+        "the image of the orbited camera",
+    );
+    let eye = browser.run("return window.explore.shown.left.camera.eye;");
+    let eye: Vec<f64> = (0..3).map(|i| eye[i].as_f64().unwrap()).collect();
+    let distance = eye.iter().map(|v| v * v).sum::<f64>().sqrt();
+    assert!((distance - 3.0).abs() < 1e-4, "{eye:?}");
+    assert!(eye[0].abs() > 0.3, "the eye moved sideways: {eye:?}");
+    assert_eq!(browser.run("return window.explore.probes;"), 0);
+    let orbited = decode_png(&browser.shown_png("left"));
+    assert!(orbited.pixels != before.pixels, "the view changed");
+
+    // Distance 6: the sphere is smaller.
+    set_field(&browser, "#distance-num", "6");
+    browser.wait_for(
+        "Math.abs(Math.hypot(...window.explore.shown.left.camera.eye) - 6) < 1e-4",
+        "the image at distance 6",
+    );
+    let far = decode_png(&browser.shown_png("left"));
+    let covered = |image: &vkshade::image::Srgb8Image| {
+        image
+            .pixels
+            .iter()
+            .filter(|p| p[0] > 10 || p[1] > 10 || p[2] > 10)
+            .count()
+    };
+    assert!(
+        covered(&far) * 3 < covered(&orbited),
+        "{} then {}",
+        covered(&orbited),
+        covered(&far)
+    );
+
+    // A white background, and toon shading: its black outline shows on it.
+    for channel in ["r", "g", "b"] {
+        set_field(&browser, &format!("#background-{channel}-num"), "1");
+    }
+    browser.run(
+        "const m = document.getElementById('method'); m.value = 'toon'; \
+         m.dispatchEvent(new Event('change'));",
+    );
+    browser.wait_for(
+        "window.explore.shown.left.image && window.explore.shown.left.image.background[2] === 1 \
+         && window.explore.shown.left.objects[0].shading === 'toon'",
+        "the toon image on white",
+    );
+    let toon = decode_png(&browser.shown_png("left"));
+    assert_eq!(toon.at(2, 2), [255, 255, 255, 255]);
+    let black = toon
+        .pixels
+        .iter()
+        .filter(|p| p[0] < 20 && p[1] < 20 && p[2] < 20)
+        .count();
+    assert!(black > 100, "{black} outline pixels");
+    assert_eq!(
+        browser.run("return document.getElementById('toon').hidden;"),
+        false
+    );
+    // The toon threshold and the light tone are controls of the material.
+    set_field(&browser, "#toon-threshold-num", "0.9");
+    for channel in ["r", "g", "b"] {
+        set_field(&browser, &format!("#toon-light-{channel}-num"), "0");
+    }
+    browser.wait_for(
+        "window.explore.shown.left.materials.orange.toon_threshold === 0.9 \
+         && JSON.stringify(window.explore.shown.left.materials.orange.toon_colors[1]) === '[0,0,0]'",
+        "the image of the new tones",
+    );
+    let toned = decode_png(&browser.shown_png("left"));
+    assert!(toned.pixels != toon.pixels);
+    server.assert_no_validation_messages();
+}
+
+#[test]
+fn the_notes_tips_show_beside_the_sliders_they_concern() {
+    let Some((server, browser)) = open_page(&[]) else {
+        return;
+    };
+    set_field(&browser, "#shininess-num", "200");
+    browser.wait_for(
+        "window.explore.shown.left.materials.orange.shininess === 200 \
+         && window.explore.tips.some(t => t.tips.some(s => s.startsWith('shininess')))",
+        "the tip about n",
+    );
+    let tips = browser.run("return document.getElementById('material-tips').textContent;");
+    assert!(
+        tips.as_str().unwrap().contains("shininess n = 200 is outside [0, 100]"),
+        "{tips}"
+    );
+    assert_eq!(
+        browser.run("return document.getElementById('material-tips').hidden;"),
+        false
+    );
+    assert_eq!(
+        browser.run(
+            "return document.getElementById('shininess').closest('.row').classList.contains('tip-warn');"
+        ),
+        true
+    );
+    set_field(&browser, "#shininess-num", "50");
+    browser.wait_for(
+        "window.explore.shown.left.materials.orange.shininess === 50 \
+         && !window.explore.tips.some(t => t.tips.some(s => s.startsWith('shininess')))",
+        "no tip about n",
+    );
+    assert_eq!(
+        browser.run(
+            "return document.getElementById('shininess').closest('.row').classList.contains('tip-warn');"
+        ),
+        false
+    );
+    server.assert_no_validation_messages();
+}
+
+#[test]
+fn the_editor_marks_every_error_highlights_glsl_and_wraps_long_lines() {
+    let Some((server, browser)) = open_page(&[]) else {
+        return;
+    };
+    let long = format!("    // {}", "a long comment ".repeat(20));
+    let source = format!(
+        "#include \"interface.glsl\"\nlayout(location = 0) out vec4 out_color;\n\
+         void main() {{\n    float a = unknown_one;\n{long}\n    float c = unknown_two;\n\
+         out_color = vec4(a, 1.0, c, 1.0);\n}}\n"
+    );
+    browser.clear("#source");
+    browser.type_into("#source", &source);
+    browser.click("#compile");
+    browser.wait_for("window.explore.compiles >= 1", "the compiler's answer");
+    let marked = browser.run(
+        "return [...document.querySelectorAll('#gutter .err')].map(e => Number(e.dataset.line));",
+    );
+    assert_eq!(marked, json!([4, 6]), "both errors are marked");
+    let listed = browser.run("return document.querySelectorAll('#diagnostics li').length;");
+    assert!(listed.as_u64().unwrap() >= 2, "{listed}");
+    // Highlighting: types, comments and the preprocessor in their own colours, the text the same.
+    for (class, text) in [
+        ("tok-type", "float"),
+        ("tok-pp", "#include \"interface.glsl\""),
+        ("tok-com", long.trim_start()),
+        ("tok-num", "1.0"),
+    ] {
+        let found = browser.run(&format!(
+            "return [...document.querySelectorAll('#marks .{class}')].some(e => e.textContent === {text:?});"
+        ));
+        assert_eq!(found, true, "{class}: {text}");
+    }
+    assert_eq!(
+        browser.run(
+            "return [...document.getElementById('marks').children].map(d => d.textContent.replace(/\\u200b/g, '')).join('\\n');"
+        ),
+        browser.run("return document.getElementById('source').value;")
+    );
+    // The long line wraps: nothing is cut off, and its line number is as tall as it is.
+    let source = browser.run(
+        "const s = document.getElementById('source'); return [s.scrollWidth, s.clientWidth];",
+    );
+    assert!(
+        source[0].as_f64().unwrap() <= source[1].as_f64().unwrap() + 1.0,
+        "the text is wider than its box: {source}"
+    );
+    let heights = browser.run(
+        "const m = document.querySelector('#marks [data-line=\"5\"]').getBoundingClientRect();
+         const g = document.querySelector('#gutter [data-line=\"5\"]').getBoundingClientRect();
+         const next = document.querySelector('#gutter [data-line=\"6\"]').getBoundingClientRect();
+         const nextMark = document.querySelector('#marks [data-line=\"6\"]').getBoundingClientRect();
+         return [m.height, g.height, next.top - g.top, nextMark.top - m.top];",
+    );
+    let h: Vec<f64> = (0..4).map(|i| heights[i].as_f64().unwrap()).collect();
+    assert!(h[0] > 30.0, "the long line wraps: {h:?}");
+    assert!((h[0] - h[1]).abs() < 0.5 && (h[2] - h[3]).abs() < 0.5, "{h:?}");
+    browser.screenshot("explore-editor-errors.png");
+    server.assert_no_validation_messages();
+}
+
+#[test]
+fn at_1280_pixels_the_split_selectors_show_their_methods_whole() {
+    let Some((server, browser)) = open_page(&[]) else {
+        return;
+    };
+    browser.command("POST", "/window/rect", json!({ "width": 1280, "height": 900 }));
+    browser.wait_for("window.innerWidth <= 1280", "the narrower window");
+    let fits = browser.run(
+        "const canvas = document.createElement('canvas').getContext('2d');
+         const panel = document.getElementById('controls').getBoundingClientRect();
+         return ['split-left', 'split-right'].map(id => {
+           const s = document.getElementById(id);
+           canvas.font = getComputedStyle(s).font;
+           const widest = Math.max(...[...s.options].map(o => canvas.measureText(o.text).width));
+           const box = s.getBoundingClientRect();
+           return { id, widest, room: s.clientWidth - 24, inside: box.right <= panel.right && box.left >= panel.left };
+         });",
+    );
+    for select in fits.as_array().unwrap() {
+        assert!(
+            select["widest"].as_f64().unwrap() <= select["room"].as_f64().unwrap(),
+            "{select}"
+        );
+        assert_eq!(select["inside"], true, "{select}");
+    }
+    browser.screenshot("explore-1280.png");
+    server.assert_no_validation_messages();
+}
+
+#[test]
+fn the_per_term_images_have_a_colour_legend() {
+    let Some((server, browser)) = open_page(&[]) else {
+        return;
+    };
+    assert_eq!(
+        browser.run("return document.getElementById('legend').hidden;"),
+        true
+    );
+    let choose = |aov: &str| {
+        browser.run(&format!(
+            "const a = document.getElementById('aov'); a.value = {aov:?}; \
+             a.dispatchEvent(new Event('change'));"
+        ));
+        browser.wait_for(
+            &format!("window.explore.shown.left.aov === {aov:?}"),
+            "the per-term image",
+        );
+        assert_eq!(
+            browser.run("return document.getElementById('legend').hidden;"),
+            false,
+            "{aov}"
+        );
+        browser
+            .run("return document.getElementById('legend').textContent;")
+            .as_str()
+            .unwrap()
+            .to_string()
+    };
+    for (aov, words) in [
+        ("n_dot_l", "N·L of the first light"),
+        ("normal", "+z (toward the camera)"),
+        ("diffuse", "sRGB-encoded"),
+        ("position", "view-space position"),
+    ] {
+        let legend = choose(aov);
+        assert!(legend.contains(words), "{aov}: {legend}");
+    }
+    // The object ids: the legend's swatch is the colour of the object's pixels.
+    choose("object_id");
+    let image = decode_png(&browser.shown_png("left"));
+    let swatch = browser.run(
+        "return getComputedStyle(document.querySelector('#legend [data-object=\"0\"] .swatch')).backgroundColor;",
+    );
+    let [r, g, b, _] = image.at(256, 256);
+    assert_eq!(swatch, format!("rgb({r}, {g}, {b})"));
+    server.assert_no_validation_messages();
+}

@@ -867,3 +867,125 @@ fn a_scene_that_cannot_be_served_is_one_error_line() {
     assert_eq!(out.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&out.stderr).contains("not an IP address"));
 }
+
+#[test]
+fn a_scene_of_the_scene_folders_loads_by_name_and_nothing_outside_them() {
+    let folder = repo_path("scenes");
+    let server = Server::start(&["--scenes", folder.to_str().unwrap()]);
+    let scene = server.get("/api/scene?scene=gallery%2Ftoon_sphere.toml");
+    assert_eq!(scene.status, 200, "{}", scene.text());
+    let scene = scene.json();
+    assert_eq!(scene["name"], "gallery/toon_sphere.toml");
+    assert!(
+        scene["label"]
+            .as_str()
+            .unwrap()
+            .ends_with("scenes/gallery/toon_sphere.toml"),
+        "{}",
+        scene["label"]
+    );
+    let file = std::fs::read_to_string(repo_path("scenes/gallery/toon_sphere.toml")).unwrap();
+    let file: toml::Table = toml::from_str(&file).unwrap();
+    let width = file["image"]["width"].as_integer().unwrap();
+    assert_eq!(scene["scene"]["image"]["width"], width);
+    assert_eq!(scene["resolved"]["objects"][0]["shading"], "toon");
+    // A render that names the scene renders it (its size), not the start scene.
+    let render = server.post(
+        "/api/render",
+        &json!({ "scene": "gallery/toon_sphere.toml" }).to_string(),
+    );
+    assert_eq!(render.status, 200, "{}", render.text());
+    assert_eq!(i64::from(decode_png(&render.body).width), width);
+    // … and so does the saved scene, from its own file.
+    let saved = server.post(
+        "/api/save",
+        &json!({ "scene": "gallery/toon_sphere.toml" }).to_string(),
+    );
+    assert!(saved.text().contains("toon_sphere.toml"), "{}", saved.text());
+
+    for (query, status, words) in [
+        ("scene=..%2FCargo.toml", 400, "relative to a scene folder"),
+        ("scene=%2Fetc%2Fpasswd", 400, "relative to a scene folder"),
+        ("scene=gallery/../../Cargo.toml", 400, "relative to a scene folder"),
+        ("scene=gallery/model_matrix_normals.vert", 400, "only scene files"),
+        ("scene=nothing.toml", 404, "no such scene"),
+        ("colour=1", 400, "unknown query key"),
+    ] {
+        let answer = server.get(&format!("/api/scene?{query}"));
+        assert_eq!(answer.status, status, "{query}: {}", answer.text());
+        let error = answer.error();
+        assert!(error.contains(words), "{query}: {error}");
+        assert!(!error.contains("[package]"), "{error}");
+    }
+    let render = server.post("/api/render", &json!({ "scene": "../Cargo.toml" }).to_string());
+    assert_eq!(render.status, 400, "{}", render.text());
+    let render = server.post("/api/render", &json!({ "scene": 3 }).to_string());
+    assert_eq!(render.status, 400, "{}", render.text());
+    server.assert_no_validation_messages();
+}
+
+#[test]
+fn the_course_pages_are_served_and_renders_carry_the_scene_s_tips() {
+    let server = Server::start(&[]);
+    let page = server.get("/docs/specular.md");
+    assert_eq!(page.status, 200);
+    assert!(page.content_type.starts_with("text/plain"), "{}", page.content_type);
+    assert_eq!(
+        page.text(),
+        std::fs::read_to_string(repo_path("docs/specular.md")).unwrap()
+    );
+    for path in ["/docs/../Cargo.toml", "/docs/ci.md", "/docs/"] {
+        assert_eq!(server.get(path).status, 404, "{path}");
+    }
+    // n = 200 breaks the notes' tip n in [0, 100]: the render says so, in ASCII JSON.
+    let render = server.post(
+        "/api/render",
+        &json!({ "materials": { "orange": { "shininess": 200 } } }).to_string(),
+    );
+    assert_eq!(render.status, 200, "{}", render.text());
+    let tips: Value = serde_json::from_str(render.header("X-Scene-Tips").expect("tips")).unwrap();
+    let orange = tips
+        .as_array()
+        .unwrap()
+        .iter()
+        .find(|t| t["material"] == "orange")
+        .unwrap_or_else(|| panic!("{tips}"));
+    assert_eq!(orange["objects"], json!([0]));
+    assert!(
+        orange["tips"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .any(|t| t.as_str().unwrap().starts_with("shininess n = 200 is outside [0, 100]")),
+        "{tips}"
+    );
+    let render = server.post(
+        "/api/render",
+        &json!({ "materials": { "orange": { "shininess": 50, "ka": [0.1, 0.1, 0.1], "kd": [0.5, 0.5, 0.5], "ks": [0.3, 0.3, 0.3] } } })
+            .to_string(),
+    );
+    assert_eq!(render.header("X-Scene-Tips"), Some("[]"));
+    server.assert_no_validation_messages();
+}
+
+#[test]
+fn every_parse_error_of_a_submitted_shader_is_reported_on_its_line() {
+    let server = Server::start(&[]);
+    let source = "#include \"interface.glsl\"\nlayout(location = 0) out vec4 out_color;\n\
+                  void main() {\n    float a = unknown_one;\n    float b = 1.0;\n    float c = unknown_two;\n\
+                  out_color = vec4(a, b, c, 1.0);\n}\n";
+    let answer = server.post(
+        "/api/compile",
+        &json!({ "stage": "frag", "source": source }).to_string(),
+    );
+    let answer = answer.json();
+    assert_eq!(answer["ok"], false, "{answer}");
+    let lines: Vec<u64> = answer["diagnostics"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .filter_map(|d| d["line"].as_u64())
+        .collect();
+    assert!(lines.contains(&4) && lines.contains(&6), "{answer}");
+    server.assert_no_validation_messages();
+}

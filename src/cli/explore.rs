@@ -14,7 +14,8 @@ methods, the per-term images, a pixel probe (click the image) that shows the equ
 from the f64 reference beside the GPU's, and a GLSL editor whose shader can shade the view and be
 graded. Its JSON interface (README, \"vkshade explore\"): GET /api/scene; POST /api/render (scene
 overrides with the TOML's keys -> PNG, the frame time in X-Frame-Time-Ms), /api/probe,
-/api/compile, /api/grade, /api/save.
+/api/compile, /api/grade, /api/save. /?scene=NAME opens the page on a scene of the scene folders
+(--scenes; by default the start scene's folder and scenes/ of the current directory).
 
 Safety: it listens on 127.0.0.1 unless --listen says otherwise, answers only requests whose Host
 is one of its names (localhost, 127.0.0.1, [::1], the address it listens on; on 0.0.0.0 also this
@@ -27,6 +28,8 @@ Ctrl-C stops it.
 Examples:
   vkshade explore                                 the example sphere, on a free port
   vkshade explore scenes/meshes.toml --port 8080
+  vkshade explore --port 8080    then http://127.0.0.1:8080/?scene=gallery/toon_sphere.toml
+                                 loads that scene of scenes/ (the course pages link there)
   vkshade explore --listen 0.0.0.0 --port 8080    reachable from other machines (trusted networks)
   vkshade explore --listen 0.0.0.0 --allow-host lab-pc.example.org    … by that name too";
 
@@ -60,6 +63,16 @@ pub struct ExploreArgs {
           default_value_t = DEFAULT_SHADER_MEMORY >> 20,
           value_parser = clap::value_parser!(u64).range(1..=65536))]
     shader_memory_mib: u64,
+    /// A folder whose scene files the page may load while the server runs, by their name
+    /// relative to it: `http://127.0.0.1:PORT/?scene=gallery/toon_sphere.toml` (repeatable;
+    /// default: the start scene's folder and scenes/ of the current directory). Nothing outside
+    /// these folders can be loaded.
+    #[arg(long = "scenes", value_name = "DIR")]
+    scenes: Vec<PathBuf>,
+    /// Where the probe's links to the course pages lead: a URL that a page's file name
+    /// (specular.md) follows (default: the pages this server serves, at /docs/).
+    #[arg(long, value_name = "URL")]
+    docs: Option<String>,
     /// Pick the Vulkan device whose name contains this (case-insensitive).
     #[arg(long, value_name = "NAME")]
     device: Option<String>,
@@ -84,6 +97,8 @@ pub fn explore(args: ExploreArgs) -> anyhow::Result<()> {
     options.client_timeout = std::time::Duration::from_secs(args.client_timeout);
     options.shader_memory = args.shader_memory_mib << 20;
     options.log_requests = !args.quiet;
+    options.scene_folders = args.scenes;
+    options.docs = args.docs;
     if args.worker {
         return Ok(vkshade::explore::run_worker()?);
     }

@@ -6,7 +6,9 @@ use base64::Engine as _;
 use serde::Deserialize;
 use serde_json::{Map, Value, json};
 
-use super::document::{Resolved, SCENE_KEYS};
+use std::sync::Arc;
+
+use super::document::{Resolved, SCENE_KEYS, StartScene};
 use super::engine::{Engine, SOURCE_NAMES};
 use super::images::{aov_for_display, encode_png};
 use super::{ApiError, WorkerState as State, page, probe};
@@ -106,10 +108,12 @@ impl Reply {
     }
 }
 
-/// Routes one request of the JSON interface (its origin already checked, its body read).
+/// Routes one request of the JSON interface (its origin already checked, its body read); `path`
+/// may end in a query (`/api/scene?scene=gallery/toon_sphere.toml`).
 pub fn handle(state: &State, method: &str, path: &str, body: &[u8]) -> Reply {
+    let (path, query) = path.split_once('?').unwrap_or((path, ""));
     let result = match (method, path) {
-        ("GET" | "HEAD", "/api/scene") => Ok(Reply::json(&scene_json(state))),
+        ("GET" | "HEAD", "/api/scene") => scene_answer(state, query),
         ("POST", "/api/render") => render(state, body),
         ("POST", "/api/probe") => probe_pixel(state, body),
         ("POST", "/api/compile") => compile(state, body),
@@ -320,14 +324,29 @@ fn stages_or_error(
     })
 }
 
-/// A request's scene with its own keys: the resolved scene, and the request's keys.
+/// The scene a request's `"scene"` key names (one of the scene folders'), or the start scene.
+fn base_scene(state: &State, name: Option<&Value>) -> Result<Arc<StartScene>, ApiError> {
+    match name {
+        None | Some(Value::Null) => Ok(state.start.clone()),
+        Some(Value::String(name)) => state.scenes.get(name, false),
+        Some(other) => Err(ApiError::bad_request(format!(
+            "scene: expected the name of a scene of the scene folders, got {other}"
+        ))),
+    }
+}
+
+/// A request's scene with its own keys: the resolved scene, the request's keys, and the scene
+/// it overrides (the start scene, or the one its `"scene"` key names).
 fn scene_request(
     state: &State,
     body: &[u8],
     keys: &[&str],
-) -> Result<(Resolved, Map<String, Value>), ApiError> {
-    let (overrides, own) = split_request(json_object(body)?, keys)?;
-    Ok((state.start.resolve(&overrides)?, own))
+) -> Result<(Resolved, Map<String, Value>, Arc<StartScene>), ApiError> {
+    let mut keys = keys.to_vec();
+    keys.push("scene");
+    let (overrides, own) = split_request(json_object(body)?, &keys)?;
+    let base = base_scene(state, own.get("scene"))?;
+    Ok((base.resolve(&overrides)?, own, base))
 }
 
 /// A failure of the GPU while a student's shader ran is the shader's (an endless loop, say).
@@ -362,7 +381,7 @@ fn shade_with_request(
 /// `POST /api/render`: scene overrides (and `aov`, `shader`) → PNG.
 fn render(state: &State, body: &[u8]) -> Result<Reply, ApiError> {
     let started = Instant::now();
-    let (resolved, own) = scene_request(state, body, &["aov", "shader"])?;
+    let (resolved, own, _) = scene_request(state, body, &["aov", "shader"])?;
     let aov = match own.get("aov") {
         None | Some(Value::Null) => None,
         Some(Value::String(name)) if name == "color" => None,
@@ -379,6 +398,7 @@ fn render(state: &State, body: &[u8]) -> Result<Reply, ApiError> {
             )));
         }
     };
+    let tips = scene_tips(&resolved.document, &resolved.scene);
     let mut scene = resolved.scene;
     let mut engine = lock(state);
     let stages = shade_with_request(&mut engine, &mut scene, &own)?;
@@ -414,6 +434,8 @@ fn render(state: &State, body: &[u8]) -> Result<Reply, ApiError> {
             "Server-Timing".to_string(),
             format!("scene;dur={scene_ms:.2}, render;dur={frame_ms:.2}, png;dur={png_ms:.2}"),
         ),
+        // The notes' tips the scene does not follow, for the page to show beside its sliders.
+        ("X-Scene-Tips".to_string(), ascii_json(&tips)),
     ];
     reply.note = format!(" (scene {scene_ms:.1} ms, render {frame_ms:.1} ms, png {png_ms:.1} ms)");
     Ok(reply)
@@ -421,7 +443,7 @@ fn render(state: &State, body: &[u8]) -> Result<Reply, ApiError> {
 
 /// `POST /api/probe`: `{"x", "y"}` and overrides (and `shader`) → the terms at that pixel.
 fn probe_pixel(state: &State, body: &[u8]) -> Result<Reply, ApiError> {
-    let (resolved, own) = scene_request(state, body, &["x", "y", "shader"])?;
+    let (resolved, own, _) = scene_request(state, body, &["x", "y", "shader"])?;
     let coordinate = |key: &str| -> Result<u32, ApiError> {
         match own.get(key) {
             None => Err(ApiError::bad_request(format!(
@@ -581,8 +603,8 @@ fn grade(state: &State, body: &[u8]) -> Result<Reply, ApiError> {
 
 /// `POST /api/save`: overrides → the scene file.
 fn save(state: &State, body: &[u8]) -> Result<Reply, ApiError> {
-    let (resolved, _) = scene_request(state, body, &[])?;
-    let text = state.start.save_toml(&resolved.document)?;
+    let (resolved, _, base) = scene_request(state, body, &[])?;
+    let text = base.save_toml(&resolved.document)?;
     let mut reply = Reply::ok("application/toml; charset=utf-8", text);
     reply.headers.push((
         "Content-Disposition".to_string(),
@@ -591,18 +613,54 @@ fn save(state: &State, body: &[u8]) -> Result<Reply, ApiError> {
     Ok(reply)
 }
 
-/// `GET /api/scene`: the start scene as the page starts from it.
-fn scene_json(state: &State) -> Value {
-    let start = &state.start;
+/// `GET /api/scene` (`?scene=NAME`: that scene of the scene folders, read from its file now).
+fn scene_answer(state: &State, query: &str) -> Result<Reply, ApiError> {
+    let mut name = None;
+    for pair in query.split('&').filter(|p| !p.is_empty()) {
+        let (key, value) = pair.split_once('=').unwrap_or((pair, ""));
+        let decode = |s: &str| {
+            percent_encoding::percent_decode_str(&s.replace('+', " "))
+                .decode_utf8()
+                .map(|s| s.into_owned())
+                .map_err(|_| ApiError::bad_request("the query is not UTF-8"))
+        };
+        match decode(key)?.as_str() {
+            "scene" => name = Some(decode(value)?),
+            other => {
+                return Err(ApiError::bad_request(format!(
+                    "unknown query key `{}`: /api/scene takes `scene`",
+                    crate::escape::text(&other.chars().take(100).collect::<String>())
+                )));
+            }
+        }
+    }
+    let base = match &name {
+        Some(name) => state.scenes.get(name, true)?,
+        None => state.start.clone(),
+    };
+    Ok(Reply::json(&scene_json(state, &base, name.as_deref())))
+}
+
+/// A scene as the page starts from it.
+fn scene_json(state: &State, start: &StartScene, name: Option<&str>) -> Value {
     let engine = lock(state);
     let device = engine.description().to_string();
     drop(engine);
     json!({
         "label": start.label,
+        "name": name,
+        "scene_folders": state.scenes.shown(),
+        "docs": state.docs,
+        "tips": scene_tips(start.document(), &start.scene),
         "scene": start.document(),
         "resolved": resolved_json(&start.scene),
         "obj_meshes": start.obj_meshes(),
         "aovs": Aov::ALL.iter().map(|a| a.name()).collect::<Vec<_>>(),
+        // The object-id image's colours as bytes, for the page's legend.
+        "object_palette": super::images::OBJECT_PALETTE
+            .iter()
+            .map(|c| c.map(|v| (255.0 * v).round() as u8))
+            .collect::<Vec<_>>(),
         "shaders": page::shader_sources(),
         "limits": {
             "image": super::MAX_IMAGE_SIZE,
@@ -643,6 +701,13 @@ fn resolved_json(scene: &Scene) -> Value {
                 "material": material(&o.material),
                 "file_materials": o.file_materials && o.part_materials().len() > 1,
                 "shading": o.shading.name(),
+                "toon": {
+                    "dark": o.material.toon.dark.to_array(),
+                    "light": o.material.toon.light.to_array(),
+                    "highlight": o.material.toon.highlight.to_array(),
+                    "threshold": o.material.toon.threshold,
+                    "highlight_threshold": o.material.toon.highlight_threshold,
+                },
             })
         })
         .collect();
@@ -653,11 +718,60 @@ fn resolved_json(scene: &Scene) -> Value {
             "msaa": scene.image.msaa,
             "background": scene.image.background.to_array(),
         },
+        "camera": {
+            "eye": scene.camera.eye.to_array(),
+            "target": scene.camera.target.to_array(),
+            "up": scene.camera.up.to_array(),
+        },
         "ambient": scene.ambient.to_array(),
         "lights": lights,
         "objects": objects,
         "orthographic": scene.camera.is_orthographic(),
     })
+}
+
+/// The notes' parameter tips the scene's materials do not follow: per material (by its name in
+/// the document, `null` for an object's default material), the objects that use it and the tips
+/// in words, as `vkshade render` prints them.
+fn scene_tips(document: &Map<String, Value>, scene: &Scene) -> Value {
+    let mut out: Vec<Value> = Vec::new();
+    for (index, object) in scene.objects.iter().enumerate() {
+        let tips = object.material.tip_violations();
+        if tips.is_empty() {
+            continue;
+        }
+        let name = document
+            .get("objects")
+            .and_then(|o| o.get(index))
+            .and_then(|o| o.get("material"))
+            .and_then(Value::as_str);
+        if let Some(name) = name
+            && let Some(seen) = out.iter_mut().find(|t| t["material"] == name)
+        {
+            if let Some(objects) = seen["objects"].as_array_mut() {
+                objects.push(json!(index));
+            }
+            continue;
+        }
+        out.push(json!({ "material": name, "objects": [index], "tips": tips }));
+    }
+    Value::Array(out)
+}
+
+/// JSON text with every character beyond ASCII escaped (`\u00b7`), for a header value.
+fn ascii_json(value: &Value) -> String {
+    let mut out = String::new();
+    for c in value.to_string().chars() {
+        if c.is_ascii() {
+            out.push(c);
+        } else {
+            let mut units = [0u16; 2];
+            for unit in c.encode_utf16(&mut units) {
+                out.push_str(&format!("\\u{unit:04x}"));
+            }
+        }
+    }
+    out
 }
 
 fn ms(since: Instant) -> f64 {

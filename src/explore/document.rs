@@ -63,6 +63,11 @@ pub struct Resolved {
 impl StartScene {
     /// Reads and validates a scene file (its OBJ meshes are loaded now, once).
     pub fn load(path: &Path) -> Result<StartScene, String> {
+        StartScene::load_as(path, path.display().to_string())
+    }
+
+    /// [`load`](Self::load), named `label` in messages and saved files.
+    pub fn load_as(path: &Path, label: String) -> Result<StartScene, String> {
         let scene = Scene::load(path).map_err(|e| e.to_string())?;
         let text = crate::files::read_to_string(path, crate::files::SCENE)
             .map_err(|e| format!("{}: cannot read the scene: {e}", path.display()))?;
@@ -73,7 +78,7 @@ impl StartScene {
         let folder = folder
             .canonicalize()
             .map_err(|e| format!("{}: {e}", folder.display()))?;
-        StartScene::new(path.display().to_string(), &text, scene, Some(&folder))
+        StartScene::new(label, &text, scene, Some(&folder))
     }
 
     /// The example sphere (`scenes/sphere.toml`, embedded in the binary).

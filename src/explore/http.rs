@@ -236,7 +236,10 @@ fn page_file(path: &str) -> Option<Reply> {
         "/" => page_reply(page::INDEX_HTML, "text/html; charset=utf-8"),
         "/app.js" => page_reply(page::APP_JS, "text/javascript; charset=utf-8"),
         "/style.css" => page_reply(page::STYLE_CSS, "text/css; charset=utf-8"),
-        _ => return None,
+        _ => match path.strip_prefix("/docs/").and_then(page::course_page) {
+            Some(text) => page_reply(text, "text/plain; charset=utf-8"),
+            None => return None,
+        },
     })
 }
 
@@ -250,6 +253,11 @@ async fn answer(
     let (parts, body) = request.into_parts();
     let method = parts.method;
     let path = parts.uri.path().to_string();
+    // The renderer process sees the query too (`/api/scene?scene=…`).
+    let forwarded = parts
+        .uri
+        .path_and_query()
+        .map_or_else(|| path.clone(), |p| p.as_str().to_string());
     let authority = parts.uri.authority().map(|a| a.as_str());
     let reads_only = matches!(method, Method::GET | Method::HEAD);
     let reply = match check_origin(&state, &method, &parts.headers, authority) {
@@ -267,7 +275,7 @@ async fn answer(
                 match body {
                     Ok(body) => {
                         let state = state.clone();
-                        let (method, path) = (method.to_string(), path.clone());
+                        let (method, path) = (method.to_string(), forwarded);
                         tokio::task::spawn_blocking(move || {
                             state.renderer.forward(&method, &path, &body)
                         })

@@ -4,6 +4,19 @@ use super::ApiError;
 use crate::image::{FloatImage, Srgb8Image, srgb_encode};
 use crate::render::Aov;
 
+/// The colours of the object-id image, object by object (the page's legend shows them too); the
+/// byte stored is 255 × the value, rounded.
+pub const OBJECT_PALETTE: [[f64; 3]; 8] = [
+    [0.90, 0.35, 0.25],
+    [0.30, 0.65, 0.95],
+    [0.40, 0.80, 0.35],
+    [0.95, 0.80, 0.25],
+    [0.70, 0.45, 0.90],
+    [0.25, 0.85, 0.80],
+    [0.95, 0.55, 0.75],
+    [0.65, 0.65, 0.65],
+];
+
 /// A per-term image as the page shows it: colour terms sRGB-encoded as the colour image is;
 /// position and normal as 0.5 + 0.5·v (position scaled by its largest coordinate); the cosines
 /// as grey where positive and blue where negative; object ids in distinct colours. Alpha:
@@ -38,19 +51,7 @@ pub fn aov_for_display(aov: Aov, image: &FloatImage) -> Srgb8Image {
                 }
                 Aov::NDotL | Aov::RDotV if c[0] >= 0.0 => [c[0], c[0], c[0]],
                 Aov::NDotL | Aov::RDotV => [0.0, 0.0, -c[0]],
-                Aov::ObjectId => {
-                    const PALETTE: [[f64; 3]; 8] = [
-                        [0.90, 0.35, 0.25],
-                        [0.30, 0.65, 0.95],
-                        [0.40, 0.80, 0.35],
-                        [0.95, 0.80, 0.25],
-                        [0.70, 0.45, 0.90],
-                        [0.25, 0.85, 0.80],
-                        [0.95, 0.55, 0.75],
-                        [0.65, 0.65, 0.65],
-                    ];
-                    PALETTE[(c[0].max(0.0) as usize) % PALETTE.len()]
-                }
+                Aov::ObjectId => OBJECT_PALETTE[(c[0].max(0.0) as usize) % OBJECT_PALETTE.len()],
             };
             [byte(rgb[0]), byte(rgb[1]), byte(rgb[2]), 255]
         })

@@ -6,8 +6,9 @@
 //!
 //! | request | answer |
 //! |---|---|
-//! | `GET /` | the page |
-//! | `GET /api/scene` | the start scene: its TOML as JSON, every value resolved, the shaders to start from |
+//! | `GET /` (`/?scene=NAME`) | the page (which then loads that scene of the scene folders) |
+//! | `GET /docs/PAGE.md` | a course page, the Markdown embedded in the binary (the probe links to them) |
+//! | `GET /api/scene` (`?scene=NAME`) | the start scene (or that one): its TOML as JSON, every value resolved, the shaders to start from |
 //! | `POST /api/render` | scene overrides (the TOML's keys) → `image/png`, the frame time in `X-Frame-Time-Ms` |
 //! | `POST /api/probe` | `{"x", "y"}` and overrides → the equation at that pixel, term by term |
 //! | `POST /api/compile` | `{"stage", "source"}` → `{"ok": true}` or the diagnostics with their lines |
@@ -28,6 +29,7 @@ mod images;
 pub mod page;
 mod probe;
 mod process;
+mod scenes;
 mod worker;
 
 use std::ffi::OsString;
@@ -87,6 +89,12 @@ pub struct ExploreOptions {
     pub program: Option<PathBuf>,
     /// Print one line on stderr per request answered (`vkshade explore --quiet` turns it off).
     pub log_requests: bool,
+    /// The folders whose scenes the page may load by name (`/?scene=gallery/X.toml`); empty:
+    /// the start scene's folder and `scenes/` of the current directory, where they exist.
+    pub scene_folders: Vec<PathBuf>,
+    /// Where the probe's links to the course pages lead: a URL prefix that a page's file name
+    /// (`specular.md`) and its anchor follow; `None`: the pages this server serves at `/docs/`.
+    pub docs: Option<String>,
 }
 
 impl Default for ExploreOptions {
@@ -103,6 +111,8 @@ impl Default for ExploreOptions {
             shader_memory: DEFAULT_SHADER_MEMORY,
             program: None,
             log_requests: true,
+            scene_folders: Vec::new(),
+            docs: None,
         }
     }
 }
@@ -178,7 +188,11 @@ impl ApiError {
 
 /// What the renderer process's request handlers share.
 struct WorkerState {
-    start: document::StartScene,
+    start: Arc<document::StartScene>,
+    /// The scenes of the scene folders, which a request may name instead.
+    scenes: scenes::Scenes,
+    /// [`ExploreOptions::docs`].
+    docs: Option<String>,
     engine: Mutex<engine::Engine>,
 }
 
@@ -219,8 +233,19 @@ impl Server {
         };
         let args: Vec<OsString> = vec!["explore".into(), "--worker".into()];
         let seconds = options.gpu_timeout.as_secs().max(1);
+        let scene_folders = if options.scene_folders.is_empty() {
+            scenes::default_folders(options.scene.as_deref())
+        } else {
+            options
+                .scene_folders
+                .iter()
+                .map(|f| scenes::SceneFolder::new(f).map_err(|e| ExploreError::Scene(format!("--scenes {e}"))))
+                .collect::<Result<Vec<_>, _>>()?
+        };
         let worker = worker::WorkerOptions {
             scene: options.scene.clone(),
+            scene_folders,
+            docs: options.docs.clone(),
             device: options.device.clone(),
             gpu_timeout_s: seconds,
             shader_memory: options.shader_memory,

@@ -56,3 +56,24 @@ pub fn shader_sources() -> Value {
         .collect();
     json!({ "starts": starts, "includes": includes })
 }
+
+/// The course pages the probe links to (`docs/`, embedded: the server reads no file on
+/// request), by file name.
+const COURSE_PAGES: &[(&str, &str)] = &[
+    ("phong-model.md", include_str!("../../docs/phong-model.md")),
+    ("lights.md", include_str!("../../docs/lights.md")),
+    ("specular.md", include_str!("../../docs/specular.md")),
+    ("parameters.md", include_str!("../../docs/parameters.md")),
+    ("flat-vs-smooth.md", include_str!("../../docs/flat-vs-smooth.md")),
+    ("vertex-normals.md", include_str!("../../docs/vertex-normals.md")),
+    ("gouraud-vs-phong.md", include_str!("../../docs/gouraud-vs-phong.md")),
+    ("toon.md", include_str!("../../docs/toon.md")),
+];
+
+/// The course page `name` (`specular.md`), as Markdown text.
+pub fn course_page(name: &str) -> Option<&'static str> {
+    COURSE_PAGES
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, text)| *text)
+}

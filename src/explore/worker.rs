@@ -13,6 +13,7 @@ use serde_json::{Value, json};
 use super::document::StartScene;
 use super::engine::Engine;
 use super::process::{read_message, write_message};
+use super::scenes::{SceneFolder, Scenes};
 use super::{ExploreError, WorkerState, api};
 use crate::gpu::InstanceOptions;
 
@@ -21,6 +22,10 @@ use crate::gpu::InstanceOptions;
 pub struct WorkerOptions {
     /// The start scene (`None`: the example sphere).
     pub scene: Option<PathBuf>,
+    /// The folders whose scenes a request may name.
+    pub scene_folders: Vec<SceneFolder>,
+    /// Where the probe's links to the course pages lead.
+    pub docs: Option<String>,
     /// The device whose name contains this.
     pub device: Option<String>,
     /// How long a GPU submission may take, in seconds.
@@ -94,7 +99,9 @@ fn open(options: &WorkerOptions) -> Result<WorkerState, ExploreError> {
         Duration::from_secs(options.gpu_timeout_s),
     )?;
     Ok(WorkerState {
-        start,
+        start: std::sync::Arc::new(start),
+        scenes: Scenes::new(options.scene_folders.clone()),
+        docs: options.docs.clone(),
         engine: Mutex::new(engine),
     })
 }

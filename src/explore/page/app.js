@@ -28,6 +28,10 @@ const explore = {
   shown: {},         // per view ("left", "right"): the request body of the image it shows
   images: {},        // per view: the PNG it shows, as a Blob
   splitAt: 0.5,
+  scene: null,       // the scene of the scene folders the page shows (?scene=NAME), or null
+  tips: [],          // the notes' tips the shown scene does not follow (X-Scene-Tips)
+  orbits: 0,         // camera drags that moved the view
+  camera: null,      // {yaw, pitch, distance} of the orbit
 };
 window.explore = explore;
 
@@ -39,6 +43,45 @@ let probeSide = "left";
 let splitAt = 0.5;     // where the divider is, as a share of the width
 
 // ---- small helpers -----------------------------------------------------------------------
+
+// The course page (and its section) that explains each term the probe shows.
+const DOCS = {
+  vectors: ["phong-model.md", "The vectors"],
+  diffuse: ["phong-model.md", "Diffuse: k_d I_l (N·L)"],
+  specular: ["phong-model.md", "Specular: k_s I_l (R·V)^n"],
+  ambient: ["phong-model.md", "Ambient: k_a I_a"],
+  emission: ["phong-model.md", "Emission and attenuation"],
+  sum: ["phong-model.md", "Many lights: the sum over l"],
+  cosine: ["specular.md", "Phong's R·V and Blinn's N·H"],
+  shininess: ["specular.md", "The shininess n"],
+  radial: ["lights.md", "Radial attenuation: 1 / (c + l·d + q·d²)"],
+  angular: ["lights.md", "Angular attenuation: the spot's cone"],
+  tips: ["parameters.md", "The tips as warnings"],
+  flat: ["flat-vs-smooth.md", "Flat shading"],
+  gouraud: ["gouraud-vs-phong.md", "Gouraud: the Phong model at the vertices"],
+  phong: ["gouraud-vs-phong.md", "Phong: the Phong model at each fragment"],
+  toon: ["toon.md", "Two tones and a highlight"],
+  normals: ["vertex-normals.md", null],
+};
+window.explore.DOCS = DOCS;
+
+// A heading's anchor as GitHub and most Markdown viewers make it.
+function slug(heading) {
+  return heading.toLowerCase().replace(/[^\p{L}\p{N} _-]/gu, "").replace(/ /g, "-");
+}
+
+// The address of the course page about `key` (a key of DOCS).
+function docHref(key) {
+  const [page, heading] = DOCS[key];
+  const base = (start && start.docs) || "/docs/";
+  return base + page + (heading ? "#" + slug(heading) : "");
+}
+
+function docLink(key, text) {
+  const [page, heading] = DOCS[key];
+  return el("a", { class: "doc", href: docHref(key), target: "_blank", rel: "noopener",
+    title: `${page}${heading ? ": " + heading : ""}` }, text);
+}
 
 const clone = (v) => JSON.parse(JSON.stringify(v));
 
@@ -190,6 +233,7 @@ function shaderRequest() {
 
 function requestBody(side) {
   const body = viewDocument(side);
+  if (explore.scene) body.scene = explore.scene;
   const aov = $("aov").value;
   if (aov !== "color") body.aov = aov;
   const shader = shaderRequest();
@@ -251,6 +295,9 @@ async function pump(view) {
         continue;
       }
       const frameMs = Number(response.headers.get("X-Frame-Time-Ms"));
+      if (view.side === "left") {
+        try { showTips(JSON.parse(response.headers.get("X-Scene-Tips") || "[]")); } catch (_) { showTips([]); }
+      }
       const blob = await response.blob();
       const url = URL.createObjectURL(blob);
       await new Promise((resolve) => {
@@ -316,7 +363,7 @@ function setupDivider() {
     layoutSplit();
   });
   divider.addEventListener("pointerup", () => { dragging = false; });
-  window.addEventListener("resize", layoutSplit);
+  window.addEventListener("resize", () => { layoutSplit(); alignGutter(); });
 }
 
 // ---- the pixel probe ----------------------------------------------------------------------
@@ -382,7 +429,7 @@ function cell(v, cls) {
 }
 
 function row(label, ...values) {
-  const r = el("tr", {}, el("th", {}, label));
+  const r = el("tr", {}, el("th", {}, label));  // label: text, or a link to its course page
   for (const v of values) r.append(v instanceof Node ? v : cell(v));
   return r;
 }
@@ -409,31 +456,33 @@ function showProbe(p, side) {
     body.append(el("p", {}, `GPU colour ${fmt(p.gpu.color)}`), ...p.notes.map((n) => el("p", { class: "note" }, n)));
     return;
   }
-  body.append(el("p", {}, `${p.object.name} · ${p.object.shading} · n = ${fmt(p.material.shininess)} · ${p.material.specular} specular`));
+  const shading = DOCS[p.object.shading] ? docLink(p.object.shading, p.object.shading) : p.object.shading;
+  body.append(el("p", {}, `${p.object.name} · `, shading, " · ", docLink("shininess", `n = ${fmt(p.material.shininess)}`),
+    " · ", docLink("cosine", `${p.material.specular} specular`)));
   body.append(table("The surface point (view space)", null, [
-    row("P", fmt(p.P)),
-    row("N", fmt(p.N)),
-    row("V = −P/|P|", fmt(p.V)),
+    row(docLink("vectors", "P"), fmt(p.P)),
+    row(docLink("normals", "N"), fmt(p.N)),
+    row(docLink("vectors", "V = −P/|P|"), fmt(p.V)),
   ]));
   // One column per light.
   const cosines = p.lights.map((l) => (l.r_dot_v !== undefined
     ? { vector: "R", v: l.R, name: "R·V", c: l.r_dot_v }
     : { vector: "H", v: l.H, name: "N·H", c: l.n_dot_h }));
-  const perLight = (label, f) => row(label, ...p.lights.map((l, i) => cell(f(l, cosines[i]))));
+  const perLight = (label, f, key) => row(key ? docLink(key, label) : label, ...p.lights.map((l, i) => cell(f(l, cosines[i]))));
   const specularName = cosines.every((c) => c.name === cosines[0]?.name) ? cosines[0]?.name || "R·V" : "R·V | N·H";
   const head = ["", ...p.lights.map((l) => `light ${l.index + 1}: ${l.kind}${l.lit ? "" : " (faces away: adds nothing)"}`)];
   if (p.lights.length) {
     body.append(table("Each light", head, [
-      perLight("L", (l) => fmt(l.L)),
-      perLight(cosines.every((c) => c.vector === "R") ? "R" : "R | H", (l, c) => fmt(c.v)),
-      perLight("N·L", (l) => l.n_dot_l),
-      perLight(specularName, (l, c) => c.c),
-      perLight("d", (l) => (l.distance !== undefined ? l.distance : "–")),
-      perLight("f_rad", (l) => l.f_rad),
-      perLight("f_ang", (l) => l.f_ang),
-      perLight("k_d I_l (N·L)", (l) => fmt(l.kd_il_n_dot_l)),
-      perLight(`k_s I_l (${specularName})^n`, (l) => fmt(l.ks_il_cos_n)),
-      perLight("f_rad f_ang (…)", (l) => fmt(l.contribution)),
+      perLight("L", (l) => fmt(l.L), "vectors"),
+      perLight(cosines.every((c) => c.vector === "R") ? "R" : "R | H", (l, c) => fmt(c.v), "cosine"),
+      perLight("N·L", (l) => l.n_dot_l, "diffuse"),
+      perLight(specularName, (l, c) => c.c, "cosine"),
+      perLight("d", (l) => (l.distance !== undefined ? l.distance : "–"), "radial"),
+      perLight("f_rad", (l) => l.f_rad, "radial"),
+      perLight("f_ang", (l) => l.f_ang, "angular"),
+      perLight("k_d I_l (N·L)", (l) => fmt(l.kd_il_n_dot_l), "diffuse"),
+      perLight(`k_s I_l (${specularName})^n`, (l) => fmt(l.ks_il_cos_n), "specular"),
+      perLight("f_rad f_ang (…)", (l) => fmt(l.contribution), "sum"),
     ]));
   }
   const gpu = p.gpu;
@@ -442,16 +491,16 @@ function showProbe(p, side) {
     ["k_a I_a", "ambient"],
     ["Σ diffuse", "diffuse"],
     ["Σ specular", "specular"],
-  ].map(([label, key]) => row(label, fmt(p.reference[key], 4), fmt(gpu[key], 4), diffCell(p.difference[key])));
-  const sum = row("I (sum)", fmt(p.reference.sum, 4), fmt(gpu.color, 4), diffCell(p.difference.color));
+  ].map(([label, key]) => row(docLink(key, label), fmt(p.reference[key], 4), fmt(gpu[key], 4), diffCell(p.difference[key])));
+  const sum = row(docLink("sum", "I (sum)"), fmt(p.reference.sum, 4), fmt(gpu.color, 4), diffCell(p.difference.color));
   sum.className = "sum";
   body.append(table("The equation: f64 reference and GPU", ["term", "reference (f64)", "GPU", "GPU − reference"], [...terms, sum]));
   if (p.toon) {
     body.append(table("Toon shading", null, [
-      row("diffuse amount", p.toon.diffuse_amount),
-      row("highlight amount", p.toon.highlight_amount),
-      row("thresholds", fmt([p.toon.threshold, p.toon.highlight_threshold])),
-      row("tone", p.toon.tone),
+      row(docLink("toon", "diffuse amount"), p.toon.diffuse_amount),
+      row(docLink("toon", "highlight amount"), p.toon.highlight_amount),
+      row(docLink("toon", "thresholds"), fmt([p.toon.threshold, p.toon.highlight_threshold])),
+      row(docLink("toon", "tone"), p.toon.tone),
     ]));
   }
   for (const n of p.notes) body.append(el("p", { class: "note" }, n));
@@ -506,7 +555,236 @@ function buildMaterialControls() {
     numberControl({ label: "n", id: "shininess", value: m.shininess, min: 0, max: 256, step: 1, onInput: set("shininess"), title: "shininess n of (R·V)^n" }),
     selectControl("specular", "specular", [["phong", "Phong (R·V)"], ["blinn", "Blinn (N·H)"]], m.specular, set("specular")),
   );
+  buildToonControls();
+  showTips(explore.tips);
 }
+
+// ---- toon shading: its tones and thresholds ----------------------------------------------
+
+function isToon() {
+  const object = currentObject();
+  if (!object) return false;
+  return (object.shading || start.resolved.objects[objectIndex]?.shading) === "toon";
+}
+
+function buildToonControls() {
+  const box = $("toon-controls");
+  box.replaceChildren();
+  $("toon").hidden = !isToon();
+  if (!isToon()) return;
+  $("toon-doc").href = docHref("toon");
+  const r = start.resolved.objects[objectIndex].toon;
+  const named = currentMaterial(false);
+  const m = (named && named.material) || {};
+  const colors = m.toon_colors ? clone(m.toon_colors) : [r.dark, r.light];
+  const set = (key) => (value) => { currentMaterial(true).material[key] = value; changed(); };
+  const setTone = (i) => (value) => {
+    colors[i] = value;
+    currentMaterial(true).material.toon_colors = clone(colors);
+    changed();
+  };
+  box.append(
+    vectorControl({ label: "dark", id: "toon-dark", value: colors[0], min: 0, max: 1, step: 0.01, onInput: setTone(0) }),
+    vectorControl({ label: "light", id: "toon-light", value: colors[1], min: 0, max: 1, step: 0.01, onInput: setTone(1) }),
+    numberControl({ label: "N·L step", id: "toon-threshold", value: m.toon_threshold ?? r.threshold, min: 0, max: 1, step: 0.01,
+      onInput: set("toon_threshold"), title: "the diffuse amount (N·L times the light's luminance) above which the light tone is used" }),
+    vectorControl({ label: "highlight", id: "toon-highlight", value: m.highlight_color || r.highlight, min: 0, max: 1, step: 0.01, onInput: set("highlight_color") }),
+    numberControl({ label: "highlight step", id: "toon-highlight-threshold", value: m.highlight_threshold ?? r.highlight_threshold, min: 0, max: 1, step: 0.01,
+      onInput: set("highlight_threshold"), title: "the highlight amount ((R·V)^n times the luminance) above which the highlight colour is used" }),
+  );
+}
+
+// ---- the notes' parameter tips, beside the sliders they concern ---------------------------
+
+// Which sliders a tip is about, by the words it starts with.
+function tipControls(tip) {
+  if (tip.startsWith("k_a + k_d + k_s")) return ["ka", "kd", "ks"];
+  if (tip.startsWith("k_a")) return ["ka"];
+  if (tip.startsWith("shininess")) return ["shininess"];
+  return [];
+}
+
+function showTips(tips) {
+  explore.tips = tips || [];
+  const list = $("material-tips");
+  if (!list || !start) return;
+  const mine = explore.tips.filter((t) => t.objects.includes(objectIndex));
+  for (const e of document.querySelectorAll("#material .tip-warn")) e.classList.remove("tip-warn");
+  const items = [];
+  for (const t of mine) {
+    for (const tip of t.tips) {
+      items.push(el("li", {}, tip, " ", docLink("tips", "(the tips)")));
+      for (const id of tipControls(tip)) {
+        const control = $(id) || $(`${id}-r`);
+        const row = control && control.closest(".row, .rgb");
+        if (row) row.classList.add("tip-warn");
+      }
+    }
+  }
+  list.replaceChildren(...items);
+  list.hidden = items.length === 0;
+}
+
+// ---- the camera: orbit (drag the image) and distance --------------------------------------
+
+const v3 = {
+  sub: (a, b) => a.map((x, i) => x - b[i]),
+  add: (a, b) => a.map((x, i) => x + b[i]),
+  scale: (a, s) => a.map((x) => x * s),
+  dot: (a, b) => a.reduce((s, x, i) => s + x * b[i], 0),
+  cross: (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]],
+  norm: (a) => { const l = Math.hypot(...a); return l > 0 ? a.map((x) => x / l) : a; },
+};
+
+const MAX_PITCH = (85 * Math.PI) / 180;
+let orbit = null;        // the orbit's frame and angles, made from the scene's camera
+let orbitDragged = false;
+
+// The orbit of the document's camera: eye = target + distance · (cos p (cos y e1 + sin y e2) + sin p up).
+function orbitFrame() {
+  if (orbit) return orbit;
+  const r = start.resolved.camera;
+  const camera = doc.camera || {};
+  const eye = camera.eye || r.eye;
+  const target = camera.target || r.target;
+  const up = v3.norm(camera.up || r.up);
+  const offset = v3.sub(eye, target);
+  const distance = Math.hypot(...offset) || 1;
+  let flat = v3.sub(offset, v3.scale(up, v3.dot(offset, up)));
+  if (Math.hypot(...flat) < 1e-9 * distance) flat = Math.abs(up[0]) < 0.9 ? v3.cross(up, [1, 0, 0]) : v3.cross(up, [0, 1, 0]);
+  const e1 = v3.norm(flat);
+  const e2 = v3.cross(up, e1);
+  const pitch = Math.asin(Math.max(-1, Math.min(1, v3.dot(offset, up) / distance)));
+  orbit = { target, up, e1, e2, yaw: 0, pitch, distance, start: distance };
+  explore.camera = { yaw: 0, pitch, distance };
+  return orbit;
+}
+
+function applyOrbit() {
+  const o = orbitFrame();
+  const c = Math.cos(o.pitch);
+  const direction = v3.add(v3.add(v3.scale(o.e1, c * Math.cos(o.yaw)), v3.scale(o.e2, c * Math.sin(o.yaw))), v3.scale(o.up, Math.sin(o.pitch)));
+  const eye = v3.add(o.target, v3.scale(direction, o.distance)).map((x) => Number(x.toPrecision(7)));
+  doc.camera = { ...(doc.camera || {}), eye };
+  explore.camera = { yaw: o.yaw, pitch: o.pitch, distance: o.distance };
+  changed();
+}
+
+function buildCameraControls() {
+  orbit = null;
+  const o = orbitFrame();
+  const step = Number((o.start / 100).toPrecision(2));
+  $("camera").replaceChildren(numberControl({
+    label: "distance", id: "distance", value: Number(o.distance.toPrecision(4)),
+    min: Number((o.start * 0.2).toPrecision(2)), max: Number((o.start * 5).toPrecision(2)), step,
+    title: "the eye's distance from the camera's target",
+    onInput: (v) => { if (v > 0) { orbitFrame().distance = v; applyOrbit(); } },
+  }));
+}
+
+function setupOrbit() {
+  const viewport = $("viewport");
+  let from = null;
+  viewport.addEventListener("pointerdown", (e) => {
+    if (e.button !== 0 || e.target === $("divider")) return;
+    from = { x: e.clientX, y: e.clientY, moved: false };
+    orbitDragged = false;
+  });
+  viewport.addEventListener("pointermove", (e) => {
+    if (!from || !(e.buttons & 1)) return;
+    const dx = e.clientX - from.x;
+    const dy = e.clientY - from.y;
+    if (!from.moved && Math.hypot(dx, dy) < 4) return;
+    if (!from.moved) viewport.setPointerCapture(e.pointerId);
+    from.moved = true;
+    const o = orbitFrame();
+    // A drag across the image's width turns the camera half way round.
+    const radians = Math.PI / Math.max(1, $("image-left").clientWidth);
+    o.yaw -= dx * radians;
+    o.pitch = Math.max(-MAX_PITCH, Math.min(MAX_PITCH, o.pitch + dy * radians));
+    from.x = e.clientX;
+    from.y = e.clientY;
+    applyOrbit();
+  });
+  const end = () => {
+    if (from && from.moved) { orbitDragged = true; explore.orbits += 1; }
+    from = null;
+  };
+  viewport.addEventListener("dragstart", (e) => e.preventDefault());
+  viewport.addEventListener("pointerup", end);
+  viewport.addEventListener("pointercancel", end);
+  viewport.addEventListener("wheel", (e) => {
+    e.preventDefault();
+    const o = orbitFrame();
+    o.distance = Math.max(o.start * 0.2, Math.min(o.start * 5, o.distance * Math.exp(e.deltaY * 0.001)));
+    const field = $("distance-num");
+    if (field) { field.value = Number(o.distance.toPrecision(4)); $("distance").value = field.value; }
+    applyOrbit();
+  }, { passive: false });
+}
+
+// ---- the view: background; the per-term images' legend ------------------------------------
+
+function buildViewControls() {
+  const value = (doc.image && doc.image.background) || start.resolved.image.background;
+  $("background").replaceChildren(vectorControl({
+    label: "background", id: "background", value, min: 0, max: 1, step: 0.01,
+    onInput: (v) => { doc.image = { ...(doc.image || {}), background: v }; changed(); },
+  }));
+  showLegend();
+}
+
+const rgbCss = (c) => `rgb(${c.map((v) => Math.round(v)).join(", ")})`;
+
+// (Styles set through the CSSOM: the page's content security policy forbids style attributes.)
+function gradient(stops, left, right) {
+  const bar = el("span", { class: "bar" });
+  bar.style.background = `linear-gradient(to right, ${stops.join(", ")})`;
+  return el("div", { class: "legend-bar" }, el("span", {}, left), bar, el("span", {}, right));
+}
+
+function swatch(color, text) {
+  const box = el("span", { class: "swatch" });
+  box.style.background = color;
+  return el("span", { class: "swatch-item" }, box, text);
+}
+
+function showLegend() {
+  const aov = $("aov").value;
+  const box = $("legend");
+  box.hidden = aov === "color";
+  if (aov === "color") { box.replaceChildren(); return; }
+  const items = [];
+  const none = swatch("repeating-conic-gradient(#22252c 0% 25%, #1b1d22 0% 50%) 50% / 8px 8px", "no object (checkerboard)");
+  if (["emission", "ambient", "diffuse", "specular"].includes(aov)) {
+    items.push(el("div", {}, "The term's value as the colour image shows light: linear, sRGB-encoded, clipped at 1."),
+      gradient(["#000", "#fff"], "0", "≥ 1 (per channel)"));
+  } else if (aov === "normal") {
+    items.push(el("div", {}, "The view-space normal N as a colour: (r, g, b) = 0.5 + 0.5 · (x, y, z)."),
+      el("div", { class: "swatches" },
+        swatch("rgb(255, 128, 128)", "+x (right)"), swatch("rgb(0, 128, 128)", "−x"),
+        swatch("rgb(128, 255, 128)", "+y (up)"), swatch("rgb(128, 0, 128)", "−y"),
+        swatch("rgb(128, 128, 255)", "+z (toward the camera)")));
+  } else if (aov === "position") {
+    items.push(el("div", {}, "The view-space position P as a colour: 0.5 + 0.5 · P / (its largest coordinate), r = x, g = y, b = z; the camera looks along −z."),
+      gradient(["rgb(0, 0, 0)", "rgb(128, 128, 128)", "rgb(255, 255, 255)"], "−max", "+max"));
+  } else if (aov === "n_dot_l" || aov === "r_dot_v") {
+    const name = aov === "n_dot_l" ? "N·L" : "R·V";
+    items.push(el("div", {}, `${name} of the first light: grey where positive, blue where negative (the side it does not light).`),
+      gradient(["rgb(0, 0, 255)", "rgb(0, 0, 0)", "rgb(255, 255, 255)"], "−1", "0 … 1"));
+  } else if (aov === "object_id") {
+    items.push(el("div", {}, "Each object in its own colour:"),
+      el("div", { class: "swatches" }, ...objects().map((o, i) => {
+        const c = start.object_palette[i % start.object_palette.length];
+        const item = swatch(rgbCss(c), o.name || start.resolved.objects[i]?.name || `object ${i + 1}`);
+        item.dataset.object = i;
+        return item;
+      })));
+  }
+  items.push(el("div", { class: "swatches" }, none));
+  box.replaceChildren(...items);
+}
+
 
 function pick(object, keys) {
   const out = {};
@@ -647,6 +925,8 @@ function buildMeshControls() {
 
 function buildAll() {
   buildShadingControls();
+  buildViewControls();
+  buildCameraControls();
   buildMaterialControls();
   buildAmbientControls();
   buildLightControls();
@@ -672,6 +952,7 @@ function setupControls() {
         $("outline").checked = true;
       }
     }
+    buildToonControls();
     changed();
   });
   const outline = () => {
@@ -698,7 +979,13 @@ function setupControls() {
     doc.image = { ...(doc.image || {}), msaa: Number($("msaa").value) };
     changed();
   });
-  $("aov").addEventListener("change", changed);
+  $("aov").addEventListener("change", () => { showLegend(); changed(); });
+  $("reset-view").addEventListener("click", () => {
+    doc.camera = clone(start.scene.camera || {});
+    if (!start.scene.camera) delete doc.camera;
+    buildCameraControls();
+    changed();
+  });
   for (const id of ["split", "split-left", "split-right"]) {
     $(id).addEventListener("change", () => { layoutSplit(); changed(); });
   }
@@ -718,18 +1005,25 @@ function setupControls() {
   });
   $("save").addEventListener("click", saveScene);
   $("reset").addEventListener("click", () => { resetDocument(); buildAll(); changed(); });
-  $("viewport").addEventListener("click", onImageClick);
+  $("viewport").addEventListener("click", (e) => {
+    // The end of a drag that orbited the camera is not a click on a pixel.
+    if (orbitDragged) { orbitDragged = false; return; }
+    onImageClick(e);
+  });
   setupDivider();
 }
 
 function resetDocument() {
   doc = clone(start.scene);
   explore.doc = doc;
+  orbit = null;
   lightModels = (doc.lights || []).map((l, i) => lightModel(l, start.resolved.lights[i]));
 }
 
 async function saveScene() {
-  const response = await post("/api/save", clone(doc));
+  const body = clone(doc);
+  if (explore.scene) body.scene = explore.scene;
+  const response = await post("/api/save", body);
   if (!response.ok) {
     showError(await errorOf(response));
     return;
@@ -771,8 +1065,73 @@ function renderMarks() {
     if (errors.has(n)) line.title = errors.get(n);
     return line;
   }));
-  $("marks").replaceChildren(...lines.map((text, i) => el("div", { class: errors.has(i + 1) ? "err" : "", "data-line": i + 1 }, text + "\u200b")));
+  let inComment = false;
+  $("marks").replaceChildren(...lines.map((text, i) => {
+    const [tokens, stillInComment] = highlight(text, inComment);
+    inComment = stillInComment;
+    return el("div", { class: errors.has(i + 1) ? "err" : "", "data-line": i + 1 }, ...tokens, "\u200b");
+  }));
+  alignGutter();
   syncScroll();
+}
+
+// Each line number as tall as its line, which may wrap.
+function alignGutter() {
+  const marks = $("marks").children;
+  const numbers = $("gutter").children;
+  for (let i = 0; i < marks.length && i < numbers.length; i++) {
+    numbers[i].style.height = `${marks[i].getBoundingClientRect().height}px`;
+  }
+}
+
+// ---- light GLSL highlighting: the marks layer under the (transparent) text shows it --------
+
+const GLSL_TYPES = new Set(("void bool int uint float double vec2 vec3 vec4 ivec2 ivec3 ivec4 uvec2 uvec3 uvec4 " +
+  "bvec2 bvec3 bvec4 mat2 mat3 mat4 mat2x2 mat3x3 mat4x4 sampler2D struct").split(" "));
+const GLSL_KEYWORDS = new Set(("if else for while do break continue return discard const in out inout uniform " +
+  "layout flat smooth noperspective highp mediump lowp precision true false location binding set std140").split(" "));
+const GLSL_FUNCTIONS = new Set(("normalize dot cross reflect length distance max min clamp mix pow exp log sqrt " +
+  "inversesqrt abs sign floor ceil fract mod step smoothstep sin cos tan asin acos atan radians degrees transpose " +
+  "inverse dFdx dFdy fwidth any all").split(" "));
+
+// One line's tokens (text nodes and spans), and whether a /* comment is still open at its end.
+function highlight(text, inComment) {
+  const out = [];
+  const span = (cls, t) => out.push(el("span", { class: cls }, t));
+  let i = 0;
+  if (!inComment && /^\s*#/.test(text)) {
+    span("tok-pp", text);
+    return [out, false];
+  }
+  while (i < text.length) {
+    if (inComment) {
+      const end = text.indexOf("*/", i);
+      const stop = end < 0 ? text.length : end + 2;
+      span("tok-com", text.slice(i, stop));
+      i = stop;
+      inComment = end < 0;
+      continue;
+    }
+    const rest = text.slice(i);
+    let m;
+    if (rest.startsWith("//")) { span("tok-com", rest); break; }
+    if (rest.startsWith("/*")) { inComment = true; span("tok-com", "/*"); i += 2; continue; }
+    if ((m = /^(\d+\.?\d*|\.\d+)([eE][+-]?\d+)?[uUfF]?/.exec(rest))) { span("tok-num", m[0]); i += m[0].length; continue; }
+    if ((m = /^[A-Za-z_]\w*/.exec(rest))) {
+      const w = m[0];
+      if (GLSL_TYPES.has(w)) span("tok-type", w);
+      else if (GLSL_KEYWORDS.has(w)) span("tok-kw", w);
+      else if (GLSL_FUNCTIONS.has(w)) span("tok-fn", w);
+      else if (w.startsWith("gl_")) span("tok-kw", w);
+      else out.push(document.createTextNode(w));
+      i += w.length;
+      continue;
+    }
+    m = /^[^A-Za-z_\d/.]+|^[/.]/.exec(rest);
+    out.push(document.createTextNode(m[0]));
+    i += m[0].length;
+  }
+  return [out, inComment];
 }
 
 function syncScroll() {
@@ -941,13 +1300,17 @@ function setupEditor() {
 // ---- start --------------------------------------------------------------------------------
 
 async function main() {
-  const response = await fetch("/api/scene");
+  const name = new URLSearchParams(location.search).get("scene");
+  const response = await fetch(name ? `/api/scene?scene=${encodeURIComponent(name)}` : "/api/scene");
   if (!response.ok) {
     showError(await errorOf(response));
     return;
   }
   start = await response.json();
+  explore.scene = start.name;
+  explore.start = start;
   $("scene-label").textContent = start.label;
+  document.title = `vkshade explore: ${start.label}`;
   $("device").textContent = start.device;
   for (const name of start.aovs) $("aov").append(el("option", { value: name }, name.replace(/_/g, " ")));
   for (const id of ["split-left", "split-right"]) {
@@ -965,8 +1328,10 @@ async function main() {
   resetDocument();
   setupControls();
   setupEditor();
+  setupOrbit();
   showStage("frag");
   buildAll();
+  showTips(start.tips);
   changed();
 }
 
