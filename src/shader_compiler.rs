@@ -69,8 +69,7 @@ pub fn compile_with(
 
 /// Like [`compile_with`] for source text that is not a file (a shader sent to a server): `name`
 /// names it in messages, and its `#include`s are looked for among `builtins` only, so nothing is
-/// read from disk. Every parse error is reported, one after another (an editor marks each on its
-/// line), not only the first as for a file.
+/// read from disk.
 pub fn compile_source(
     name: &str,
     text: &str,
@@ -79,15 +78,6 @@ pub fn compile_source(
     builtins: &[(&str, &str)],
 ) -> Result<(Vec<u32>, naga::Module), String> {
     compile_text(Path::new(name), text, stage, defines, builtins, Disk::Never)
-}
-
-/// Which of naga's parse errors a compile reports.
-#[derive(Clone, Copy, PartialEq)]
-enum Errors {
-    /// The first: the mistake (what naga reports after it mostly follows from it).
-    First,
-    /// Each, in order (the same message on the same line once).
-    All,
 }
 
 /// Where includes of a file that is not built in are looked for.
@@ -144,11 +134,7 @@ fn compile_text(
             .name("glsl-compile".into())
             .stack_size(COMPILE_STACK)
             .spawn_scoped(scope, || {
-                let errors = match disk {
-                    Disk::Beside => Errors::First,
-                    Disk::Never => Errors::All,
-                };
-                compile_expanded(path, &expanded, stage, defines, has_interface, errors)
+                compile_expanded(path, &expanded, stage, defines, has_interface)
             })
             .map_err(|e| {
                 format!(
@@ -214,7 +200,6 @@ fn compile_expanded(
     stage: naga::ShaderStage,
     defines: &[(String, String)],
     has_interface: bool,
-    reported: Errors,
 ) -> Result<(Vec<u32>, naga::Module), String> {
     let mut options = glsl::Options::from(stage);
     for (key, value) in defines {
@@ -224,23 +209,19 @@ fn compile_expanded(
         .parse(&options, &expanded.text)
         .map_err(|errors| {
             // The first error is the mistake; what naga reports after it mostly follows from it.
-            let count = match reported {
-                Errors::First => 1,
-                Errors::All => errors.errors.len(),
-            };
-            let mut messages: Vec<String> = Vec::new();
-            for e in errors.errors.iter().take(count) {
-                let explained =
-                    shader_messages::parse_error(&expanded.text, &e.kind, e.meta, has_interface);
-                let message = format_error(expanded, explained.span, &explained.message);
-                if !messages.contains(&message) {
-                    messages.push(message);
-                }
-            }
-            if messages.is_empty() {
-                return format!("{}: error: the shader did not parse", path.display());
-            }
-            messages.join("\n")
+            let first = errors.errors.first();
+            first.map_or_else(
+                || format!("{}: error: the shader did not parse", path.display()),
+                |e| {
+                    let explained = shader_messages::parse_error(
+                        &expanded.text,
+                        &e.kind,
+                        e.meta,
+                        has_interface,
+                    );
+                    format_error(expanded, explained.span, &explained.message)
+                },
+            )
         })?;
 
     let info = Validator::new(ValidationFlags::all(), Capabilities::IMMEDIATES)

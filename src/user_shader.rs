@@ -138,6 +138,19 @@ impl UserShader {
         UserShader::from_module(Path::new(name), stage, &words, &module)
     }
 
+    /// Whether source text compiles, and its first compile error if not, without keeping a
+    /// module (nothing is leaked: for an editor that looks for the errors after the first).
+    pub fn check_source(name: &str, text: &str, stage: ShaderStage) -> Result<(), String> {
+        shader_compiler::compile_source(
+            name,
+            text,
+            naga_stage(stage),
+            &uber_defines(),
+            BUILTIN_SOURCES,
+        )
+        .map(|_| ())
+    }
+
     fn from_module(
         path: &Path,
         stage: ShaderStage,

@@ -905,7 +905,7 @@ fn a_scene_of_the_scene_folders_loads_by_name_and_nothing_outside_them() {
 
     for (query, status, words) in [
         ("scene=..%2FCargo.toml", 400, "relative to a scene folder"),
-        ("scene=%2Fetc%2Fpasswd", 400, "relative to a scene folder"),
+        ("scene=%2Fetc%2Fpasswd.toml", 400, "relative to a scene folder"),
         ("scene=gallery/../../Cargo.toml", 400, "relative to a scene folder"),
         ("scene=gallery/model_matrix_normals.vert", 400, "only scene files"),
         ("scene=nothing.toml", 404, "no such scene"),

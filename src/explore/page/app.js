@@ -1158,7 +1158,8 @@ function showDiagnostics() {
   const list = $("diagnostics");
   list.replaceChildren(...editor.diagnostics[editor.stage].map((d) => {
     const where = d.line ? `${d.file}:${d.line}${d.column ? ":" + d.column : ""}: ` : d.file ? `${d.file}: ` : "";
-    const item = el("li", {}, where + d.message);
+    const after = d.after ? ` (found with line${d.after.length > 1 ? "s" : ""} ${d.after.join(", ")} set aside: it may follow from ${d.after.length > 1 ? "them" : "it"})` : "";
+    const item = el("li", { class: d.after ? "after" : "" }, where + d.message, el("span", { class: "dim" }, after));
     if (d.line && d.file === fileName(editor.stage)) item.addEventListener("click", () => goToLine(d.line));
     return item;
   }));
