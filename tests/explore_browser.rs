@@ -642,7 +642,10 @@ fn a_scene_link_loads_that_scene_and_the_probe_links_to_the_term_s_course_page()
     );
     let label = browser.run("return document.getElementById('scene-label').textContent;");
     assert!(
-        label.as_str().unwrap().ends_with("gallery/toon_sphere.toml"),
+        label
+            .as_str()
+            .unwrap()
+            .ends_with("gallery/toon_sphere.toml"),
         "{label}"
     );
     let file = std::fs::read_to_string(repo_path("scenes/gallery/toon_sphere.toml")).unwrap();
@@ -684,21 +687,23 @@ fn a_scene_link_loads_that_scene_and_the_probe_links_to_the_term_s_course_page()
         assert_eq!(answer.status, 200, "{key}: {page}");
         if let Some(heading) = entry[1].as_str() {
             assert!(
-                answer.text().lines().any(|l| l.trim_start_matches('#').trim() == heading
-                    && l.starts_with('#')),
+                answer
+                    .text()
+                    .lines()
+                    .any(|l| l.trim_start_matches('#').trim() == heading && l.starts_with('#')),
                 "{key}: no heading \"{heading}\" in {page}"
             );
         }
     }
     // A name outside the scene folders is refused, on the page too.
     browser.goto(&format!("{}/?scene=../Cargo.toml", server.base));
-    browser.wait_for(
-        "window.explore && window.explore.lastError",
-        "the refusal",
-    );
+    browser.wait_for("window.explore && window.explore.lastError", "the refusal");
     let error = browser.run("return window.explore.lastError;");
     assert!(
-        error.as_str().unwrap().contains("relative to a scene folder"),
+        error
+            .as_str()
+            .unwrap()
+            .contains("relative to a scene folder"),
         "{error}"
     );
     server.assert_no_validation_messages();
@@ -802,7 +807,9 @@ fn the_notes_tips_show_beside_the_sliders_they_concern() {
     );
     let tips = browser.run("return document.getElementById('material-tips').textContent;");
     assert!(
-        tips.as_str().unwrap().contains("shininess n = 200 is outside [0, 100]"),
+        tips.as_str()
+            .unwrap()
+            .contains("shininess n = 200 is outside [0, 100]"),
         "{tips}"
     );
     assert_eq!(
@@ -870,9 +877,8 @@ fn the_editor_marks_every_error_highlights_glsl_and_wraps_long_lines() {
         browser.run("return document.getElementById('source').value;")
     );
     // The long line wraps: nothing is cut off, and its line number is as tall as it is.
-    let source = browser.run(
-        "const s = document.getElementById('source'); return [s.scrollWidth, s.clientWidth];",
-    );
+    let source = browser
+        .run("const s = document.getElementById('source'); return [s.scrollWidth, s.clientWidth];");
     assert!(
         source[0].as_f64().unwrap() <= source[1].as_f64().unwrap() + 1.0,
         "the text is wider than its box: {source}"
@@ -886,7 +892,10 @@ fn the_editor_marks_every_error_highlights_glsl_and_wraps_long_lines() {
     );
     let h: Vec<f64> = (0..4).map(|i| heights[i].as_f64().unwrap()).collect();
     assert!(h[0] > 30.0, "the long line wraps: {h:?}");
-    assert!((h[0] - h[1]).abs() < 0.5 && (h[2] - h[3]).abs() < 0.5, "{h:?}");
+    assert!(
+        (h[0] - h[1]).abs() < 0.5 && (h[2] - h[3]).abs() < 0.5,
+        "{h:?}"
+    );
     browser.screenshot("explore-editor-errors.png");
     server.assert_no_validation_messages();
 }
@@ -896,7 +905,11 @@ fn at_1280_pixels_the_split_selectors_show_their_methods_whole() {
     let Some((server, browser)) = open_page(&[]) else {
         return;
     };
-    browser.command("POST", "/window/rect", json!({ "width": 1280, "height": 900 }));
+    browser.command(
+        "POST",
+        "/window/rect",
+        json!({ "width": 1280, "height": 900 }),
+    );
     browser.wait_for("window.innerWidth <= 1280", "the narrower window");
     let fits = browser.run(
         "const canvas = document.createElement('canvas').getContext('2d');
@@ -916,6 +929,17 @@ fn at_1280_pixels_the_split_selectors_show_their_methods_whole() {
         );
         assert_eq!(select["inside"], true, "{select}");
     }
+    // Nothing of the page lies beyond the window's right edge (the editor's buttons included).
+    let widths = browser.run(
+        "return [document.documentElement.scrollWidth, window.innerWidth,
+                 Math.max(...[...document.querySelectorAll('#editor-pane button, #editor-pane label, #controls select')]
+                   .map(e => e.getBoundingClientRect().right))];",
+    );
+    let w: Vec<f64> = (0..3).map(|i| widths[i].as_f64().unwrap()).collect();
+    assert!(
+        w[0] <= w[1] && w[2] <= w[1],
+        "the page is wider than the window: {w:?}"
+    );
     browser.screenshot("explore-1280.png");
     server.assert_no_validation_messages();
 }

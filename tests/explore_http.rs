@@ -901,13 +901,29 @@ fn a_scene_of_the_scene_folders_loads_by_name_and_nothing_outside_them() {
         "/api/save",
         &json!({ "scene": "gallery/toon_sphere.toml" }).to_string(),
     );
-    assert!(saved.text().contains("toon_sphere.toml"), "{}", saved.text());
+    assert!(
+        saved.text().contains("toon_sphere.toml"),
+        "{}",
+        saved.text()
+    );
 
     for (query, status, words) in [
         ("scene=..%2FCargo.toml", 400, "relative to a scene folder"),
-        ("scene=%2Fetc%2Fpasswd.toml", 400, "relative to a scene folder"),
-        ("scene=gallery/../../Cargo.toml", 400, "relative to a scene folder"),
-        ("scene=gallery/model_matrix_normals.vert", 400, "only scene files"),
+        (
+            "scene=%2Fetc%2Fpasswd.toml",
+            400,
+            "relative to a scene folder",
+        ),
+        (
+            "scene=gallery/../../Cargo.toml",
+            400,
+            "relative to a scene folder",
+        ),
+        (
+            "scene=gallery/model_matrix_normals.vert",
+            400,
+            "only scene files",
+        ),
         ("scene=nothing.toml", 404, "no such scene"),
         ("colour=1", 400, "unknown query key"),
     ] {
@@ -917,7 +933,10 @@ fn a_scene_of_the_scene_folders_loads_by_name_and_nothing_outside_them() {
         assert!(error.contains(words), "{query}: {error}");
         assert!(!error.contains("[package]"), "{error}");
     }
-    let render = server.post("/api/render", &json!({ "scene": "../Cargo.toml" }).to_string());
+    let render = server.post(
+        "/api/render",
+        &json!({ "scene": "../Cargo.toml" }).to_string(),
+    );
     assert_eq!(render.status, 400, "{}", render.text());
     let render = server.post("/api/render", &json!({ "scene": 3 }).to_string());
     assert_eq!(render.status, 400, "{}", render.text());
@@ -929,7 +948,11 @@ fn the_course_pages_are_served_and_renders_carry_the_scene_s_tips() {
     let server = Server::start(&[]);
     let page = server.get("/docs/specular.md");
     assert_eq!(page.status, 200);
-    assert!(page.content_type.starts_with("text/plain"), "{}", page.content_type);
+    assert!(
+        page.content_type.starts_with("text/plain"),
+        "{}",
+        page.content_type
+    );
     assert_eq!(
         page.text(),
         std::fs::read_to_string(repo_path("docs/specular.md")).unwrap()
@@ -952,11 +975,10 @@ fn the_course_pages_are_served_and_renders_carry_the_scene_s_tips() {
         .unwrap_or_else(|| panic!("{tips}"));
     assert_eq!(orange["objects"], json!([0]));
     assert!(
-        orange["tips"]
-            .as_array()
+        orange["tips"].as_array().unwrap().iter().any(|t| t
+            .as_str()
             .unwrap()
-            .iter()
-            .any(|t| t.as_str().unwrap().starts_with("shininess n = 200 is outside [0, 100]")),
+            .starts_with("shininess n = 200 is outside [0, 100]")),
         "{tips}"
     );
     let render = server.post(

@@ -283,7 +283,8 @@ fn every_diagnostic(error: &UserShaderError, stage: ShaderStage, source: &str) -
         }
         set_aside.push(line);
         *text = without_initializer(text).unwrap_or_default();
-        let Err(message) = crate::user_shader::UserShader::check_source(name, &lines.join("\n"), stage)
+        let Err(message) =
+            crate::user_shader::UserShader::check_source(name, &lines.join("\n"), stage)
         else {
             break;
         };
@@ -291,7 +292,10 @@ fn every_diagnostic(error: &UserShaderError, stage: ShaderStage, source: &str) -
         let Some(mut first) = next.into_iter().next() else {
             break;
         };
-        if found.iter().any(|d| d["line"] == first["line"] && d["message"] == first["message"]) {
+        if found
+            .iter()
+            .any(|d| d["line"] == first["line"] && d["message"] == first["message"])
+        {
             break;
         }
         first["after"] = json!(set_aside);
@@ -303,15 +307,27 @@ fn every_diagnostic(error: &UserShaderError, stage: ShaderStage, source: &str) -
 /// `TYPE NAME = …;` (one declaration on one line) as `TYPE NAME;`, which keeps the name declared.
 fn without_initializer(line: &str) -> Option<String> {
     let (head, rest) = line.split_once('=')?;
-    if !rest.trim_end().ends_with(';') || rest.starts_with('=') || head.ends_with(['!', '<', '>', '+', '-', '*', '/']) {
+    if !rest.trim_end().ends_with(';')
+        || rest.starts_with('=')
+        || head.ends_with(['!', '<', '>', '+', '-', '*', '/'])
+    {
         return None;
     }
     let words: Vec<&str> = head.split_whitespace().collect();
     let is_name = |w: &str| !w.is_empty() && w.chars().all(|c| c.is_alphanumeric() || c == '_');
     match words.as_slice() {
-        [.., ty, name] if words.len() <= 3 && words[0] != "const" && is_name(ty) && is_name(name) && *ty != "return" => {
+        [.., ty, name]
+            if words.len() <= 3
+                && words[0] != "const"
+                && is_name(ty)
+                && is_name(name)
+                && *ty != "return" =>
+        {
             let indent: String = line.chars().take_while(|c| c.is_whitespace()).collect();
-            Some(format!("{indent}{} {name};", words[..words.len() - 1].join(" ")))
+            Some(format!(
+                "{indent}{} {name};",
+                words[..words.len() - 1].join(" ")
+            ))
         }
         _ => None,
     }

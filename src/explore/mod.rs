@@ -239,7 +239,10 @@ impl Server {
             options
                 .scene_folders
                 .iter()
-                .map(|f| scenes::SceneFolder::new(f).map_err(|e| ExploreError::Scene(format!("--scenes {e}"))))
+                .map(|f| {
+                    scenes::SceneFolder::new(f)
+                        .map_err(|e| ExploreError::Scene(format!("--scenes {e}")))
+                })
                 .collect::<Result<Vec<_>, _>>()?
         };
         let worker = worker::WorkerOptions {

@@ -64,9 +64,18 @@ const COURSE_PAGES: &[(&str, &str)] = &[
     ("lights.md", include_str!("../../docs/lights.md")),
     ("specular.md", include_str!("../../docs/specular.md")),
     ("parameters.md", include_str!("../../docs/parameters.md")),
-    ("flat-vs-smooth.md", include_str!("../../docs/flat-vs-smooth.md")),
-    ("vertex-normals.md", include_str!("../../docs/vertex-normals.md")),
-    ("gouraud-vs-phong.md", include_str!("../../docs/gouraud-vs-phong.md")),
+    (
+        "flat-vs-smooth.md",
+        include_str!("../../docs/flat-vs-smooth.md"),
+    ),
+    (
+        "vertex-normals.md",
+        include_str!("../../docs/vertex-normals.md"),
+    ),
+    (
+        "gouraud-vs-phong.md",
+        include_str!("../../docs/gouraud-vs-phong.md"),
+    ),
     ("toon.md", include_str!("../../docs/toon.md")),
 ];
 

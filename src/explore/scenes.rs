@@ -177,8 +177,14 @@ mod tests {
 
     #[test]
     fn a_scene_of_the_folder_loads() {
-        let scene = scenes().get("gallery/toon_sphere.toml", true).expect("loads");
-        assert!(scene.label.ends_with("scenes/gallery/toon_sphere.toml"), "{}", scene.label);
+        let scene = scenes()
+            .get("gallery/toon_sphere.toml", true)
+            .expect("loads");
+        assert!(
+            scene.label.ends_with("scenes/gallery/toon_sphere.toml"),
+            "{}",
+            scene.label
+        );
     }
 
     #[test]
@@ -195,7 +201,10 @@ mod tests {
             ("a\\..\\b.toml", 400),
             ("nothing.toml", 404),
         ] {
-            let e = scenes.get(name, true).err().unwrap_or_else(|| panic!("{name}"));
+            let e = scenes
+                .get(name, true)
+                .err()
+                .unwrap_or_else(|| panic!("{name}"));
             assert_eq!(e.status, status, "{name}: {}", e.message);
         }
     }

@@ -728,7 +728,7 @@ function setupOrbit() {
 function buildViewControls() {
   const value = (doc.image && doc.image.background) || start.resolved.image.background;
   $("background").replaceChildren(vectorControl({
-    label: "background", id: "background", value, min: 0, max: 1, step: 0.01,
+    label: "colour", id: "background", value, min: 0, max: 1, step: 0.01,
     onInput: (v) => { doc.image = { ...(doc.image || {}), background: v }; changed(); },
   }));
   showLegend();
