@@ -421,13 +421,12 @@ fn base_scene(state: &State, name: Option<&Value>) -> Result<Arc<StartScene>, Ap
     }
 }
 
+/// A scene request: its resolved scene, its own keys, and the scene it overrides.
+type SceneRequest = (Resolved, Map<String, Value>, Arc<StartScene>);
+
 /// A request's scene with its own keys: the resolved scene, the request's keys, and the scene
 /// it overrides (the start scene, or the one its `"scene"` key names).
-fn scene_request(
-    state: &State,
-    body: &[u8],
-    keys: &[&str],
-) -> Result<(Resolved, Map<String, Value>, Arc<StartScene>), ApiError> {
+fn scene_request(state: &State, body: &[u8], keys: &[&str]) -> Result<SceneRequest, ApiError> {
     let mut keys = keys.to_vec();
     keys.push("scene");
     let (overrides, own) = split_request(json_object(body)?, &keys)?;
