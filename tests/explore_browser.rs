@@ -786,7 +786,7 @@ fn the_camera_orbits_by_dragging_and_its_distance_background_and_toon_tones_are_
     }
     browser.wait_for(
         "window.explore.shown.left.materials.orange.toon_threshold === 0.9 \
-         && JSON.stringify(window.explore.shown.left.materials.orange.toon_colors[1]) === '[0,0,0]'",
+         && JSON.stringify(window.explore.shown.left.materials.orange.toon_colors?.[1]) === '[0,0,0]'",
         "the image of the new tones",
     );
     let toned = decode_png(&browser.shown_png("left"));
