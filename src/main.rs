@@ -111,7 +111,7 @@ fn main() -> ExitCode {
         Command::Bench(args) => cli::bench::bench(args),
         Command::Turntable(args) => cli::render::turntable(args),
         Command::Check(args) => cli::tools::check(args),
-        Command::Grade(args) => cli::students::grade(args),
+        Command::Grade(args) => cli::grade::grade(args),
         Command::Gallery(args) => cli::tools::gallery(args),
         Command::Diff(args) => return cli::tools::diff(args),
         Command::Test(args) => return cli::test::test(args),

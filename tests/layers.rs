@@ -1,6 +1,8 @@
 //! The layers of the house (README, "Architecture"), held by the code's own `crate::` paths: each
 //! module names only the modules its layer may know, nothing above `gpu/` holds `unsafe` code or
-//! a Vulkan type, and no library error names a command-line flag (the CLI words those).
+//! a Vulkan type, and no library error names a command-line flag (the CLI words those). Inside
+//! a module folder the files use each other without a circle, and no file grows past
+//! [`MAX_CODE_LINES`].
 
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
@@ -278,4 +280,347 @@ fn a_forbidden_import_a_vulkan_type_a_flag_or_a_cycle_is_caught() {
         file("src/bench/mod.rs", "use crate::batch::y;\n"),
     ];
     assert!(violations(&cycle).iter().any(|p| p.contains("a cycle")));
+}
+
+/// The most code lines a file of `src/` may have: lines with code on them, not counting
+/// comments, blank lines, `#[cfg(test)]` items and `tests.rs` files. A file that outgrows it
+/// holds more than one concern and becomes a folder.
+const MAX_CODE_LINES: usize = 700;
+
+/// `text` with its `#[cfg(test)]` items blanked (each line kept, emptied, so line numbers hold):
+/// the attribute, and the item after it up to its `;` or the `}` that closes it at its own
+/// indentation.
+fn without_tests(text: &str) -> String {
+    let lines: Vec<&str> = text.lines().collect();
+    let mut kept = Vec::with_capacity(lines.len());
+    let mut i = 0;
+    while i < lines.len() {
+        if lines[i].trim() != "#[cfg(test)]" {
+            kept.push(lines[i]);
+            i += 1;
+            continue;
+        }
+        let indent = |l: &str| l.len() - l.trim_start().len();
+        let start = i;
+        let item = i + 1;
+        let mut end = item;
+        let opens = lines.get(item).is_some_and(|l| {
+            let code = l.split("//").next().unwrap_or("").trim_end();
+            code.ends_with('{')
+        });
+        if opens {
+            let at = indent(lines[item]);
+            end = item + 1;
+            while end < lines.len()
+                && !(indent(lines[end]) == at && lines[end].trim_start().starts_with('}'))
+            {
+                end += 1;
+            }
+        }
+        let end = end.min(lines.len() - 1);
+        kept.extend(std::iter::repeat_n("", end + 1 - start));
+        i = end + 1;
+    }
+    kept.join("\n")
+}
+
+/// How many code lines `path`'s `text` has (see [`MAX_CODE_LINES`]); 0 for a `tests.rs`.
+fn code_line_count(path: &str, text: &str) -> usize {
+    if path.ends_with("/tests.rs") {
+        return 0;
+    }
+    let code = without_tests(text);
+    let mut count = 0;
+    let mut in_block_comment = false;
+    for line in code.lines() {
+        let mut line = line.trim();
+        if in_block_comment {
+            match line.find("*/") {
+                Some(at) => {
+                    line = line[at + 2..].trim();
+                    in_block_comment = false;
+                }
+                None => continue,
+            }
+        }
+        if let Some(rest) = line.strip_prefix("/*") {
+            in_block_comment = !rest.contains("*/");
+            continue;
+        }
+        let code = line.split("//").next().unwrap_or("");
+        if !code.trim().is_empty() {
+            count += 1;
+        }
+    }
+    count
+}
+
+/// Every file of `files` over [`MAX_CODE_LINES`], one line each.
+fn oversized(files: &[(String, String)]) -> Vec<String> {
+    let mut problems: Vec<String> = files
+        .iter()
+        .filter(|(path, _)| path.starts_with("src/"))
+        .filter_map(|(path, text)| {
+            let count = code_line_count(path, text);
+            (count > MAX_CODE_LINES).then(|| {
+                format!(
+                    "{path}: {count} code lines, more than {MAX_CODE_LINES}: split it by concern"
+                )
+            })
+        })
+        .collect();
+    problems.sort();
+    problems
+}
+
+/// The module path of a source file (`src/render/frame.rs` → `["render", "frame"]`,
+/// `src/image/compare/mod.rs` → `["image", "compare"]`), `None` for the crate roots.
+fn module_path(relative: &str) -> Option<Vec<String>> {
+    let rest = relative.strip_prefix("src/")?.strip_suffix(".rs")?;
+    let mut segments: Vec<String> = rest.split('/').map(str::to_string).collect();
+    if segments.last().is_some_and(|s| s == "mod") {
+        segments.pop();
+    }
+    if segments.is_empty() || (segments.len() == 1 && matches!(&*segments[0], "lib" | "main")) {
+        return None;
+    }
+    Some(segments)
+}
+
+/// The first segment of each path a `use` tree or path names after `prefix` (`super::`,
+/// `crate::render::`) in `code`, with the byte offset of the match: `super::{a::X, b}` names
+/// `a` and `b`, `super::c::Y` names `c`.
+fn first_segments(code: &str, prefix: &str) -> Vec<(usize, String)> {
+    let word = |s: &str| -> String {
+        s.chars()
+            .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+            .collect()
+    };
+    let mut found = Vec::new();
+    for (at, _) in code.match_indices(prefix) {
+        let before = code[..at].chars().next_back();
+        if before.is_some_and(|c| c.is_ascii_alphanumeric() || c == '_' || c == ':') {
+            continue; // `super::super::`, or a longer name ending in the prefix
+        }
+        let rest = code[at + prefix.len()..].trim_start();
+        if let Some(group) = rest.strip_prefix('{') {
+            // The items of the group at its top level, up to the brace that closes it.
+            let (mut depth, mut item_start) = (0usize, true);
+            for (i, c) in group.char_indices() {
+                match c {
+                    '{' => depth += 1,
+                    '}' if depth == 0 => break,
+                    '}' => depth -= 1,
+                    ',' if depth == 0 => item_start = true,
+                    c if c.is_whitespace() => {}
+                    _ => {
+                        if item_start && depth == 0 {
+                            found.push((at, word(&group[i..])));
+                        }
+                        item_start = false;
+                    }
+                }
+            }
+        } else {
+            found.push((at, word(rest)));
+        }
+    }
+    found.retain(|(_, name)| !name.is_empty());
+    found
+}
+
+/// The uses between the files of one module folder: (folder, from, to, line) for each file that
+/// names a sibling file or folder through `super::` or `crate::` (a folder's `mod.rs` is its
+/// face, which declares its files; what it names of them is not counted).
+fn sibling_uses(files: &[(String, String)]) -> Vec<(String, String, String, usize)> {
+    let modules: BTreeSet<Vec<String>> = files.iter().filter_map(|(p, _)| module_path(p)).collect();
+    let mut uses = Vec::new();
+    for (path, text) in files {
+        let Some(module) = module_path(path) else {
+            continue;
+        };
+        if module.len() < 2 {
+            continue; // the top-level modules: `violations` checks those
+        }
+        let parent = &module[..module.len() - 1];
+        let code: String = without_tests(text)
+            .lines()
+            .map(|l| l.split("//").next().unwrap_or(""))
+            .collect::<Vec<_>>()
+            .join("\n");
+        let line_of = |at: usize| code[..at].matches('\n').count() + 1;
+        let mut named = first_segments(&code, "super::");
+        let crate_prefix = format!("crate::{}::", parent.join("::"));
+        named.extend(first_segments(&code, &crate_prefix));
+        for (at, name) in named {
+            let mut target = parent.to_vec();
+            target.push(name.clone());
+            if target != module && modules.contains(&target) {
+                uses.push((
+                    parent.join("/"),
+                    module[module.len() - 1].clone(),
+                    name,
+                    line_of(at),
+                ));
+            }
+        }
+    }
+    uses.sort();
+    uses.dedup_by(|a, b| (&a.0, &a.1, &a.2) == (&b.0, &b.1, &b.2));
+    uses
+}
+
+/// Uses between the files of a folder that close a circle and are known, each with what ends
+/// it. Each entry goes when its use does (the test fails on an entry that no longer matches).
+const KNOWN_FILE_CIRCLES: &[(&str, &str, &str)] = &[
+    // budget.rs → prepare.rs → budget.rs: budget.rs takes `target_desc` from prepare.rs, which
+    // moves to options.rs (issue #28, the lead's restructuring of render/).
+    ("render", "budget", "prepare"),
+    // frame.rs ↔ prepare.rs: frame.rs takes `Bounds` and `beyond_near_plane` from prepare.rs,
+    // which move to mesh/ and scene/camera.rs (issue #28, the lead's restructuring of render/).
+    ("render", "frame", "prepare"),
+];
+
+/// Every circle of uses between the files of one folder (beyond the `allowed` uses), one line
+/// each, and each allowed use that is no longer there.
+fn file_circles(files: &[(String, String)], allowed: &[(&str, &str, &str)]) -> Vec<String> {
+    let uses = sibling_uses(files);
+    let mut problems = Vec::new();
+    for (folder, from, to) in allowed {
+        if !uses.iter().any(|(f, a, b, _)| {
+            (f, a, b) == (&folder.to_string(), &from.to_string(), &to.to_string())
+        }) {
+            problems.push(format!(
+                "src/{folder}/{from}.rs no longer uses {to}: remove its entry from KNOWN_FILE_CIRCLES"
+            ));
+        }
+    }
+    let mut graph: BTreeMap<(&str, &str), BTreeMap<&str, usize>> = BTreeMap::new();
+    for (folder, from, to, line) in &uses {
+        if allowed.contains(&(folder.as_str(), from.as_str(), to.as_str())) {
+            continue;
+        }
+        graph.entry((folder, from)).or_default().insert(to, *line);
+    }
+    for &(folder, start) in graph.keys() {
+        let mut stack: Vec<Vec<&str>> = vec![vec![start]];
+        while let Some(path) = stack.pop() {
+            let at = path[path.len() - 1];
+            for (&next, _) in graph.get(&(folder, at)).into_iter().flatten() {
+                if next == start {
+                    let line = graph[&(folder, start)][path.get(1).copied().unwrap_or(start)];
+                    problems.push(format!(
+                        "src/{folder}/{start}.rs:{line}: a circle between the files of src/{folder}/: {} -> {start}",
+                        path.join(" -> ")
+                    ));
+                } else if !path.contains(&next) && path.len() < 12 {
+                    let mut longer = path.clone();
+                    longer.push(next);
+                    stack.push(longer);
+                }
+            }
+        }
+    }
+    problems.sort();
+    problems.dedup();
+    problems
+}
+
+#[test]
+fn no_source_file_is_over_the_code_line_limit() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files = Vec::new();
+    sources(&root.join("src"), root, &mut files);
+    let problems = oversized(&files);
+    assert!(
+        problems.is_empty(),
+        "files too long:\n{}",
+        problems.join("\n")
+    );
+}
+
+#[test]
+fn the_files_of_a_module_folder_use_each_other_without_a_circle() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    let mut files = Vec::new();
+    sources(&root.join("src"), root, &mut files);
+    let problems = file_circles(&files, KNOWN_FILE_CIRCLES);
+    assert!(
+        problems.is_empty(),
+        "circles inside folders:\n{}",
+        problems.join("\n")
+    );
+}
+
+#[test]
+fn a_long_file_or_a_circle_between_the_files_of_a_folder_is_caught() {
+    let file = |path: &str, text: &str| (path.to_string(), text.to_string());
+    // Code lines: comments, blank lines and test items do not count.
+    let code = "fn f() {\n    let x = 1; // one\n}\n";
+    let body = code.repeat(MAX_CODE_LINES / 3);
+    let tests = "#[cfg(test)]\nmod tests {\n    fn t() {}\n}\n".repeat(50);
+    let at_limit = format!("// a comment\n\n/* a\n block */\n{body}{tests}");
+    assert_eq!(
+        code_line_count("src/a.rs", &at_limit),
+        MAX_CODE_LINES / 3 * 3
+    );
+    assert!(oversized(&[file("src/a.rs", &at_limit)]).is_empty());
+    let over = format!("{body}fn g() {{}}\nfn h() {{}}\n");
+    let problems = oversized(&[file("src/mesh/big.rs", &over)]);
+    assert!(
+        problems
+            .iter()
+            .any(|p| p.starts_with("src/mesh/big.rs: 701 code lines")),
+        "{problems:?}"
+    );
+    assert!(oversized(&[file("src/mesh/obj/tests.rs", &over)]).is_empty());
+
+    // Two files of one folder that use each other, through `super::` or `crate::`.
+    let circle = [
+        file("src/mesh/mod.rs", "mod a;\nmod b;\npub use a::A;\n"),
+        file("src/mesh/a.rs", "use super::{Mesh, b::B};\n"),
+        file("src/mesh/b.rs", "fn f() -> crate::mesh::a::A { todo!() }\n"),
+    ];
+    let problems = file_circles(&circle, &[]);
+    assert!(
+        problems
+            .iter()
+            .any(|p| p.contains("a circle between the files of src/mesh/: a -> b -> a")),
+        "{problems:?}"
+    );
+    // A circle through a third file, with a use written across lines.
+    let three = [
+        file("src/render/a.rs", "use super::{\n    b::B,\n};\n"),
+        file("src/render/b.rs", "use super::c::C;\n"),
+        file("src/render/c.rs", "fn f() { super::a::g() }\n"),
+    ];
+    assert!(
+        file_circles(&three, &[])
+            .iter()
+            .any(|p| p.contains("a -> b -> c -> a"))
+    );
+    // One direction only, the folder's mod.rs, a test module and a comment are no circle.
+    let fine = [
+        file("src/mesh/mod.rs", "mod a;\nmod b;\nuse a::A;\nuse b::B;\n"),
+        file(
+            "src/mesh/a.rs",
+            "use super::b::B;\nuse super::Mesh;\n// super::b::x\n",
+        ),
+        file(
+            "src/mesh/b.rs",
+            "use super::Mesh;\n#[cfg(test)]\nmod tests {\n    use super::super::a::A;\n    use crate::mesh::a::A;\n}\n",
+        ),
+    ];
+    assert!(
+        file_circles(&fine, &[]).is_empty(),
+        "{:?}",
+        file_circles(&fine, &[])
+    );
+    // An allowed use closes no circle, and an allowed use that is gone is reported.
+    assert!(file_circles(&circle, &[("mesh", "b", "a")]).is_empty());
+    let gone = file_circles(&fine, &[("mesh", "b", "a")]);
+    assert!(
+        gone.iter().any(|p| p.contains("no longer uses a")),
+        "{gone:?}"
+    );
 }

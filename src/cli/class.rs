@@ -36,11 +36,8 @@ use vkshade::image::write_png;
 use vkshade::render::Renderer;
 use vkshade::shading::ShadingMethod;
 
-use super::students::{GradeArgs, compile_stages};
+use super::students::{GradeArgs, compile_stages, is_overflow_line};
 use super::{SCHEMA, open_device, out, out_json};
-
-/// Students graded by one renderer process before a new one takes over (default).
-pub const STUDENTS_PER_PROCESS: usize = 32;
 
 /// How long vkshade's own reference renders of the scenes may take in a renderer process (not
 /// counted against a student's budget; a backstop, not a budget).
@@ -403,14 +400,6 @@ struct Pool {
     running: Option<Running>,
     /// Processes started.
     started: usize,
-}
-
-/// Whether a line of a renderer process's stderr is the Rust runtime's report of a stack
-/// overflow.
-pub fn is_overflow_line(line: &[u8]) -> bool {
-    let line = String::from_utf8_lossy(line);
-    line.contains("has overflowed its stack")
-        || line.contains("fatal runtime error: stack overflow")
 }
 
 impl Pool {

@@ -4,6 +4,7 @@
 pub mod bench;
 pub mod class;
 pub mod explore;
+pub mod grade;
 pub mod render;
 pub mod shell;
 pub mod students;

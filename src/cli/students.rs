@@ -1,4 +1,4 @@
-//! Students' shaders: `render --frag/--vert` and `vkshade grade`.
+//! Students' shaders: `render --frag/--vert`, and `vkshade grade` of one student's shaders.
 
 use std::path::{Path, PathBuf};
 
@@ -113,10 +113,7 @@ fn compiles_without_crashing(path: &Path, flag: &str) -> anyhow::Result<()> {
     if output.status.code().is_some() {
         return Ok(());
     }
-    let overflowed = output
-        .stderr
-        .split(|b| *b == b'\n')
-        .any(super::class::is_overflow_line);
+    let overflowed = output.stderr.split(|b| *b == b'\n').any(is_overflow_line);
     if overflowed {
         anyhow::bail!(
             "{}: the compiler ran out of stack (an expression nested or chained too deep: split it with local variables)",
@@ -132,7 +129,7 @@ fn compiles_without_crashing(path: &Path, flag: &str) -> anyhow::Result<()> {
 
 /// `grade --compile-only`: compiles the stages and says nothing; only whether the process ends
 /// normally matters ([`compiles_without_crashing`]).
-fn compile_only(args: &GradeArgs) {
+pub(super) fn compile_only(args: &GradeArgs) {
     if let Some(vert) = &args.vert {
         let _ = UserShader::compile(vert, ShaderStage::Vertex);
     }
@@ -164,6 +161,17 @@ pub(super) fn compile_stages(
     // An interface error already names the file: no "vkshade: error: file: error:" twice.
     StageOverrides::new(method, vertex.as_ref(), fragment.as_ref())
         .map_err(|e| anyhow::anyhow!("{}", e.to_string().replacen(": error: ", ": ", 1)))
+}
+
+/// Students graded by one renderer process before a new one takes over (default).
+pub const STUDENTS_PER_PROCESS: usize = 32;
+
+/// Whether a line of a renderer process's stderr is the Rust runtime's report of a stack
+/// overflow.
+pub fn is_overflow_line(line: &[u8]) -> bool {
+    let line = String::from_utf8_lossy(line);
+    line.contains("has overflowed its stack")
+        || line.contains("fatal runtime error: stack overflow")
 }
 
 #[derive(clap::Args)]
@@ -209,7 +217,7 @@ pub struct GradeArgs {
     /// and a failing student's pictures in DIR/pictures/STUDENT/. A broken, endless or crashing
     /// submission is that student's rows, and the others go on.
     #[arg(long, value_name = "DIR", conflicts_with_all = ["frag", "vert"])]
-    submissions: Option<PathBuf>,
+    pub(super) submissions: Option<PathBuf>,
     /// With --submissions: grade only shard I of N of them (submission k goes to shard k mod
     /// N): I/N, env/N or env (docs/cluster.md).
     #[arg(long, value_name = "I/N", value_parser = super::parse_shard, requires = "submissions")]
@@ -223,12 +231,12 @@ pub struct GradeArgs {
     pub(super) time_limit: u64,
     /// Run as the renderer process of --submissions (its submissions on stdin; grade starts it).
     #[arg(long, hide = true, conflicts_with_all = ["frag", "vert", "submissions"])]
-    worker: bool,
+    pub(super) worker: bool,
     /// Compile --frag and --vert and say nothing (whether it crashes is what matters).
     #[arg(long, hide = true, conflicts_with_all = ["submissions", "worker"])]
-    compile_only: bool,
+    pub(super) compile_only: bool,
     /// Students graded by one renderer process before a new one takes over.
-    #[arg(long, hide = true, default_value_t = super::class::STUDENTS_PER_PROCESS)]
+    #[arg(long, hide = true, default_value_t = STUDENTS_PER_PROCESS)]
     pub(super) students_per_process: usize,
 }
 
@@ -273,46 +281,21 @@ fn signed_path(dir: &Path, scene: &str) -> PathBuf {
 /// What `vkshade grade --json` prints when grading could not run (a shader that does not
 /// compile or fit the interface, a missing file, a GPU fault).
 #[derive(serde::Serialize)]
-struct GradeErrorReport {
-    schema: u32,
-    passed: bool,
-    error: String,
-}
-
-pub fn grade(args: GradeArgs) -> anyhow::Result<()> {
-    if args.worker {
-        return super::class::worker(&args);
-    }
-    if args.compile_only {
-        compile_only(&args);
-        return Ok(());
-    }
-    if let Some(dir) = &args.submissions {
-        return super::class::grade_class(&args, dir);
-    }
-    let result = grade_scenes(&args);
-    if args.json
-        && let Err(error) = &result
-        && error.downcast_ref::<ScenesFailed>().is_none()
-    {
-        out_json(&GradeErrorReport {
-            schema: SCHEMA,
-            passed: false,
-            error: super::one_line(error),
-        })?;
-    }
-    result
+pub(super) struct GradeErrorReport {
+    pub(super) schema: u32,
+    pub(super) passed: bool,
+    pub(super) error: String,
 }
 
 /// Some scenes failed (their report is printed).
 #[derive(Debug, thiserror::Error)]
 #[error("{failed} of {total} scene(s) failed")]
-struct ScenesFailed {
+pub(super) struct ScenesFailed {
     failed: usize,
     total: usize,
 }
 
-fn grade_scenes(args: &GradeArgs) -> anyhow::Result<()> {
+pub(super) fn grade_scenes(args: &GradeArgs) -> anyhow::Result<()> {
     let stages = compile_student(
         "grade",
         args.vert.as_deref(),
