@@ -8,6 +8,7 @@
 //! the pixels both cover, plus the number of silhouette pixels whose coverage differs.
 
 pub mod analytic;
+mod merge;
 mod output;
 
 use std::time::{Duration, Instant};
@@ -15,12 +16,10 @@ use std::time::{Duration, Instant};
 use glam::DVec3;
 use rayon::prelude::*;
 
+pub use merge::{PART_LIMIT, PLAN_FILE, Part, PartPlan, from_csv, from_markdown, merge};
 #[cfg(feature = "cli")]
 pub(crate) use output::{FONT_NAME, register_font};
-pub use output::{
-    PART_LIMIT, PLAN_FILE, Part, PartPlan, chart_png, csv, from_csv, from_markdown, markdown,
-    merge, plan_toml, strip_png, write_outputs,
-};
+pub use output::{chart_png, csv, markdown, plan_toml, strip_png, write_outputs};
 
 use crate::bench::{BenchSettings, time_frames_interleaved};
 use crate::image::{FloatImage, ImageIoError, srgb_encode};
