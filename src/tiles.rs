@@ -525,31 +525,6 @@ fn folder_of(path: &std::path::Path) -> &std::path::Path {
     }
 }
 
-/// Renders `scene` in tiles of at most `tile` pixels straight into the PNG at `path`, one band
-/// of tiles at a time: host memory holds one band (the image's width × one tile's height),
-/// however tall the image. Same pixels as [`render_tiled`]; the file is RGBA (the rows are
-/// written before all alpha is known). `options` are an 8-bit frame's with no per-term images
-/// (others are drawn as 8-bit colour only). [`StreamedPng`] does the same, with a forecast first
-/// and progress after each band.
-pub fn render_png_streamed(
-    renderer: &mut Renderer,
-    scene: &Scene,
-    options: RenderOptions,
-    tile: u32,
-    path: &std::path::Path,
-    text: &[(&str, String)],
-    compression: crate::image::PngCompression,
-) -> Result<(), TileError> {
-    let options = RenderOptions {
-        format: TargetFormat::Srgb8,
-        aovs: false,
-        ..options
-    };
-    let plan = plan(Some(renderer), scene, options, Some(tile), true)?;
-    let streamed = StreamedPng::sample(renderer, scene, options, &plan, path, compression)?;
-    streamed.write(renderer, path, text, |_| {})
-}
-
 /// Copies a tile's rows into the full image's.
 fn paste<T: Copy>(full: &mut [T], full_width: u32, tile: &[T], region: Region) {
     let (w, fw) = (region.width as usize, full_width as usize);

@@ -192,10 +192,7 @@ impl CommandRecorder {
                     if result != vk::Result::ERROR_DEVICE_LOST {
                         self.device.mark_hung();
                     }
-                    Err(GpuError::Vk {
-                        call: "vkWaitForFences",
-                        result,
-                    })
+                    Err(GpuError::vk("vkWaitForFences", result))
                 }
             }
         }

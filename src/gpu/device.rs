@@ -404,12 +404,6 @@ impl Device {
             .ok_or(GpuError::NoMemoryType(what))
     }
 
-    /// Waits until the device is idle (used before tearing things down).
-    pub fn wait_idle(&self) -> Result<(), GpuError> {
-        // SAFETY: the device is valid.
-        unsafe { self.raw.device_wait_idle() }.vk("vkDeviceWaitIdle")
-    }
-
     /// Whether a submission timed out (see [`Device::mark_hung`]).
     pub fn is_hung(&self) -> bool {
         self.hung.load(std::sync::atomic::Ordering::SeqCst)

@@ -18,10 +18,12 @@ pub enum GpuError {
     NoMatchingDevice { wanted: String, available: String },
     #[error("device \"{0}\" cannot be used: {1}")]
     Unsuitable(String, String),
-    #[error("{call} failed: {}", explain(*result))]
+    /// A Vulkan call returned an error.
+    #[error("{call} failed: {result}")]
     Vk {
+        /// The Vulkan function, e.g. `vkQueueSubmit2`.
         call: &'static str,
-        result: vk::Result,
+        result: VulkanResult,
     },
     #[error("no memory type on this device is suitable for {0}")]
     NoMemoryType(&'static str),
@@ -43,13 +45,38 @@ pub enum GpuError {
 impl GpuError {
     /// Whether the device is gone for good (the render cannot be retried on it).
     pub fn is_device_lost(&self) -> bool {
-        matches!(
-            self,
-            GpuError::Vk {
-                result: vk::Result::ERROR_DEVICE_LOST,
-                ..
-            }
-        )
+        matches!(self, GpuError::Vk { result, .. } if result.is_device_lost())
+    }
+
+    /// The error of the Vulkan function `call` that returned `result`.
+    pub(crate) fn vk(call: &'static str, result: vk::Result) -> GpuError {
+        GpuError::Vk {
+            call,
+            result: VulkanResult(result),
+        }
+    }
+}
+
+/// The result code (`VkResult`) a Vulkan call returned. `Display` words it, with its name in
+/// the Vulkan specification (`VK_ERROR_DEVICE_LOST`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct VulkanResult(vk::Result);
+
+impl VulkanResult {
+    /// The code as the Vulkan specification numbers it (`VK_ERROR_DEVICE_LOST` is −4).
+    pub fn code(self) -> i32 {
+        self.0.as_raw()
+    }
+
+    /// Whether this is `VK_ERROR_DEVICE_LOST`: the device is gone for good.
+    pub fn is_device_lost(self) -> bool {
+        self.0 == vk::Result::ERROR_DEVICE_LOST
+    }
+}
+
+impl std::fmt::Display for VulkanResult {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&explain(self.0))
     }
 }
 
@@ -77,6 +104,6 @@ pub(crate) trait VkResultExt<T> {
 
 impl<T> VkResultExt<T> for Result<T, vk::Result> {
     fn vk(self, call: &'static str) -> Result<T, GpuError> {
-        self.map_err(|result| GpuError::Vk { call, result })
+        self.map_err(|result| GpuError::vk(call, result))
     }
 }

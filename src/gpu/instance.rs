@@ -281,10 +281,7 @@ impl Instance {
             unsafe { entry.create_instance(&create_info, None) }.map_err(
                 |result| match result {
                     vk::Result::ERROR_INCOMPATIBLE_DRIVER => GpuError::NoDevice,
-                    result => GpuError::Vk {
-                        call: "vkCreateInstance",
-                        result,
-                    },
+                    result => GpuError::vk("vkCreateInstance", result),
                 },
             )?;
 
@@ -296,10 +293,7 @@ impl Instance {
                 Err(result) => {
                     // SAFETY: nothing else was created from the instance yet.
                     unsafe { raw.destroy_instance(None) };
-                    return Err(GpuError::Vk {
-                        call: "vkCreateDebugUtilsMessengerEXT",
-                        result,
-                    });
+                    return Err(GpuError::vk("vkCreateDebugUtilsMessengerEXT", result));
                 }
             }
         } else {

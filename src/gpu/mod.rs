@@ -10,7 +10,7 @@ mod arena;
 mod commands;
 mod device;
 mod error;
-pub mod fault;
+mod fault;
 mod frame;
 mod instance;
 mod pipeline;
@@ -20,7 +20,7 @@ pub mod shaders;
 // What users of the library see: devices, their limits, errors, validation, statistics.
 pub use commands::{GPU_TIMEOUT, PipelineStatistics};
 pub use device::{DRIVER_FAMILIES, Device, DeviceInfo, Limits, list_devices};
-pub use error::GpuError;
+pub use error::{GpuError, VulkanResult};
 pub use instance::{Instance, InstanceOptions, ValidationLog};
 
 // What the renderer draws with.

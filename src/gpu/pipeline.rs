@@ -317,7 +317,7 @@ impl Pipeline {
         layout: &Arc<PipelineLayout>,
         call: &'static str,
     ) -> Result<Pipeline, GpuError> {
-        let raw = made.map_err(|(_, result)| GpuError::Vk { call, result })?;
+        let raw = made.map_err(|(_, result)| GpuError::vk(call, result))?;
         Ok(Pipeline {
             raw: raw[0],
             layout: layout.clone(),

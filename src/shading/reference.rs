@@ -219,20 +219,6 @@ pub fn phong_illumination(
     phong_terms(material, ambient, lights, p, n).total()
 }
 
-/// N·L and the specular cosine of the first light, as the cosine AOV holds them (0 without lights).
-pub fn first_light_cosines(
-    material: &Material,
-    lights: &[ViewLight],
-    p: DVec3,
-    n: DVec3,
-) -> (f64, f64) {
-    let Some(light) = lights.first() else {
-        return (0.0, 0.0);
-    };
-    let (l, _) = light_vector(light, p);
-    (n.dot(l), specular_cosine(material, n, l, view_vector(p)))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -81,10 +81,6 @@ impl Effects {
         Effects(self.0 & other.0)
     }
 
-    pub const fn is_subset_of(self, other: Effects) -> bool {
-        self.0 & !other.0 == 0
-    }
-
     pub const fn len(self) -> u32 {
         self.0.count_ones()
     }
