@@ -42,44 +42,63 @@
 //! will grow are `#[non_exhaustive]`: start from `Default` or their `new` and set fields.
 
 // The layers, bottom up (README, "Architecture"): each knows only those below it.
-pub mod escape;
-pub mod files;
+//
+// The library: what a caller renders, compares and loads with.
 pub mod gpu;
-pub mod host;
 pub mod image;
+pub mod interrupt;
 pub mod mesh;
-pub mod numbers;
 pub mod render;
 pub mod scene;
 #[cfg(feature = "student-shaders")]
 pub mod shader_compiler;
-#[cfg(feature = "student-shaders")]
-pub mod shader_messages;
 pub mod shading;
-pub mod shard;
 pub mod tiles;
 pub mod user_shader;
 
-// The tools of the command line (feature `cli`, on by default).
+// Helpers of the library's own (their types that callers meet are re-exported where they do:
+// `scene::limits` holds the number checks).
+mod numbers;
+#[cfg(feature = "student-shaders")]
+mod shader_messages;
+
+// The `vkshade` command line's tools and the helpers it shares with them. They are public only
+// because the command line (src/main.rs, src/cli/) is a binary of its own that reaches them
+// through this crate, as vkshade's tests do; hidden from the documentation, they are no API
+// and change with the command line.
 #[cfg(feature = "cli")]
+#[doc(hidden)]
 pub mod batch;
 // The study times frames with the benchmarks' loop.
 #[cfg(any(feature = "cli", feature = "study"))]
+#[doc(hidden)]
 pub mod bench;
+#[doc(hidden)]
+pub mod escape;
 #[cfg(feature = "explore")]
+#[doc(hidden)]
 pub mod explore;
 #[cfg(all(feature = "cli", feature = "study"))]
+#[doc(hidden)]
 pub mod figures;
+#[doc(hidden)]
+pub mod files;
 // One picture is rendered with a vertex shader of docs/, compiled at run time.
 #[cfg(all(feature = "cli", feature = "study", feature = "student-shaders"))]
+#[doc(hidden)]
 pub mod gallery;
 #[cfg(feature = "cli")]
+#[doc(hidden)]
 pub mod grade;
-// Every render checks it (tiles and streamed images stop between tiles), not only the CLI's.
-pub mod interrupt;
+#[doc(hidden)]
+pub mod host;
+#[doc(hidden)]
+pub mod shard;
 #[cfg(feature = "study")]
+#[doc(hidden)]
 pub mod study;
 #[cfg(all(feature = "cli", feature = "student-shaders"))]
+#[doc(hidden)]
 pub mod suite;
 
 use std::sync::Mutex;

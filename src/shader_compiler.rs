@@ -4,7 +4,7 @@
 //! (`#[path = "src/shader_compiler.rs"] mod shader_compiler;`) to compile vkshade's own shaders at
 //! build time, and the library exposes it as [`crate::shader_compiler`] to compile students'
 //! shaders at run time ([`crate::user_shader`]). It depends on nothing but naga, std,
-//! [`crate::shader_messages`] (compiler messages in plain words; strsim for its suggestions) and
+//! `shader_messages` (compiler messages in plain words; strsim for its suggestions) and
 //! two small files build.rs includes too (`crate::files`, `crate::escape`: std and libc).
 //!
 //! * `#include "file.glsl"` is expanded here (naga's GLSL front end has none). Each file is

@@ -1,10 +1,10 @@
 //! Benchmarks: measured frame times, reported as ratios measured in one run. Never a test (the
 //! machines are shared and noisy); `vkshade bench` prints them.
 //!
-//! - [`variants`]: the smallest shader variant against the uber shader;
-//! - [`frames`]: every method against the unlit raster floor;
-//! - [`batch`]: a turntable's rendering and encoding, alone and overlapped; process start-up;
-//! - [`loading`]: OBJ loading and vertex normals.
+//! - `variants.rs`: the smallest shader variant against the uber shader;
+//! - `frames.rs`: every method against the unlit raster floor;
+//! - `batch.rs`: a turntable's rendering and encoding, alone and overlapped; process start-up;
+//! - `loading.rs`: OBJ loading and vertex normals.
 //!
 //! Every suite's report is `Serialize` (`vkshade bench --json`), with [`SCHEMA`].
 

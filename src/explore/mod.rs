@@ -17,8 +17,8 @@
 //! Bad requests get a 4xx status and `{"error": "one line"}`; every request is logged on one
 //! line on stderr. Since it is a server: it binds 127.0.0.1 unless told otherwise, refuses a
 //! `Host` that is not one of its names (DNS rebinding) and a `POST` from another origin, bounds
-//! what and how long each client may send ([`http`]), reads no file because of a request
-//! ([`document`]), and survives a shader that never ends ([`engine`]).
+//! what and how long each client may send (`http.rs`), reads no file because of a request
+//! (`document.rs`), and survives a shader that never ends (`engine.rs`).
 
 mod api;
 mod document;

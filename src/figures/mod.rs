@@ -1,7 +1,7 @@
 //! The docs' figures that are drawn rather than rendered from a scene: SVG diagrams of vectors
 //! and normals ([`diagrams`]), charts ([`charts`], and the study's chart redrawn from its report),
 //! and difference images of two rendered pictures. `vkshade gallery` writes them after the
-//! rendered ones ([`write_all`]); `tests/gallery_drawn.rs` draws them again and compares them with
+//! rendered ones ([`write`]); `tests/gallery_drawn.rs` draws them again and compares them with
 //! the committed files. Every number on them is computed by vkshade's code.
 
 pub mod charts;

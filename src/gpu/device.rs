@@ -404,7 +404,7 @@ impl Device {
             .ok_or(GpuError::NoMemoryType(what))
     }
 
-    /// Whether a submission timed out (see [`Device::mark_hung`]).
+    /// Whether a submission timed out (its objects are then leaked rather than destroyed in use).
     pub fn is_hung(&self) -> bool {
         self.hung.load(std::sync::atomic::Ordering::SeqCst)
     }

@@ -1,13 +1,13 @@
 //! Scene → image. The renderer keeps the pipelines; a frame is prepared from a scene
-//! ([`prepare`]: meshes in the layout of their pipelines, uniforms, attachments), drawn by the
+//! (`prepare.rs`: meshes in the layout of their pipelines, uniforms, attachments), drawn by the
 //! GPU layer ([`Renderer::draw`]: the compute passes, then the draws) and read back
 //! ([`PreparedFrame::read`]).
 //!
-//! - [`options`]: what a frame renders (format, per-term images, variants) and its errors;
+//! - `options.rs`: what a frame renders (format, per-term images, variants) and its errors;
 //! - [`variant`]: which shader modules and pipeline each object gets;
-//! - [`prepare`]: the uploads of one frame;
-//! - [`prelight`]: vertices lit before the draw (on the CPU, or in a compute pass);
-//! - [`frame`]: the prepared frame, a new camera for it, its readback.
+//! - `prepare.rs`: the uploads of one frame;
+//! - `prelight.rs`: vertices lit before the draw (on the CPU, or in a compute pass);
+//! - `frame.rs`: the prepared frame, a new camera for it, its readback.
 
 pub mod budget;
 mod frame;

@@ -1,7 +1,7 @@
 //! The shading model of the notes: materials, lights, shading methods, and the f64 reference.
 //!
 //! Everything here is plain data in f64 and knows nothing of Vulkan or TOML. The GPU uniforms
-//! ([`uniforms`]) and the CPU reference ([`reference`]) are both made from these types.
+//! ([`uniforms`]) and the CPU reference ([`reference`](mod@reference)) are both made from these types.
 
 pub mod features;
 pub mod reference;

@@ -20,7 +20,7 @@ pub(crate) const FONT_NAME: &str = "vkshade-sans";
 
 /// Error heatmaps of the strip go from black (no error) through the magma colour map to pale yellow
 /// at this linear error.
-pub const HEATMAP_FULL_SCALE: f64 = 0.1;
+pub(crate) const HEATMAP_FULL_SCALE: f64 = 0.1;
 
 pub(crate) fn register_font() {
     static ONCE: Once = Once::new();
@@ -491,7 +491,7 @@ fn tile_of_render(image: &FloatImage) -> FloatImage {
 }
 
 /// Each method (rows) at the coarsest and the finest tessellation (columns), each beside its
-/// error heatmap against the analytic sphere (black 0 → pale yellow ≥ [`HEATMAP_FULL_SCALE`]; where
+/// error heatmap against the analytic sphere (black 0 → pale yellow ≥ `HEATMAP_FULL_SCALE`, 0.1; where
 /// coverage differs the whole pixel value is the error).
 pub fn strip_png(study: &Study) -> Result<Srgb8Image, String> {
     register_font();
