@@ -5,7 +5,7 @@
 //!   naga's Y flip by `src/shader_compiler.rs`, which the library shares to compile students'
 //!   shaders at run time. Errors name the original file and line:
 //!   `shaders/lighting.glsl:42:9: error: …` with the source line.
-//! * `$OUT_DIR/shaders.rs` lists the modules with their variant keys (`src/shading/variant.rs`),
+//! * `$OUT_DIR/shaders.rs` lists the modules with their variant keys (`src/shading/variant_key.rs`),
 //!   and `$OUT_DIR/block_layouts.rs` the std140 layout naga computed for every uniform block, so
 //!   that a test can check the Rust mirrors against the shaders themselves.
 //!
@@ -37,11 +37,11 @@ mod shader_messages;
 use shader_compiler::compile;
 
 /// The variant keys and their `#define`s: shared with the library, so the two cannot disagree.
-mod variant {
+mod variant_key {
     #![allow(dead_code)]
-    include!("src/shading/variant.rs");
+    include!("src/shading/variant_key.rs");
 }
-use variant::{Effect, LightLoop, Relevance, VariantKey};
+use variant_key::{Effect, LightLoop, Relevance, VariantKey};
 
 /// Per-term image (AOV) variants: (module name, stage file). They are compiled with every
 /// feature on and `VKSHADE_AOV` defined.
@@ -57,7 +57,7 @@ fn main() {
     describe_build();
     // VKSHADE_SHADER_DIR lets a test run this script on a folder of broken shaders.
     println!("cargo:rerun-if-env-changed=VKSHADE_SHADER_DIR");
-    println!("cargo:rerun-if-changed=src/shading/variant.rs");
+    println!("cargo:rerun-if-changed=src/shading/variant_key.rs");
     println!("cargo:rerun-if-changed=src/shader_compiler.rs");
     println!("cargo:rerun-if-changed=src/escape.rs");
     println!("cargo:rerun-if-changed=src/files.rs");

@@ -1,7 +1,7 @@
 // The switches of vkshade's shader variants ("each scene runs only the effects it calls for").
 // build.rs compiles every stage once per useful combination, defining each WITH_* switch as 0 or
 // 1 and the two numbers below; compiled without them, a shader gets every feature: the "uber
-// shader" (--all-effects). The Rust side of these switches is src/shading/variant.rs.
+// shader" (--all-effects). The Rust side of these switches is src/shading/variant_key.rs.
 
 #ifndef WITH_DIRECTIONAL
 #define WITH_DIRECTIONAL 1    // directional lights

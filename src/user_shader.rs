@@ -28,7 +28,7 @@ use crate::gpu::shaders::{CompiledShader, ShaderStage};
 use crate::shader_compiler;
 use crate::shading::ShadingMethod;
 #[cfg(feature = "student-shaders")]
-use crate::shading::variant::VariantKey;
+use crate::shading::variant_key::VariantKey;
 
 /// vkshade's shader headers, embedded: what a student's `#include` finds when the file is not
 /// beside the student's shader.

@@ -9,7 +9,7 @@ use std::path::Path;
 
 /// Below every layer: escaping text for messages, reading files within a limit and numbers as
 /// f32 holds them, which any
-/// module may use (but `shading/variant.rs`, which may use nothing).
+/// module may use (but `shading/variant_key.rs`, which may use nothing).
 const FOUNDATION: &[&str] = &["escape", "files", "numbers"];
 
 /// Which top-level modules each module may use (besides itself, and the [`FOUNDATION`]). The tools may use each other,
@@ -120,8 +120,8 @@ fn violations(files: &[(String, String)]) -> Vec<String> {
         if matches!(module.as_str(), "main" | "cli" | "lib") {
             continue; // the command line knows everything; lib.rs lists the modules
         }
-        // shading/variant.rs is included by build.rs: it may use nothing of the crate at all.
-        let rules_of = if path.ends_with("shading/variant.rs") {
+        // shading/variant_key.rs is included by build.rs: it may use nothing of the crate at all.
+        let rules_of = if path.ends_with("shading/variant_key.rs") {
             "shading_variant"
         } else {
             &module
@@ -259,7 +259,7 @@ fn a_forbidden_import_a_vulkan_type_a_flag_or_a_cycle_is_caught() {
             "names a command-line flag",
         ),
         (
-            file("src/shading/variant.rs", "use crate::shading::Light;\n"),
+            file("src/shading/variant_key.rs", "use crate::shading::Light;\n"),
             "`shading` uses `crate::shading`",
         ),
     ];

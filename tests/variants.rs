@@ -9,7 +9,7 @@ use vkshade::image::FloatImage;
 use vkshade::render::variant::select;
 use vkshade::render::{RenderOptions, TargetFormat, chosen_keys, chosen_modules};
 use vkshade::scene::Scene;
-use vkshade::shading::variant::VariantKey;
+use vkshade::shading::variant_key::VariantKey;
 
 /// Whether a function of this name survives in the module (naga keeps the names of functions).
 fn has_function(module: &CompiledShader, name: &str) -> bool {

@@ -8,7 +8,7 @@ use crate::mesh::VertexLayout;
 use crate::scene::{Object, Scene};
 use crate::shading::ShadingMethod;
 use crate::shading::features::{self, FrameLights, LightOrder, specular_effect};
-use crate::shading::variant::{Effect, Effects, Relevance, VariantKey};
+use crate::shading::variant_key::{Effect, Effects, Relevance, VariantKey};
 use crate::user_shader::StageOverrides;
 
 use super::{RenderError, RenderOptions, TargetFormat};

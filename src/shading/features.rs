@@ -3,7 +3,7 @@
 //! lights are put in order here too, in the one function that also says what the order lets a
 //! variant know, so that the two cannot disagree.
 
-use super::variant::{Effect, Effects, LightLoop, VariantKey};
+use super::variant_key::{Effect, Effects, LightLoop, VariantKey};
 use super::{Light, LightKind, Material, SpecularModel, ViewLight};
 
 /// The radial attenuation that is no attenuation at all: 1 / (1 + 0 d + 0 d²).

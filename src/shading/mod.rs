@@ -6,7 +6,7 @@
 pub mod features;
 pub mod reference;
 pub mod uniforms;
-pub mod variant;
+pub mod variant_key;
 
 use glam::{DMat4, DVec3};
 
