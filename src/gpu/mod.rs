@@ -28,6 +28,6 @@ pub(crate) use commands::CommandRecorder;
 pub(crate) use frame::{CulledIndices, DEPTH_TILE, Dispatch, Draw, OffscreenTargets, TargetDesc};
 pub(crate) use pipeline::{
     Cull, DescriptorPool, DescriptorSet, DescriptorSetLayout, FrontFace, Pipeline, PipelineDesc,
-    PipelineLayout, VertexInput,
+    PipelineLayout, VertexAttribute, VertexInput,
 };
 pub(crate) use resources::{Buffer, Format};

@@ -159,12 +159,21 @@ pub enum FrontFace {
     Clockwise,
 }
 
-/// One vertex binding: `stride` bytes a vertex, with a vector of f32 at each (shader location,
-/// byte offset, components: 3 or 4).
+/// One vertex binding: `stride` bytes a vertex, with a vector of f32 at each attribute.
 #[derive(Clone, Debug, PartialEq, Eq, Hash)]
 pub struct VertexInput {
     pub stride: u32,
-    pub attributes: Vec<(u32, u32, u32)>,
+    pub attributes: Vec<VertexAttribute>,
+}
+
+/// One attribute of a vertex binding: a vector of f32 at a shader location.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct VertexAttribute {
+    pub location: u32,
+    /// Its byte offset in the vertex.
+    pub offset: u32,
+    /// Its floats: 3 or 4.
+    pub components: u32,
 }
 
 /// What a graphics pipeline draws into and how.
@@ -211,17 +220,23 @@ impl Pipeline {
             .vertex_input
             .attributes
             .iter()
-            .map(|&(location, offset, components)| {
-                vk::VertexInputAttributeDescription::default()
-                    .location(location)
-                    .binding(0)
-                    .format(if components == 4 {
-                        vk::Format::R32G32B32A32_SFLOAT
-                    } else {
-                        vk::Format::R32G32B32_SFLOAT
-                    })
-                    .offset(offset)
-            })
+            .map(
+                |&VertexAttribute {
+                     location,
+                     offset,
+                     components,
+                 }| {
+                    vk::VertexInputAttributeDescription::default()
+                        .location(location)
+                        .binding(0)
+                        .format(if components == 4 {
+                            vk::Format::R32G32B32A32_SFLOAT
+                        } else {
+                            vk::Format::R32G32B32_SFLOAT
+                        })
+                        .offset(offset)
+                },
+            )
             .collect();
         let vertex_input = vk::PipelineVertexInputStateCreateInfo::default()
             .vertex_binding_descriptions(&bindings)

@@ -15,6 +15,16 @@ pub struct Attribute {
     pub components: usize,
 }
 
+/// Where an attribute of a [`VertexLayout`] lies in the vertex.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct AttributeOffset {
+    pub location: u32,
+    /// Its byte offset in the vertex.
+    pub offset: u32,
+    /// Its floats: 3, or 4 for a clip-space position.
+    pub components: u32,
+}
+
 pub const POSITION: Attribute = Attribute {
     location: 0,
     name: "in_position",
@@ -111,12 +121,16 @@ impl VertexLayout {
     }
 
     /// Each attribute's location, byte offset in the vertex and components.
-    pub fn offsets(self) -> Vec<(u32, u32, u32)> {
+    pub fn offsets(self) -> Vec<AttributeOffset> {
         let mut offset = 0;
         self.attributes()
             .iter()
             .map(|a| {
-                let at = (a.location, offset, a.components as u32);
+                let at = AttributeOffset {
+                    location: a.location,
+                    offset,
+                    components: a.components as u32,
+                };
                 offset += 4 * a.components as u32;
                 at
             })
@@ -160,7 +174,11 @@ mod tests {
         assert_eq!(VertexLayout::PositionNormal.stride(), 24);
         assert_eq!(VertexLayout::Flat.floats(), 9);
         assert_eq!(
-            VertexLayout::Flat.offsets(),
+            VertexLayout::Flat
+                .offsets()
+                .iter()
+                .map(|a| (a.location, a.offset, a.components))
+                .collect::<Vec<_>>(),
             vec![(0, 0, 3), (1, 12, 3), (4, 24, 3)]
         );
         assert_eq!(VertexLayout::ClipPosition.stride(), 16);

@@ -23,7 +23,7 @@ use std::sync::Arc;
 use crate::gpu::shaders::CompiledShader;
 use crate::gpu::{
     self, CommandRecorder, DescriptorSet, DescriptorSetLayout, Device, Draw, GpuError, Pipeline,
-    PipelineDesc, PipelineLayout, VertexInput,
+    PipelineDesc, PipelineLayout, VertexAttribute, VertexInput,
 };
 use crate::image::{FloatImage, Rendered, Srgb8Image};
 use crate::scene::Scene;
@@ -124,7 +124,15 @@ impl Renderer {
             color_formats: &color_formats,
             vertex_input: &VertexInput {
                 stride: layout.stride(),
-                attributes: layout.offsets(),
+                attributes: layout
+                    .offsets()
+                    .into_iter()
+                    .map(|a| VertexAttribute {
+                        location: a.location,
+                        offset: a.offset,
+                        components: a.components,
+                    })
+                    .collect(),
             },
             samples: key.samples,
             cull: key.cull,
