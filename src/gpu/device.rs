@@ -288,7 +288,7 @@ pub struct Device {
     /// A submission did not finish in time: the GPU may still use what it refers to, so the
     /// objects that a command buffer can use, and the device itself, are no longer destroyed.
     hung: std::sync::atomic::AtomicBool,
-    /// The memory blocks small buffers share (`super::arena`).
+    /// The memory chunks small buffers share (`super::arena`).
     pub(crate) arena: super::arena::Arena,
     /// How long a submission may take, in nanoseconds ([`Device::set_submit_timeout`]).
     submit_timeout_ns: std::sync::atomic::AtomicU64,
@@ -478,7 +478,7 @@ impl Drop for Device {
             std::mem::forget(self.arena.take_all());
             return;
         }
-        // Every buffer holds an Arc<Device>, so none is left: the blocks being filled are the
+        // Every buffer holds an Arc<Device>, so none is left: the chunks being filled are the
         // last users of theirs.
         drop(self.arena.take_all());
         // SAFETY: every resource holds an Arc<Device>, so none is left; wait for pending work.

@@ -4,7 +4,7 @@ use std::sync::Arc;
 
 use ash::vk;
 
-use super::arena::{self, Block};
+use super::arena::{self, Chunk};
 use super::device::Device;
 use super::error::{GpuError, VkResultExt};
 
@@ -47,7 +47,7 @@ const INDIRECT_START: [u32; 5] = [0, 1, 0, 0, 0];
 ///
 /// vkshade's uniforms, meshes and readbacks are small enough that one kind of buffer serves them
 /// all; on lavapipe (and on GPUs with resizable BAR) this memory is also device-local. Buffers of
-/// at most [`arena::SHARED_MAX`] bytes share blocks of memory ([`super::arena`]).
+/// at most [`arena::SHARED_MAX`] bytes share chunks of memory ([`super::arena`]).
 pub struct Buffer {
     pub(crate) raw: vk::Buffer,
     memory: Memory,
@@ -59,8 +59,8 @@ pub struct Buffer {
 /// Where a buffer's memory is.
 enum Memory {
     Own(vk::DeviceMemory),
-    /// In a shared block (which the buffer keeps alive).
-    Shared(Arc<Block>),
+    /// In a shared chunk (which the buffer keeps alive).
+    Shared(Arc<Chunk>),
 }
 
 // SAFETY: the mapped pointer is only accessed through &self/&mut self methods.
@@ -166,8 +166,8 @@ impl Buffer {
                     )
                     .and_then(|type_index| {
                         super::fault::check("vkAllocateMemory").vk("vkAllocateMemory")?;
-                        let (block, offset) = device.arena.place(d, &requirements, type_index)?;
-                        Ok((Memory::Shared(block), offset))
+                        let (chunk, offset) = device.arena.place(d, &requirements, type_index)?;
+                        Ok((Memory::Shared(chunk), offset))
                     })
             } else {
                 allocate(device, requirements, flags, "a mapped buffer")
@@ -181,10 +181,10 @@ impl Buffer {
                 }
             };
             let mapped = match &memory {
-                Memory::Shared(block) => d
-                    .bind_buffer_memory(raw, block.memory, offset)
+                Memory::Shared(chunk) => d
+                    .bind_buffer_memory(raw, chunk.memory, offset)
                     .vk("vkBindBufferMemory")
-                    .map(|()| block.mapped.add(offset as usize)),
+                    .map(|()| chunk.mapped.add(offset as usize)),
                 Memory::Own(own) => d
                     .bind_buffer_memory(raw, *own, 0)
                     .vk("vkBindBufferMemory")
@@ -247,7 +247,7 @@ impl Drop for Buffer {
     fn drop(&mut self) {
         let memory = std::mem::replace(&mut self.memory, Memory::Own(vk::DeviceMemory::null()));
         if self.device.is_hung() {
-            // The GPU may still use it (see `Device::mark_hung`): leave its block too.
+            // The GPU may still use it (see `Device::mark_hung`): leave its chunk too.
             std::mem::forget(memory);
             return;
         }
@@ -259,7 +259,7 @@ impl Drop for Buffer {
                 self.device.raw.free_memory(own, None);
             }
         }
-        // A shared block goes with its last buffer.
+        // A shared chunk goes with its last buffer.
     }
 }
 
