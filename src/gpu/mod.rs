@@ -11,7 +11,7 @@ mod arena;
 mod commands;
 mod device;
 mod error;
-pub mod fault;
+mod fault;
 mod instance;
 mod pipeline;
 mod resources;
@@ -22,14 +22,14 @@ mod targets;
 // What users of the library see: devices, their limits, errors, validation, statistics.
 pub use commands::{GPU_TIMEOUT, PipelineStatistics};
 pub use device::{DRIVER_FAMILIES, Device, DeviceInfo, Limits, list_devices};
-pub use error::GpuError;
+pub use error::{GpuError, VulkanResult};
 pub use instance::{Instance, InstanceOptions, ValidationLog};
 
 // What the renderer draws with.
 pub(crate) use commands::CommandRecorder;
 pub(crate) use pipeline::{
     Cull, DescriptorAllocator, DescriptorSet, DescriptorSetLayout, FrontFace, Pipeline,
-    PipelineDesc, PipelineLayout, VertexInput,
+    PipelineDesc, PipelineLayout, VertexAttribute, VertexInput,
 };
 pub(crate) use resources::{Buffer, Format};
 pub(crate) use steps::{Access, Dispatch, Draw, Indices, Step};

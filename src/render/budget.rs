@@ -9,8 +9,8 @@ use crate::host;
 use crate::scene::{MeshSource, Object, Scene};
 use crate::shading::ShadingMethod;
 
+use super::options::FramePlan;
 use super::options::RenderError;
-use super::options::{FramePlan, target_desc};
 use super::{RenderOptions, TargetFormat};
 
 /// The vertices and triangles a mesh source makes ([`MeshSource::size`]).
@@ -209,6 +209,37 @@ pub fn check_device_meshes(
 /// than in the vertex shader.
 fn culls_outlines(scene: &Scene, options: RenderOptions) -> bool {
     super::outline::is_culled(scene.image.msaa, options)
+}
+
+/// The attachments of a `width` × `height` frame with `msaa` samples per pixel under `options`:
+/// colour (cleared to `background`), and with per-term images seven float attachments (cleared
+/// to 0); the depth copy and the surface images as `plan` says.
+pub(crate) fn target_desc(
+    width: u32,
+    height: u32,
+    options: RenderOptions,
+    msaa: u32,
+    background: glam::DVec3,
+    plan: FramePlan,
+) -> TargetDesc {
+    let b = background.as_vec3();
+    let background = [b.x, b.y, b.z, 1.0];
+    let colors = super::options::attachment_formats(options.format, options.aovs)
+        .into_iter()
+        .enumerate()
+        .map(|(i, format)| (format, if i == 0 { background } else { [0.0; 4] }))
+        .collect();
+    TargetDesc {
+        width,
+        height,
+        colors,
+        samples: msaa,
+        surfaces: match plan.per_pixel {
+            true => super::per_pixel::SURFACES.to_vec(),
+            false => Vec::new(),
+        },
+        depth_copyable: plan.copies_depth,
+    }
 }
 
 /// Bytes of device memory a frame's targets take, with the copy of its depth (and its tiles)

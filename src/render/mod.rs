@@ -1,16 +1,17 @@
 //! Scene → image. The renderer keeps the pipelines; a frame is prepared from a scene
-//! ([`prepare`]: meshes in the layout of their pipelines, uniforms, attachments), drawn by the
-//! GPU layer ([`Renderer::draw`]: the steps of [`schedule`]) and read back
+//! (`prepare.rs`: meshes in the layout of their pipelines, uniforms, attachments), drawn by the
+//! GPU layer ([`Renderer::draw`]: the steps of `schedule.rs`) and read back
 //! ([`PreparedFrame::read`]).
 //!
-//! - [`options`]: what a frame renders (format, per-term images, variants) and its errors;
+//! - `options.rs`: what a frame renders (format, per-term images, variants) and its errors;
 //! - [`variant`]: which shader modules and pipeline each object gets;
-//! - [`prepare`]: the uploads of one frame;
-//! - [`prelight`]: vertices lit before the draw (on the CPU, or in a compute pass);
-//! - [`outline`]: the outline's hull, pushed and culled in compute passes;
-//! - [`schedule`]: the steps of a frame, in order, for the GPU layer to record;
-//! - [`frame`]: the prepared frame, a new camera for it, its readback;
-//! - [`budget`]: what a render needs, in bytes, before anything is allocated.
+//! - `prepare.rs`: the uploads of one frame;
+//! - `prelight.rs`: vertices lit before the draw (on the CPU, or in a compute pass);
+//! - `outline.rs`: the outline's hull, pushed and culled in compute passes;
+//! - `per_pixel.rs`: fragment-lit and toon objects lit once per covered pixel;
+//! - `schedule.rs`: the steps of a frame, in order, for the GPU layer to record;
+//! - `frame.rs`: the prepared frame, a new camera or tile for it, its readback;
+//! - `budget.rs`: what a render needs, in bytes, before anything is allocated.
 
 pub mod budget;
 mod frame;
@@ -28,7 +29,7 @@ use std::sync::Arc;
 use crate::gpu::shaders::CompiledShader;
 use crate::gpu::{
     self, CommandRecorder, DescriptorSetLayout, Device, GpuError, Pipeline, PipelineDesc,
-    PipelineLayout, VertexInput,
+    PipelineLayout, VertexAttribute, VertexInput,
 };
 use crate::image::{FloatImage, Rendered, Srgb8Image};
 use crate::scene::Scene;
@@ -163,7 +164,15 @@ impl Renderer {
         let vertices = key.vertex_layout();
         let vertex_input = VertexInput {
             stride: vertices.stride(),
-            attributes: vertices.offsets(),
+            attributes: vertices
+                .offsets()
+                .into_iter()
+                .map(|a| VertexAttribute {
+                    location: a.location,
+                    offset: a.offset,
+                    components: a.components,
+                })
+                .collect(),
         };
         // The lighting pass draws one full-screen triangle over what the surfaces' depth test
         // kept.

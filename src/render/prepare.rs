@@ -14,8 +14,9 @@ use crate::shading::features::FrameLights;
 use crate::shading::uniforms::{FrameBlock, MaterialBlock, ObjectBlock};
 
 use super::budget;
+use super::budget::target_desc;
 use super::frame::{PartResources, PreparedFrame};
-use super::options::{FramePlan, target_desc};
+use super::options::FramePlan;
 use super::outline::{self, DepthCopy, OutlineCull, RUN};
 use super::per_pixel::{PartLighting, can_light_per_pixel};
 use super::prelight::{Prelight, vertex_colors};
