@@ -298,6 +298,23 @@ fn grade_one(
         }
     }
     send(&Report::Phase { phase: Phase::Gpu });
+    // The student's files, for the line a hint points at (the lighting stage first).
+    let mut files: Vec<PathBuf> = fragment.iter().chain(&vertex).cloned().collect();
+    if method == vkshade::shading::ShadingMethod::Gouraud {
+        files.reverse();
+    }
+    let sources: Vec<(String, String)> = files
+        .iter()
+        .filter_map(|p| {
+            let text = vkshade::files::read_to_string(p, vkshade::files::GLSL).ok()?;
+            let name = p.file_name()?.to_string_lossy().into_owned();
+            Some((name, text))
+        })
+        .collect();
+    let sources: Vec<(&str, &str)> = sources
+        .iter()
+        .map(|(n, t)| (n.as_str(), t.as_str()))
+        .collect();
     let mut rows = Vec::new();
     let mut replace = false;
     let pictures = job.pictures.path();
@@ -315,7 +332,10 @@ fn grade_one(
             None => unreachable!("every scene's reference was made above"),
         };
         match g::grade_against(renderer, scene, reference, stages) {
-            Ok(result) => {
+            Ok(mut result) => {
+                if let Some(hint) = &mut result.hint {
+                    hint.locate(&sources);
+                }
                 let mut error = None;
                 if !result.passed
                     && let Err(e) = write_picture(&pictures, &result)
@@ -328,7 +348,7 @@ fn grade_one(
                     passed: result.passed,
                     rmse: Some(result.stats.rmse),
                     max_abs: Some(result.stats.max_abs),
-                    hint: result.hint.clone(),
+                    hint: result.hint.as_ref().map(|h| h.to_string()),
                     error,
                 });
             }

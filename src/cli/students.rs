@@ -262,7 +262,17 @@ struct SceneReport<'a> {
     actual_at_worst: [f32; 3],
     heatmap: Option<String>,
     signed_difference: Option<String>,
-    hint: Option<&'a str>,
+    hint: Option<String>,
+    /// The hint's concept (`grade::Concept::name`).
+    concept: Option<&'static str>,
+    /// NaN or infinite pixels of yours: how many, and the first.
+    non_finite: Option<NonFiniteReport>,
+}
+
+#[derive(serde::Serialize)]
+struct NonFiniteReport {
+    count: usize,
+    first: [u32; 2],
 }
 
 /// Where a failing scene's signed difference image goes.
@@ -326,10 +336,35 @@ fn grade_scenes(args: &GradeArgs) -> anyhow::Result<()> {
     };
     let device = open_device(args.device.as_deref())?;
     let mut renderer = Renderer::new(&device)?;
+    // The student's files, for the line a hint points at (the fragment stage first for Phong,
+    // where the lighting is; the vertex stage first for Gouraud).
+    let mut files: Vec<&Path> = args
+        .frag
+        .iter()
+        .chain(&args.vert)
+        .map(|p| p.as_path())
+        .collect();
+    if stages.method == vkshade::shading::ShadingMethod::Gouraud {
+        files.reverse();
+    }
+    let sources: Vec<(String, String)> = files
+        .iter()
+        .filter_map(|p| {
+            let text = vkshade::files::read_to_string(p, vkshade::files::GLSL).ok()?;
+            Some((p.display().to_string(), text))
+        })
+        .collect();
+    let sources: Vec<(&str, &str)> = sources
+        .iter()
+        .map(|(n, t)| (n.as_str(), t.as_str()))
+        .collect();
     let mut results = Vec::new();
     for scene in &scenes {
-        let result = g::grade(&mut renderer, scene, stages)
+        let mut result = g::grade(&mut renderer, scene, stages)
             .with_context(|| format!("grading scene {}", scene.name))?;
+        if let Some(hint) = &mut result.hint {
+            hint.locate(&sources);
+        }
         let heatmap = if result.passed {
             None
         } else {
@@ -378,7 +413,12 @@ fn grade_scenes(args: &GradeArgs) -> anyhow::Result<()> {
                     signed_difference: heatmap
                         .as_ref()
                         .map(|_| signed_path(&args.output, &r.name).display().to_string()),
-                    hint: r.hint.as_deref(),
+                    hint: r.hint.as_ref().map(|h| h.to_string()),
+                    concept: r.hint.as_ref().map(|h| h.concept.name()),
+                    non_finite: r.non_finite.map(|n| NonFiniteReport {
+                        count: n.count,
+                        first: n.first,
+                    }),
                 })
                 .collect(),
         })?;
@@ -390,10 +430,17 @@ fn grade_scenes(args: &GradeArgs) -> anyhow::Result<()> {
             ));
         }
         for (r, heatmap) in &results {
-            let figures = format!(
+            let mut figures = format!(
                 "RMSE {:.2e}, max |Δ| {:.2e} at ({}, {})",
                 r.stats.rmse, r.stats.max_abs, r.stats.worst[0], r.stats.worst[1]
             );
+            if let Some(bad) = r.non_finite {
+                // A NaN is no difference the sums can hold: said apart, and first.
+                figures = format!(
+                    "{} NaN/Inf pixel(s), the first at ({}, {}); over the finite pixels {figures}",
+                    bad.count, bad.first[0], bad.first[1]
+                );
+            }
             if r.passed {
                 if !args.quiet {
                     out(&format!("PASS {}: {figures}", r.name));

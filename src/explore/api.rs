@@ -529,6 +529,23 @@ fn grade(state: &State, body: &[u8]) -> Result<Reply, ApiError> {
         .collect::<Result<Vec<_>, _>>()
         .map_err(|e| ApiError::internal(e.to_string()))?;
     drop(engine);
+    // The editor's text, for the line a hint points at (the lighting stage first).
+    let mut sources: Vec<(&str, &str)> = [
+        (SOURCE_NAMES.1, shader.frag.as_deref()),
+        (SOURCE_NAMES.0, shader.vert.as_deref()),
+    ]
+    .into_iter()
+    .filter_map(|(name, text)| Some((name, text?)))
+    .collect();
+    if stages.method == crate::shading::ShadingMethod::Gouraud {
+        sources.reverse();
+    }
+    let mut results = results;
+    for r in &mut results {
+        if let Some(hint) = &mut r.hint {
+            hint.locate(&sources);
+        }
+    }
     let mut passed = true;
     let mut out = Vec::new();
     for r in &results {
@@ -560,7 +577,9 @@ fn grade(state: &State, body: &[u8]) -> Result<Reply, ApiError> {
             "worst": [r.stats.worst[0], r.stats.worst[1]],
             "expected_at_worst": r.expected_at_worst,
             "actual_at_worst": r.actual_at_worst,
-            "hint": r.hint,
+            "hint": r.hint.as_ref().map(|h| h.to_string()),
+            "concept": r.hint.as_ref().map(|h| h.concept.name()),
+            "non_finite": r.non_finite.map(|n| json!({ "count": n.count, "first": n.first })),
             "image": data_url(png),
             "signed": signed,
         }));
