@@ -52,6 +52,12 @@ pub enum Concept {
     SpecularMissing,
     /// The reflection direction R is wrong.
     Reflection,
+    /// The highlight moves: R or V is wrong (the evidence does not tell which).
+    HighlightDirection,
+    /// L points the wrong way (a directional light's travel direction, not toward the light).
+    LightVector,
+    /// The radial attenuation f_rad is wrong or missing.
+    Attenuation,
     /// The specular term is added where N·L ≤ 0.
     SpecularNDotL,
     /// The positions, normals or lights in the wrong space.
@@ -81,6 +87,9 @@ impl Concept {
             Concept::ViewVector => "view_vector",
             Concept::SpecularMissing => "specular_missing",
             Concept::Reflection => "reflection",
+            Concept::HighlightDirection => "highlight_direction",
+            Concept::LightVector => "light_vector",
+            Concept::Attenuation => "attenuation",
             Concept::SpecularNDotL => "specular_n_dot_l",
             Concept::Spaces => "spaces",
             Concept::Factor => "factor",
@@ -107,6 +116,12 @@ pub enum Focus {
     ViewVector,
     /// The light loop, `for (`.
     LightLoop,
+    /// The line computing a directional light's L.
+    LightVector,
+    /// The line computing the radial attenuation.
+    Attenuation,
+    /// The `reflect(`.
+    Reflect,
 }
 
 impl Focus {
@@ -160,6 +175,17 @@ impl Focus {
                 c.starts_with("vec3V=") || c.starts_with("V=")
             }),
             Focus::LightLoop => first(&|l| compact(l).starts_with("for(")),
+            Focus::Reflect => first(&|l| l.contains("reflect(")),
+            Focus::LightVector => first(&|l| {
+                let c = compact(l);
+                (c.starts_with("L=") || c.starts_with("vec3L=")) && c.contains("direction")
+            }),
+            Focus::Attenuation => first(&|l| {
+                let c = compact(l);
+                c.contains("1.0/(")
+                    && (c.contains("d*d") || c.contains("clq") || c.contains("attenuation"))
+            })
+            .or_else(|| first(&|l| l.contains("attenuation") && l.contains('='))),
         }
     }
 }
@@ -374,13 +400,14 @@ type Pattern<'a> = fn(&ErrorPattern<'a>) -> Option<Hint>;
 
 impl<'a> ErrorPattern<'a> {
     /// The patterns, most specific first; each names the likely mistake if the error fits it.
-    fn patterns() -> [Pattern<'a>; 17] {
+    fn patterns() -> [Pattern<'a>; 18] {
         [
             Self::too_bright,
             Self::gamma,
             Self::empty_light_loop,
             Self::unlit_where_lit,
             Self::ambient_missing,
+            Self::simulated_lighting,
             Self::n_dot_l_unclamped,
             Self::constant_offset,
             Self::spot_edge,
@@ -388,7 +415,7 @@ impl<'a> ErrorPattern<'a> {
             Self::blinn_objects_only,
             Self::shorter_normal,
             Self::specular_missing,
-            Self::view_vector,
+            Self::simulated_highlight,
             Self::highlight,
             Self::toward_the_silhouette,
             Self::constant_factor,
@@ -520,7 +547,7 @@ impl<'a> ErrorPattern<'a> {
         (rest <= 0.01).then(|| {
             Hint::new(
                 Concept::EmptyLightLoop,
-                "yours is I_emit + k_a I_a everywhere: the lights add nothing — each light's share f_rad f_ang (k_d I_l (N·L) + k_s I_l (R·V)^n) must be added to I in the light loop",
+                "yours is I_emit + k_a I_a everywhere: no light reaches any point — either the light loop adds nothing (each light's share f_rad f_ang (k_d I_l (N·L) + k_s I_l (R·V)^n) must be added to I), or every light misses (check the spaces: P and N in view space, where the lights are)",
                 Some(Focus::LightLoop),
             )
         })
@@ -703,21 +730,28 @@ impl<'a> ErrorPattern<'a> {
         })
     }
 
-    /// Yours is the reference shaded with another view vector: the constant V = (0, 0, 1), or V
-    /// toward the camera's world-space position. Tested by shading the reference's points and
-    /// normals both ways (the notes' equation in f64, `shading::reference`) and asking whether
-    /// the difference explains yours.
-    fn view_vector(&self) -> Option<Hint> {
+    /// Yours is the reference shaded with one classic mistake: the reference's points and
+    /// normals shaded both ways with the notes' equation in f64 ([`shade`]), and the difference
+    /// asked whether it explains yours (at least three quarters of the error's energy).
+    fn simulated_lighting(&self) -> Option<Hint> {
+        self.simulated_mistake(&[
+            Mistake::NDotLUnclamped,
+            Mistake::SpecularWithoutNDotL,
+            Mistake::DirectionalTowardTravel,
+            Mistake::NoRadialAttenuation,
+            Mistake::InverseSquare,
+        ])
+    }
+
+    /// [`Self::simulated_mistake`] with the mistakes that move the highlight.
+    fn simulated_highlight(&self) -> Option<Hint> {
+        self.simulated_mistake(&[Mistake::ConstantV, Mistake::WorldEyeV, Mistake::ReflectL])
+    }
+
+    fn simulated_mistake(&self, mistakes: &[Mistake]) -> Option<Hint> {
         let view = self.scene.camera.view();
         let lights: Vec<_> = self.scene.lights.iter().map(|l| l.to_view(&view)).collect();
         let eye = self.scene.camera.eye;
-        let candidates: [(&str, Box<dyn Fn(DVec3) -> DVec3>); 2] = [
-            ("the constant (0, 0, 1)", Box::new(|_| DVec3::Z)),
-            (
-                "toward the camera's world-space position (the eye is at the view-space origin)",
-                Box::new(move |p: DVec3| (eye - p).normalize_or_zero()),
-            ),
-        ];
         let material = |i: usize| {
             let id = self.terms.cosines.pixels[i][2].round();
             (id >= 0.0)
@@ -725,31 +759,83 @@ impl<'a> ErrorPattern<'a> {
                 .flatten()
                 .map(|o| o.material.clone())
         };
-        for (what, v_of) in &candidates {
+        let explains = |mistake: Mistake| {
             let mut changes = 0.0;
             let rest = self.unexplained(|i| {
                 let e = rgb(self.expected.pixels[i]);
                 let Some(m) = material(i) else { return e };
                 let p = rgb(self.terms.position.pixels[i]);
                 let n = rgb(self.terms.normal.pixels[i]).normalize_or_zero();
-                let right = phong::phong_terms(&m, self.scene.ambient, &lights, p, n).total();
-                let wrong =
-                    phong::phong_terms_seen_from(&m, self.scene.ambient, &lights, p, n, v_of(p))
-                        .total();
+                let ambient = self.scene.ambient;
+                let right = shade(&m, ambient, &lights, p, n, Mistake::None, eye);
+                let wrong = shade(&m, ambient, &lights, p, n, mistake, eye);
                 changes += (wrong - right).length_squared();
                 e + (wrong - right)
             });
-            if rest <= 0.25 && changes > 0.0 {
-                return Some(Hint::new(
-                    Concept::ViewVector,
-                    format!(
-                        "yours is the reference with the view vector V {what}: only the highlight moves; V is the unit vector from the point to the eye, which sits at the view-space origin: V = normalize(-P)"
-                    ),
-                    Some(Focus::ViewVector),
-                ));
-            }
-        }
-        None
+            // Phong shading is the equation at each pixel, so yours is the simulation up to
+            // rounding; Gouraud's interpolated vertex shades only approximate it.
+            let gouraud = self
+                .scene
+                .objects
+                .iter()
+                .any(|o| o.shading == crate::shading::ShadingMethod::Gouraud);
+            changes > 0.0 && rest <= if gouraud { 0.01 } else { 0.02 }
+        };
+        let (concept, text, focus) = [
+            (
+                Mistake::NDotLUnclamped,
+                Concept::NDotLUnclamped,
+                "yours is the reference with N·L unclamped (darker, even negative, where the surface faces away from a light): a light behind the surface adds nothing, so the diffuse term is k_d I_l max(N·L, 0.0) (or skip the light where N·L <= 0)",
+                Focus::NDotL,
+            ),
+            (
+                Mistake::SpecularWithoutNDotL,
+                Concept::SpecularNDotL,
+                "yours is the reference with a highlight where the surface faces away from the light: the specular term needs the N·L > 0 test (where N·L <= 0 a light adds nothing, no highlight either)",
+                Focus::NDotL,
+            ),
+            (
+                Mistake::ConstantV,
+                Concept::ViewVector,
+                "yours is the reference with the view vector V the constant (0, 0, 1): only the highlight moves; V is the unit vector from the point to the eye, which sits at the view-space origin: V = normalize(-P)",
+                Focus::ViewVector,
+            ),
+            (
+                Mistake::WorldEyeV,
+                Concept::ViewVector,
+                "yours is the reference with V toward the camera's world-space position: only the highlight moves; P is in view space, where the eye sits at the origin: V = normalize(-P)",
+                Focus::ViewVector,
+            ),
+            (
+                Mistake::DirectionalTowardTravel,
+                Concept::LightVector,
+                "yours is the reference with a directional light's L reversed: light.direction is the way the light travels, and L points from the surface toward the light: L = -light.direction.xyz",
+                Focus::LightVector,
+            ),
+            (
+                Mistake::ReflectL,
+                Concept::Reflection,
+                "yours is the reference with R = reflect(L, N), which points away from the eye: check R = reflect(-L, N) = 2(N·L)N − L",
+                Focus::Reflect,
+            ),
+            (
+                Mistake::NoRadialAttenuation,
+                Concept::Attenuation,
+                "yours is the reference without the radial attenuation: a point or spot light's share is divided by f = c + l d + q d² (light.attenuation.xyz = (c, l, q), d the distance to the light)",
+                Focus::Attenuation,
+            ),
+            (
+                Mistake::InverseSquare,
+                Concept::Attenuation,
+                "yours is the reference with f_rad = 1 / d²: the notes' radial attenuation is 1 / (c + l d + q d²) with light.attenuation.xyz = (c, l, q) (and 1 for directional lights)",
+                Focus::Attenuation,
+            ),
+        ]
+        .into_iter()
+        .filter(|(mistake, ..)| mistakes.contains(mistake))
+        .find(|(mistake, ..)| explains(*mistake))
+        .map(|(_, concept, text, focus)| (concept, text, focus))?;
+        Some(Hint::new(concept, text, Some(focus)))
     }
 
     /// The highlight missing where the reference has one, or present where it has none.
@@ -764,8 +850,8 @@ impl<'a> ErrorPattern<'a> {
         let extra = self.share(|k, d| specular[k] <= 1e-6 && d > 0.0);
         if missing >= 0.2 && extra >= 0.2 {
             return Some(Hint::new(
-                Concept::Reflection,
-                "the highlight is missing where the reference has one and appears where it has none: check the reflection direction, R = reflect(-L, N) = 2(N·L)N − L (or H = normalize(L + V) for Blinn)",
+                Concept::HighlightDirection,
+                "the highlight is missing where the reference has one and appears where it has none: check the reflection direction, R = reflect(-L, N) = 2(N·L)N − L (or H = normalize(L + V) for Blinn), and the view vector V = normalize(-P)",
                 None,
             ));
         }
@@ -781,8 +867,8 @@ impl<'a> ErrorPattern<'a> {
         }
         (missing >= 0.5 && self.share(|_, d| d > 0.0) > 0.02).then(|| {
             Hint::new(
-                Concept::Reflection,
-                "the highlight is missing or dimmer where the reference has one: check the reflection direction R = reflect(-L, N) (or N·H for a Blinn material), and the N·L test",
+                Concept::HighlightDirection,
+                "the highlight is missing or dimmer where the reference has one: check the reflection direction R = reflect(-L, N) (or N·H for a Blinn material), the view vector V = normalize(-P), and the N·L test",
                 None,
             )
         })
@@ -891,6 +977,71 @@ impl<'a> ErrorPattern<'a> {
             )
         })
     }
+}
+
+/// A classic mistake [`ErrorPattern::simulated_mistake`] tests by shading with it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Mistake {
+    None,
+    NDotLUnclamped,
+    SpecularWithoutNDotL,
+    ConstantV,
+    WorldEyeV,
+    DirectionalTowardTravel,
+    ReflectL,
+    NoRadialAttenuation,
+    InverseSquare,
+}
+
+/// The notes' equation at the view-space point `p` with unit normal `n`, as
+/// [`phong::phong_terms`] computes it, or with `mistake` made (`eye`: the camera's world-space
+/// position, for [`Mistake::WorldEyeV`]).
+fn shade(
+    m: &crate::shading::Material,
+    ambient: DVec3,
+    lights: &[crate::shading::ViewLight],
+    p: DVec3,
+    n: DVec3,
+    mistake: Mistake,
+    eye: DVec3,
+) -> DVec3 {
+    use crate::shading::{LightKind, SpecularModel};
+    let v = match mistake {
+        Mistake::ConstantV => DVec3::Z,
+        Mistake::WorldEyeV => (eye - p).normalize_or_zero(),
+        _ => phong::view_vector(p),
+    };
+    let mut i = phong::emission_term(m) + phong::ambient_term(m, ambient);
+    for light in lights {
+        let (mut l, d) = phong::light_vector(light, p);
+        if mistake == Mistake::DirectionalTowardTravel && light.kind == LightKind::Directional {
+            l = -l;
+        }
+        if l == DVec3::ZERO {
+            continue;
+        }
+        let n_dot_l = n.dot(l);
+        let radial = match mistake {
+            Mistake::NoRadialAttenuation => 1.0,
+            Mistake::InverseSquare if light.kind != LightKind::Directional => 1.0 / (d * d),
+            _ => phong::radial_attenuation(light, d),
+        };
+        let attenuation = radial * phong::angular_attenuation(light, l);
+        if n_dot_l <= 0.0 && mistake != Mistake::SpecularWithoutNDotL {
+            if mistake == Mistake::NDotLUnclamped {
+                i += attenuation * m.kd * light.intensity * n_dot_l;
+            }
+            continue;
+        }
+        i += attenuation * phong::diffuse_term(m, light.intensity, n_dot_l);
+        let cosine = if mistake == Mistake::ReflectL && m.specular == SpecularModel::Phong {
+            phong::reflect(l, n).dot(v)
+        } else {
+            phong::specular_cosine(m, n, l, v)
+        };
+        i += attenuation * m.ks * light.intensity * phong::specular_power(cosine, m.shininess);
+    }
+    i
 }
 
 #[cfg(test)]

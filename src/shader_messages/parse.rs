@@ -256,6 +256,21 @@ fn semantic_error(source: &str, text: &str, span: Span, start: usize) -> Explain
             _ => format!("'.{components}' picks components this vector does not have"),
         });
     }
+    if text.contains("require layout(binding") {
+        // A loose `uniform vec3 lightPos;`, OpenGL's habit.
+        let name = source
+            .get(start..)
+            .map(|rest| {
+                rest.chars()
+                    .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+                    .collect::<String>()
+            })
+            .filter(|n| !n.is_empty());
+        let name = name.map_or(String::new(), |n| format!("'{n}' "));
+        return at(format!(
+            "{name}is a loose uniform, as OpenGL has them: in Vulkan every uniform lives in a block with a binding, and vkshade's blocks are declared by interface.glsl — the lights are frame.lights[l] for l < frame.light_count (light.position.xyz, light.direction.xyz, light.intensity.rgb, in view space), the material is material (material.kd.rgb, …), the object is object (object.model_view, …)"
+        ));
+    }
     if text == "Missing entry point" {
         let names = identifiers(source);
         return at(format!(

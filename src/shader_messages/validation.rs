@@ -143,10 +143,41 @@ pub fn validation_error(
         } => {
             let variable = &function.local_variables[*handle];
             let declared = glsl_type(module, &module.types[variable.ty].inner);
-            let initial = variable.init.and_then(type_of);
+            // naga may have made a float of a bare integer literal already: the source says
+            // what the student wrote.
+            let declaration = function.local_variables.get_span(*handle).to_range();
+            // The declaration as written, read on to its ';'.
+            let literal = declaration
+                .and_then(|range| {
+                    let rest = source.get(range.start..)?;
+                    let statement = &rest[..rest.find(';')?];
+                    Some(statement.split_once('=')?.1.to_string())
+                })
+                .map(|t| t.trim().to_string())
+                .filter(|t| {
+                    !t.is_empty()
+                        && t.trim_start_matches('-')
+                            .chars()
+                            .all(|c| c.is_ascii_digit())
+                });
+            let initial = match &literal {
+                Some(_) => Some("int".to_string()),
+                None => variable.init.and_then(type_of),
+            };
+            let vector_hint;
             let hint = match (declared.as_str(), initial.as_deref()) {
                 ("int", Some("float")) => ": write an integer (2, not 2.0), or declare it float",
                 ("float", Some("int")) => ": write 2.0, not 2",
+                (vector, Some("int" | "float"))
+                    if vector.starts_with("vec") || vector.starts_with("mat") =>
+                {
+                    let value = literal
+                        .as_deref()
+                        .map_or("0.0".to_string(), |l| format!("{l}.0"));
+                    vector_hint =
+                        format!(": a {vector} is built from floats, e.g. {vector}({value})");
+                    vector_hint.as_str()
+                }
                 _ => "",
             };
             Some(Explained {
