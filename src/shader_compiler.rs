@@ -478,7 +478,13 @@ fn not_found(path: &Path, name: &str, builtins: &[(&str, &str)]) -> String {
 
 /// `file:line:col: error: message`, then the original source line and a caret under the column.
 fn format_error(expanded: &Expanded, span: naga::Span, message: &str) -> String {
-    let message = crate::escape::text(message);
+    let message = shader_messages::resolve_line_refs(message, |line| {
+        expanded.origins.get(line.wrapping_sub(1)).map_or_else(
+            || format!("line {line}"),
+            |o| format!("{}:{}", shown(&o.file), o.line),
+        )
+    });
+    let message = crate::escape::text(&message);
     let in_range = span
         .to_range()
         .is_some_and(|r| r.end <= expanded.text.len());

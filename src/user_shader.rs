@@ -81,6 +81,8 @@ pub struct UserShader {
     /// Uniform, storage and push-constant variables: (set, binding or None for push constants,
     /// byte size, name).
     resources: Vec<Resource>,
+    /// The stage's own text (its includes not expanded), for messages that name its lines.
+    source: String,
 }
 
 /// A resource variable: (set, binding), or `None` for push constants; byte size; name.
@@ -116,7 +118,34 @@ impl UserShader {
             BUILTIN_SOURCES,
         )
         .map_err(UserShaderError::Compile)?;
-        UserShader::from_module(path, stage, &words, &module)
+        let mut shader = UserShader::from_module(path, stage, &words, &module)?;
+        shader.source = crate::files::read_to_string(path, crate::files::GLSL).unwrap_or_default();
+        Ok(shader)
+    }
+
+    /// Where the stage declares the varying `name` and where it first uses it, for a message:
+    /// `; declared on line 3 (…), used on line 6 (…)`, or empty when the text does not show.
+    fn declared_and_used(&self, name: &str) -> String {
+        let is_name = |c: char| c.is_ascii_alphanumeric() || c == '_';
+        let mentions = |line: &str| {
+            let code = line.split("//").next().unwrap_or_default();
+            code.match_indices(name).any(|(at, _)| {
+                !code[..at].ends_with(is_name) && !code[at + name.len()..].starts_with(is_name)
+            })
+        };
+        let mut lines = self.source.lines().enumerate().filter(|(_, l)| mentions(l));
+        let Some((declared, declaration)) = lines.find(|(_, l)| l.contains(" in ")) else {
+            return String::new();
+        };
+        let show = |n: usize, l: &str| {
+            let code = l.split("//").next().unwrap_or_default();
+            format!("line {} ({})", n + 1, crate::escape::text(code.trim()))
+        };
+        let mut said = format!("; declared on {}", show(declared, declaration));
+        if let Some((used, use_line)) = lines.next() {
+            said.push_str(&format!(", used on {}", show(used, use_line)));
+        }
+        said
     }
 
     /// Compiles GLSL source text that is no file (a shader sent to `vkshade explore`): `name`
@@ -135,7 +164,9 @@ impl UserShader {
             BUILTIN_SOURCES,
         )
         .map_err(UserShaderError::Compile)?;
-        UserShader::from_module(Path::new(name), stage, &words, &module)
+        let mut shader = UserShader::from_module(Path::new(name), stage, &words, &module)?;
+        shader.source = text.to_string();
+        Ok(shader)
     }
 
     fn from_module(
@@ -222,6 +253,7 @@ impl UserShader {
             inputs,
             outputs,
             resources,
+            source: String::new(),
         })
     }
 }
@@ -477,7 +509,8 @@ impl StageOverrides {
                     let method = method.name();
                     return Err(match (reader_file, vertex) {
                         (Some(f), None) => f.error(format!(
-                            "this shader reads {slot}, but {writer} {what} (the {method} pipeline passes {passes})"
+                            "this shader reads {slot}, but {writer} {what} (the {method} pipeline passes {passes}){}",
+                            f.declared_and_used(&input.name)
                         )),
                         (_, Some(v)) => v.error(format!(
                             "{reader} reads {slot}, but this shader {what} (the {method} pipeline passes {passes})"
@@ -569,6 +602,13 @@ fn check_resources(shader: &UserShader) -> Result<(), UserShaderError> {
             )));
         };
         match BLOCKS.iter().find(|b| b.0 == set && b.1 == binding) {
+            // interface.glsl's instance names are its blocks' in lower case.
+            Some(&(_, _, block, _)) if *name != block.to_lowercase() => {
+                let instance = block.to_lowercase();
+                return Err(shader.error(format!(
+                    "{name}: your own uniform block at set {set}, binding {binding}, where interface.glsl already declares the block {block} as '{instance}': remove your block and use {instance}.… (docs/shader-interface.md lists its members)"
+                )));
+            }
             Some(&(_, _, _, max)) if *size <= max => {}
             Some(&(_, _, block, max)) => {
                 return Err(shader.error(format!(

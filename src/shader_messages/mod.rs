@@ -20,6 +20,27 @@ pub use validation::validation_error;
 
 use naga::{Module, Span, TypeInner};
 
+/// A reference to line `line` (1-based) of the expanded source inside a message: the compiler
+/// writes it as the file and line the student wrote ([`resolve_line_refs`]).
+pub fn line_ref(line: usize) -> String {
+    format!("\u{1}{line}\u{1}")
+}
+
+/// `message` with each [`line_ref`] replaced by `place(line)`.
+pub fn resolve_line_refs(message: &str, place: impl Fn(usize) -> String) -> String {
+    let mut parts = message.split('\u{1}');
+    let mut out = parts.next().unwrap_or_default().to_string();
+    let mut inside = true;
+    for part in parts {
+        match part.parse::<usize>() {
+            Ok(line) if inside => out.push_str(&place(line)),
+            _ => out.push_str(part),
+        }
+        inside = !inside;
+    }
+    out
+}
+
 /// A message and where in the (expanded) source it points.
 pub struct Explained {
     pub span: Span,

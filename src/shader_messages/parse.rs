@@ -152,9 +152,19 @@ pub fn parse_error(source: &str, kind: &ErrorKind, span: Span, has_interface: bo
             }
             let mut candidates = identifiers(source);
             candidates.extend(["gl_Position", "gl_FragCoord", "gl_FrontFacing"]);
+            let suggestion = closest(name, candidates);
+            // A renamed varying: the use and the declaration, both.
+            let declaration = suggestion
+                .and_then(|s| varying_declaration(source, s))
+                .map_or(String::new(), |(line, text)| {
+                    format!(
+                        "; the varying is declared at {}: {text}",
+                        super::line_ref(line)
+                    )
+                });
             at(format!(
-                "'{name}' is not declared{}",
-                did_you_mean(closest(name, candidates))
+                "'{name}' is not declared{}{declaration}",
+                did_you_mean(suggestion)
             ))
         }
         ErrorKind::UnknownField(name) => {
@@ -279,6 +289,20 @@ fn semantic_error(source: &str, text: &str, span: Span, start: usize) -> Explain
         ));
     }
     at(text.to_string())
+}
+
+/// The line (1-based) and text of the `in`/`out` declaration of `name`, if the source has one.
+fn varying_declaration(source: &str, name: &str) -> Option<(usize, String)> {
+    source.lines().enumerate().find_map(|(i, line)| {
+        let code = line.split("//").next().unwrap_or_default();
+        let words: Vec<&str> = code
+            .split(|c: char| !(c.is_ascii_alphanumeric() || c == '_'))
+            .filter(|w| !w.is_empty())
+            .collect();
+        let declares =
+            words.iter().any(|w| *w == "in" || *w == "out") && words.last() == Some(&name);
+        declares.then(|| (i + 1, code.trim().to_string()))
+    })
 }
 
 /// `name(…)` as written at `at`, if a call starts there.

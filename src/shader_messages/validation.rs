@@ -85,6 +85,10 @@ pub fn validation_error(
                 ),
             });
         }
+        ValidationError::EntryPoint {
+            source: EntryPointError::BindingCollision(handle),
+            ..
+        } => return binding_collision(module, *handle, error),
         _ => return None,
     };
     let expression_span =
@@ -243,6 +247,48 @@ pub fn validation_error(
         }
         _ => None,
     }
+}
+
+/// A student's own uniform block at the binding of one of interface.glsl's (its own `Material`
+/// block, say): which block is there already, and the name to use instead.
+fn binding_collision(
+    module: &Module,
+    handle: Handle<naga::GlobalVariable>,
+    error: &naga::WithSpan<ValidationError>,
+) -> Option<Explained> {
+    let theirs = &module.global_variables[handle];
+    let binding = theirs.binding.as_ref()?;
+    let block_name = |g: &naga::GlobalVariable| module.types[g.ty].name.clone().unwrap_or_default();
+    let (_, ours) = module
+        .global_variables
+        .iter()
+        .find(|(h, g)| *h != handle && g.binding.as_ref() == Some(binding))?;
+    // The interface's block is the one interface.glsl names: Frame, Object or Material.
+    let (interface, student) =
+        if ["Frame", "Object", "Material"].contains(&block_name(ours).as_str()) {
+            (ours, theirs)
+        } else {
+            (theirs, ours)
+        };
+    let instance = interface.name.clone().unwrap_or_default();
+    let span = error.spans().last().map(|(s, _)| *s).unwrap_or_default();
+    Some(Explained {
+        span,
+        message: format!(
+            "the uniform block {} ({}) is at set {}, binding {}, where interface.glsl already declares the block {} as '{instance}': remove your block and use {instance}.… (e.g. {})",
+            block_name(student),
+            student.name.as_deref().unwrap_or("no instance name"),
+            binding.group,
+            binding.binding,
+            block_name(interface),
+            match instance.as_str() {
+                "material" => "material.kd.rgb, material.ks.rgb, material.shininess",
+                "frame" => "frame.lights[l], frame.ambient.rgb, frame.projection",
+                "object" => "object.model_view, object.normal_matrix",
+                _ => "its members",
+            }
+        ),
+    })
 }
 
 fn binary_symbol(op: naga::BinaryOperator) -> &'static str {
