@@ -458,6 +458,18 @@ fn a_compiled_shader_shades_the_view_and_grade_judges_it() {
         image.width > 3 * image.height / 2,
         "three panels side by side"
     );
+    // A NaN is counted and placed, not reported as no error; the hint names its line.
+    let nan =
+        grade(std::fs::read_to_string(repo_path("tests/mistakes/pow_without_max.frag")).unwrap());
+    let directional = &nan["scenes"][0];
+    assert_eq!(directional["passed"], false, "{directional}");
+    assert!(directional["non_finite"]["count"].as_u64().unwrap() > 0);
+    assert_eq!(directional["concept"], "not_finite");
+    let hint = directional["hint"].as_str().unwrap();
+    assert!(
+        hint.contains("shader.frag:") && hint.contains("return pow(c, n);"),
+        "{hint}"
+    );
     let broken = grade(student("syntax_error.frag"));
     assert_eq!(broken["ok"], false);
     assert_eq!(broken["diagnostics"][0]["line"], 10);

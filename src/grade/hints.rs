@@ -510,13 +510,14 @@ impl<'a> ErrorPattern<'a> {
 
     /// Yours is the reference gamma-encoded: pow(I, 1/γ) per channel, or the sRGB curve.
     fn gamma(&self) -> Option<Hint> {
-        let encodings: [(&str, fn(f64) -> f64); 4] = [
-            ("1/2.2", |c| c.max(0.0).powf(1.0 / 2.2)),
-            ("1/2.0", |c| c.max(0.0).sqrt()),
-            ("1/2.4", |c| c.max(0.0).powf(1.0 / 2.4)),
-            ("the sRGB curve", crate::image::srgb_encode),
+        // 1/2.2, 1/2.0, 1/2.4 and the sRGB curve.
+        let encodings: [fn(f64) -> f64; 4] = [
+            |c| c.max(0.0).powf(1.0 / 2.2),
+            |c| c.max(0.0).sqrt(),
+            |c| c.max(0.0).powf(1.0 / 2.4),
+            crate::image::srgb_encode,
         ];
-        let fits = encodings.iter().any(|(_, encode)| {
+        let fits = encodings.iter().any(|encode| {
             self.unexplained(|i| {
                 let e = rgb(self.expected.pixels[i]);
                 DVec3::new(encode(e.x), encode(e.y), encode(e.z))
@@ -757,7 +758,7 @@ impl<'a> ErrorPattern<'a> {
             (id >= 0.0)
                 .then(|| self.scene.objects.get(id as usize))
                 .flatten()
-                .map(|o| o.material.clone())
+                .map(|o| o.material)
         };
         let explains = |mistake: Mistake| {
             let mut changes = 0.0;
