@@ -123,31 +123,6 @@ impl UserShader {
         Ok(shader)
     }
 
-    /// Where the stage declares the varying `name` and where it first uses it, for a message:
-    /// `; declared on line 3 (…), used on line 6 (…)`, or empty when the text does not show.
-    fn declared_and_used(&self, name: &str) -> String {
-        let is_name = |c: char| c.is_ascii_alphanumeric() || c == '_';
-        let mentions = |line: &str| {
-            let code = line.split("//").next().unwrap_or_default();
-            code.match_indices(name).any(|(at, _)| {
-                !code[..at].ends_with(is_name) && !code[at + name.len()..].starts_with(is_name)
-            })
-        };
-        let mut lines = self.source.lines().enumerate().filter(|(_, l)| mentions(l));
-        let Some((declared, declaration)) = lines.find(|(_, l)| l.contains(" in ")) else {
-            return String::new();
-        };
-        let show = |n: usize, l: &str| {
-            let code = l.split("//").next().unwrap_or_default();
-            format!("line {} ({})", n + 1, crate::escape::text(code.trim()))
-        };
-        let mut said = format!("; declared on {}", show(declared, declaration));
-        if let Some((used, use_line)) = lines.next() {
-            said.push_str(&format!(", used on {}", show(used, use_line)));
-        }
-        said
-    }
-
     /// Compiles GLSL source text that is no file (a shader sent to `vkshade explore`): `name`
     /// names it in messages, and its `#include`s find vkshade's embedded shaders only
     /// ([`BUILTIN_SOURCES`]); nothing is read from disk.
@@ -259,6 +234,31 @@ impl UserShader {
 }
 
 impl UserShader {
+    /// Where the stage declares the varying `name` and where it first uses it, for a message:
+    /// `; declared on line 3 (…), used on line 6 (…)`, or empty when the text does not show.
+    fn declared_and_used(&self, name: &str) -> String {
+        let is_name = |c: char| c.is_ascii_alphanumeric() || c == '_';
+        let mentions = |line: &str| {
+            let code = line.split("//").next().unwrap_or_default();
+            code.match_indices(name).any(|(at, _)| {
+                !code[..at].ends_with(is_name) && !code[at + name.len()..].starts_with(is_name)
+            })
+        };
+        let mut lines = self.source.lines().enumerate().filter(|(_, l)| mentions(l));
+        let Some((declared, declaration)) = lines.find(|(_, l)| l.contains(" in ")) else {
+            return String::new();
+        };
+        let show = |n: usize, l: &str| {
+            let code = l.split("//").next().unwrap_or_default();
+            format!("line {} ({})", n + 1, crate::escape::text(code.trim()))
+        };
+        let mut said = format!("; declared on {}", show(declared, declaration));
+        if let Some((used, use_line)) = lines.next() {
+            said.push_str(&format!(", used on {}", show(used, use_line)));
+        }
+        said
+    }
+
     /// The bytes its compiled module holds (for as long as the process lives): the deflated
     /// SPIR-V, the name and the module's record.
     pub fn held_bytes(&self) -> usize {
