@@ -12,7 +12,10 @@
 //! classic mistake costs at least a few 1e-2 somewhere in some scene.
 
 pub mod class;
+#[cfg(feature = "student-shaders")]
+pub mod exercise;
 pub mod hints;
+pub mod normals;
 
 use std::path::Path;
 
@@ -195,9 +198,12 @@ pub struct Reference {
     terms: Option<AovImages>,
 }
 
-/// The options of the reference's renders: float, every effect on.
+/// The options of the reference's renders: float, every effect on, lit forward as a student's
+/// fragment stage is.
 fn reference_options() -> RenderOptions {
-    RenderOptions::new(TargetFormat::Float32).with_all_effects(true)
+    RenderOptions::new(TargetFormat::Float32)
+        .with_all_effects(true)
+        .with_lighting_pass(crate::render::LightingPass::Forward)
 }
 
 fn float(frame: crate::render::Frame) -> FloatImage {
@@ -216,15 +222,26 @@ impl Reference {
         scene: &GradeScene,
         method: crate::shading::ShadingMethod,
     ) -> Result<Reference, GradeError> {
+        Self::rendered(renderer, scene, method, reference_options())
+    }
+
+    /// [`Reference::new`] rendered with `options` (a reference solution's stages: see
+    /// [`exercise`]).
+    fn rendered(
+        renderer: &mut Renderer,
+        scene: &GradeScene,
+        method: crate::shading::ShadingMethod,
+        options: RenderOptions,
+    ) -> Result<Reference, GradeError> {
         let mut forced = scene.scene.clone();
         forced.override_with(Some(method), None, None);
-        let expected = float(renderer.render_frame(&forced, reference_options())?);
+        let expected = float(renderer.render_frame(&forced, options)?);
         let mut probe = forced.clone();
         probe.image.background = forced
             .image
             .background
             .map(|c| if c < 0.5 { 1.0 } else { 0.0 });
-        let other_background = float(renderer.render_frame(&probe, reference_options())?);
+        let other_background = float(renderer.render_frame(&probe, options)?);
         let covered = expected
             .pixels
             .iter()

@@ -167,7 +167,7 @@ pub(super) fn compile_stages(
 }
 
 #[derive(clap::Args)]
-#[command(group(clap::ArgGroup::new("stages").required(true).multiple(true).args(["frag", "vert", "submissions", "worker"])))]
+#[command(group(clap::ArgGroup::new("stages").required(true).multiple(true).args(["frag", "vert", "submissions", "worker", "normals"])))]
 pub struct GradeArgs {
     /// Your fragment shader: graded against fragment_lit.frag (Phong shading), or with
     /// --pipeline gouraud against vertex_lit.frag.
@@ -181,9 +181,20 @@ pub struct GradeArgs {
     /// --frag, gouraud with --vert alone).
     #[arg(long, value_enum, value_name = "PIPELINE")]
     pub(super) pipeline: Option<StudentPipeline>,
-    /// Grade on the *.toml scenes of this folder instead of the built-in ones (scenes/grade/).
+    /// Grade on the *.toml scenes of this folder instead of the built-in ones (scenes/grade/);
+    /// a reference.frag and/or reference.vert in it (a course's reference solution) is then
+    /// what your stages are compared with, in place of vkshade's (docs/exercises.md).
     #[arg(long, value_name = "DIR")]
     pub(super) scenes: Option<PathBuf>,
+    /// The exercise to grade (docs/exercises.md): flat, phong, gouraud, two-sided, spot or
+    /// toon. Default: phong with --frag, gouraud with --vert alone.
+    #[arg(long, value_name = "NAME", conflicts_with_all = ["scenes", "submissions", "pipeline"],
+          value_parser = clap::builder::PossibleValuesParser::new(g::exercise::BUILTIN.iter().map(|e| e.name)))]
+    exercise: Option<String>,
+    /// The vertex-normals exercise: an OBJ with your vertex normals (its vn lines), graded against
+    /// the notes' average of the unit face normals (docs/exercises.md, "Vertex normals").
+    #[arg(long, value_name = "OBJ", conflicts_with_all = ["frag", "vert", "scenes", "submissions", "exercise", "pipeline"])]
+    normals: Option<PathBuf>,
     /// Where the difference images of failing scenes go (created when needed).
     #[arg(
         short,
@@ -300,10 +311,14 @@ pub fn grade(args: GradeArgs) -> anyhow::Result<()> {
     if let Some(dir) = &args.submissions {
         return super::class::grade_class(&args, dir);
     }
-    let result = grade_scenes(&args);
+    let result = match &args.normals {
+        Some(obj) => grade_normals(&args, obj),
+        None => grade_scenes(&args),
+    };
     if args.json
         && let Err(error) = &result
         && error.downcast_ref::<ScenesFailed>().is_none()
+        && error.downcast_ref::<NormalsFailed>().is_none()
     {
         out_json(&GradeErrorReport {
             schema: SCHEMA,
@@ -314,6 +329,103 @@ pub fn grade(args: GradeArgs) -> anyhow::Result<()> {
     result
 }
 
+/// Some vertex normals are wrong (the report is printed).
+#[derive(Debug, thiserror::Error)]
+#[error("{wrong} of {vertices} vertex normal(s) are wrong")]
+struct NormalsFailed {
+    wrong: usize,
+    vertices: usize,
+}
+
+/// What `vkshade grade --normals OBJ --json` prints.
+#[derive(serde::Serialize)]
+struct NormalsReport<'a> {
+    schema: u32,
+    passed: bool,
+    file: String,
+    tolerance_deg: f64,
+    tolerance_length: f64,
+    vertices: usize,
+    wrong: usize,
+    worst: Option<WorstReport>,
+    hint: Option<&'a str>,
+}
+
+#[derive(serde::Serialize)]
+struct WorstReport {
+    position: [f32; 3],
+    expected: [f32; 3],
+    yours: [f32; 3],
+    angle_deg: f64,
+    length: f64,
+}
+
+/// `grade --normals OBJ`: the vertex-normals exercise (no device).
+fn grade_normals(args: &GradeArgs, obj: &Path) -> anyhow::Result<()> {
+    use g::normals::{ANGLE_DEG, LENGTH};
+    let grade = g::normals::grade_file(obj)?;
+    let file = vkshade::escape::path(obj).to_string();
+    if args.json {
+        out_json(&NormalsReport {
+            schema: SCHEMA,
+            passed: grade.passed(),
+            file,
+            tolerance_deg: ANGLE_DEG,
+            tolerance_length: LENGTH,
+            vertices: grade.vertices,
+            wrong: grade.wrong,
+            worst: grade.worst.as_ref().map(|w| WorstReport {
+                position: w.position,
+                expected: w.expected,
+                yours: w.yours,
+                angle_deg: w.angle_deg,
+                length: w.length,
+            }),
+            hint: grade.hint.as_deref(),
+        })?;
+    } else {
+        if !args.quiet {
+            out(&format!(
+                "Grading the vertex normals of {file} against the notes' average of the unit face normals (normals = \"average\"); a vertex passes within {ANGLE_DEG}° and with |N| within {LENGTH:e} of 1"
+            ));
+        }
+        let v = |c: [f32; 3]| format!("({:.4}, {:.4}, {:.4})", c[0], c[1], c[2]);
+        match &grade.worst {
+            None => {
+                if !args.quiet {
+                    out(&format!("PASS: all {} vertex normals", grade.vertices));
+                }
+            }
+            Some(w) => {
+                out(&format!(
+                    "FAIL: {} of {} vertex normals; the worst at {}: expected {}, yours {} ({:.2}° off, |N| = {:.4})",
+                    grade.wrong,
+                    grade.vertices,
+                    v(w.position),
+                    v(w.expected),
+                    v(w.yours),
+                    w.angle_deg,
+                    w.length
+                ));
+                out(&format!(
+                    "     likely: {}",
+                    grade.hint.as_deref().unwrap_or(
+                        "no known pattern: compare yours with the expected normal at the worst vertex, face by face"
+                    )
+                ));
+            }
+        }
+    }
+    if !grade.passed() {
+        return Err(NormalsFailed {
+            wrong: grade.wrong,
+            vertices: grade.vertices,
+        }
+        .into());
+    }
+    Ok(())
+}
+
 /// Some scenes failed (their report is printed).
 #[derive(Debug, thiserror::Error)]
 #[error("{failed} of {total} scene(s) failed")]
@@ -322,18 +434,78 @@ struct ScenesFailed {
     total: usize,
 }
 
+/// The built-in exercise `--exercise` names, after checking that the student's stage is the one
+/// it grades.
+fn chosen_exercise(args: &GradeArgs) -> Option<&'static g::exercise::Builtin> {
+    let builtin = g::exercise::Builtin::named(args.exercise.as_deref()?)?;
+    let (wanted, given, other) = match builtin.stage {
+        ShaderStage::Vertex => ("--vert", args.vert.is_some(), args.frag.is_some()),
+        _ => ("--frag", args.frag.is_some(), args.vert.is_some()),
+    };
+    if !given || other {
+        usage_error(
+            "grade",
+            &format!(
+                "the {} exercise grades your {} stage alone: name it with {wanted} FILE (its template is {})",
+                builtin.name,
+                if builtin.stage == ShaderStage::Vertex {
+                    "vertex"
+                } else {
+                    "fragment"
+                },
+                builtin.template
+            ),
+        );
+    }
+    Some(builtin)
+}
+
+/// The exercise graded: `--scenes DIR` (an instructor's folder), `--exercise NAME`, or the
+/// exercise of the student's pipeline (phong or gouraud).
+fn load_exercise(
+    args: &GradeArgs,
+    builtin: Option<&'static g::exercise::Builtin>,
+    pipeline: StudentPipeline,
+) -> anyhow::Result<g::exercise::Exercise> {
+    let shader_error = |e: UserShaderError| match e {
+        UserShaderError::Compile(message) => {
+            let _ = writeln!(std::io::stderr(), "{message}");
+            anyhow::anyhow!("the reference solution did not compile")
+        }
+        other => anyhow::anyhow!("{}", other.to_string().replacen(": error: ", ": ", 1)),
+    };
+    if let Some(dir) = &args.scenes {
+        return g::exercise::Exercise::from_folder(dir, pipeline).map_err(|e| match e {
+            g::exercise::FolderError::Shader(e) => shader_error(e),
+            other => anyhow::anyhow!("{other}"),
+        });
+    }
+    let name = match pipeline {
+        StudentPipeline::Phong => "phong",
+        StudentPipeline::Gouraud => "gouraud",
+    };
+    let builtin = builtin
+        .or_else(|| g::exercise::Builtin::named(name))
+        .context("no such exercise")?;
+    builtin.load().map_err(shader_error)
+}
+
 fn grade_scenes(args: &GradeArgs) -> anyhow::Result<()> {
+    let builtin = chosen_exercise(args);
+    let pipeline = builtin.map(|b| b.pipeline).or(args.pipeline);
     let stages = compile_student(
         "grade",
         args.vert.as_deref(),
         args.frag.as_deref(),
-        args.pipeline,
+        pipeline,
     )?
     .context("name a shader with --frag or --vert")?;
-    let scenes = match &args.scenes {
-        Some(dir) => g::scenes_in(dir)?,
-        None => g::builtin_scenes(),
+    let student_pipeline = match stages.method {
+        vkshade::shading::ShadingMethod::Gouraud => StudentPipeline::Gouraud,
+        _ => StudentPipeline::Phong,
     };
+    let exercise = load_exercise(args, builtin, student_pipeline)?;
+    let scenes = &exercise.scenes;
     let device = open_device(args.device.as_deref())?;
     let mut renderer = Renderer::new(&device)?;
     // The student's files, for the line a hint points at (the fragment stage first for Phong,
@@ -359,8 +531,9 @@ fn grade_scenes(args: &GradeArgs) -> anyhow::Result<()> {
         .map(|(n, t)| (n.as_str(), t.as_str()))
         .collect();
     let mut results = Vec::new();
-    for scene in &scenes {
-        let mut result = g::grade(&mut renderer, scene, stages)
+    for scene in scenes {
+        let mut result = exercise
+            .grade(&mut renderer, scene, stages)
             .with_context(|| format!("grading scene {}", scene.name))?;
         if let Some(hint) = &mut result.hint {
             hint.locate(&sources);
@@ -386,7 +559,16 @@ fn grade_scenes(args: &GradeArgs) -> anyhow::Result<()> {
     }
     check_validation(&device)?;
     let failed = results.iter().filter(|(r, _)| !r.passed).count();
-    let replaced = stages.replaced().join(" + ");
+    let replaced = match exercise.reference {
+        // The reference solution's stages take the place of the student's.
+        Some(reference) => [reference.vertex, reference.fragment]
+            .into_iter()
+            .flatten()
+            .map(|s| format!("the reference solution {}", s.0.name))
+            .collect::<Vec<_>>()
+            .join(" + "),
+        None => stages.replaced().join(" + "),
+    };
     if args.json {
         out_json(&GradeReport {
             schema: SCHEMA,

@@ -64,6 +64,8 @@ pub enum Concept {
     Spaces,
     /// The reference times a constant: a factor missing or extra.
     Factor,
+    /// Yours renders as one of the exercise's known mistakes does (`grade::exercise`).
+    KnownMistake,
     /// No known pattern fits.
     NoPattern,
 }
@@ -93,6 +95,7 @@ impl Concept {
             Concept::SpecularNDotL => "specular_n_dot_l",
             Concept::Spaces => "spaces",
             Concept::Factor => "factor",
+            Concept::KnownMistake => "known_mistake",
             Concept::NoPattern => "no_pattern",
         }
     }
@@ -227,6 +230,11 @@ impl Hint {
             focus,
             line: None,
         }
+    }
+
+    /// The hint that a failure renders as a known mistake does (`text` says which).
+    pub fn known_mistake(text: String) -> Hint {
+        Hint::new(Concept::KnownMistake, text, None)
     }
 
     /// The hint for a failure no pattern explains.

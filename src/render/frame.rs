@@ -7,14 +7,15 @@ use glam::{DMat4, DVec3};
 
 use crate::gpu::{Buffer, DescriptorSet, Device, OffscreenTargets, Pipeline};
 use crate::image::{FloatImage, Rendered, Srgb8Image};
-use crate::scene::{Camera, Region};
+use crate::mesh::Bounds;
+use crate::scene::{Camera, Region, beyond_near_plane};
 use crate::shading::Light;
 use crate::shading::features::FrameLights;
 use crate::shading::uniforms::{FrameBlock, ObjectBlock};
 
-use super::outline::OutlineCull;
+use super::outline::{DepthCopy, OutlineCull};
+use super::per_pixel::PartLighting;
 use super::prelight::Prelight;
-use super::prepare::{Bounds, beyond_near_plane};
 use super::variant::light_order;
 use super::{AovImages, Frame, RenderOptions, TargetFormat};
 
@@ -32,12 +33,16 @@ pub(crate) struct PartResources {
     pub prelight: Option<Prelight>,
     /// For a pushed outline, the pass that chooses the triangles it draws.
     pub cull: Option<OutlineCull>,
+    /// For a part lit per pixel, its lighting pass (its draw writes the surface).
+    pub lighting: Option<PartLighting>,
     /// The object's `Object` block and model matrix, to redo its model-view for a new camera.
     pub block: ObjectBlock,
     pub model: DMat4,
     /// For a draw whose back faces are culled: the mesh's bounds, to check that a new camera
     /// still sees it from outside.
     pub culled_bounds: Option<Bounds>,
+    /// The mesh's bounds (`None`: no vertex).
+    pub bounds: Option<Bounds>,
 }
 
 /// Everything one scene needs on the GPU, ready to be drawn again and again (see
@@ -47,6 +52,10 @@ pub struct PreparedFrame {
     pub(crate) parts: Vec<PartResources>,
     pub(crate) frame_set: DescriptorSet,
     pub(crate) targets: OffscreenTargets,
+    /// The copy of the depth that culled outlines' passes read, if the frame has any.
+    pub(crate) depth_copy: Option<DepthCopy>,
+    /// The surface images, for the lighting passes of the parts lit per pixel.
+    pub(crate) surface_set: Option<DescriptorSet>,
     pub(crate) frame_buffer: Buffer,
     pub(crate) options: RenderOptions,
     /// The scene's lights (world space) and ambient, to redo the frame's uniforms for a camera.
@@ -56,6 +65,10 @@ pub struct PreparedFrame {
     pub(crate) view_dependent_vertices: bool,
     /// The tile of the full image this frame renders, if it renders one.
     pub(crate) region: Option<Region>,
+    /// The camera, and its view and the frame's projection as its uniforms have them.
+    pub(crate) camera: Camera,
+    pub(crate) view: DMat4,
+    pub(crate) projection: DMat4,
     pub(crate) device: Arc<Device>,
 }
 
@@ -75,17 +88,8 @@ impl PreparedFrame {
         if self.view_dependent_vertices || !culling_holds {
             return false;
         }
-        let (width, height) = (self.targets.width(), self.targets.height());
-        let projection = camera.frame_projection(width, height, self.region);
-        let lights = FrameLights::new(&self.lights, &view, light_order(self.options));
-        let block = FrameBlock::new(
-            &projection,
-            self.ambient,
-            &lights.lights,
-            camera.is_orthographic(),
-            [width, height],
-        );
-        self.frame_buffer.write(0, bytemuck::bytes_of(&block));
+        self.camera = *camera;
+        self.write_frame_block();
         for part in &mut self.parts {
             let model_view = view * part.model;
             let fresh = ObjectBlock::new(&model_view, false, false, 0);
@@ -97,6 +101,54 @@ impl PreparedFrame {
             part.uniforms[0].write(0, bytemuck::bytes_of(&block));
         }
         true
+    }
+
+    /// Points the frame at another tile of the same size of the same image, rewriting only the
+    /// frame's uniforms (the tile's projection): the meshes, pipelines, sets and attachments
+    /// serve every tile of that size. Returns false, changing nothing, when the tile's size
+    /// differs or the frame is not a tile's (it must then be prepared for the tile).
+    pub fn set_region(&mut self, region: Region) -> bool {
+        let same_size = self.region.is_some_and(|r| {
+            (r.width, r.height, r.full_width, r.full_height)
+                == (
+                    region.width,
+                    region.height,
+                    region.full_width,
+                    region.full_height,
+                )
+        });
+        if same_size {
+            self.region = Some(region);
+            self.write_frame_block();
+        }
+        same_size
+    }
+
+    /// The frame's uniforms from its camera and region: the projection, the ambient, the lights
+    /// in view space, the image's size.
+    fn write_frame_block(&mut self) {
+        let camera = &self.camera;
+        let view = camera.view();
+        let (width, height) = (self.targets.width(), self.targets.height());
+        let projection = camera.frame_projection(width, height, self.region);
+        (self.view, self.projection) = (view, projection);
+        let lights = FrameLights::new(&self.lights, &view, light_order(self.options));
+        let block = FrameBlock::new(
+            &projection,
+            self.ambient,
+            &lights.lights,
+            camera.is_orthographic(),
+            [width, height],
+        );
+        self.frame_buffer.write(0, bytemuck::bytes_of(&block));
+    }
+
+    /// The pixels `part` may cover, where its box on screen is bounded
+    /// ([`per_pixel::screen_area`](super::per_pixel::screen_area)).
+    pub(crate) fn screen_area(&self, part: &PartResources) -> Option<[u32; 4]> {
+        let model_view_projection = self.projection * self.view * part.model;
+        let (width, height) = (self.targets.width(), self.targets.height());
+        super::per_pixel::screen_area(part.bounds?, &model_view_projection, width, height)
     }
 
     /// The pixels of the last [`Renderer::draw`](super::Renderer::draw) of this frame.

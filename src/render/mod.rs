@@ -1,20 +1,25 @@
 //! Scene → image. The renderer keeps the pipelines; a frame is prepared from a scene
 //! ([`prepare`]: meshes in the layout of their pipelines, uniforms, attachments), drawn by the
-//! GPU layer ([`Renderer::draw`]: the compute passes, then the draws) and read back
+//! GPU layer ([`Renderer::draw`]: the steps of [`schedule`]) and read back
 //! ([`PreparedFrame::read`]).
 //!
 //! - [`options`]: what a frame renders (format, per-term images, variants) and its errors;
 //! - [`variant`]: which shader modules and pipeline each object gets;
 //! - [`prepare`]: the uploads of one frame;
 //! - [`prelight`]: vertices lit before the draw (on the CPU, or in a compute pass);
-//! - [`frame`]: the prepared frame, a new camera for it, its readback.
+//! - [`outline`]: the outline's hull, pushed and culled in compute passes;
+//! - [`schedule`]: the steps of a frame, in order, for the GPU layer to record;
+//! - [`frame`]: the prepared frame, a new camera for it, its readback;
+//! - [`budget`]: what a render needs, in bytes, before anything is allocated.
 
 pub mod budget;
 mod frame;
 mod options;
 mod outline;
+mod per_pixel;
 mod prelight;
 mod prepare;
+mod schedule;
 pub mod variant;
 
 use std::collections::HashMap;
@@ -22,8 +27,8 @@ use std::sync::Arc;
 
 use crate::gpu::shaders::CompiledShader;
 use crate::gpu::{
-    self, CommandRecorder, DescriptorSet, DescriptorSetLayout, Device, Draw, GpuError, Pipeline,
-    PipelineDesc, PipelineLayout, VertexInput,
+    self, CommandRecorder, DescriptorSetLayout, Device, GpuError, Pipeline, PipelineDesc,
+    PipelineLayout, VertexInput,
 };
 use crate::image::{FloatImage, Rendered, Srgb8Image};
 use crate::scene::Scene;
@@ -31,10 +36,12 @@ use crate::scene::Scene;
 pub use frame::PreparedFrame;
 #[cfg(feature = "student-shaders")]
 pub use options::scene_stages;
-pub use options::{Aov, AovImages, Frame, RenderError, RenderOptions, TargetFormat};
+pub use options::{
+    Aov, AovImages, Frame, FramePlan, LightingPass, RenderError, RenderOptions, TargetFormat,
+};
 pub use variant::{UberReason, chosen_keys, chosen_modules, explain, explain_with};
 
-use variant::{PipelineKey, VariantModule};
+use variant::{PipelineKey, PipelineRole, VariantModule};
 
 /// Bytes of the compute pass's push constants: the vertex count and two strides.
 const PRELIGHT_PUSH_BYTES: u32 = 12;
@@ -60,10 +67,16 @@ pub struct Renderer {
     /// Sets 0 and 1 as for drawing, 2: the outline culling passes' buffers and the frame's depth
     /// copy; push constants for the passes.
     cull_layout: Arc<PipelineLayout>,
+    /// Sets 0 and 1 as for drawing; the part's tag pushed (the per-pixel path's surface draws).
+    surface_layout: Arc<PipelineLayout>,
+    /// Sets 0 and 1 as for drawing, 2: the surface images; the part's tag pushed (the per-pixel
+    /// lighting passes).
+    lighting_layout: Arc<PipelineLayout>,
     frame_layout: DescriptorSetLayout,
     object_layout: DescriptorSetLayout,
     storage_layout: DescriptorSetLayout,
     cull_set_layout: DescriptorSetLayout,
+    surfaces_set_layout: DescriptorSetLayout,
     device: Arc<Device>,
 }
 
@@ -85,6 +98,16 @@ impl Renderer {
             &[&frame_layout, &object_layout, &cull_set_layout],
             outline::CULL_PUSH_BYTES,
         )?;
+        let surfaces_set_layout =
+            DescriptorSetLayout::storage_images(device, per_pixel::SURFACES.len() as u32)?;
+        let tag = per_pixel::TAG_PUSH_BYTES;
+        let surface_layout =
+            PipelineLayout::for_draws(device, &[&frame_layout, &object_layout], tag)?;
+        let lighting_layout = PipelineLayout::for_draws(
+            device,
+            &[&frame_layout, &object_layout, &surfaces_set_layout],
+            tag,
+        )?;
         Ok(Renderer {
             pipelines: HashMap::new(),
             prelight_pipelines: HashMap::new(),
@@ -93,10 +116,13 @@ impl Renderer {
             pipeline_layout,
             prelight_layout,
             cull_layout,
+            surface_layout,
+            lighting_layout,
             frame_layout,
             object_layout,
             storage_layout,
             cull_set_layout,
+            surfaces_set_layout,
             device: device.clone(),
         })
     }
@@ -115,20 +141,41 @@ impl Renderer {
             return Ok(p.clone());
         }
         let (vertex, fragment): (&CompiledShader, &CompiledShader) = key.modules(object)?;
-        let color_formats = options::attachment_formats(key.format, key.aovs);
-        let layout = key.vertex_layout();
+        let (layout, color_formats) = match key.role {
+            PipelineRole::Forward => (
+                &self.pipeline_layout,
+                options::attachment_formats(key.format, key.aovs),
+            ),
+            PipelineRole::Surface => (
+                &self.surface_layout,
+                per_pixel::SURFACES
+                    .iter()
+                    .map(|(format, _)| *format)
+                    .collect(),
+            ),
+            PipelineRole::Lighting => (
+                &self.lighting_layout,
+                options::attachment_formats(key.format, key.aovs),
+            ),
+        };
+        let vertices = key.vertex_layout();
+        let vertex_input = VertexInput {
+            stride: vertices.stride(),
+            attributes: vertices.offsets(),
+        };
+        // The lighting pass draws one full-screen triangle over what the surfaces' depth test
+        // kept.
+        let lighting = key.role == PipelineRole::Lighting;
         let desc = PipelineDesc {
             vertex,
             fragment,
-            layout: &self.pipeline_layout,
+            layout,
             color_formats: &color_formats,
-            vertex_input: &VertexInput {
-                stride: layout.stride(),
-                attributes: layout.offsets(),
-            },
+            vertex_input: (!lighting).then_some(&vertex_input),
             samples: key.samples,
             cull: key.cull,
             front_face: key.front_face(),
+            depth_test: !lighting,
         };
         let pipeline = Arc::new(Pipeline::new_graphics(&self.device, &desc)?);
         self.pipelines.insert(key, pipeline.clone());
@@ -179,65 +226,8 @@ impl Renderer {
             return Err(RenderError::OtherDevice);
         }
         let started = std::time::Instant::now();
-        let draw_sets: Vec<[&DescriptorSet; 2]> = frame
-            .parts
-            .iter()
-            .map(|part| [&frame.frame_set, &part.set])
-            .collect();
-        let prelit: Vec<_> = frame
-            .parts
-            .iter()
-            .filter_map(|part| part.prelight.as_ref().map(|p| (part, p)))
-            .collect();
-        let pass_sets: Vec<[&DescriptorSet; 3]> = prelit
-            .iter()
-            .map(|(part, prelight)| [&frame.frame_set, &part.set, &prelight.set])
-            .collect();
-        let pushes: Vec<[u8; 12]> = prelit.iter().map(|(_, p)| p.push_constants()).collect();
-        let dispatches: Vec<gpu::Dispatch> = prelit
-            .iter()
-            .zip(&pass_sets)
-            .zip(&pushes)
-            .map(|(((_, prelight), sets), push)| prelight.dispatch(sets, push))
-            .collect();
-        // Outline draws whose triangles a pass chooses just before them.
-        let cull_sets: Vec<Option<[&DescriptorSet; 3]>> = frame
-            .parts
-            .iter()
-            .map(|part| {
-                part.cull
-                    .as_ref()
-                    .map(|cull| [&frame.frame_set, &part.set, &cull.set])
-            })
-            .collect();
-        let cull_pushes: Vec<Option<[u8; outline::CULL_PUSH_BYTES as usize]>> = frame
-            .parts
-            .iter()
-            .map(|part| part.cull.as_ref().map(|cull| cull.push_constants()))
-            .collect();
-        let draws: Vec<Draw> = frame
-            .parts
-            .iter()
-            .zip(&draw_sets)
-            .zip(cull_sets.iter().zip(&cull_pushes))
-            .map(|((part, sets), (cull_sets, push))| Draw {
-                pipeline: &part.pipeline,
-                sets,
-                // A prelit Gouraud draw's vertices are what its pass wrote.
-                vertices: part
-                    .prelight
-                    .as_ref()
-                    .and_then(|p| p.shaded.as_ref())
-                    .unwrap_or(&part.vertices),
-                indices: &part.indices,
-                index_count: part.index_count,
-                culled: match (&part.cull, cull_sets, push) {
-                    (Some(cull), Some(sets), Some(push)) => Some(cull.indices(sets, push)),
-                    _ => None,
-                },
-            })
-            .collect();
-        self.recorder.render(&frame.targets, &dispatches, &draws)?;
+        let steps = schedule::steps(frame);
+        self.recorder.record(&frame.targets, &steps)?;
 
         Ok(started.elapsed())
     }
