@@ -158,6 +158,22 @@ fn captions() -> Vec<(&'static str, String)> {
             format!("`{mode}`: the brightest pixel is {off:.0} px from the corner"),
         ));
     }
+    // The crease: the three sides around the corner each have their own shade (read at the
+    // middle of each side's rhombus, the corner at the image centre).
+    let crease = picture("cube_crease30.png");
+    let (cx, cy) = (crease.width / 2, crease.height / 2);
+    let side = |dx: i32, dy: i32| crease.at((cx as i32 + dx) as u32, (cy as i32 + dy) as u32)[1];
+    let (top, left, right) = (side(0, -70), side(-70, 45), side(70, 45));
+    for (a, b) in [(top, left), (left, right), (right, top)] {
+        assert!(
+            a.abs_diff(b) > 8,
+            "the crease's sides look alike: {top}, {left}, {right}"
+        );
+    }
+    out.push((
+        "docs/vertex-normals.md",
+        format!("the three sides show {top}, {left} and {right} levels of 255 (top, left, right)"),
+    ));
     let cube = vkshade::mesh::cube(2.0);
     for (mode, name) in [
         (NormalMode::Average, "average"),
@@ -307,6 +323,17 @@ fn captions() -> Vec<(&'static str, String)> {
         ));
     }
 
+    // The cut-off pictures' camera: how steeply it looks down at the floor (the plane y = 0).
+    for model in ["phong", "blinn"] {
+        let scene = Scene::load(repo_path(&format!("scenes/gallery/cutoff_{model}.toml"))).unwrap();
+        let down = (scene.camera.target - scene.camera.eye).normalize();
+        let elevation = (-down.y).asin().to_degrees();
+        out.push((
+            "docs/specular.md",
+            format!("seen obliquely from the front: the eye looks down at {elevation:.0}° from the floor's plane"),
+        ));
+    }
+
     // Normals under a non-uniform scale.
     let right = picture("squash_normal_matrix.png");
     let wrong = picture("squash_model_matrix.png");
@@ -319,6 +346,28 @@ fn captions() -> Vec<(&'static str, String)> {
             "{:.0} % of the ellipsoid's pixels differ by more than 8 levels of 255 (at most {})",
             100.0 * over as f64 / covered as f64,
             d.iter().copied().max().unwrap_or(0)
+        ),
+    ));
+
+    // Which way the two matrices turn the normals: on top of the ellipsoid, halfway along its long
+    // axis (the unit sphere's point (0.5, √0.75, 0), whose own normal is itself), the angle of
+    // each from the ellipsoid's short axis (the model's +y, turned with it).
+    let squashed = Scene::load(repo_path("scenes/gallery/squash_normal_matrix.toml")).unwrap();
+    let model = squashed.objects[0].transform.matrix();
+    let p = DVec3::new(0.5, 0.75f64.sqrt(), 0.0);
+    let right = vkshade::shading::uniforms::normal_matrix(&model)
+        .transform_vector3(p)
+        .normalize();
+    let wrong = model.transform_vector3(p).normalize();
+    let short_axis = model.transform_vector3(DVec3::Y).normalize();
+    let from_axis = |n: DVec3| n.dot(short_axis).clamp(-1.0, 1.0).acos().to_degrees();
+    out.push((
+        "docs/triangle-normals.md",
+        format!(
+            "the normal matrix leans the normal {:.0}° from the short axis, the model-view matrix {:.0}° (the unsquashed sphere's normal there: {:.0}°)",
+            from_axis(right),
+            from_axis(wrong),
+            p.dot(DVec3::Y).acos().to_degrees()
         ),
     ));
 
@@ -397,8 +446,8 @@ fn every_caption_states_what_its_picture_shows() {
     assert!(missing.is_empty(), "{}", missing.join("\n"));
 }
 
-/// The figures' materials keep the notes' tip k_a + k_d + k_s ≤ 1 (the example scene
-/// `scenes/sphere.toml` breaks it on purpose, to show the warning).
+/// The figures' materials keep the notes' tip k_a + k_d + k_s ≤ 1 (so does the example scene
+/// `scenes/sphere.toml`: `tests/docs.rs` checks every scene).
 #[test]
 fn the_parameter_figures_keep_the_tips() {
     for scene in ["scenes/materials.toml", "scenes/gallery/presets.toml"] {
