@@ -353,12 +353,16 @@ impl Exercise {
         match known.as_slice() {
             [] if self.reference.is_some() => grade.hint = None,
             [] => {}
-            [what] => grade.hint = Some(format!("yours renders as a known mistake does: {what}")),
+            [what] => {
+                grade.hint = Some(super::Hint::known_mistake(format!(
+                    "yours renders as a known mistake does: {what}"
+                )))
+            }
             several => {
-                grade.hint = Some(format!(
+                grade.hint = Some(super::Hint::known_mistake(format!(
                     "yours renders as each of these known mistakes does (this scene cannot tell them apart): {}",
                     several.join("; or: ")
-                ))
+                )))
             }
         }
         Ok(grade)

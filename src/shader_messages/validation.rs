@@ -85,6 +85,10 @@ pub fn validation_error(
                 ),
             });
         }
+        ValidationError::EntryPoint {
+            source: EntryPointError::BindingCollision(handle),
+            ..
+        } => return binding_collision(module, *handle, error),
         _ => return None,
     };
     let expression_span =
@@ -143,10 +147,41 @@ pub fn validation_error(
         } => {
             let variable = &function.local_variables[*handle];
             let declared = glsl_type(module, &module.types[variable.ty].inner);
-            let initial = variable.init.and_then(type_of);
+            // naga may have made a float of a bare integer literal already: the source says
+            // what the student wrote.
+            let declaration = function.local_variables.get_span(*handle).to_range();
+            // The declaration as written, read on to its ';'.
+            let literal = declaration
+                .and_then(|range| {
+                    let rest = source.get(range.start..)?;
+                    let statement = &rest[..rest.find(';')?];
+                    Some(statement.split_once('=')?.1.to_string())
+                })
+                .map(|t| t.trim().to_string())
+                .filter(|t| {
+                    !t.is_empty()
+                        && t.trim_start_matches('-')
+                            .chars()
+                            .all(|c| c.is_ascii_digit())
+                });
+            let initial = match &literal {
+                Some(_) => Some("int".to_string()),
+                None => variable.init.and_then(type_of),
+            };
+            let vector_hint;
             let hint = match (declared.as_str(), initial.as_deref()) {
                 ("int", Some("float")) => ": write an integer (2, not 2.0), or declare it float",
                 ("float", Some("int")) => ": write 2.0, not 2",
+                (vector, Some("int" | "float"))
+                    if vector.starts_with("vec") || vector.starts_with("mat") =>
+                {
+                    let value = literal
+                        .as_deref()
+                        .map_or("0.0".to_string(), |l| format!("{l}.0"));
+                    vector_hint =
+                        format!(": a {vector} is built from floats, e.g. {vector}({value})");
+                    vector_hint.as_str()
+                }
                 _ => "",
             };
             Some(Explained {
@@ -212,6 +247,48 @@ pub fn validation_error(
         }
         _ => None,
     }
+}
+
+/// A student's own uniform block at the binding of one of interface.glsl's (its own `Material`
+/// block, say): which block is there already, and the name to use instead.
+fn binding_collision(
+    module: &Module,
+    handle: Handle<naga::GlobalVariable>,
+    error: &naga::WithSpan<ValidationError>,
+) -> Option<Explained> {
+    let theirs = &module.global_variables[handle];
+    let binding = theirs.binding.as_ref()?;
+    let block_name = |g: &naga::GlobalVariable| module.types[g.ty].name.clone().unwrap_or_default();
+    let (_, ours) = module
+        .global_variables
+        .iter()
+        .find(|(h, g)| *h != handle && g.binding.as_ref() == Some(binding))?;
+    // The interface's block is the one interface.glsl names: Frame, Object or Material.
+    let (interface, student) =
+        if ["Frame", "Object", "Material"].contains(&block_name(ours).as_str()) {
+            (ours, theirs)
+        } else {
+            (theirs, ours)
+        };
+    let instance = interface.name.clone().unwrap_or_default();
+    let span = error.spans().last().map(|(s, _)| *s).unwrap_or_default();
+    Some(Explained {
+        span,
+        message: format!(
+            "the uniform block {} ({}) is at set {}, binding {}, where interface.glsl already declares the block {} as '{instance}': remove your block and use {instance}.… (e.g. {})",
+            block_name(student),
+            student.name.as_deref().unwrap_or("no instance name"),
+            binding.group,
+            binding.binding,
+            block_name(interface),
+            match instance.as_str() {
+                "material" => "material.kd.rgb, material.ks.rgb, material.shininess",
+                "frame" => "frame.lights[l], frame.ambient.rgb, frame.projection",
+                "object" => "object.model_view, object.normal_matrix",
+                _ => "its members",
+            }
+        ),
+    })
 }
 
 fn binary_symbol(op: naga::BinaryOperator) -> &'static str {
