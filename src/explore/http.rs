@@ -7,7 +7,7 @@
 //! |---|---|
 //! | sends a header that never ends (or too many headers) | hyper's limit, [`MAX_HEAD`] bytes: 431, the connection closed |
 //! | sends its header slowly, or nothing at all, or sits idle between requests | hyper's header read timeout (`--client-timeout`): the connection closed |
-//! | declares a huge body (`Content-Length: 99999999999`) | 413 before any of it is read (nothing is allocated for it) |
+//! | declares a huge body (`Content-Length: 99999999999`) | 413 before any of it is read (nothing is allocated for it); a body of up to [`DRAINED_BODY`] over the limit is read and dropped first, so the client sees the 413 rather than a broken pipe |
 //! | sends its body slowly | the body's deadline (`--client-timeout`): 408, the connection closed |
 //! | does not read its answer | the write timeout (`--client-timeout`): the connection closed |
 //! | opens many connections | at most `max_connections` at once; more wait in the kernel's queue until one closes |
@@ -201,16 +201,26 @@ fn check_origin(
     Ok(())
 }
 
+/// A refused body up to this long is read and dropped before the 413, so that a client still
+/// sending it gets the answer instead of a broken pipe; a longer one is refused at once.
+const DRAINED_BODY: u64 = 8 << 20;
+
 /// The body, at most [`MAX_BODY`] bytes, within the client timeout. A declared length over the
-/// limit is refused before anything is read.
-async fn read_body(body: Incoming, limits: Limits) -> Result<Bytes, ApiError> {
+/// limit is refused without being kept (read and dropped up to [`DRAINED_BODY`], beyond it not
+/// read at all).
+async fn read_body(mut body: Incoming, limits: Limits) -> Result<Bytes, ApiError> {
     let too_large = || {
         ApiError::too_large(format!(
             "the body is larger than {} MiB, the most explore reads",
             MAX_BODY >> 20
         ))
     };
-    if body.size_hint().lower() > MAX_BODY as u64 {
+    let declared = body.size_hint().lower();
+    if declared > MAX_BODY as u64 {
+        if declared <= DRAINED_BODY {
+            let drain = async { while let Some(Ok(_)) = body.frame().await {} };
+            let _ = tokio::time::timeout(limits.client_timeout, drain).await;
+        }
         return Err(too_large());
     }
     let seconds = limits.client_timeout.as_secs_f64();
