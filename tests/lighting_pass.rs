@@ -228,8 +228,8 @@ fn the_path_is_chosen_from_the_triangles_on_screen_and_explained() {
     let lights = "[[lights]]\nkind = \"point\"\nposition = [2.0, 2.0, 3.0]\n";
     let auto = RenderOptions::new(TargetFormat::Srgb8);
     let explain = |scene: &Scene, options| vkshade::render::explain(scene, options).join("\n");
-    // Small triangles: 32,512 of them on 256² pixels.
-    let fine = sphere(256, 128, lights, PLASTIC);
+    // Small triangles: 65,024 of them on 256² pixels.
+    let fine = sphere(256, 256, lights, PLASTIC);
     let words = explain(&fine, auto);
     assert!(words.contains("lit once per pixel"), "{words}");
     assert!(words.contains("per_pixel_lit.frag"), "{words}");

@@ -38,9 +38,11 @@ pub(crate) const SURFACES: [(Format, Option<[f32; 4]>); SURFACE_IMAGES as usize]
 pub(crate) const TAG_PUSH_BYTES: u32 = 4;
 
 /// Per pixel wins where triangles are small on screen: where a frame has at least one
-/// triangle of its per-pixel objects for this many pixels of the image. (Measured with
-/// `vkshade study`'s lighting-path dimension: see the README's "Lighting each pixel once".)
-pub(crate) const PIXELS_PER_TRIANGLE: u64 = 16;
+/// triangle of its per-pixel objects for this many pixels of the image. Measured with
+/// `vkshade bench frames --lights 4` on lavapipe (README, "Lighting each covered pixel once"):
+/// the 328k-triangle icosphere (1.25 and 0.31 triangles per pixel at 512² and 1024²) is lit
+/// faster per pixel, the 65k-triangle UV sphere (0.25 and 0.06) faster forward.
+pub(crate) const PIXELS_PER_TRIANGLE: u64 = 4;
 
 /// Whether `object` can be lit per pixel: vkshade's own fragment-lit or toon shaders (a
 /// student's fragment stage does its own lighting, so it is drawn forward).
