@@ -48,7 +48,9 @@ use variant_key::{Effect, LightLoop, Relevance, VariantKey};
 #[allow(dead_code)]
 #[path = "src/shader_constants.rs"]
 mod shader_constants;
-use shader_constants::{COMPUTE_STAGES, INTERFACE_DEFINES, PASS_DEFINES, glsl_header};
+use shader_constants::{
+    COMPUTE_STAGES, DRAW_PUSH_CONSTANTS, INTERFACE_DEFINES, PASS_DEFINES, glsl_header,
+};
 
 /// The built-in headers made from `src/shader_constants.rs`: (file name, text). `shaders/` has
 /// no file of these names; its stages include them like any other.
@@ -317,6 +319,14 @@ fn build_all(shader_dir: &Path, out_dir: &Path) -> Result<(), String> {
             errors.push(message);
             continue;
         }
+        // A vertex or fragment stage's push constants as the Rust side pushes them.
+        if let Ok((_, module)) = &results[0]
+            && chunk[0].stage != naga::ShaderStage::Compute
+            && let Err(message) = check_draw_push_constants(&chunk[0], module)
+        {
+            errors.push(message);
+            continue;
+        }
         let uber = match &results[0] {
             Ok((words, _)) => words,
             Err(message) => {
@@ -506,6 +516,35 @@ fn check_compute_stage(job: &Job, module: &naga::Module) -> Result<(), String> {
         }
     }
     Ok(())
+}
+
+/// Checks a vertex or fragment stage's push-constant block against the bytes the Rust side
+/// pushes to it (`src/shader_constants.rs`, `DRAW_PUSH_CONSTANTS`; none where it is not listed).
+fn check_draw_push_constants(job: &Job, module: &naga::Module) -> Result<(), String> {
+    let file = job.path.file_name().and_then(|n| n.to_str()).unwrap_or("");
+    let expected = DRAW_PUSH_CONSTANTS
+        .iter()
+        .find(|(name, _)| *name == file)
+        .map_or(0, |&(_, bytes)| bytes);
+    let block = module
+        .global_variables
+        .iter()
+        .find(|(_, g)| g.space == naga::AddressSpace::Immediate);
+    let (name, bytes) = match block {
+        Some((_, g)) => (
+            g.name.as_deref().unwrap_or("?"),
+            module.types[g.ty].inner.size(module.to_ctx()),
+        ),
+        None => ("", 0),
+    };
+    if bytes == expected {
+        return Ok(());
+    }
+    Err(format!(
+        "{}: error: the push constants `{name}` are {bytes} bytes, the Rust side pushes {expected} \
+         (src/shader_constants.rs, DRAW_PUSH_CONSTANTS: change both sides)",
+        job.path.display()
+    ))
 }
 
 /// Records (member path, offset, size) of every uniform block in `module`.

@@ -105,6 +105,19 @@ pub const OUTLINE_BINDINGS: [u32; OUTLINE_STORAGE_BUFFERS as usize] = [
 /// view-space position and tag (`SURFACE_POSITIONS_BINDING`), the normal
 /// (`SURFACE_NORMALS_BINDING`).
 pub const SURFACE_IMAGES: u32 = 2;
+/// Bytes of the push constants of the per-pixel path's surface draws and lighting passes: the
+/// part's tag, one `uint` (`Part` in `shaders/surface.glsl`).
+pub const SURFACE_TAG_PUSH_BYTES: u32 = 4;
+
+/// The vertex and fragment stages that read push constants, and how many bytes the Rust side
+/// pushes to them; build.rs checks each module's push-constant block against it (a stage not
+/// listed may have none).
+pub const DRAW_PUSH_CONSTANTS: &[(&str, u32)] = &[
+    ("surface.frag", SURFACE_TAG_PUSH_BYTES),
+    ("per_pixel_lit.frag", SURFACE_TAG_PUSH_BYTES),
+    ("per_pixel_toon.frag", SURFACE_TAG_PUSH_BYTES),
+];
+
 /// The binding of the surface positions (`SURFACE_POSITIONS_BINDING`).
 pub const SURFACE_POSITIONS_BINDING: u32 = 0;
 /// The binding of the surface normals (`SURFACE_NORMALS_BINDING`).

@@ -154,6 +154,10 @@ fn a_compute_stage_that_differs_from_the_rust_side_fails_the_build() {
         ("outline_pack.comp", &|t: &str| {
             t.replace("binding = OUTLINE_COMMAND_BINDING", "binding = 8")
         }),
+        // The per-pixel path's tag, pushed to vertex and fragment stages.
+        ("surface.glsl", &|t: &str| {
+            t.replace("    uint tag;", "    uint tag;\n    uint extra;")
+        }),
     ]);
     let out = compile(dir.path());
     let err = String::from_utf8_lossy(&out.stderr);
@@ -163,6 +167,8 @@ fn a_compute_stage_that_differs_from_the_rust_side_fails_the_build() {
         "shaders/outline_cull.comp: error: the push constants `pass` are 16 bytes, the Rust side pushes 12",
         "shaders/outline_pack.comp: error: the storage buffer `draw` is at set 2, binding 8; the Rust side binds 8 storage buffers at set 2",
         "(src/shader_constants.rs, COMPUTE_STAGES: change both sides)",
+        "shaders/per_pixel_lit.frag: error: the push constants `part` are 8 bytes, the Rust side pushes 4",
+        "(src/shader_constants.rs, DRAW_PUSH_CONSTANTS: change both sides)",
     ] {
         assert!(err.contains(expected), "{expected}\nnot in:\n{err}");
     }

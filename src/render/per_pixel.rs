@@ -35,7 +35,7 @@ pub(crate) const SURFACES: [(Format, Option<[f32; 4]>); SURFACE_IMAGES as usize]
 ];
 
 /// Bytes of the push constants of the surface draws and the lighting passes: the part's tag.
-pub(crate) const TAG_PUSH_BYTES: u32 = 4;
+pub(crate) const TAG_PUSH_BYTES: u32 = crate::shader_constants::SURFACE_TAG_PUSH_BYTES;
 
 /// Per pixel wins where triangles are small on screen: where a frame has at least one
 /// triangle of its per-pixel objects for this many pixels of the image. Measured with
@@ -110,7 +110,9 @@ pub(crate) struct PartLighting {
 
 impl PartLighting {
     fn tag_bytes(&self) -> Vec<u8> {
-        self.tag.to_ne_bytes().to_vec()
+        let bytes = self.tag.to_ne_bytes();
+        const _: () = assert!(std::mem::size_of::<u32>() == TAG_PUSH_BYTES as usize);
+        bytes.to_vec()
     }
 
     /// The part's draw, made to write its surface into the surface images instead of its
