@@ -4,41 +4,15 @@
 
 mod common;
 
-use common::{compare_with_reference_using, renderer, repo_path, validated, vkshade};
-use vkshade::image::Rendered;
+use common::{
+    compare_with_reference_using, frame_bits as bits, renderer, repo_path, validated, vkshade,
+};
 use vkshade::render::{Frame, LightingPass, RenderError, RenderOptions, TargetFormat};
 use vkshade::scene::{MeshSource, Scene};
 use vkshade::shading::ShadingMethod;
 
 const FORWARD: LightingPass = LightingPass::Forward;
 const PER_PIXEL: LightingPass = LightingPass::PerPixel;
-
-/// Every channel of every pixel as bits, the per-term images' too.
-fn bits(frame: &Frame) -> Vec<u32> {
-    let mut out: Vec<u32> = match &frame.color {
-        Rendered::Srgb8(image) => image
-            .pixels
-            .iter()
-            .flatten()
-            .map(|&c| u32::from(c))
-            .collect(),
-        Rendered::Float(image) => image.pixels.iter().flatten().map(|c| c.to_bits()).collect(),
-    };
-    if let Some(aovs) = &frame.aovs {
-        for image in [
-            &aovs.position,
-            &aovs.normal,
-            &aovs.emission,
-            &aovs.ambient,
-            &aovs.diffuse,
-            &aovs.specular,
-            &aovs.cosines,
-        ] {
-            out.extend(image.pixels.iter().flatten().map(|c| c.to_bits()));
-        }
-    }
-    out
-}
 
 /// How many channels of two frames differ.
 fn differing(a: &Frame, b: &Frame) -> usize {

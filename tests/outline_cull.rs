@@ -4,7 +4,7 @@
 
 mod common;
 
-use common::{renderer, repo_path, validated};
+use common::{frame_bits as bits, renderer, repo_path, validated};
 use glam::DVec3;
 use vkshade::image::Rendered;
 use vkshade::render::{Frame, RenderOptions, TargetFormat};
@@ -15,33 +15,6 @@ fn toon(width: u32, height: u32) -> Scene {
     let mut scene = Scene::load(repo_path("scenes/toon.toml")).expect("toon scene");
     scene.override_with(None, Some(width), Some(height));
     scene
-}
-
-/// Every channel of every pixel as bits, the per-term images' too.
-fn bits(frame: &Frame) -> Vec<u32> {
-    let mut out: Vec<u32> = match &frame.color {
-        Rendered::Srgb8(image) => image
-            .pixels
-            .iter()
-            .flatten()
-            .map(|&c| u32::from(c))
-            .collect(),
-        Rendered::Float(image) => image.pixels.iter().flatten().map(|c| c.to_bits()).collect(),
-    };
-    if let Some(aovs) = &frame.aovs {
-        for image in [
-            &aovs.position,
-            &aovs.normal,
-            &aovs.emission,
-            &aovs.ambient,
-            &aovs.diffuse,
-            &aovs.specular,
-            &aovs.cosines,
-        ] {
-            out.extend(image.pixels.iter().flatten().map(|c| c.to_bits()));
-        }
-    }
-    out
 }
 
 /// How many pixels have the outline's colour (black) in an sRGB frame.

@@ -402,3 +402,32 @@ pub fn vkshade() -> std::process::Command {
         .env_remove("VKSHADE_FAULT");
     command
 }
+
+/// Every channel of every pixel as bits, the per-term images' too.
+pub fn frame_bits(frame: &vkshade::render::Frame) -> Vec<u32> {
+    let mut out: Vec<u32> = match &frame.color {
+        vkshade::image::Rendered::Srgb8(image) => image
+            .pixels
+            .iter()
+            .flatten()
+            .map(|&c| u32::from(c))
+            .collect(),
+        vkshade::image::Rendered::Float(image) => {
+            image.pixels.iter().flatten().map(|c| c.to_bits()).collect()
+        }
+    };
+    if let Some(aovs) = &frame.aovs {
+        for image in [
+            &aovs.position,
+            &aovs.normal,
+            &aovs.emission,
+            &aovs.ambient,
+            &aovs.diffuse,
+            &aovs.specular,
+            &aovs.cosines,
+        ] {
+            out.extend(image.pixels.iter().flatten().map(|c| c.to_bits()));
+        }
+    }
+    out
+}
