@@ -52,7 +52,6 @@ pub mod render;
 pub mod scene;
 #[cfg(feature = "student-shaders")]
 pub mod shader_compiler;
-/// The numbers the shaders and the Rust code share, each defined once.
 pub mod shader_constants;
 pub mod shading;
 pub mod tiles;

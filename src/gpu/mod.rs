@@ -4,7 +4,7 @@
 //! resources hold an `Arc<Device>`, so the device goes last.
 //!
 //! This module knows nothing of scenes, meshes or shading, nor which passes a frame has: it
-//! records any list of steps it is given ([`steps`]), deriving the barriers between them. It is
+//! records any list of steps it is given (`steps.rs`), deriving the barriers between them. It is
 //! the only place with `unsafe` code and raw Vulkan handles.
 
 mod arena;

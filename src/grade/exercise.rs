@@ -15,7 +15,7 @@
 //!
 //! Each new exercise has known mistakes (`scenes/grade/EXERCISE/mistakes/`): a failing scene is
 //! rendered with each, and one that renders the student's image names the mistake
-//! ([`Exercise::grade`]). The hints of [`super::hint`] read the per-term images of vkshade's
+//! ([`Exercise::grade`]). The hints of [`super::hints::hint`] read the per-term images of vkshade's
 //! Phong model. They name a
 //! mistake only where the reference *is* that model: against a reference solution (toon steps,
 //! face normals, a course's own shader) their patterns would describe the wrong shading, so a

@@ -63,7 +63,7 @@ struct ObjectUniforms {
 impl Renderer {
     /// Checks that a `width` × `height` frame with `msaa` samples per pixel fits the device
     /// before anything is allocated; `plan`: what else the frame needs
-    /// ([`budget::frame_plan`](super::budget::frame_plan)).
+    /// ([`budget::frame_plan`]).
     pub fn check_size(
         &self,
         width: u32,

@@ -4,7 +4,7 @@
 //! geometry (N·L, R·V, the view vector) at each pixel.
 //!
 //! Each pattern is a test of one mistake against that evidence, most specific first
-//! ([`ErrorPattern::patterns`]); the first that fits names its concept ([`Concept`]) and, where
+//! (`ErrorPattern::patterns`); the first that fits names its concept ([`Concept`]) and, where
 //! the mistake sits on a line a student writes, which line to look at ([`Focus`], found in the
 //! student's files by [`Hint::locate`]). When none fits, the hint says so — "no known pattern"
 //! — rather than guess: a hint that points the wrong way is worse than none.
