@@ -382,9 +382,11 @@ pub fn signed_difference(
 mod tests {
     use super::*;
 
-    const SIZE: u32 = 32;
+    /// The side of the test images (shared with `hints`' tests).
+    pub(super) const SIZE: u32 = 32;
 
-    fn image(f: impl Fn(f64, f64) -> [f32; 4]) -> FloatImage {
+    /// A `SIZE` × `SIZE` image of `f` over (u, v) ∈ [−1, 1]², at pixel centres.
+    pub(super) fn image(f: impl Fn(f64, f64) -> [f32; 4]) -> FloatImage {
         let pixels = (0..SIZE * SIZE)
             .map(|i| {
                 let (x, y) = (i % SIZE, i / SIZE);

@@ -747,23 +747,7 @@ impl<'a> ErrorPattern<'a> {
 mod tests {
     use super::*;
 
-    const SIZE: u32 = 32;
-
-    fn image(f: impl Fn(f64, f64) -> [f32; 4]) -> FloatImage {
-        let pixels = (0..SIZE * SIZE)
-            .map(|i| {
-                let (x, y) = (i % SIZE, i / SIZE);
-                let u = (f64::from(x) + 0.5) / f64::from(SIZE) * 2.0 - 1.0;
-                let v = (f64::from(y) + 0.5) / f64::from(SIZE) * 2.0 - 1.0;
-                f(u, v)
-            })
-            .collect();
-        FloatImage {
-            width: SIZE,
-            height: SIZE,
-            pixels,
-        }
-    }
+    use crate::grade::tests::{SIZE, image};
 
     /// A unit disc facing the eye along +z, seen from (0, 0, 0) at depth 5: N·V is the disc's
     /// z, 1 at its centre and 0 at its rim; no ambient, emission or highlight; N·L = 0.5.
