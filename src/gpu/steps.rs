@@ -263,7 +263,7 @@ impl<'t> Recording<'t> {
         state.layout = layout;
         state.last = used;
         state.written = writes;
-        if !needed || (first && old_layout == layout) {
+        if !needed {
             return;
         }
         let aspect = if matches!(which, ImageRef::Depth) {
